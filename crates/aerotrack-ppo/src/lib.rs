@@ -53,6 +53,7 @@ pub mod controller;
 pub mod error;
 pub mod frozen;
 pub mod net;
+pub mod ops;
 pub mod plot;
 pub mod ppo;
 pub mod quick_eval;

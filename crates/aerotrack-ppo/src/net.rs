@@ -12,6 +12,7 @@ use rand::{Rng, SeedableRng};
 use rand_pcg::Pcg64Mcg;
 
 use crate::error::Result;
+use crate::ops;
 
 /// Observation size (the paper's s_t has five entries).
 pub const OBS_DIM: usize = 5;
@@ -37,7 +38,8 @@ pub fn parameter_specs(hidden: usize, out: usize) -> Vec<(&'static str, Vec<usiz
     ]
 }
 
-/// Mish, x·tanh(softplus(x)), with softplus(x) = max(x, 0) + ln(1 + e^−|x|): exact for every
+/// Mish in plain candle operations (the reference for [`crate::ops::mish`]),
+/// x·tanh(softplus(x)), with softplus(x) = max(x, 0) + ln(1 + e^−|x|): exact for every
 /// finite input and free of overflow (candle's `mish` computes ln(1 + eˣ), which is ∞ for
 /// x ≳ 89 and then gives NaN gradients).
 pub fn mish(x: &Tensor) -> Result<Tensor> {
@@ -195,7 +197,23 @@ impl Net {
     /// The forward pass over `B` sequences of `L` steps: `obs` is `(B, L, 5)`, `h0` is
     /// `(B, h)` (each sequence's stored initial hidden state). Returns the head's output
     /// `(B·L, out)` in sequence-major order (sample `b·L + t`) and the last hidden `(B, h)`.
+    /// Built from the fused ops of [`crate::ops`]: six fused nodes for the whole sequence.
     pub fn forward_seq(&self, obs: &Tensor, h0: &Tensor) -> Result<(Tensor, Tensor)> {
+        let (b, l, _) = obs.dims3()?;
+        let h = self.hidden;
+        let w = |i: usize| self.vars[i].as_tensor();
+        let x = obs.reshape((b * l, OBS_DIM))?;
+        let a1 = ops::linear(&x, w(0), w(1))?;
+        let a2 = ops::mish(&ops::linear(&a1, w(2), w(3))?)?;
+        let hs = ops::gru(&a2.reshape((b, l, h))?, h0, (w(4), w(6), w(5), w(7)))?;
+        let last = hs.narrow(1, l - 1, 1)?.squeeze(1)?;
+        let out = ops::linear(&ops::mish(&hs.reshape((b * l, h))?)?, w(8), w(9))?;
+        Ok((out, last))
+    }
+
+    /// [`Net::forward_seq`] composed of plain candle operations (one GRU step at a time),
+    /// the reference the fused ops are tested against.
+    pub fn forward_seq_plain(&self, obs: &Tensor, h0: &Tensor) -> Result<(Tensor, Tensor)> {
         let (b, l, _) = obs.dims3()?;
         let h = self.hidden;
         let w = |i: usize| self.vars[i].as_tensor();

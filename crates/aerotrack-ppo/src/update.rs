@@ -3,13 +3,13 @@
 //! states (the CleanRL recurrent scheme), the clipped surrogate for the actor and the value
 //! loss for the critic, each with its own Adam.
 
-use candle_core::{D, Device, Tensor};
+use candle_core::{Device, Tensor};
 use rand::Rng;
 
 use crate::adam::Adam;
 use crate::config::TrainConfig;
 use crate::error::{PpoError, Result};
-use crate::net::{ActorCritic, HEADS, OBS_DIM, log_probs};
+use crate::net::{ActorCritic, HEADS, OBS_DIM};
 
 /// One episode's trajectory D (Algorithm 1), with the hidden states at each chunk start.
 #[derive(Clone, Debug, Default)]
@@ -128,7 +128,7 @@ fn build_batch(
         obs: Tensor::from_vec(obs, (b, l, OBS_DIM), &dev)?,
         ha: Tensor::from_vec(ha, (b, hidden), &dev)?,
         hc: Tensor::from_vec(hc, (b, hidden), &dev)?,
-        actions: Tensor::from_vec(acts, (b * l, HEADS, 1), &dev)?,
+        actions: Tensor::from_vec(acts, (b * l, HEADS), &dev)?,
         mask_t: Tensor::from_vec(mask.clone(), b * l, &dev)?,
         mask,
         adv: Tensor::from_vec(a, b * l, &dev)?,
@@ -141,12 +141,9 @@ fn build_batch(
 /// a batch.
 fn actor_eval(ac: &ActorCritic, batch: &Batch) -> Result<(Tensor, Tensor)> {
     let (logits, _) = ac.actor.forward_seq(&batch.obs, &batch.ha)?;
-    let lp = log_probs(&logits)?; // (N, 4, 5)
-    let taken = lp
-        .gather(&batch.actions, D::Minus1)?
-        .squeeze(D::Minus1)?
-        .sum(1)?;
-    let ent = (lp.exp()? * &lp)?.sum((1, 2))?.neg()?;
+    let terms = crate::ops::policy_terms(&logits, &batch.actions)?; // (N, 2)
+    let taken = terms.narrow(1, 0, 1)?.squeeze(1)?;
+    let ent = terms.narrow(1, 1, 1)?.squeeze(1)?;
     Ok((taken, ent))
 }
 
@@ -209,8 +206,14 @@ pub fn update_point(
         }
         let pick: Vec<(usize, usize)> = idx[..per_batch].iter().map(|&i| chunks[i]).collect();
         let batch = build_batch(pool, &pick, &adv, &ret, cfg, hidden)?;
-        let (old, _) = actor_eval(ac, &batch)?;
-        batches.push((batch, old.detach()));
+        // the first minibatch's θ_old forward is its θ forward (no step has been taken):
+        // it is computed once, below
+        let old = if batches.is_empty() {
+            None
+        } else {
+            Some(actor_eval(ac, &batch)?.0.detach())
+        };
+        batches.push((batch, old));
     }
     let mut st = UpdateStats {
         pool: samples,
@@ -218,6 +221,11 @@ pub fn update_point(
     };
     for (k, (batch, old)) in batches.iter().enumerate() {
         let (new, ent) = actor_eval(ac, batch)?;
+        let old = match old {
+            Some(o) => o.clone(),
+            None => new.detach(),
+        };
+        let old = &old;
         let log_ratio = (&new - old)?;
         let ratio = log_ratio.exp()?;
         let s1 = (&ratio * &batch.adv)?;

@@ -3,6 +3,7 @@
 mod checkpoint;
 mod maths;
 mod nets;
+mod ops;
 mod training;
 
 use aerotrack_ppo::TrainConfig;

@@ -88,6 +88,8 @@ fn recurrent_replay_reproduces_theta_old_so_the_first_ratio_is_exactly_one() {
     let st = update_point(&ac, &mut aa, &mut acr, &pool, &cfg, &mut rng).unwrap();
     assert_eq!(st.first_ratio_dev, 0.0);
     assert_eq!(st.minibatches, 3);
+    // (that the replay is deterministic and matches the rollout's frozen forward is
+    // tested in ops.rs and nets.rs)
     // later minibatches see the policy moved by the earlier steps
     assert!(st.approx_kl > 0.0);
     assert_eq!(st.pool, 87);

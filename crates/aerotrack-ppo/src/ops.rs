@@ -1,0 +1,823 @@
+//! Fused candle operations for the networks' hot paths, each a [`CustomOp`](candle_core::CustomOp1)
+//! with a hand-written forward and backward:
+//!
+//! - [`linear`]: x·Wᵀ + b as one op (candle's `matmul` + `broadcast_add` is three nodes and
+//!   two full-size temporaries on the backward pass);
+//! - [`mish`]: x·tanh(softplus(x)) with one exponential per element and a stable softplus
+//!   (candle's `mish` overflows to NaN gradients above x ≈ 89);
+//! - [`tanh`]: 1 − 2/(e²ˣ + 1) with one exponential (candle calls libm's `tanhf` per element);
+//! - [`gru`]: a whole GRU layer over whole sequences (PyTorch's gate order r, z, n), so the backward pass runs the recurrence once instead of one
+//!   `narrow` (each allocating a full-size zero gradient) per step;
+//! - [`policy_terms`]: the actor's four five-way log-softmax heads, the taken actions'
+//!   summed log-probability and the summed entropy, as one `(N, 2)` result.
+//!
+//! Every matrix product goes through the `gemm` crate (the kernel candle itself uses) on
+//! the calling thread only ([`sgemm`]), so the network path never wakes candle's rayon
+//! pool: the thread set-up these sizes need is built into the ops, with no environment
+//! variable. The exponential is the vectorisable [`crate::frozen::exp`]
+//! (relative error < 2e-7). The gradient tests compare each op with finite differences and
+//! with the plain candle composition.
+//!
+//! The ops run on the CPU with contiguous `f32` inputs (the wrappers make them
+//! contiguous); anything else is an error, not a panic.
+
+use candle_core::{CpuStorage, CustomOp1, CustomOp2, CustomOp3, Layout, Shape, Storage, Tensor};
+use candle_core::{Result as CResult, bail};
+
+use crate::frozen::exp;
+use crate::net::{CHOICES, HEADS};
+
+/// Whether the CPU has AVX2 and FMA (checked once).
+pub fn avx2_fma() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    {
+        static HAS: std::sync::OnceLock<bool> = std::sync::OnceLock::new();
+        *HAS.get_or_init(|| {
+            std::arch::is_x86_feature_detected!("avx2")
+                && std::arch::is_x86_feature_detected!("fma")
+        })
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        false
+    }
+}
+
+/// Defines an elementwise kernel once and runs it compiled for AVX2 when the CPU has it,
+/// else for the baseline target. The arithmetic is the same in both builds (no fused
+/// multiply-add is written and the compiler adds none), only the vector width changes.
+macro_rules! dispatched {
+    ($(#[$m:meta])* fn $name:ident($($arg:ident: $ty:ty),* $(,)?) $body:block) => {
+        $(#[$m])*
+        #[allow(clippy::too_many_arguments)]
+        fn $name($($arg: $ty),*) {
+            #[inline(always)]
+            #[allow(clippy::too_many_arguments)]
+            fn body($($arg: $ty),*) $body
+            #[cfg(target_arch = "x86_64")]
+            #[target_feature(enable = "avx2,fma")]
+            #[allow(clippy::too_many_arguments)]
+            fn fast($($arg: $ty),*) {
+                body($($arg),*)
+            }
+            #[cfg(target_arch = "x86_64")]
+            if avx2_fma() {
+                // SAFETY: the CPU reported AVX2 and FMA, which is all `fast` requires.
+                #[allow(unsafe_code)]
+                unsafe {
+                    fast($($arg),*)
+                };
+                return;
+            }
+            body($($arg),*)
+        }
+    };
+}
+
+/// C (m×n, row stride `c_rs`, unit column stride) = [C +] A·B, with A (m×k) and B (k×n)
+/// given by their row and column strides, on this thread.
+///
+/// Panics if a stride would reach outside its slice (a programming error inside this
+/// module, never a consequence of user input).
+#[allow(clippy::too_many_arguments)] // a BLAS signature
+pub fn sgemm(
+    (m, n, k): (usize, usize, usize),
+    c: &mut [f32],
+    c_rs: usize,
+    accumulate: bool,
+    a: &[f32],
+    (a_rs, a_cs): (usize, usize),
+    b: &[f32],
+    (b_rs, b_cs): (usize, usize),
+) {
+    if m == 0 || n == 0 {
+        return;
+    }
+    assert!(
+        c_rs >= n && (m - 1) * c_rs + n <= c.len(),
+        "sgemm: C out of bounds"
+    );
+    if k == 0 {
+        if !accumulate {
+            for row in c.chunks_mut(c_rs).take(m) {
+                row[..n].fill(0.0);
+            }
+        }
+        return;
+    }
+    assert!(
+        (m - 1) * a_rs + (k - 1) * a_cs < a.len(),
+        "sgemm: A out of bounds"
+    );
+    assert!(
+        (k - 1) * b_rs + (n - 1) * b_cs < b.len(),
+        "sgemm: B out of bounds"
+    );
+    // SAFETY: the asserts above keep every element gemm reads inside `a` and `b` and every
+    // element it writes inside `c` (rows of n at stride c_rs ≥ n, so no two destination
+    // elements alias); `c` is a unique borrow, so it aliases neither input; the strides fit
+    // in isize because they index live slices. gemm computes C = 1·C + 1·A·B when
+    // `accumulate`, else C = A·B, and spawns no threads with `Parallelism::None`.
+    #[allow(unsafe_code)]
+    unsafe {
+        gemm::gemm(
+            m,
+            n,
+            k,
+            c.as_mut_ptr(),
+            1,
+            c_rs as isize,
+            accumulate,
+            a.as_ptr(),
+            a_cs as isize,
+            a_rs as isize,
+            b.as_ptr(),
+            b_cs as isize,
+            b_rs as isize,
+            1.0f32,
+            1.0f32,
+            false,
+            false,
+            false,
+            gemm::Parallelism::None,
+        );
+    }
+}
+
+fn slice<'a>(s: &'a CpuStorage, l: &Layout, op: &str) -> CResult<&'a [f32]> {
+    let CpuStorage::F32(v) = s else {
+        bail!("{op}: expected an f32 tensor")
+    };
+    match l.contiguous_offsets() {
+        Some((a, b)) => Ok(&v[a..b]),
+        None => bail!("{op}: expected a contiguous tensor"),
+    }
+}
+
+/// Runs `f` on the contiguous `f32` data of a CPU tensor.
+fn with_data<R>(t: &Tensor, op: &str, f: impl FnOnce(&[f32]) -> R) -> CResult<R> {
+    let t = t.contiguous()?;
+    let (st, l) = t.storage_and_layout();
+    match &*st {
+        Storage::Cpu(cs) => Ok(f(slice(cs, l, op)?)),
+        _ => bail!("{op}: runs on the CPU only"),
+    }
+}
+
+fn tensor(v: Vec<f32>, dims: &[usize]) -> CResult<Tensor> {
+    Tensor::from_vec(v, dims, &candle_core::Device::Cpu)
+}
+
+fn dims2(l: &Layout, op: &str) -> CResult<(usize, usize)> {
+    match l.dims() {
+        [a, b] => Ok((*a, *b)),
+        d => bail!("{op}: expected a 2-D tensor, got shape {d:?}"),
+    }
+}
+
+/// Mish with one exponential: for n = eˣ, tanh(ln(1 + n)) = n(n + 2)/(n(n + 2) + 2); above
+/// x = 20 it is x to f32 precision. Returns (mish(x), tanh(softplus(x)), σ(x)).
+#[inline(always)]
+fn mish_parts(x: f32) -> (f32, f32, f32) {
+    if x > 20.0 {
+        return (x, 1.0, 1.0);
+    }
+    let n = exp(x);
+    let q = n * (n + 2.0);
+    let t = q / (q + 2.0);
+    (x * t, t, n / (1.0 + n))
+}
+
+#[inline(always)]
+fn sigmoid(x: f32) -> f32 {
+    1.0 / (1.0 + exp(-x))
+}
+
+#[inline(always)]
+fn tanh_f32(x: f32) -> f32 {
+    1.0 - 2.0 / (exp(2.0 * x) + 1.0)
+}
+
+// ------------------------------------------------------------------------------- linear
+
+struct Linear;
+
+impl CustomOp3 for Linear {
+    fn name(&self) -> &'static str {
+        "aerotrack-linear"
+    }
+
+    fn cpu_fwd(
+        &self,
+        s1: &CpuStorage,
+        l1: &Layout,
+        s2: &CpuStorage,
+        l2: &Layout,
+        s3: &CpuStorage,
+        l3: &Layout,
+    ) -> CResult<(CpuStorage, Shape)> {
+        let (x, w, b) = (
+            slice(s1, l1, "linear x")?,
+            slice(s2, l2, "linear weight")?,
+            slice(s3, l3, "linear bias")?,
+        );
+        let (n, k) = dims2(l1, "linear x")?;
+        let (o, kw) = dims2(l2, "linear weight")?;
+        if kw != k || b.len() != o {
+            bail!(
+                "linear: x is (N, {k}), weight ({o}, {kw}), bias {}",
+                b.len()
+            );
+        }
+        let mut y = Vec::with_capacity(n * o);
+        for _ in 0..n {
+            y.extend_from_slice(b);
+        }
+        sgemm((n, o, k), &mut y, o, true, x, (k, 1), w, (1, k));
+        Ok((CpuStorage::F32(y), Shape::from((n, o))))
+    }
+
+    fn bwd(
+        &self,
+        x: &Tensor,
+        w: &Tensor,
+        _b: &Tensor,
+        _res: &Tensor,
+        g: &Tensor,
+    ) -> CResult<(Option<Tensor>, Option<Tensor>, Option<Tensor>)> {
+        let (n, k) = x.dims2()?;
+        let (o, _) = w.dims2()?;
+        let (mut dx, mut dw, mut db) = (vec![0.0; n * k], vec![0.0; o * k], vec![0.0; o]);
+        with_data(g, "linear grad", |g| {
+            with_data(w, "linear weight", |w| {
+                sgemm((n, k, o), &mut dx, k, false, g, (o, 1), w, (k, 1));
+            })?;
+            with_data(x, "linear x", |x| {
+                sgemm((o, k, n), &mut dw, k, false, g, (1, o), x, (k, 1));
+            })?;
+            for row in g.chunks_exact(o) {
+                for (d, v) in db.iter_mut().zip(row) {
+                    *d += v;
+                }
+            }
+            Ok::<(), candle_core::Error>(())
+        })??;
+        Ok((
+            Some(tensor(dx, &[n, k])?),
+            Some(tensor(dw, &[o, k])?),
+            Some(tensor(db, &[o])?),
+        ))
+    }
+}
+
+/// x·Wᵀ + b for x `(N, k)`, W `(o, k)` (PyTorch's layout), b `(o)`: one fused op.
+pub fn linear(x: &Tensor, w: &Tensor, b: &Tensor) -> CResult<Tensor> {
+    x.contiguous()?
+        .apply_op3(&w.contiguous()?, &b.contiguous()?, Linear)
+}
+
+// --------------------------------------------------------------------- mish and tanh
+
+dispatched! {
+    /// y = mish(x).
+    fn mish_fwd(x: &[f32], y: &mut [f32]) {
+        for (y, &x) in y.iter_mut().zip(x) {
+            *y = mish_parts(x).0;
+        }
+    }
+}
+
+dispatched! {
+    /// d = g·mish'(x), with mish'(x) = t + x·(1 − t²)·σ(x) for t = tanh(softplus(x))
+    /// (softplus' = σ).
+    fn mish_bwd(x: &[f32], g: &[f32], d: &mut [f32]) {
+        for ((d, &x), &g) in d.iter_mut().zip(x).zip(g) {
+            let (_, t, s) = mish_parts(x);
+            *d = g * (t + x * (1.0 - t * t) * s);
+        }
+    }
+}
+
+dispatched! {
+    /// y = tanh(x).
+    fn tanh_fwd(x: &[f32], y: &mut [f32]) {
+        for (y, &x) in y.iter_mut().zip(x) {
+            *y = tanh_f32(x);
+        }
+    }
+}
+
+struct Mish;
+
+impl CustomOp1 for Mish {
+    fn name(&self) -> &'static str {
+        "aerotrack-mish"
+    }
+
+    fn cpu_fwd(&self, s: &CpuStorage, l: &Layout) -> CResult<(CpuStorage, Shape)> {
+        let x = slice(s, l, "mish")?;
+        let mut y = vec![0.0f32; x.len()];
+        mish_fwd(x, &mut y);
+        Ok((CpuStorage::F32(y), l.shape().clone()))
+    }
+
+    fn bwd(&self, x: &Tensor, _res: &Tensor, g: &Tensor) -> CResult<Option<Tensor>> {
+        let d = with_data(x, "mish", |x| {
+            with_data(g, "mish grad", |g| {
+                let mut d = vec![0.0f32; x.len()];
+                mish_bwd(x, g, &mut d);
+                d
+            })
+        })??;
+        Ok(Some(tensor(d, x.dims())?))
+    }
+}
+
+/// Mish, x·tanh(softplus(x)), elementwise: exact for every finite input, one exponential
+/// per element, and its own backward.
+pub fn mish(x: &Tensor) -> CResult<Tensor> {
+    x.contiguous()?.apply_op1(Mish)
+}
+
+struct Tanh;
+
+impl CustomOp1 for Tanh {
+    fn name(&self) -> &'static str {
+        "aerotrack-tanh"
+    }
+
+    fn cpu_fwd(&self, s: &CpuStorage, l: &Layout) -> CResult<(CpuStorage, Shape)> {
+        let x = slice(s, l, "tanh")?;
+        let mut y = vec![0.0f32; x.len()];
+        tanh_fwd(x, &mut y);
+        Ok((CpuStorage::F32(y), l.shape().clone()))
+    }
+
+    fn bwd(&self, _x: &Tensor, res: &Tensor, g: &Tensor) -> CResult<Option<Tensor>> {
+        let d = with_data(res, "tanh", |y| {
+            with_data(g, "tanh grad", |g| {
+                y.iter()
+                    .zip(g)
+                    .map(|(&y, &gv)| gv * (1.0 - y * y))
+                    .collect::<Vec<f32>>()
+            })
+        })??;
+        Ok(Some(tensor(d, res.dims())?))
+    }
+}
+
+/// tanh(x) = 1 − 2/(e²ˣ + 1) elementwise (absolute error ≈ 1e-7), backward 1 − y².
+pub fn tanh(x: &Tensor) -> CResult<Tensor> {
+    x.contiguous()?.apply_op1(Tanh)
+}
+
+// ------------------------------------------------------------------------------ GRU
+
+dispatched! {
+    /// One step's gates for one sequence: from gi and gh (3h each) and h_prev, writes h and
+    /// the saved r, z, n and W_hn·h + b_hn.
+    fn gru_gates_fwd(
+        gi: &[f32],
+        gh: &[f32],
+        hp: &[f32],
+        out: &mut [f32],
+        sr: &mut [f32],
+        sz: &mut [f32],
+        sn: &mut [f32],
+        sg: &mut [f32],
+    ) {
+        let h = out.len();
+        let (gir, giz, gin) = (&gi[..h], &gi[h..2 * h], &gi[2 * h..3 * h]);
+        let (ghr, ghz, ghn) = (&gh[..h], &gh[h..2 * h], &gh[2 * h..3 * h]);
+        let (hp, sr, sz, sn, sg) = (&hp[..h], &mut sr[..h], &mut sz[..h], &mut sn[..h], &mut sg[..h]);
+        for j in 0..h {
+            let r = sigmoid(gir[j] + ghr[j]);
+            let z = sigmoid(giz[j] + ghz[j]);
+            let n = tanh_f32(gin[j] + r * ghn[j]);
+            out[j] = n + z * (hp[j] - n);
+            sr[j] = r;
+            sz[j] = z;
+            sn[j] = n;
+            sg[j] = ghn[j];
+        }
+    }
+}
+
+dispatched! {
+    /// One step's gate gradients for one sequence: from dL/dh (`go` plus the carried `c`)
+    /// and the saved gates, writes dL/dgi and dL/dgh (3h each) and sets `c` to the direct
+    /// part of dL/dh_prev (z·dh; the W_hh part is added by the caller's matrix product).
+    fn gru_gates_bwd(
+        saved: &[f32],
+        hp: &[f32],
+        go: &[f32],
+        c: &mut [f32],
+        di: &mut [f32],
+        dg: &mut [f32],
+    ) {
+        let h = c.len();
+        let (sr, sz, sn, sg) = (&saved[..h], &saved[h..2 * h], &saved[2 * h..3 * h], &saved[3 * h..4 * h]);
+        let (hp, go) = (&hp[..h], &go[..h]);
+        let (dir, rest) = di[..3 * h].split_at_mut(h);
+        let (diz, din) = rest.split_at_mut(h);
+        let (dgr, rest) = dg[..3 * h].split_at_mut(h);
+        let (dgz, dgn) = rest.split_at_mut(h);
+        for j in 0..h {
+            let dh = go[j] + c[j];
+            let (r, z, n) = (sr[j], sz[j], sn[j]);
+            // h = n + z·(h_prev − n)
+            let dn = dh * (1.0 - z);
+            let dz = dh * (hp[j] - n);
+            c[j] = dh * z;
+            // n = tanh(gi_n + r·ghn), r = σ(·), z = σ(·)
+            let dpn = dn * (1.0 - n * n);
+            let dpr = dpn * sg[j] * r * (1.0 - r);
+            let dpz = dz * z * (1.0 - z);
+            dir[j] = dpr;
+            diz[j] = dpz;
+            din[j] = dpn;
+            dgr[j] = dpr;
+            dgz[j] = dpz;
+            dgn[j] = dpn * r;
+        }
+    }
+}
+
+/// One GRU layer over whole sequences. Inputs: x `(B, L, k)`, h0 `(B, h)`, and the packed
+/// parameters W_ih `(3h, k)`, b_ih `(3h)`, W_hh `(3h, h)`, b_hh `(3h)`, flat in that order.
+/// Output: every hidden state `(B, L, h)`. The forward keeps r, z, n and W_hn·h + b_hn of
+/// every step for the backward pass.
+struct GruLayer {
+    hidden: usize,
+    saved: std::sync::Mutex<Vec<f32>>,
+}
+
+impl GruLayer {
+    fn shapes(&self, l1: &Layout, l2: &Layout, l3: &Layout) -> CResult<(usize, usize, usize)> {
+        let h = self.hidden;
+        let (b, l, k) = match l1.dims() {
+            [b, l, k] => (*b, *l, *k),
+            d => bail!("gru: x must be (B, L, k), got {d:?}"),
+        };
+        let want = 3 * h * k + 3 * h * h + 6 * h;
+        if h == 0 || l2.dims() != [b, h] || l3.shape().elem_count() != want {
+            bail!(
+                "gru: x {:?}, h0 {:?} and the {} packed parameters do not agree with h = {h}",
+                l1.dims(),
+                l2.dims(),
+                l3.shape().elem_count()
+            );
+        }
+        Ok((b, l, k))
+    }
+
+    /// (W_ih, b_ih, W_hh, b_hh) from the packed parameters.
+    fn split<'a>(&self, p: &'a [f32], k: usize) -> (&'a [f32], &'a [f32], &'a [f32], &'a [f32]) {
+        let h = self.hidden;
+        let (wih, rest) = p.split_at(3 * h * k);
+        let (bih, rest) = rest.split_at(3 * h);
+        let (whh, bhh) = rest.split_at(3 * h * h);
+        (wih, bih, whh, bhh)
+    }
+
+    fn lock(&self) -> CResult<std::sync::MutexGuard<'_, Vec<f32>>> {
+        self.saved
+            .lock()
+            .map_err(|_| candle_core::Error::Msg("gru: poisoned lock".into()))
+    }
+}
+
+impl CustomOp3 for GruLayer {
+    fn name(&self) -> &'static str {
+        "aerotrack-gru"
+    }
+
+    fn cpu_fwd(
+        &self,
+        s1: &CpuStorage,
+        l1: &Layout,
+        s2: &CpuStorage,
+        l2: &Layout,
+        s3: &CpuStorage,
+        l3: &Layout,
+    ) -> CResult<(CpuStorage, Shape)> {
+        let (b, l, k) = self.shapes(l1, l2, l3)?;
+        let h = self.hidden;
+        let (x, h0, p) = (
+            slice(s1, l1, "gru x")?,
+            slice(s2, l2, "gru h0")?,
+            slice(s3, l3, "gru parameters")?,
+        );
+        let (wih, bih, whh, bhh) = self.split(p, k);
+        // the input projections of every step at once: gi = x·W_ihᵀ + b_ih, (B·L, 3h)
+        let mut gi = Vec::with_capacity(b * l * 3 * h);
+        for _ in 0..b * l {
+            gi.extend_from_slice(bih);
+        }
+        sgemm(
+            (b * l, 3 * h, k),
+            &mut gi,
+            3 * h,
+            true,
+            x,
+            (k, 1),
+            wih,
+            (1, k),
+        );
+        let mut hs = vec![0.0f32; b * l * h];
+        let mut saved = vec![0.0f32; b * l * 4 * h];
+        let mut gh = vec![0.0f32; b * 3 * h];
+        for t in 0..l {
+            for row in gh.chunks_exact_mut(3 * h) {
+                row.copy_from_slice(bhh);
+            }
+            // gh = h_{t−1}·W_hhᵀ + b_hh for all B sequences (rows at stride L·h in hs)
+            if t == 0 {
+                sgemm((b, 3 * h, h), &mut gh, 3 * h, true, h0, (h, 1), whh, (1, h));
+            } else {
+                let prev = &hs[(t - 1) * h..];
+                sgemm(
+                    (b, 3 * h, h),
+                    &mut gh,
+                    3 * h,
+                    true,
+                    prev,
+                    (l * h, 1),
+                    whh,
+                    (1, h),
+                );
+            }
+            for s in 0..b {
+                let row = s * l + t;
+                let (before, after) = hs.split_at_mut(row * h);
+                let hp: &[f32] = if t == 0 {
+                    &h0[s * h..(s + 1) * h]
+                } else {
+                    &before[(row - 1) * h..]
+                };
+                let sv = &mut saved[row * 4 * h..(row + 1) * 4 * h];
+                let (sr, rest) = sv.split_at_mut(h);
+                let (sz, rest) = rest.split_at_mut(h);
+                let (sn, sg) = rest.split_at_mut(h);
+                gru_gates_fwd(
+                    &gi[row * 3 * h..(row + 1) * 3 * h],
+                    &gh[s * 3 * h..(s + 1) * 3 * h],
+                    hp,
+                    &mut after[..h],
+                    sr,
+                    sz,
+                    sn,
+                    sg,
+                );
+            }
+        }
+        *self.lock()? = saved;
+        Ok((CpuStorage::F32(hs), Shape::from((b, l, h))))
+    }
+
+    fn bwd(
+        &self,
+        x: &Tensor,
+        h0: &Tensor,
+        params: &Tensor,
+        res: &Tensor,
+        grad: &Tensor,
+    ) -> CResult<(Option<Tensor>, Option<Tensor>, Option<Tensor>)> {
+        let (b, l, k) = x.dims3()?;
+        let h = self.hidden;
+        let saved = self.lock()?;
+        if saved.len() != b * l * 4 * h {
+            bail!("gru: backward without a forward");
+        }
+        let h0 = with_data(h0, "gru h0", <[f32]>::to_vec)?;
+        let hs = with_data(res, "gru output", <[f32]>::to_vec)?;
+        let gout = with_data(grad, "gru grad", <[f32]>::to_vec)?;
+        let p = with_data(params, "gru parameters", <[f32]>::to_vec)?;
+        let xv = with_data(x, "gru x", <[f32]>::to_vec)?;
+        let (wih, _, whh, _) = self.split(&p, k);
+        // h_{t−1} of every (sequence, step), row-major (B·L, h)
+        let mut hprev = vec![0.0f32; b * l * h];
+        for s in 0..b {
+            hprev[s * l * h..(s * l + 1) * h].copy_from_slice(&h0[s * h..(s + 1) * h]);
+            hprev[(s * l + 1) * h..(s + 1) * l * h]
+                .copy_from_slice(&hs[s * l * h..((s + 1) * l - 1) * h]);
+        }
+        let mut dgi = vec![0.0f32; b * l * 3 * h];
+        let mut dgh = vec![0.0f32; b * l * 3 * h];
+        let mut carry = vec![0.0f32; b * h];
+        for t in (0..l).rev() {
+            for s in 0..b {
+                let row = s * l + t;
+                gru_gates_bwd(
+                    &saved[row * 4 * h..(row + 1) * 4 * h],
+                    &hprev[row * h..(row + 1) * h],
+                    &gout[row * h..(row + 1) * h],
+                    &mut carry[s * h..(s + 1) * h],
+                    &mut dgi[row * 3 * h..(row + 1) * 3 * h],
+                    &mut dgh[row * 3 * h..(row + 1) * 3 * h],
+                );
+            }
+            // carry += dgh_t·W_hh, (B × 3h)·(3h × h), rows of dgh at stride L·3h
+            let d = &dgh[t * 3 * h..];
+            sgemm(
+                (b, h, 3 * h),
+                &mut carry,
+                h,
+                true,
+                d,
+                (l * 3 * h, 1),
+                whh,
+                (h, 1),
+            );
+        }
+        let n = b * l;
+        let mut dp = vec![0.0f32; p.len()];
+        {
+            let (dwih, rest) = dp.split_at_mut(3 * h * k);
+            let (dbih, rest) = rest.split_at_mut(3 * h);
+            let (dwhh, dbhh) = rest.split_at_mut(3 * h * h);
+            // dW_ih = dgiᵀ·x, dW_hh = dghᵀ·h_prev, the biases the column sums
+            sgemm((3 * h, k, n), dwih, k, false, &dgi, (1, 3 * h), &xv, (k, 1));
+            sgemm(
+                (3 * h, h, n),
+                dwhh,
+                h,
+                false,
+                &dgh,
+                (1, 3 * h),
+                &hprev,
+                (h, 1),
+            );
+            for (ri, rh) in dgi.chunks_exact(3 * h).zip(dgh.chunks_exact(3 * h)) {
+                for j in 0..3 * h {
+                    dbih[j] += ri[j];
+                    dbhh[j] += rh[j];
+                }
+            }
+        }
+        // dx = dgi·W_ih, (B·L × 3h)·(3h × k)
+        let mut dx = vec![0.0f32; n * k];
+        sgemm(
+            (n, k, 3 * h),
+            &mut dx,
+            k,
+            false,
+            &dgi,
+            (3 * h, 1),
+            wih,
+            (k, 1),
+        );
+        Ok((
+            Some(tensor(dx, &[b, l, k])?),
+            Some(tensor(carry, &[b, h])?),
+            Some(tensor(dp, params.dims())?),
+        ))
+    }
+}
+
+/// Every hidden state `(B, L, h)` of a GRU layer (PyTorch's `nn.GRU` layout and gate
+/// order r, z, n) run over `B` sequences of `L` steps of x `(B, L, k)` from h0 `(B, h)`:
+/// r = σ(W_ir·x + b_ir + W_hr·h + b_hr), z = σ(W_iz·x + b_iz + W_hz·h + b_hz),
+/// n = tanh(W_in·x + b_in + r·(W_hn·h + b_hn)), h' = (1 − z)·n + z·h.
+/// One op for the whole layer: the input projection of all steps is one matrix product,
+/// and the backward pass runs the recurrence once.
+pub fn gru(
+    x: &Tensor,
+    h0: &Tensor,
+    (w_ih, b_ih, w_hh, b_hh): (&Tensor, &Tensor, &Tensor, &Tensor),
+) -> CResult<Tensor> {
+    let hidden = h0.dim(1)?;
+    let packed = Tensor::cat(
+        &[
+            &w_ih.flatten_all()?,
+            &b_ih.flatten_all()?,
+            &w_hh.flatten_all()?,
+            &b_hh.flatten_all()?,
+        ],
+        0,
+    )?;
+    x.contiguous()?.apply_op3(
+        &h0.contiguous()?,
+        &packed,
+        GruLayer {
+            hidden,
+            saved: std::sync::Mutex::new(Vec::new()),
+        },
+    )
+}
+
+// ---------------------------------------------------------------------- policy head
+
+struct PolicyTerms;
+
+/// Log-probabilities of one group of five logits, and its entropy.
+#[inline(always)]
+fn log_softmax5(x: &[f32]) -> ([f32; CHOICES], f32) {
+    let m = x.iter().fold(f32::NEG_INFINITY, |a, &b| a.max(b));
+    let mut e = [0.0f32; CHOICES];
+    let mut s = 0.0f32;
+    for (ei, &xi) in e.iter_mut().zip(x) {
+        *ei = exp(xi - m);
+        s += *ei;
+    }
+    let lse = m + s.ln();
+    let mut lp = [0.0f32; CHOICES];
+    let mut ent = 0.0f32;
+    for (j, l) in lp.iter_mut().enumerate() {
+        *l = x[j] - lse;
+        ent -= (e[j] / s) * *l;
+    }
+    (lp, ent)
+}
+
+impl CustomOp2 for PolicyTerms {
+    fn name(&self) -> &'static str {
+        "aerotrack-policy-terms"
+    }
+
+    fn cpu_fwd(
+        &self,
+        s1: &CpuStorage,
+        l1: &Layout,
+        s2: &CpuStorage,
+        l2: &Layout,
+    ) -> CResult<(CpuStorage, Shape)> {
+        let x = slice(s1, l1, "policy_terms logits")?;
+        let (n, w) = dims2(l1, "policy_terms logits")?;
+        let a = actions(s2, l2, n)?;
+        if w != HEADS * CHOICES {
+            bail!(
+                "policy_terms: logits must be (N, {}), got (N, {w})",
+                HEADS * CHOICES
+            );
+        }
+        let mut out = vec![0.0f32; n * 2];
+        for i in 0..n {
+            let (mut lp, mut ent) = (0.0f32, 0.0f32);
+            for g in 0..HEADS {
+                let off = i * w + g * CHOICES;
+                let (l, e) = log_softmax5(&x[off..off + CHOICES]);
+                lp += l[a[i * HEADS + g] as usize];
+                ent += e;
+            }
+            out[2 * i] = lp;
+            out[2 * i + 1] = ent;
+        }
+        Ok((CpuStorage::F32(out), Shape::from((n, 2))))
+    }
+
+    fn bwd(
+        &self,
+        logits: &Tensor,
+        acts: &Tensor,
+        _res: &Tensor,
+        grad: &Tensor,
+    ) -> CResult<(Option<Tensor>, Option<Tensor>)> {
+        let (n, w) = logits.dims2()?;
+        let a: Vec<u32> = acts.flatten_all()?.to_vec1::<u32>()?;
+        let g = with_data(grad, "policy_terms grad", <[f32]>::to_vec)?;
+        let d = with_data(logits, "policy_terms logits", |x| {
+            let mut d = vec![0.0f32; n * w];
+            for i in 0..n {
+                let (gl, ge) = (g[2 * i], g[2 * i + 1]);
+                for h in 0..HEADS {
+                    let off = i * w + h * CHOICES;
+                    let (lp, ent) = log_softmax5(&x[off..off + CHOICES]);
+                    let taken = a[i * HEADS + h] as usize;
+                    for j in 0..CHOICES {
+                        let p = exp(lp[j]);
+                        // ∂ log p_a/∂x_j = 1[j = a] − p_j; ∂H/∂x_j = −p_j·(log p_j + H)
+                        let one = if j == taken { 1.0 } else { 0.0 };
+                        d[off + j] = gl * (one - p) - ge * p * (lp[j] + ent);
+                    }
+                }
+            }
+            d
+        })?;
+        Ok((Some(tensor(d, &[n, w])?), None))
+    }
+}
+
+fn actions<'a>(s: &'a CpuStorage, l: &Layout, n: usize) -> CResult<&'a [u32]> {
+    let CpuStorage::U32(v) = s else {
+        bail!("policy_terms: actions must be u32")
+    };
+    let Some((a, b)) = l.contiguous_offsets() else {
+        bail!("policy_terms: actions must be contiguous")
+    };
+    let v = &v[a..b];
+    if v.len() != n * HEADS || v.iter().any(|&x| x as usize >= CHOICES) {
+        bail!("policy_terms: actions must be (N, {HEADS}) indices below {CHOICES}");
+    }
+    Ok(v)
+}
+
+/// The actor's head in one op: from logits `(N, 20)` (four groups of five) and the taken
+/// actions `(N, 4)` (u32 indices), returns `(N, 2)`: column 0 the log-probability of the
+/// taken actions summed over the four heads, column 1 the entropy summed over the heads.
+/// Each group's log-softmax is computed once, stably (max-shifted).
+pub fn policy_terms(logits: &Tensor, actions: &Tensor) -> CResult<Tensor> {
+    logits
+        .contiguous()?
+        .apply_op2(&actions.contiguous()?, PolicyTerms)
+}
