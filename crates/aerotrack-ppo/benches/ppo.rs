@@ -129,6 +129,36 @@ fn baseline_update(
     critic.opt.backward_step(&lv).unwrap();
 }
 
+/// Σ x in 64 interleaved lanes: a pure read of `x` at the memory system's speed (the
+/// AVX2 build when the CPU has it, as the frozen forward runs).
+fn stream_sum(x: &[f32]) -> f32 {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") {
+        // SAFETY: the CPU reported AVX2, all `stream_sum_avx2` requires.
+        #[allow(unsafe_code)]
+        return unsafe { stream_sum_avx2(x) };
+    }
+    stream_sum_body(x)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn stream_sum_avx2(x: &[f32]) -> f32 {
+    stream_sum_body(x)
+}
+
+#[inline(always)]
+fn stream_sum_body(x: &[f32]) -> f32 {
+    let mut acc = [0.0f32; 64];
+    let mut chunks = x.chunks_exact(64);
+    for c in &mut chunks {
+        for (a, v) in acc.iter_mut().zip(c) {
+            *a += v;
+        }
+    }
+    acc.iter().sum::<f32>() + chunks.remainder().iter().sum::<f32>()
+}
+
 fn benches(c: &mut Criterion) {
     let h = 128;
     let ac = ActorCritic::init(h, 1).unwrap();
@@ -144,6 +174,26 @@ fn benches(c: &mut Criterion) {
             let out = frozen.step(std::hint::black_box(&o), &mut ha, &mut hc, &mut s);
             choose(&out.log_probs, Some([0.3, 0.5, 0.7, 0.9]))
         })
+    });
+
+    let mut ha1 = vec![0.0; h];
+    g.bench_function("act_frozen_actor_only_batch1", |b| {
+        b.iter(|| {
+            let lp = frozen.act(std::hint::black_box(&o), &mut ha1, &mut s);
+            choose(&lp, Some([0.3, 0.5, 0.7, 0.9]))
+        })
+    });
+    // the memory floor of one act: reading both networks' weights once (936 kB at h = 128)
+    let weights: Vec<f32> = ac
+        .actor
+        .values()
+        .unwrap()
+        .into_iter()
+        .chain(ac.critic.values().unwrap())
+        .flatten()
+        .collect();
+    g.bench_function("stream_all_weights_once", |b| {
+        b.iter(|| stream_sum(std::hint::black_box(&weights)))
     });
 
     g.throughput(Throughput::Elements(64));

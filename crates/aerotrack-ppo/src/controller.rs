@@ -17,7 +17,6 @@ pub struct PpoController {
     name: String,
     policy: FrozenPolicy,
     ha: Vec<f32>,
-    hc: Vec<f32>,
     scratch: Scratch,
     sampling: Option<(u64, Pcg64Mcg)>,
     mean: bool,
@@ -32,7 +31,6 @@ impl PpoController {
             name: "ppo".to_string(),
             policy,
             ha: vec![0.0; h],
-            hc: vec![0.0; h],
             scratch: Scratch::new(h),
             sampling: None,
             mean: false,
@@ -81,10 +79,10 @@ impl PpoController {
 
     /// The action indices and the step's output for one observation (advances the memory).
     pub fn policy_step(&mut self, obs: &Observation) -> [usize; HEADS] {
-        let out = self.policy.step(
+        // the actor alone: a controller needs no value
+        let log_probs = self.policy.act(
             &crate::train::scaled(obs, &self.obs_scale),
             &mut self.ha,
-            &mut self.hc,
             &mut self.scratch,
         );
         let u = self
@@ -94,12 +92,12 @@ impl PpoController {
         if self.mean && u.is_none() {
             return std::array::from_fn(|k| {
                 let e: f32 = (0..CHOICES)
-                    .map(|i| out.log_probs[k * CHOICES + i].exp() * i as f32)
+                    .map(|i| log_probs[k * CHOICES + i].exp() * i as f32)
                     .sum();
                 (e.round() as usize).min(CHOICES - 1)
             });
         }
-        choose(&out.log_probs, u)
+        choose(&log_probs, u)
     }
 }
 
@@ -110,7 +108,6 @@ impl Controller for PpoController {
 
     fn reset(&mut self, seed: u64) {
         self.ha.fill(0.0);
-        self.hc.fill(0.0);
         if let Some((root, rng)) = self.sampling.as_mut() {
             *rng = Pcg64Mcg::seed_from_u64(aerotrack_sim::seed::derive_seed(*root, seed));
         }

@@ -4,7 +4,8 @@
 //! (tested to 1e-5).
 //!
 //! Weights are stored transposed (input-major), so each layer is a sequence of
-//! `y += x_i · W[i, :]` row updates that the compiler vectorises without reassociating a sum.
+//! `y += x_i · W[i, :]` row updates that the compiler vectorises, with each output element
+//! one fused multiply-add chain in input order (see `affine_batch`).
 
 use crate::error::{Result, invalid};
 use crate::net::{CHOICES, HEADS, Net, OBS_DIM, Role};
@@ -75,69 +76,115 @@ fn transpose(w: &[f32], rows: usize, cols: usize) -> Vec<f32> {
     t
 }
 
-/// y = b + xᵀ·Wt with Wt input-major (`x.len()` rows of `y.len()`), four rows at a time so
-/// `y` is loaded and stored once per four inputs.
-#[inline(always)]
-fn affine(x: &[f32], wt: &[f32], b: &[f32], y: &mut [f32]) {
-    let n = y.len();
-    y.copy_from_slice(b);
-    let mut rows = wt.chunks_exact(4 * n);
-    let mut xs = x.chunks_exact(4);
-    for (x4, w4) in (&mut xs).zip(&mut rows) {
-        let (w0, rest) = w4.split_at(n);
-        let (w1, rest) = rest.split_at(n);
-        let (w2, w3) = rest.split_at(n);
-        let (x0, x1, x2, x3) = (x4[0], x4[1], x4[2], x4[3]);
-        for j in 0..n {
-            y[j] += x0 * w0[j] + x1 * w1[j] + x2 * w2[j] + x3 * w3[j];
+/// The widths of the output panels, widest first: a layer of `no` outputs is cut into
+/// panels of 64 while they fit, then 16, 8 and 1.
+const PANELS: [usize; 4] = [64, 16, 8, 1];
+
+/// An input-major weight matrix (`ni` rows of `no`) stored panel by panel: each panel of
+/// `w` outputs holds its `ni × w` weights contiguously, so a layer streams through memory
+/// in one pass.
+fn pack(wt: &[f32], ni: usize, no: usize) -> Vec<f32> {
+    let mut out = Vec::with_capacity(ni * no);
+    let mut j = 0;
+    for w in PANELS {
+        while j + w <= no {
+            for i in 0..ni {
+                out.extend_from_slice(&wt[i * no + j..i * no + j + w]);
+            }
+            j += w;
         }
     }
-    for (xi, row) in xs.remainder().iter().zip(rows.remainder().chunks_exact(n)) {
-        let xi = *xi;
-        for (yj, wj) in y.iter_mut().zip(row) {
-            *yj += xi * wj;
-        }
-    }
+    out
 }
 
-/// [`affine`] for `batch` rows of `x` (each `ni` wide) into `batch` rows of `y` (each `no`
-/// wide): the same operations per element in the same order (so the same bits), with each
-/// block of four weight rows applied to every sample while it is in L1.
+/// `batch` rows of y (each `no` wide) = b + x·W for `batch` rows of x (each `ni` wide),
+/// with W packed by [`pack`]. Every output element is one fused multiply-add chain over
+/// the inputs in order, started from its bias, whatever the blocking: so any batch size
+/// gives the same bits as one row at a time, and the baseline build (libm's exactly
+/// rounded `fmaf`) the same bits as the AVX2/FMA build. One row at a time runs a 64-wide
+/// panel at once, so that eight independent accumulators hide the multiply-add latency;
+/// blocks of four rows share each weight load 16 outputs at a time.
 #[inline(always)]
-#[allow(clippy::too_many_arguments)]
 fn affine_batch(
     x: &[f32],
     ni: usize,
-    wt: &[f32],
+    packed: &[f32],
     b: &[f32],
     y: &mut [f32],
     no: usize,
     batch: usize,
 ) {
-    for yr in y.chunks_exact_mut(no).take(batch) {
-        yr.copy_from_slice(b);
+    let mut r = 0;
+    while r + 4 <= batch {
+        affine_rows::<4>(&x[r * ni..], ni, packed, b, &mut y[r * no..], no);
+        r += 4;
     }
-    let mut rows = wt.chunks_exact(4 * no);
-    let mut i = 0;
-    for w4 in &mut rows {
-        let (w0, rest) = w4.split_at(no);
-        let (w1, rest) = rest.split_at(no);
-        let (w2, w3) = rest.split_at(no);
-        for (xr, yr) in x.chunks_exact(ni).zip(y.chunks_exact_mut(no)).take(batch) {
-            let (x0, x1, x2, x3) = (xr[i], xr[i + 1], xr[i + 2], xr[i + 3]);
-            for j in 0..no {
-                yr[j] += x0 * w0[j] + x1 * w1[j] + x2 * w2[j] + x3 * w3[j];
+    while r < batch {
+        affine_rows::<1>(&x[r * ni..], ni, packed, b, &mut y[r * no..], no);
+        r += 1;
+    }
+}
+
+#[inline(always)]
+fn affine_rows<const R: usize>(
+    x: &[f32],
+    ni: usize,
+    packed: &[f32],
+    b: &[f32],
+    y: &mut [f32],
+    no: usize,
+) {
+    let (mut j, mut start) = (0, 0);
+    for w in PANELS {
+        while j + w <= no {
+            let panel = &packed[start..start + ni * w];
+            match (R, w) {
+                (1, 64) => affine_block::<R, 64>(x, ni, panel, 64, 0, b, y, no, j),
+                (_, 64) => {
+                    for sub in 0..4 {
+                        affine_block::<R, 16>(x, ni, panel, 64, 16 * sub, b, y, no, j + 16 * sub)
+                    }
+                }
+                (_, 16) => affine_block::<R, 16>(x, ni, panel, 16, 0, b, y, no, j),
+                (_, 8) => affine_block::<R, 8>(x, ni, panel, 8, 0, b, y, no, j),
+                _ => affine_block::<R, 1>(x, ni, panel, 1, 0, b, y, no, j),
+            }
+            j += w;
+            start += ni * w;
+        }
+    }
+}
+
+/// Outputs `j0..j0 + W` of `R` rows, accumulated in registers, from columns
+/// `off..off + W` of a panel `pw` wide.
+#[inline(always)]
+#[allow(clippy::needless_range_loop, clippy::too_many_arguments)]
+fn affine_block<const R: usize, const W: usize>(
+    x: &[f32],
+    ni: usize,
+    panel: &[f32],
+    pw: usize,
+    off: usize,
+    b: &[f32],
+    y: &mut [f32],
+    no: usize,
+    j0: usize,
+) {
+    let mut acc = [[0.0f32; W]; R];
+    for a in acc.iter_mut() {
+        a.copy_from_slice(&b[j0..j0 + W]);
+    }
+    for i in 0..ni {
+        let w = &panel[i * pw + off..][..W];
+        for r in 0..R {
+            let xv = x[r * ni + i];
+            for jj in 0..W {
+                acc[r][jj] = xv.mul_add(w[jj], acc[r][jj]);
             }
         }
-        i += 4;
     }
-    for (k, row) in rows.remainder().chunks_exact(no).enumerate() {
-        for (xr, yr) in x.chunks_exact(ni).zip(y.chunks_exact_mut(no)).take(batch) {
-            let xi = xr[i + k];
-            for (yj, wj) in yr.iter_mut().zip(row) {
-                *yj += xi * wj;
-            }
-        }
+    for r in 0..R {
+        y[r * no + j0..][..W].copy_from_slice(&acc[r]);
     }
 }
 
@@ -210,15 +257,15 @@ impl FrozenNet {
         Ok(Self {
             hidden,
             out,
-            w1t: transpose(&v[0], h, OBS_DIM),
+            w1t: pack(&transpose(&v[0], h, OBS_DIM), OBS_DIM, h),
             b1: v[1].clone(),
-            w2t: transpose(&v[2], h, h),
+            w2t: pack(&transpose(&v[2], h, h), h, h),
             b2: v[3].clone(),
-            wiht: transpose(&v[4], 3 * h, h),
-            whht: transpose(&v[5], 3 * h, h),
+            wiht: pack(&transpose(&v[4], 3 * h, h), h, 3 * h),
+            whht: pack(&transpose(&v[5], 3 * h, h), h, 3 * h),
             bih: v[6].clone(),
             bhh: v[7].clone(),
-            wht: transpose(&v[8], out, h),
+            wht: pack(&transpose(&v[8], out, h), h, out),
             bh: v[9].clone(),
             simd: simd_available(),
         })
@@ -235,13 +282,14 @@ impl FrozenNet {
     }
 
     /// One step: reads `obs` and the hidden state `h` (updated in place), writes the head's
-    /// output to `out` (`self.out()` values). Runs the AVX2 build of the same code when the
-    /// CPU has it: the arithmetic per element is the same (no fused multiply-adds, no
+    /// output to `out` (`self.out()` values). Runs the AVX2/FMA build of the same code when
+    /// the CPU has it: the arithmetic per element is the same (exactly rounded fused
+    /// multiply-adds in both, no
     /// reassociation), so both give the same bits.
     pub fn step(&self, obs: &[f32; OBS_DIM], h: &mut [f32], s: &mut Scratch, out: &mut [f32]) {
         #[cfg(target_arch = "x86_64")]
         if self.simd {
-            // SAFETY: `simd` is true only when the CPU reported AVX2 at construction
+            // SAFETY: `simd` is true only when the CPU reported AVX2 and FMA at construction
             // (`simd_available`), which is all `step_avx2`'s target feature requires.
             #[allow(unsafe_code)]
             unsafe {
@@ -253,35 +301,16 @@ impl FrozenNet {
     }
 
     #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx2")]
+    #[target_feature(enable = "avx2,fma")]
     fn step_avx2(&self, obs: &[f32; OBS_DIM], h: &mut [f32], s: &mut Scratch, out: &mut [f32]) {
         self.step_body(obs, h, s, out)
     }
 
-    /// The body of [`FrozenNet::step`], compiled for the baseline CPU and for AVX2.
-    #[allow(clippy::needless_range_loop)] // four arrays indexed in step: clearer as indices
+    /// The body of [`FrozenNet::step`], compiled for the baseline CPU and for AVX2/FMA:
+    /// the batched body with one sample.
     #[inline(always)]
     fn step_body(&self, obs: &[f32; OBS_DIM], h: &mut [f32], s: &mut Scratch, out: &mut [f32]) {
-        let n = self.hidden;
-        affine(obs, &self.w1t, &self.b1, &mut s.a1[..n]);
-        affine(&s.a1[..n], &self.w2t, &self.b2, &mut s.a2[..n]);
-        for v in s.a2[..n].iter_mut() {
-            *v = mish_f32(*v);
-        }
-        affine(&s.a2[..n], &self.wiht, &self.bih, &mut s.gi[..3 * n]);
-        affine(&h[..n], &self.whht, &self.bhh, &mut s.gh[..3 * n]);
-        // slices of exactly n, so the loop runs without bounds checks (and vectorises)
-        let (gir, giz, gin) = (&s.gi[..n], &s.gi[n..2 * n], &s.gi[2 * n..3 * n]);
-        let (ghr, ghz, ghn) = (&s.gh[..n], &s.gh[n..2 * n], &s.gh[2 * n..3 * n]);
-        let (h, m) = (&mut h[..n], &mut s.m[..n]);
-        for j in 0..n {
-            let r = sigmoid(gir[j] + ghr[j]);
-            let z = sigmoid(giz[j] + ghz[j]);
-            let c = tanh(gin[j] + r * ghn[j]);
-            h[j] = c + z * (h[j] - c);
-            m[j] = mish_f32(h[j]);
-        }
-        affine(&s.m[..n], &self.wht, &self.bh, &mut out[..self.out]);
+        self.step_batch_body(std::slice::from_ref(obs), h, s, out)
     }
 }
 
@@ -298,7 +327,7 @@ impl FrozenNet {
     ) {
         #[cfg(target_arch = "x86_64")]
         if self.simd {
-            // SAFETY: as in `step`: `simd` means the CPU reported AVX2.
+            // SAFETY: as in `step`: `simd` means the CPU reported AVX2 and FMA.
             #[allow(unsafe_code)]
             unsafe {
                 self.step_batch_avx2(obs, h, s, out)
@@ -309,7 +338,7 @@ impl FrozenNet {
     }
 
     #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx2")]
+    #[target_feature(enable = "avx2,fma")]
     fn step_batch_avx2(
         &self,
         obs: &[[f32; OBS_DIM]],
@@ -363,11 +392,11 @@ impl FrozenNet {
     }
 }
 
-/// Whether this CPU runs the AVX2 build of the frozen step.
+/// Whether this CPU runs the AVX2/FMA build of the frozen step.
 pub fn simd_available() -> bool {
     #[cfg(target_arch = "x86_64")]
     {
-        std::arch::is_x86_feature_detected!("avx2")
+        std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")
     }
     #[cfg(not(target_arch = "x86_64"))]
     {
@@ -435,6 +464,20 @@ impl FrozenPolicy {
             log_probs,
             value: v[0],
         }
+    }
+
+    /// The actor alone on one observation (deployment needs no value): the log-probabilities,
+    /// bitwise those of [`FrozenPolicy::step`], at half its cost.
+    pub fn act(
+        &self,
+        obs: &[f32; OBS_DIM],
+        ha: &mut [f32],
+        s: &mut Scratch,
+    ) -> [f32; HEADS * CHOICES] {
+        let mut log_probs = [0.0; HEADS * CHOICES];
+        self.actor.step(obs, ha, s, &mut log_probs);
+        log_softmax_heads(&mut log_probs);
+        log_probs
     }
 
     /// Actor and critic on a batch of observations (≤ the scratch's batch): `ha`, `hc` hold
