@@ -221,6 +221,7 @@ fn benches(c: &mut Criterion) {
     g.throughput(Throughput::Elements(256));
     let cfg = TrainConfig {
         updates_per_point: 1,
+        threads: 1,
         ..TrainConfig::default()
     };
     let trajs: Vec<Trajectory> = (0..4)
@@ -238,10 +239,19 @@ fn benches(c: &mut Criterion) {
     let cfg16 = TrainConfig {
         updates_per_point: 1,
         seq_len: 16,
+        threads: 1,
         ..TrainConfig::default()
     };
     g.bench_function("update_recurrent_256_seq16", |b| {
         b.iter(|| update_point(&ac, &mut aa, &mut acr, &pool, &cfg16, &mut rng).unwrap())
+    });
+    // the default: the critic's step on a second thread beside the actor's
+    let cfg16x2 = TrainConfig {
+        threads: 2,
+        ..cfg16.clone()
+    };
+    g.bench_function("update_recurrent_256_seq16_2threads", |b| {
+        b.iter(|| update_point(&ac, &mut aa, &mut acr, &pool, &cfg16x2, &mut rng).unwrap())
     });
     let (mut ba, mut bc) = (Baseline::new(20, h), Baseline::new(1, h));
     let xs = Tensor::from_vec(

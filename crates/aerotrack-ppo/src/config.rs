@@ -70,7 +70,9 @@ pub struct TrainConfig {
     /// Episodes per segment: in-flight episodes finish, the pool is cleared and a checkpoint
     /// may be written at each segment's end.
     pub checkpoint_every: u64,
-    /// Threads of the networks' (candle's) pool.
+    /// Threads of an update: 1 steps the actor, then the critic; 2 or more steps them at
+    /// once on two threads. Each network's arithmetic is single-threaded either way, so
+    /// the results are the same bits.
     pub threads: usize,
 }
 
@@ -108,7 +110,7 @@ impl Default for TrainConfig {
             rsum_bootstrap: true,
             scenarios: default_scenarios(),
             checkpoint_every: 500,
-            threads: 1,
+            threads: 2,
         }
     }
 }

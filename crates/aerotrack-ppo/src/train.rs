@@ -191,7 +191,6 @@ pub struct Trainer {
     last: UpdateStats,
     reward: RewardModel,
     protos: Vec<Env>,
-    pool: rayon::ThreadPool,
     log: Vec<EpisodeRecord>,
 }
 
@@ -265,10 +264,6 @@ impl Trainer {
             let valid = Scenario::builtin(name)?.apply(&base)?;
             protos.push(reward.env(&valid));
         }
-        let pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(cfg.threads)
-            .build()
-            .map_err(|e| PpoError::Other(format!("cannot start {} threads: {e}", cfg.threads)))?;
         let frozen = FrozenPolicy::from_nets(&ac)?;
         Ok(Self {
             cfg,
@@ -282,7 +277,6 @@ impl Trainer {
             last: UpdateStats::default(),
             reward,
             protos,
-            pool,
             log: state.log,
         })
     }
@@ -567,17 +561,14 @@ impl Trainer {
             &mut self.adam_critic,
             &self.cfg,
         );
-        let stats = self
-            .pool
-            .install(|| update_point(ac, aa, acr, &pool, cfg, &mut rng))
-            .map_err(|e| match e {
-                PpoError::NonFinite { what, .. } => PpoError::NonFinite {
-                    what,
-                    update: self.updates,
-                    episode: self.episodes_done,
-                },
-                other => other,
-            })?;
+        let stats = update_point(ac, aa, acr, &pool, cfg, &mut rng).map_err(|e| match e {
+            PpoError::NonFinite { what, .. } => PpoError::NonFinite {
+                what,
+                update: self.updates,
+                episode: self.episodes_done,
+            },
+            other => other,
+        })?;
         self.update_points += 1;
         self.updates += stats.minibatches as u64;
         self.last = stats;

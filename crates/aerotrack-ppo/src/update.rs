@@ -163,6 +163,59 @@ fn finite(x: f64, what: &str) -> Result<f64> {
     }
 }
 
+/// What the actor's step measured.
+struct ActorStep {
+    loss: f64,
+    ratio: Vec<f32>,
+    log_ratio: Vec<f32>,
+    entropy: f64,
+}
+
+/// The actor's clipped-surrogate step on one minibatch (θ_old from `old`, or, for the
+/// first minibatch, from this very forward).
+fn actor_step(
+    ac: &ActorCritic,
+    adam: &mut Adam,
+    batch: &Batch,
+    old: Option<&Tensor>,
+    cfg: &TrainConfig,
+) -> Result<ActorStep> {
+    let (new, ent) = actor_eval(ac, batch)?;
+    let old = match old {
+        Some(o) => o.clone(),
+        None => new.detach(),
+    };
+    let log_ratio = (&new - &old)?;
+    let ratio = log_ratio.exp()?;
+    let s1 = (&ratio * &batch.adv)?;
+    let s2 = (ratio.clamp(1.0 - cfg.clip, 1.0 + cfg.clip)? * &batch.adv)?;
+    let surr = masked_mean(&s1.minimum(&s2)?, batch)?;
+    let ent_mean = masked_mean(&ent, batch)?;
+    let loss_pi = (surr.neg()? - (ent_mean.clone() * cfg.entropy_coef)?)?;
+    let grads = loss_pi.backward()?;
+    let loss = finite(f64::from(loss_pi.to_scalar::<f32>()?), "policy loss")?;
+    let gn = adam.step(ac.actor.vars(), &grads, cfg.max_grad_norm)?;
+    finite(gn, "actor gradient norm")?;
+    Ok(ActorStep {
+        loss,
+        ratio: ratio.to_vec1::<f32>()?,
+        log_ratio: log_ratio.to_vec1::<f32>()?,
+        entropy: f64::from(ent_mean.to_scalar::<f32>()?),
+    })
+}
+
+/// The critic's value-loss step on one minibatch; returns the loss.
+fn critic_step(ac: &ActorCritic, adam: &mut Adam, batch: &Batch, cfg: &TrainConfig) -> Result<f64> {
+    let (v, _) = ac.critic.forward_seq(&batch.obs, &batch.hc)?;
+    let diff = (v.squeeze(1)? - &batch.ret)?;
+    let loss_v = (masked_mean(&diff.sqr()?, batch)? * 0.5)?;
+    let grads = loss_v.backward()?;
+    let lv = finite(f64::from(loss_v.to_scalar::<f32>()?), "value loss")?;
+    let gn = adam.step(ac.critic.vars(), &grads, cfg.max_grad_norm)?;
+    finite(gn, "critic gradient norm")?;
+    Ok(lv)
+}
+
 /// One update point: GAE over `pool`, then `cfg.updates_per_point` minibatch updates of
 /// both networks. θ_old is the policy at the start of the update point: the old
 /// log-probabilities of every minibatch are computed, with the same replay, before the
@@ -220,34 +273,31 @@ pub fn update_point(
         ..UpdateStats::default()
     };
     for (k, (batch, old)) in batches.iter().enumerate() {
-        let (new, ent) = actor_eval(ac, batch)?;
-        let old = match old {
-            Some(o) => o.clone(),
-            None => new.detach(),
+        // the two networks' steps are independent: with two threads the critic's runs beside
+        // the actor's (each single-threaded, so the bits do not depend on it)
+        let (actor, critic) = if cfg.threads >= 2 {
+            std::thread::scope(|s| {
+                let c = s.spawn(|| critic_step(ac, adam_critic, batch, cfg));
+                let a = actor_step(ac, adam_actor, batch, old.as_ref(), cfg);
+                let c = c.join().unwrap_or_else(|_| {
+                    Err(PpoError::Other("the critic's thread panicked".into()))
+                });
+                (a, c)
+            })
+        } else {
+            (
+                actor_step(ac, adam_actor, batch, old.as_ref(), cfg),
+                critic_step(ac, adam_critic, batch, cfg),
+            )
         };
-        let old = &old;
-        let log_ratio = (&new - old)?;
-        let ratio = log_ratio.exp()?;
-        let s1 = (&ratio * &batch.adv)?;
-        let s2 = (ratio.clamp(1.0 - cfg.clip, 1.0 + cfg.clip)? * &batch.adv)?;
-        let surr = masked_mean(&s1.minimum(&s2)?, batch)?;
-        let ent_mean = masked_mean(&ent, batch)?;
-        let loss_pi = (surr.neg()? - (ent_mean.clone() * cfg.entropy_coef)?)?;
-        let grads = loss_pi.backward()?;
-        let lp = finite(f64::from(loss_pi.to_scalar::<f32>()?), "policy loss")?;
-        let gn = adam_actor.step(ac.actor.vars(), &grads, cfg.max_grad_norm)?;
-        finite(gn, "actor gradient norm")?;
-
-        let (v, _) = ac.critic.forward_seq(&batch.obs, &batch.hc)?;
-        let diff = (v.squeeze(1)? - &batch.ret)?;
-        let loss_v = (masked_mean(&diff.sqr()?, batch)? * 0.5)?;
-        let grads = loss_v.backward()?;
-        let lv = finite(f64::from(loss_v.to_scalar::<f32>()?), "value loss")?;
-        let gn = adam_critic.step(ac.critic.vars(), &grads, cfg.max_grad_norm)?;
-        finite(gn, "critic gradient norm")?;
-
-        let r = ratio.to_vec1::<f32>()?;
-        let lr = log_ratio.to_vec1::<f32>()?;
+        let ActorStep {
+            loss: lp,
+            ratio,
+            log_ratio,
+            entropy,
+        } = actor?;
+        let lv = critic?;
+        let (r, lr) = (ratio, log_ratio);
         let (mut kl, mut clipped, mut dev) = (0.0f64, 0.0f64, 0.0f64);
         for i in 0..r.len() {
             let m = f64::from(batch.mask[i]);
@@ -264,7 +314,7 @@ pub fn update_point(
         }
         st.policy_loss += lp;
         st.value_loss += lv;
-        st.entropy += f64::from(ent_mean.to_scalar::<f32>()?);
+        st.entropy += entropy;
         st.approx_kl += kl / n;
         st.clip_fraction += clipped / n;
         st.minibatches += 1;

@@ -31,11 +31,12 @@ fn a_tiny_run_trains_logs_and_updates() {
 
 #[test]
 fn the_same_seed_gives_bitwise_the_same_weights_and_another_seed_does_not() {
-    let run = |seed: u64, envs: usize| {
+    let run_with = |seed: u64, envs: usize, threads: usize| {
         let mut t = Trainer::new(
             TrainConfig {
                 seed,
                 envs,
+                threads,
                 ..tiny()
             },
             RewardModel::teacher(),
@@ -44,7 +45,10 @@ fn the_same_seed_gives_bitwise_the_same_weights_and_another_seed_does_not() {
         t.train(&mut |_| {}, &mut |_| Ok(())).unwrap();
         weight_bits(&t)
     };
+    let run = |seed: u64, envs: usize| run_with(seed, envs, 2);
     assert_eq!(run(5, 2), run(5, 2));
+    // the critic's update on its own thread changes nothing
+    assert_eq!(run(5, 2), run_with(5, 2, 1));
     assert_ne!(run(5, 2), run(6, 2));
     // Algorithm 1 proper (one environment) is deterministic too
     assert_eq!(run(5, 1), run(5, 1));
