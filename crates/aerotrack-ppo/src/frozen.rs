@@ -191,18 +191,24 @@ fn affine_block<const R: usize, const W: usize>(
 /// eˣ in plain arithmetic that the compiler can vectorise (libm's `expf` is a call per
 /// element): x = k·ln 2 + r with |r| ≤ ln 2 / 2, e^r by its degree-6 Taylor polynomial
 /// (relative error < 2e-7), 2^k by building the float's exponent. Inputs are clamped to
-/// [−87, 88], where eˣ is a normal f32.
+/// [−87, 88], where eˣ is a normal f32; NaN stays NaN. k is rounded to nearest by adding
+/// 1.5·2²³ (whose float then holds k in its low mantissa bits), so no float-to-integer
+/// conversion, which the compiler would do lane by lane, is needed.
 #[inline(always)]
 pub fn exp(x: f32) -> f32 {
+    const SHIFT: f32 = 12_582_912.0; // 1.5·2²³
     let x = x.clamp(-87.0, 88.0);
-    let k = (x * std::f32::consts::LOG2_E + 0.5).floor();
+    let kf = x * std::f32::consts::LOG2_E + SHIFT;
+    let k = kf - SHIFT;
     // ln 2 split in two so that k·ln2_hi is exact
     let r = x - k * 0.693_145_75 - k * 1.428_606_8e-6;
     let p = 1.0
         + r * (1.0
             + r * (0.5
                 + r * (1.0 / 6.0 + r * (1.0 / 24.0 + r * (1.0 / 120.0 + r * (1.0 / 720.0))))));
-    p * f32::from_bits(((k as i32 + 127) as u32) << 23)
+    // kf's bits are SHIFT's plus k; the exponent field of 2^k is k + 127
+    let two_k = f32::from_bits(kf.to_bits().wrapping_sub(SHIFT.to_bits() - 127) << 23);
+    p * two_k
 }
 
 /// Mish, x·tanh(softplus(x)), with one exponential: for n = eˣ,

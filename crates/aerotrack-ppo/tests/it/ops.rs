@@ -307,3 +307,24 @@ fn network_forward_and_gradients_match_the_plain_composition() {
         }
     }
 }
+
+/// The vectorisable exponential every op and the frozen forward use: relative error
+/// below 3e-7 against f64 across its range, the clamp at the ends, NaN kept.
+#[test]
+fn the_fast_exponential_is_accurate_over_its_range() {
+    let mut worst = 0.0f64;
+    let mut x = -87.0f32;
+    while x <= 88.0 {
+        let want = f64::from(x).exp();
+        let got = f64::from(aerotrack_ppo::frozen::exp(x));
+        worst = worst.max(((got - want) / want).abs());
+        x += 0.0137;
+    }
+    assert!(worst < 3e-7, "worst relative error {worst}");
+    assert_eq!(
+        aerotrack_ppo::frozen::exp(-1000.0),
+        aerotrack_ppo::frozen::exp(-87.0)
+    );
+    assert!(aerotrack_ppo::frozen::exp(1000.0).is_finite());
+    assert!(aerotrack_ppo::frozen::exp(f32::NAN).is_nan());
+}
