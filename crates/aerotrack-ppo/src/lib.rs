@@ -57,6 +57,7 @@ pub mod ops;
 pub mod plot;
 pub mod ppo;
 pub mod quick_eval;
+pub mod run;
 pub mod train;
 pub mod update;
 
