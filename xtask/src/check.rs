@@ -1,0 +1,170 @@
+//! `--check`: compares the regenerated files with the committed ones, byte for byte, and
+//! prints a readable summary of the lines that differ.
+//!
+//! Compared: every file the run writes except `RUN.md` (run time, machine, measured speed),
+//! every other file already in the results directory (one the run no longer writes is a
+//! difference), and, for the default run, the README's results block.
+
+use std::collections::BTreeSet;
+use std::path::Path;
+
+use anyhow::{Context, Result};
+
+use crate::pipeline::Plan;
+use crate::report::{README_BEGIN, README_END, RUN_PAGE};
+
+/// Lines shown per differing file.
+const SHOWN: usize = 3;
+/// Characters shown per line.
+const WIDTH: usize = 150;
+
+/// The regular, non-hidden files of `dir` (none when it does not exist).
+fn listing(dir: &Path) -> Result<BTreeSet<String>> {
+    let mut names = BTreeSet::new();
+    if !dir.exists() {
+        return Ok(names);
+    }
+    for entry in std::fs::read_dir(dir).with_context(|| format!("cannot list {}", dir.display()))? {
+        let entry = entry?;
+        let name = entry.file_name().to_string_lossy().to_string();
+        if entry.file_type()?.is_file() && !name.starts_with('.') && name != RUN_PAGE {
+            names.insert(name);
+        }
+    }
+    Ok(names)
+}
+
+fn clip(line: &str) -> String {
+    if line.chars().count() > WIDTH {
+        format!("{}…", line.chars().take(WIDTH).collect::<String>())
+    } else {
+        line.to_string()
+    }
+}
+
+/// The differing lines of two texts, compared line by line (the files are row-aligned:
+/// tables, CSV rows, SVG elements): how many differ and the first few.
+pub fn line_diff(old: &str, new: &str) -> (usize, usize, Vec<String>) {
+    let (a, b): (Vec<&str>, Vec<&str>) = (old.lines().collect(), new.lines().collect());
+    let n = a.len().max(b.len());
+    let mut differing = 0;
+    let mut shown = Vec::new();
+    for i in 0..n {
+        let (x, y) = (a.get(i), b.get(i));
+        if x != y {
+            differing += 1;
+            if shown.len() < SHOWN {
+                shown.push(format!(
+                    "    line {}:\n      - {}\n      + {}",
+                    i + 1,
+                    x.map_or("(none)".into(), |s| clip(s)),
+                    y.map_or("(none)".into(), |s| clip(s))
+                ));
+            }
+        }
+    }
+    (differing, n, shown)
+}
+
+/// The README's results block, if it has one.
+pub fn readme_block_of(text: &str) -> Option<&str> {
+    let start = text.find(README_BEGIN)?;
+    let end = text[start..].find(README_END)? + start + README_END.len();
+    Some(&text[start..end])
+}
+
+/// Compares `plan.out` (committed) with `plan.write_dir` (regenerated); prints the
+/// differences and returns whether there are none.
+pub fn run(plan: &Plan, written: &[String], readme: Option<&str>) -> Result<bool> {
+    let (committed, fresh) = (&plan.out, &plan.write_dir);
+    let mut names = listing(committed)?;
+    names.extend(written.iter().filter(|n| n.as_str() != RUN_PAGE).cloned());
+    let mut problems = Vec::new();
+    for name in &names {
+        let (old, new) = (committed.join(name), fresh.join(name));
+        match (old.is_file(), written.contains(name)) {
+            (false, _) => problems.push(format!("  {name}: new, not in {}", plan.show(committed))),
+            (true, false) => problems.push(format!(
+                "  {name}: no longer generated (would be stale in {})",
+                plan.show(committed)
+            )),
+            (true, true) => {
+                let (a, b) = (std::fs::read(&old)?, std::fs::read(&new)?);
+                if a != b {
+                    let (k, n, shown) =
+                        line_diff(&String::from_utf8_lossy(&a), &String::from_utf8_lossy(&b));
+                    let mut p = format!("  {name}: {k} of {n} lines differ");
+                    for s in shown {
+                        p.push('\n');
+                        p.push_str(&s);
+                    }
+                    problems.push(p);
+                }
+            }
+        }
+    }
+    if let Some(block) = readme {
+        let path = plan.root.join("README.md");
+        let text = std::fs::read_to_string(&path)
+            .with_context(|| format!("cannot read {}", path.display()))?;
+        match readme_block_of(&text) {
+            None => problems.push(format!(
+                "  README.md: no results block ({README_BEGIN} … {README_END})"
+            )),
+            Some(old) if old != block => {
+                let (k, n, shown) = line_diff(old, block);
+                let mut p = format!("  README.md results block: {k} of {n} lines differ");
+                for s in shown {
+                    p.push('\n');
+                    p.push_str(&s);
+                }
+                problems.push(p);
+            }
+            Some(_) => {}
+        }
+    }
+    println!(
+        "check: {} files of {} against the regenerated {} ({RUN_PAGE} is not compared)",
+        names.len(),
+        plan.show(committed),
+        plan.show(fresh)
+    );
+    if problems.is_empty() {
+        println!("check: ok, nothing would change");
+        return Ok(true);
+    }
+    for p in &problems {
+        println!("{p}");
+    }
+    println!(
+        "check: FAILED, {} differences; rerun `cargo xtask reproduce` and commit the results",
+        problems.len()
+    );
+    Ok(false)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn line_diff_counts_and_shows_lines() {
+        let (k, n, shown) = line_diff("a\nb\nc\n", "a\nB\nc\nd\n");
+        assert_eq!((k, n), (2, 4));
+        assert!(
+            shown[0].contains("line 2") && shown[0].contains("- b") && shown[0].contains("+ B")
+        );
+        assert!(shown[1].contains("(none)"));
+        assert_eq!(line_diff("x\n", "x\n").0, 0);
+    }
+
+    #[test]
+    fn readme_block_is_found_between_markers() {
+        let text = format!("intro\n{README_BEGIN}\nrows\n{README_END}\nrest\n");
+        assert_eq!(
+            readme_block_of(&text),
+            Some(format!("{README_BEGIN}\nrows\n{README_END}").as_str())
+        );
+        assert_eq!(readme_block_of("no block"), None);
+    }
+}

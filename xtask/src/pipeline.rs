@@ -1,0 +1,781 @@
+//! The reproduction pipeline: what to run at which size, and the stages — the SRM, the PPO
+//! agent, the evaluation of every controller, the statistics, the simulator's speed, and
+//! the files.
+
+use std::path::{Component, Path, PathBuf};
+use std::time::Instant;
+
+use aerotrack_eval::{
+    ControllerFactory, EpisodeRecord, EvalConfig, Protocol, run_robustness, run_stability,
+};
+use aerotrack_examples::progress_bar;
+use aerotrack_pid::{PidController, PidGains};
+use aerotrack_ppo::run::{self, BestRecord, Prior};
+use aerotrack_ppo::{PpoController, RewardModel, TrainConfig, Trainer, checkpoint};
+use aerotrack_recognition::PipelineConfig;
+use aerotrack_sim::{Action, Controller, Env, GroundTruthController, Scenario, SimConfig};
+use anyhow::{Context, Result};
+
+use crate::ReproduceArgs;
+use crate::claims::Analysis;
+
+/// Which settings a run uses.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Kind {
+    /// The default settings: the committed `docs/results/`.
+    Full,
+    /// `--quick`: small sizes, for CI.
+    Quick,
+    /// `--episodes N` without `--quick`: the full evaluation after a shorter training.
+    Trial,
+}
+
+impl Kind {
+    /// How the pages name it.
+    pub fn describe(self) -> &'static str {
+        match self {
+            Kind::Full => "the default settings",
+            Kind::Quick => "`--quick`, small sizes",
+            Kind::Trial => "`--episodes`, a training length other than the default",
+        }
+    }
+}
+
+/// Every size of a run.
+#[derive(Clone, Debug)]
+pub struct Sizes {
+    /// SRM samples (the paper: 24,000).
+    pub srm_samples: usize,
+    /// SRM epochs (the paper: 30).
+    pub srm_epochs: usize,
+    /// The agent's training config.
+    pub train: TrainConfig,
+    /// Validation episodes per scenario at each segment end (checkpoint selection).
+    pub validation_episodes: u64,
+    /// The protocols' sizes and seed (threads set from the plan).
+    pub eval: EvalConfig,
+    /// Simulator steps per timing repetition.
+    pub speed_steps: u64,
+    /// Timing repetitions.
+    pub speed_reps: usize,
+}
+
+impl Sizes {
+    fn new(kind: Kind, seed: u64, episodes: Option<u64>) -> Self {
+        let full = kind == Kind::Full || kind == Kind::Trial;
+        let mut train = TrainConfig {
+            seed,
+            ..TrainConfig::default()
+        };
+        if !full {
+            // chosen: a few hundred episodes with three segment ends, so that checkpoint
+            // selection runs; the rest of the config is the default
+            train.episodes = 300;
+            train.checkpoint_every = 100;
+        }
+        if let Some(n) = episodes {
+            train.episodes = n;
+        }
+        let eval = EvalConfig {
+            root_seed: seed,
+            ..EvalConfig::paper()
+        };
+        if full {
+            Self {
+                srm_samples: 24_000,
+                srm_epochs: 30,
+                train,
+                validation_episodes: run::VALIDATION_EPISODES,
+                eval,
+                speed_steps: 200_000,
+                speed_reps: 7,
+            }
+        } else {
+            Self {
+                srm_samples: 4_800,
+                srm_epochs: 10,
+                train,
+                validation_episodes: 2,
+                eval: EvalConfig {
+                    stability_episodes: 4,
+                    robustness_runs: 10,
+                    ..eval
+                },
+                speed_steps: 20_000,
+                speed_reps: 3,
+            }
+        }
+    }
+}
+
+/// A checked command line.
+#[derive(Clone, Debug)]
+pub struct Plan {
+    /// The workspace root.
+    pub root: PathBuf,
+    /// The settings.
+    pub kind: Kind,
+    /// The results directory (written, or compared against with `--check`).
+    pub out: PathBuf,
+    /// Where this run writes its files (`out`, or a directory under target/ with `--check`).
+    pub write_dir: PathBuf,
+    /// `--check`.
+    pub check: bool,
+    /// `--fresh`.
+    pub fresh: bool,
+    /// Checkpoint directory.
+    pub checkpoints: PathBuf,
+    /// Root seed.
+    pub seed: u64,
+    /// Evaluation threads.
+    pub threads: usize,
+    /// Every size.
+    pub sizes: Sizes,
+    /// Whether the README's results block is written (or checked): only for the default
+    /// run into `docs/results`.
+    pub readme: bool,
+}
+
+/// The workspace root (this crate's parent).
+pub fn workspace_root() -> PathBuf {
+    let manifest = Path::new(env!("CARGO_MANIFEST_DIR"));
+    manifest.parent().unwrap_or(manifest).to_path_buf()
+}
+
+/// `path` made absolute against the current directory, with `.` and `..` removed.
+fn absolute(path: &Path) -> PathBuf {
+    let joined = if path.is_absolute() {
+        path.to_path_buf()
+    } else {
+        std::env::current_dir()
+            .map(|d| d.join(path))
+            .unwrap_or_else(|_| path.to_path_buf())
+    };
+    let mut out = PathBuf::new();
+    for c in joined.components() {
+        match c {
+            Component::CurDir => {}
+            Component::ParentDir => {
+                out.pop();
+            }
+            other => out.push(other),
+        }
+    }
+    out
+}
+
+impl Plan {
+    /// Checks the options; the error is one line naming the option and what it expects.
+    pub fn new(args: &ReproduceArgs) -> std::result::Result<Self, String> {
+        let root = workspace_root();
+        let kind = match (args.quick, args.episodes) {
+            (true, _) => Kind::Quick,
+            (false, Some(_)) => Kind::Trial,
+            (false, None) => Kind::Full,
+        };
+        if args.episodes == Some(0) {
+            return Err("--episodes must be at least 1, got 0".into());
+        }
+        let threads = match args.threads {
+            Some(t) if !(1..=1024).contains(&t) => {
+                return Err(format!("--threads must be in [1, 1024], got {t}"));
+            }
+            Some(t) => t,
+            None => std::thread::available_parallelism().map_or(1, |n| n.get()),
+        };
+        let checkpoints = args
+            .checkpoints
+            .as_deref()
+            .map_or_else(|| root.join("target/aerotrack"), absolute);
+        let committed = root.join("docs/results");
+        let out = match (&args.out, kind) {
+            (Some(p), _) => absolute(p),
+            (None, Kind::Full) => committed.clone(),
+            (None, Kind::Quick) => root.join("target/aerotrack/quick"),
+            (None, Kind::Trial) => root.join("target/aerotrack/trial"),
+        };
+        if kind != Kind::Full && out == committed {
+            return Err(format!(
+                "--out {} holds the committed results, which only the default run writes; \
+                 with --quick or --episodes pass another --out",
+                out.display()
+            ));
+        }
+        if out.is_file() {
+            return Err(format!(
+                "--out {} is a file, expected a directory",
+                out.display()
+            ));
+        }
+        if checkpoints.is_file() {
+            return Err(format!(
+                "--checkpoints {} is a file, expected a directory",
+                checkpoints.display()
+            ));
+        }
+        let sizes = Sizes::new(kind, args.seed, args.episodes);
+        sizes
+            .train
+            .validate()
+            .map_err(|e| format!("training config: {e}"))?;
+        let mut eval = sizes.eval.clone();
+        eval.threads = Some(threads);
+        eval.validate().map_err(|e| format!("evaluation: {e}"))?;
+        let write_dir = if args.check {
+            checkpoints.join("check")
+        } else {
+            out.clone()
+        };
+        Ok(Self {
+            readme: kind == Kind::Full && out == committed,
+            root,
+            kind,
+            out,
+            write_dir,
+            check: args.check,
+            fresh: args.fresh,
+            checkpoints,
+            seed: args.seed,
+            threads,
+            sizes: Sizes { eval, ..sizes },
+        })
+    }
+
+    /// A path for the pages: relative to the workspace root when inside it.
+    pub fn show(&self, path: &Path) -> String {
+        path.strip_prefix(&self.root)
+            .unwrap_or(path)
+            .display()
+            .to_string()
+    }
+}
+
+/// One line per stage, with its time.
+struct Stages {
+    total: usize,
+    done: Vec<StageTime>,
+}
+
+/// A finished stage: its name, what it did, and its wall time.
+#[derive(Clone, Debug)]
+pub struct StageTime {
+    /// The stage.
+    pub name: String,
+    /// One line on what it did.
+    pub detail: String,
+    /// Seconds.
+    pub seconds: f64,
+}
+
+impl Stages {
+    fn run<T>(&mut self, name: &str, f: impl FnOnce() -> Result<(T, String)>) -> Result<T> {
+        let k = self.done.len() + 1;
+        println!("[{k}/{}] {name} ...", self.total);
+        let t0 = Instant::now();
+        let (value, detail) = f().with_context(|| format!("stage '{name}'"))?;
+        let seconds = t0.elapsed().as_secs_f64();
+        println!("[{k}/{}] {name}: {detail} ({seconds:.1} s)", self.total);
+        self.done.push(StageTime {
+            name: name.to_string(),
+            detail,
+            seconds,
+        });
+        Ok(value)
+    }
+}
+
+/// How a stage came by its checkpoint.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Provenance {
+    /// Trained in this run.
+    Trained,
+    /// Resumed from a checkpoint of the same run after this many episodes.
+    Resumed(u64),
+    /// A matching checkpoint was reused.
+    Reused,
+}
+
+/// The SRM the agent was trained with.
+#[derive(Clone, Debug)]
+pub struct SrmOutcome {
+    /// Its checkpoint directory.
+    pub dir: PathBuf,
+    /// Samples generated.
+    pub samples: usize,
+    /// Epochs trained.
+    pub epochs: usize,
+    /// Final validation MAE.
+    pub val_mae: Option<f64>,
+    /// Final training MAE.
+    pub train_mae: Option<f64>,
+    /// Its weights hash.
+    pub weights_hash: String,
+    /// Trained or reused.
+    pub provenance: Provenance,
+}
+
+/// The trained agent.
+#[derive(Clone, Debug)]
+pub struct PpoOutcome {
+    /// The run's checkpoint directory (the final weights).
+    pub dir: PathBuf,
+    /// The checkpoint evaluated as "ppo": `dir/best`, or `dir` without validation.
+    pub selected: PathBuf,
+    /// The best-validating segment end.
+    pub best: Option<BestRecord>,
+    /// The training config.
+    pub config: TrainConfig,
+    /// Episodes done.
+    pub episodes: u64,
+    /// Minibatch updates done.
+    pub updates: u64,
+    /// Simulator steps taken in training.
+    pub steps: u64,
+    /// Mean return and p̄ of the last 100 training episodes.
+    pub last_return: f64,
+    /// See `last_return`.
+    pub last_p: f64,
+    /// The run's identity (`run::run_hash`).
+    pub hash: String,
+    /// Trained, resumed or reused.
+    pub provenance: Provenance,
+}
+
+/// Every controller's records.
+pub struct Runs {
+    /// The protocols' settings.
+    pub config: EvalConfig,
+    /// Controller names; the first three are ppo, pid, ground-truth, then ppo-final if the
+    /// selected checkpoint is not the final one.
+    pub names: Vec<String>,
+    /// Stability records per controller.
+    pub stability: Vec<Vec<EpisodeRecord>>,
+    /// Robustness records per controller.
+    pub robustness: Vec<Vec<EpisodeRecord>>,
+}
+
+/// The simulator's measured speed (machine-dependent; RUN.md only).
+#[derive(Clone, Debug)]
+pub struct Speed {
+    /// Steps per repetition.
+    pub steps: u64,
+    /// ns per step of each repetition, sorted.
+    pub ns_per_step: Vec<f64>,
+}
+
+impl Speed {
+    /// The median ns per step.
+    pub fn median(&self) -> f64 {
+        let v = &self.ns_per_step;
+        if v.is_empty() {
+            return f64::NAN;
+        }
+        let m = v.len() / 2;
+        if v.len() % 2 == 1 {
+            v[m]
+        } else {
+            0.5 * (v[m - 1] + v[m])
+        }
+    }
+}
+
+/// Everything a run produced, for the pages.
+pub struct Outcome<'a> {
+    /// The plan.
+    pub plan: &'a Plan,
+    /// The SRM.
+    pub srm: SrmOutcome,
+    /// The agent.
+    pub ppo: PpoOutcome,
+    /// The records.
+    pub runs: Runs,
+    /// The statistics.
+    pub analysis: Analysis,
+    /// The simulator's speed.
+    pub speed: Speed,
+}
+
+fn fnv(bytes: &[u8]) -> String {
+    checkpoint::fnv_hex(bytes)
+}
+
+/// The fingerprint of the code that trains the networks (see `build.rs`): part of every
+/// checkpoint directory's name, so checkpoints of other code are never reused.
+pub const CODE_HASH: &str = env!("XTASK_CODE_HASH");
+
+/// A checkpoint directory's name: `kind-` and the hash of the run's identity and the code.
+fn checkpoint_dir(plan: &Plan, kind: &str, identity: &str) -> PathBuf {
+    let h = fnv(format!("{identity}\ncode {CODE_HASH}").as_bytes());
+    plan.checkpoints.join(format!("{kind}-{h}"))
+}
+
+fn remove_dir(dir: &Path) -> Result<()> {
+    if dir.exists() {
+        std::fs::remove_dir_all(dir).with_context(|| format!("cannot remove {}", dir.display()))?;
+    }
+    Ok(())
+}
+
+/// Stage 1: the SRM, trained or reused.
+fn stage_srm(plan: &Plan) -> Result<(SrmOutcome, String)> {
+    let s = &plan.sizes;
+    let base = PipelineConfig::new(s.srm_samples, s.srm_epochs, plan.seed, "");
+    let identity = serde_json::to_string(&(&base.data, &base.train))?;
+    let dir = checkpoint_dir(plan, "srm", &identity);
+    let matches = |dir: &Path| {
+        aerotrack_recognition::checkpoint::load_meta(dir).is_ok_and(|m| {
+            m.data == base.data && m.train == base.train && m.epochs_done == s.srm_epochs
+        }) && aerotrack_recognition::load_frozen(dir).is_ok()
+    };
+    let provenance = if !plan.fresh && matches(&dir) {
+        Provenance::Reused
+    } else {
+        remove_dir(&dir)?;
+        let cfg = PipelineConfig {
+            out: dir.clone(),
+            ..base.clone()
+        };
+        let bar = progress_bar(s.srm_epochs as u64 + 1, "SRM", "epochs");
+        let report = aerotrack_recognition::pipeline::run(&cfg, |_| bar.inc(1));
+        bar.finish_and_clear();
+        report?;
+        Provenance::Trained
+    };
+    let meta = aerotrack_recognition::checkpoint::load_meta(&dir)?;
+    let detail = format!(
+        "{} ({} samples, {} epochs), validation MAE {} → {}",
+        if provenance == Provenance::Reused {
+            "reused"
+        } else {
+            "trained"
+        },
+        s.srm_samples,
+        s.srm_epochs,
+        meta.val_mae.map_or("—".into(), |v| format!("{v:.4}")),
+        plan.show(&dir)
+    );
+    Ok((
+        SrmOutcome {
+            dir,
+            samples: s.srm_samples,
+            epochs: s.srm_epochs,
+            val_mae: meta.val_mae,
+            train_mae: meta.train_mae,
+            weights_hash: meta.weights_hash,
+            provenance,
+        },
+        detail,
+    ))
+}
+
+/// Stage 2: the agent, trained, resumed or reused.
+fn stage_ppo(plan: &Plan, srm: &SrmOutcome) -> Result<(PpoOutcome, String)> {
+    let s = &plan.sizes;
+    let reward = RewardModel::srm(&srm.dir)?;
+    let cfg = s.train.clone();
+    let validate = s.validation_episodes > 0;
+    let hash = run::run_hash(&cfg, &reward, s.validation_episodes)?;
+    let dir = checkpoint_dir(plan, "ppo", &hash);
+    let prior = if plan.fresh {
+        Prior::None
+    } else {
+        run::prior_run(&dir, &cfg, &reward, validate)
+    };
+    let provenance = match prior {
+        Prior::Complete => Provenance::Reused,
+        prior => {
+            let (mut trainer, best, provenance) = match prior {
+                Prior::Partial { episodes_done } => (
+                    checkpoint::resume(&dir, reward)?,
+                    run::load_best(&dir)?,
+                    Provenance::Resumed(episodes_done),
+                ),
+                _ => {
+                    remove_dir(&dir)?;
+                    (
+                        Trainer::new(cfg.clone(), reward)?,
+                        None,
+                        Provenance::Trained,
+                    )
+                }
+            };
+            let bar = progress_bar(cfg.episodes, "PPO", "episodes");
+            bar.set_position(trainer.episodes_done());
+            let mut recent = run::Recent::new(100);
+            let result =
+                run::train_and_select(&mut trainer, &dir, s.validation_episodes, best, &mut |r| {
+                    recent.push(r);
+                    bar.set_message(format!("PPO {}", recent.message()));
+                    bar.inc(1);
+                });
+            bar.finish_and_clear();
+            result?;
+            provenance
+        }
+    };
+    let state = run::load_state(&dir)?;
+    let best = if validate {
+        run::load_best(&dir)?
+    } else {
+        None
+    };
+    let log = &state.train.log;
+    let tail = &log[log.len().saturating_sub(100)..];
+    let n = tail.len().max(1) as f64;
+    let outcome = PpoOutcome {
+        selected: if validate {
+            dir.join(run::BEST_DIR)
+        } else {
+            dir.clone()
+        },
+        dir,
+        best,
+        config: cfg,
+        episodes: state.train.episodes_done,
+        updates: state.train.updates,
+        steps: log.iter().map(|r| u64::from(r.steps)).sum(),
+        last_return: tail.iter().map(|r| r.ret).sum::<f64>() / n,
+        last_p: tail.iter().map(|r| r.mean_p).sum::<f64>() / n,
+        hash,
+        provenance,
+    };
+    let how = match &outcome.provenance {
+        Provenance::Trained => "trained".to_string(),
+        Provenance::Resumed(k) => format!("resumed after {k} episodes and trained"),
+        Provenance::Reused => "reused".to_string(),
+    };
+    let detail = format!(
+        "{how} {} episodes ({} updates), last 100 episodes: return {:.2}, p̄ {:.3}; selected {}{} → {}",
+        outcome.episodes,
+        outcome.updates,
+        outcome.last_return,
+        outcome.last_p,
+        plan.show(&outcome.selected),
+        outcome
+            .best
+            .map_or(String::new(), |b| format!(" (episode {})", b.episode)),
+        plan.show(&outcome.dir)
+    );
+    Ok((outcome, detail))
+}
+
+type Factory<'a> = Box<ControllerFactory<'a>>;
+
+/// A factory that clones one loaded agent per episode.
+fn agent_factory(agent: PpoController) -> Factory<'static> {
+    Box::new(move |_: &SimConfig| Ok(Box::new(agent.clone()) as Box<dyn Controller>))
+}
+
+/// Stage 3: every protocol for every controller.
+fn stage_eval(plan: &Plan, ppo: &PpoOutcome) -> Result<(Runs, String)> {
+    let config = plan.sizes.eval.clone();
+    let selected = PpoController::load(&ppo.selected)?.with_name("ppo");
+    let mut controllers: Vec<(String, Factory)> = vec![
+        ("ppo".into(), agent_factory(selected)),
+        (
+            "pid".into(),
+            Box::new(|w: &SimConfig| {
+                Ok(Box::new(PidController::new(PidGains::paper(), w)) as Box<dyn Controller>)
+            }),
+        ),
+        (
+            "ground-truth".into(),
+            Box::new(|w: &SimConfig| {
+                Ok(Box::new(GroundTruthController::new(w)) as Box<dyn Controller>)
+            }),
+        ),
+    ];
+    if ppo.best.is_some_and(|b| b.episode != ppo.episodes) {
+        let last = PpoController::load(&ppo.dir)?.with_name("ppo-final");
+        controllers.push(("ppo-final".into(), agent_factory(last)));
+    }
+    let per = Protocol::All.episodes(&config);
+    let bar = progress_bar(per * controllers.len() as u64, "evaluation", "episodes");
+    let (mut stability, mut robustness, mut names) = (Vec::new(), Vec::new(), Vec::new());
+    for (name, factory) in &controllers {
+        bar.set_message(format!("evaluation: {name}"));
+        stability.push(run_stability(&config, factory.as_ref(), &|| bar.inc(1))?);
+        robustness.push(run_robustness(&config, factory.as_ref(), &|| bar.inc(1))?);
+        names.push(name.clone());
+    }
+    bar.finish_and_clear();
+    let detail = format!(
+        "{} ({} episodes per stability scenario, {} robustness runs, {} steps, {} threads)",
+        names.join(", "),
+        config.stability_episodes,
+        config.robustness_runs,
+        config.steps,
+        plan.threads
+    );
+    Ok((
+        Runs {
+            config,
+            names,
+            stability,
+            robustness,
+        },
+        detail,
+    ))
+}
+
+/// Stage 5: a short in-process timing of `Env::step` (the random scenario, teacher
+/// included, one thread, a fixed cycle of discrete actions as in `cargo bench -p
+/// aerotrack-sim`).
+fn measure_speed(steps: u64, reps: usize) -> Result<Speed> {
+    let cfg = Scenario::builtin("random")?.apply(&SimConfig::default())?;
+    let actions: Vec<Action> = (0..400)
+        .map(|i| {
+            let a = (i * 7 % 5) as i8 - 2;
+            Action::Discrete([a, -a / 2, 0, ((i / 40) % 3) as i8 - 1])
+        })
+        .collect();
+    let mut env = Env::new(&cfg);
+    let mut seed = 0;
+    env.reset(seed);
+    let mut sink = 0.0;
+    let mut times = Vec::with_capacity(reps);
+    for _ in 0..reps.max(1) {
+        let t0 = Instant::now();
+        for k in 0..steps {
+            let r = env.step(&actions[(k % 400) as usize]);
+            sink += r.reward;
+            if r.truncated {
+                seed += 1;
+                env.reset(seed);
+            }
+        }
+        times.push(t0.elapsed().as_secs_f64() * 1e9 / steps.max(1) as f64);
+    }
+    std::hint::black_box(sink);
+    times.sort_by(f64::total_cmp);
+    Ok(Speed {
+        steps,
+        ns_per_step: times,
+    })
+}
+
+/// Runs the plan. `Ok(false)`: `--check` found differences.
+pub fn reproduce(plan: &Plan) -> Result<bool> {
+    let start = Instant::now();
+    println!(
+        "cargo xtask reproduce: {} (seed {}, {} evaluation threads) → {}",
+        plan.kind.describe(),
+        plan.seed,
+        plan.threads,
+        plan.show(&plan.write_dir)
+    );
+    if plan.check {
+        remove_dir(&plan.write_dir)?;
+    }
+    let mut stages = Stages {
+        total: 6,
+        done: Vec::new(),
+    };
+    let srm = stages.run("state recognition model", || stage_srm(plan))?;
+    let ppo = stages.run("PPO agent", || stage_ppo(plan, &srm))?;
+    let runs = stages.run("evaluation", || stage_eval(plan, &ppo))?;
+    let analysis = stages.run("statistics", || {
+        let a = Analysis::new(&runs)?;
+        let detail = format!(
+            "{} comparisons, Scott-Knott ESD for {} controllers, {} claims",
+            a.comparisons.len(),
+            a.ranks.len(),
+            a.claims.len()
+        );
+        Ok((a, detail))
+    })?;
+    let speed = stages.run("simulator speed", || {
+        let s = measure_speed(plan.sizes.speed_steps, plan.sizes.speed_reps)?;
+        let detail = format!(
+            "median {:.0} ns a step ({} × {} steps, in-process; `cargo bench -p aerotrack-sim` for criterion)",
+            s.median(),
+            s.ns_per_step.len(),
+            s.steps
+        );
+        Ok((s, detail))
+    })?;
+    let outcome = Outcome {
+        plan,
+        srm,
+        ppo,
+        runs,
+        analysis,
+        speed,
+    };
+    let files = stages.run("writing results", || {
+        let files = crate::report::write_results(&outcome)?;
+        let detail = format!("{} files → {}", files.len(), plan.show(&plan.write_dir));
+        Ok((files, detail))
+    })?;
+    let total = start.elapsed().as_secs_f64();
+    crate::report::write_run_page(&outcome, &stages.done, total)?;
+    let readme = plan.readme.then(|| crate::report::readme_block(&outcome));
+    if plan.check {
+        let ok = crate::check::run(plan, &files, readme.as_deref())?;
+        println!("total {total:.1} s");
+        return Ok(ok);
+    }
+    if let Some(block) = readme {
+        crate::report::update_readme(&plan.root.join("README.md"), &block)?;
+        println!("updated the results block of README.md");
+    }
+    println!("total {total:.1} s");
+    if plan.kind != Kind::Full {
+        println!("note: {} — not the committed results", plan.kind.describe());
+    }
+    Ok(true)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn args(extra: &[&str]) -> ReproduceArgs {
+        use clap::Parser;
+        #[derive(Parser)]
+        struct A {
+            #[command(flatten)]
+            r: ReproduceArgs,
+        }
+        let mut v = vec!["reproduce"];
+        v.extend_from_slice(extra);
+        A::try_parse_from(v).expect("parses").r
+    }
+
+    #[test]
+    fn quick_never_writes_the_committed_results() {
+        let p = Plan::new(&args(&["--quick"])).unwrap();
+        assert_eq!(p.kind, Kind::Quick);
+        assert!(p.out.starts_with(p.root.join("target")));
+        assert!(!p.readme);
+        let committed = p.root.join("docs/results");
+        let e = Plan::new(&args(&["--quick", "--out", committed.to_str().unwrap()])).unwrap_err();
+        assert!(e.contains("--out"), "{e}");
+        let full = Plan::new(&args(&[])).unwrap();
+        assert_eq!(full.out, committed);
+        assert!(full.readme);
+        assert_eq!(full.sizes.train, TrainConfig::default());
+    }
+
+    #[test]
+    fn check_regenerates_under_the_checkpoints_dir() {
+        let p = Plan::new(&args(&["--check"])).unwrap();
+        assert_eq!(p.write_dir, p.root.join("target/aerotrack/check"));
+        assert_eq!(p.out, p.root.join("docs/results"));
+    }
+
+    #[test]
+    fn bad_values_name_the_option() {
+        let e = Plan::new(&args(&["--threads", "0"])).unwrap_err();
+        assert!(e.starts_with("--threads"), "{e}");
+        let e = Plan::new(&args(&["--episodes", "0"])).unwrap_err();
+        assert!(e.starts_with("--episodes"), "{e}");
+    }
+
+    #[test]
+    fn speed_is_measured() {
+        let s = measure_speed(1000, 3).unwrap();
+        assert_eq!(s.ns_per_step.len(), 3);
+        assert!(s.median() > 0.0);
+    }
+}

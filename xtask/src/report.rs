@@ -1,0 +1,825 @@
+//! The pages and files of a run: `REPRODUCTION.md` with the figures and CSV beside it (all
+//! of them bitwise reproducible for a seed), `RUN.md` (run time, machine, measured speed:
+//! never compared), and the README's results block.
+
+use std::fmt::Write as _;
+use std::path::Path;
+
+use aerotrack_eval::csv::{episodes_csv, image_quality_csv, robustness_runs_csv};
+use aerotrack_eval::plot::{cle_boxes, ground_track, image_quality_curves, ro_violins};
+use aerotrack_eval::table::{
+    image_quality_markdown, ranks_markdown, robustness_markdown, stability_markdown,
+};
+use aerotrack_eval::{
+    CleUnit, EpisodeRecord, IMAGE_QUALITY_TARGET, prepare_output_dir, write_atomic,
+};
+use anyhow::{Context, Result};
+
+use crate::claims::{
+    ALPHA, COUNT_TOL_PCT, Claim, FIG4_RATIO, LARGE_DELTA, Level, P_REL_PARTLY, P_REL_TOL, P_STEPS,
+    RO_ABS_TOL, RO_REL_TOL, ro_text,
+};
+use crate::pipeline::{Kind, Outcome, Provenance, StageTime};
+
+/// The page `--check` skips.
+pub const RUN_PAGE: &str = "RUN.md";
+/// The results page.
+pub const PAGE: &str = "REPRODUCTION.md";
+/// The README's results block starts with this line …
+pub const README_BEGIN: &str = "<!-- results: written by `cargo xtask reproduce`, do not edit -->";
+/// … and ends with this one.
+pub const README_END: &str = "<!-- end of results -->";
+
+/// The scenario of the ground-track figure (as `evaluate`).
+const TRACK_SCENARIO: &str = "s-curve";
+/// Frames between footprints in it.
+const TRACK_EVERY: u32 = 40;
+/// The rendering rate assumed for a UE simulator step (frames per second). The paper gives
+/// no absolute speed; 100 frames/s is generous for a rendered 1024 × 768 scene.
+pub const UE_FPS: f64 = 100.0;
+/// The paper's speed-up of training with the UE-free simulator over the UE one.
+pub const PAPER_SPEEDUP: f64 = 9.0;
+
+/// A table with left-aligned, unpadded cells (for text; numbers use eval's padded tables).
+fn text_table(headers: &[&str], rows: &[Vec<String>]) -> String {
+    let mut s = format!(
+        "| {} |\n|{}\n",
+        headers.join(" | "),
+        "---|".repeat(headers.len())
+    );
+    for r in rows {
+        let cells: Vec<String> = r.iter().map(|c| c.replace('|', "\\|")).collect();
+        let _ = writeln!(s, "| {} |", cells.join(" | "));
+    }
+    s
+}
+
+fn opt(v: Option<f64>, digits: usize) -> String {
+    v.map_or_else(|| "—".into(), |v| format!("{v:.digits$}"))
+}
+
+fn pvalue(p: Option<f64>) -> String {
+    match p {
+        None => "—".into(),
+        Some(0.0) => "< 1e-300".into(),
+        Some(p) => format!("{p:.3e}"),
+    }
+}
+
+fn verdict(l: Level) -> String {
+    match l {
+        Level::Reproduced => "**reproduced**".into(),
+        Level::Partly => "**partly**".into(),
+        Level::NotReproduced => "**not reproduced**".into(),
+    }
+}
+
+/// The dependency versions that decide the numbers, from `Cargo.lock`.
+fn versions(root: &Path) -> Vec<(String, String)> {
+    const NAMES: [&str; 8] = [
+        "candle-core",
+        "candle-nn",
+        "gemm",
+        "rand",
+        "rand_pcg",
+        "rand_distr",
+        "glam",
+        "plotters",
+    ];
+    let Ok(lock) = std::fs::read_to_string(root.join("Cargo.lock")) else {
+        return Vec::new();
+    };
+    let mut found = Vec::new();
+    let mut name: Option<&str> = None;
+    for line in lock.lines() {
+        if let Some(n) = line.strip_prefix("name = ") {
+            name = Some(n.trim_matches('"'));
+        } else if let (Some(v), Some(n)) = (line.strip_prefix("version = "), name.take())
+            && NAMES.contains(&n)
+        {
+            found.push((n.to_string(), v.trim_matches('"').to_string()));
+        }
+    }
+    found.sort();
+    found.dedup();
+    found
+}
+
+fn claims_table(claims: &[Claim], with_why: bool) -> String {
+    let rows: Vec<Vec<String>> = claims
+        .iter()
+        .map(|c| {
+            let mut r = vec![
+                c.source.to_string(),
+                c.claim.clone(),
+                c.paper.clone(),
+                c.ours.clone(),
+                verdict(c.level),
+            ];
+            if with_why {
+                r.push(c.why.clone());
+            }
+            r
+        })
+        .collect();
+    let mut headers = vec!["source", "claim", "paper", "ours", "verdict"];
+    if with_why {
+        headers.push("why");
+    }
+    text_table(&headers, &rows)
+}
+
+fn speed_row() -> Vec<String> {
+    vec![
+        "§3.3, simulator".into(),
+        "the UE-free simulator makes training over 9× faster than the UE one".into(),
+        "> 9× (no absolute figure)".into(),
+        format!("measured per machine: [{RUN_PAGE}]({RUN_PAGE})"),
+        format!("in [{RUN_PAGE}]({RUN_PAGE})"),
+        "Timings differ from run to run, so they stay out of the compared files.".into(),
+    ]
+}
+
+fn rules() -> String {
+    format!(
+        "How the verdicts are computed (from the numbers on this page):\n\n\
+         - Fig. 4, per scenario: PID's mean pixel CLE over PPO's ≥ {FIG4_RATIO} → reproduced, \
+         > 1 → partly, else not. Wilcoxon, per scenario: p < {ALPHA} with the median paired \
+         difference PPO − PID below 0 → reproduced, else not. Cliff's δ of PPO against PID, \
+         per scenario: δ ≤ −{LARGE_DELTA} (large) → reproduced, δ < 0 → partly, else not. \
+         Over the scenarios: all reproduced → reproduced, none reproduced or partly → not, \
+         else partly.\n\
+         - Tables 1 and 2 (pixels, PPO): the paper's groups exactly → reproduced. Table 1: \
+         rectilinear with the smallest mean CLE → partly. Table 2: vibration alone in group 1, \
+         or normal alone in the last group → partly.\n\
+         - Image quality: a mean p̄ within {:.0} % of the paper's → reproduced, within {:.0} % → \
+         partly. PPO: the mean p̄ reaching {IMAGE_QUALITY_TARGET} by frame {P_STEPS} (the \
+         paper's ≈ 40 steps with half again as slack) and staying ≥ {IMAGE_QUALITY_TARGET} \
+         over the last 100 frames → reproduced, one of the two → partly.\n\
+         - Table 3: an Ro within max({RO_ABS_TOL} points, {:.0} % of the paper's) → \
+         reproduced; an outFoV share within {COUNT_TOL_PCT} points of the paper's → \
+         reproduced, outFoV the majority → partly. PPO more robust: a lower total Ro (and a \
+         lower outFoV Ro when both have outFoV runs) → reproduced, equal totals → partly.\n",
+        100.0 * P_REL_TOL,
+        100.0 * P_REL_PARTLY,
+        100.0 * RO_REL_TOL
+    )
+}
+
+fn scenario_table(o: &Outcome) -> String {
+    let rows: Vec<Vec<String>> = o
+        .analysis
+        .rows
+        .iter()
+        .map(|r| {
+            vec![
+                r.scenario.clone(),
+                format!("{} / {}", opt(r.mean_px.0, 2), opt(r.mean_px.1, 2)),
+                format!("{} / {}", opt(r.mean_deg.0, 4), opt(r.mean_deg.1, 4)),
+                opt(r.ratio_px, 2),
+                opt(r.ratio_deg, 2),
+                verdict(r.fig4),
+                r.pairs.to_string(),
+                pvalue(r.p),
+                opt(r.median_diff, 3),
+                verdict(r.wilcoxon),
+                r.delta.map_or("—".into(), |d| format!("{d:+.3}")),
+                verdict(r.cliff),
+            ]
+        })
+        .collect();
+    text_table(
+        &[
+            "scenario",
+            "CLE px PPO / PID",
+            "CLE ° PPO / PID",
+            "PID/PPO px",
+            "PID/PPO °",
+            "Fig. 4",
+            "pairs",
+            "Wilcoxon p (px)",
+            "median PPO − PID (px)",
+            "Wilcoxon",
+            "Cliff's δ (px)",
+            "δ",
+        ],
+        &rows,
+    )
+}
+
+fn ranks_section(o: &Outcome) -> String {
+    let mut s = String::new();
+    for r in &o.analysis.ranks {
+        for (title, result) in [
+            ("Table 1 (motions)", &r.motions),
+            ("Table 2 (disturbance modes)", &r.modes),
+        ] {
+            let _ = write!(s, "\n#### {title}: {}\n\n", r.controller);
+            match result {
+                Ok((px, deg)) => s += &ranks_markdown(px, deg),
+                Err(e) => {
+                    let _ = writeln!(s, "Not ranked: {e}");
+                }
+            }
+        }
+    }
+    s
+}
+
+fn table3_cells(o: &Outcome) -> String {
+    let rows: Vec<Vec<String>> = o
+        .analysis
+        .table3
+        .iter()
+        .map(|c| {
+            vec![
+                if c.method == "Ours" { "PPO" } else { "PID" }.to_string(),
+                c.class.to_string(),
+                match c.paper.1 {
+                    Some(n) => format!("{:.2} % ({n})", c.paper.0),
+                    None => format!("{:.2} %", c.paper.0),
+                },
+                if c.class == "Total" {
+                    opt(c.ours.0, 2) + " %"
+                } else {
+                    ro_text(c.ours.0, c.ours.1)
+                },
+                verdict(c.level),
+            ]
+        })
+        .collect();
+    text_table(&["method", "class", "paper", "ours", "verdict"], &rows)
+}
+
+fn metrics_table(o: &Outcome) -> String {
+    let a = &o.analysis;
+    let n = a.summaries.len().min(3);
+    let rows: Vec<Vec<String>> = a.summaries[0]
+        .iter()
+        .enumerate()
+        .map(|(k, s)| {
+            let of = |f: &dyn Fn(&aerotrack_eval::ScenarioSummary) -> String| {
+                (0..n)
+                    .map(|i| a.summaries[i].get(k).map_or("—".into(), f))
+                    .collect::<Vec<_>>()
+                    .join(" / ")
+            };
+            vec![
+                s.scenario.clone(),
+                of(&|x| format!("{:.2}", x.accumulated_reward)),
+                of(&|x| format!("{:.1}", x.episode_length)),
+                of(&|x| format!("{:.2}", 100.0 * x.success_rate)),
+                of(&|x| opt(x.cle_deg.map(|c| c.mean), 4)),
+                of(&|x| format!("{:.1}", x.mean_zoom)),
+            ]
+        })
+        .collect();
+    let names = a.names[..n].join(" / ");
+    text_table(
+        &[
+            "scenario",
+            &format!("AR ({names})"),
+            "EL",
+            "success %",
+            "CLE ° mean",
+            "zoom",
+        ],
+        &rows,
+    )
+}
+
+fn final_checkpoint(o: &Outcome) -> String {
+    let a = &o.analysis;
+    let Some(k) = a.names.iter().position(|n| n == "ppo-final") else {
+        return match o.ppo.best {
+            Some(b) => format!(
+                "The selected checkpoint is the final one (episode {}).\n",
+                b.episode
+            ),
+            None => "Checkpoint selection is off: `ppo` is the final checkpoint.\n".into(),
+        };
+    };
+    let row = |i: usize| {
+        let s = &a.summaries[i];
+        let m = |f: &dyn Fn(&aerotrack_eval::ScenarioSummary) -> f64| {
+            s.iter().map(f).sum::<f64>() / s.len().max(1) as f64
+        };
+        vec![
+            a.names[i].clone(),
+            format!("{:.2}", m(&|x| x.accumulated_reward)),
+            format!("{:.4}", m(&|x| x.cle_deg.map_or(f64::NAN, |c| c.mean))),
+            format!("{:.4}", a.iq[i].tail_mean),
+            ro_text(a.ro[i].total.ro_pct, a.ro[i].total.runs),
+            format!("{} / {}", a.ro[i].in_fov.runs, a.ro[i].out_fov.runs),
+        ]
+    };
+    let mut s = format!(
+        "`ppo` is the checkpoint at episode {} of {}, the segment end that scored best on \
+         held-out validation episodes (`aerotrack_ppo::run`, as `train_ppo` writes to \
+         `OUT/best`); `ppo-final` is the last one. Means over the seven stability scenarios:\n\n",
+        o.ppo.best.map_or(0, |b| b.episode),
+        o.ppo.episodes
+    );
+    s += &text_table(
+        &[
+            "agent",
+            "AR",
+            "CLE °",
+            "p̄ last 100",
+            "Ro total",
+            "inFoV / outFoV",
+        ],
+        &[row(0), row(k)],
+    );
+    s
+}
+
+fn seeds(o: &Outcome) -> String {
+    let p = o.plan;
+    let t = &o.ppo.config;
+    format!(
+        "| what | seed |\n|---|---|\n\
+         | root (`--seed`) | {} |\n\
+         | SRM data, initialisation and shuffles (`PipelineConfig::new(.., seed)`) | {} |\n\
+         | PPO weights, scenarios, episodes, actions, minibatches (`TrainConfig::seed`) | {} |\n\
+         | checkpoint selection: validation episodes (`quick_eval::VALIDATION_ROOT`) | {:#x} |\n\
+         | evaluation episodes (`EvalConfig::root_seed`, `Scenario::episode_seed`) | {} |\n",
+        p.seed,
+        p.seed,
+        t.seed,
+        aerotrack_ppo::quick_eval::VALIDATION_ROOT,
+        o.runs.config.root_seed
+    )
+}
+
+fn training(o: &Outcome) -> String {
+    let (s, t) = (&o.srm, &o.ppo);
+    let c = &t.config;
+    let mut out = String::new();
+    let _ = writeln!(
+        out,
+        "SRM (§3.2): {} samples, {} epochs; validation MAE {}, training MAE {}; weights {}.\n",
+        s.samples,
+        s.epochs,
+        opt(s.val_mae, 4),
+        opt(s.train_mae, 4),
+        s.weights_hash
+    );
+    let _ = writeln!(out, "![SRM learning curve](srm_learning_curve.svg)\n");
+    let _ = writeln!(
+        out,
+        "PPO (§3.3, Algorithm 1 in its lock-step form, `docs/MODEL.md` §6): {} episodes of at \
+         most {} steps, {} environments, h = {}, lr {} / {} (annealed: {}), {} updates a \
+         point, minibatch {} in chunks of {}, entropy bonus {}; the SRM as the reward's p_t. \
+         {} minibatch updates. Last 100 training episodes: mean return {:.2}, mean p̄ {:.3}. \
+         Run {} (`aerotrack_ppo::run::run_hash`).",
+        t.episodes,
+        c.max_steps,
+        c.envs,
+        c.hidden,
+        c.lr_actor,
+        c.lr_critic,
+        c.anneal_lr,
+        c.updates_per_point,
+        c.minibatch,
+        c.seq_len,
+        c.entropy_coef,
+        t.updates,
+        t.last_return,
+        t.last_p,
+        t.hash
+    );
+    if let Some(b) = t.best {
+        let _ = writeln!(
+            out,
+            "Checkpoint selection: every {} episodes, {} validation episodes each of the \
+             robustness and random scenarios; best mean return {:.3} at episode {}.",
+            c.checkpoint_every, o.plan.sizes.validation_episodes, b.score, b.episode
+        );
+    }
+    let _ = writeln!(out, "\n![PPO learning curve](ppo_learning_curve.svg)");
+    out
+}
+
+/// The results page.
+fn reproduction_page(o: &Outcome) -> String {
+    let p = o.plan;
+    let a = &o.analysis;
+    let cfg = &o.runs.config;
+    let mut s = String::new();
+    let _ = write!(
+        s,
+        "# Reproduction: *Air-to-Ground Active Object Tracking via Reinforcement Learning*\n\n\
+         Written by `cargo xtask reproduce` with {}, root seed {}. Do not edit: rerun it. \
+         `cargo xtask reproduce --check` regenerates every file in this directory and fails \
+         if one would change; [{RUN_PAGE}]({RUN_PAGE}) (run time, machine, the simulator's \
+         measured speed) is not compared.\n\n\
+         Controllers: `ppo` is the paper's agent trained here ({} episodes; the checkpoint \
+         chosen on held-out validation episodes, see Additions), `pid` the paper's PID \
+         baseline (`PidGains::paper()`: the printed magnitudes, zoom held at 50×), \
+         `ground-truth` an upper bound that aims at the true centroid and zooms to 400×. \
+         Protocols (`aerotrack-eval`, `docs/EVAL.md`): {} episodes per stability scenario, \
+         {} robustness runs, {} steps each; every controller sees the same episodes.\n\n",
+        p.kind.describe(),
+        p.seed,
+        o.ppo.episodes,
+        cfg.stability_episodes,
+        cfg.robustness_runs,
+        cfg.steps
+    );
+    match p.kind {
+        Kind::Quick => {
+            s += "**These are `--quick` results: small sizes for CI, not a reproduction.**\n\n"
+        }
+        Kind::Trial => {
+            s += "**A trial: the agent's training length is not the default, so these are not the reproduction's results.**\n\n"
+        }
+        Kind::Full => {}
+    }
+    s += "## Verdicts\n\n";
+    let mut t = claims_table(&a.claims, true);
+    t += &format!("| {} |\n", speed_row().join(" | "));
+    s += &t;
+    s += "\n";
+    s += &rules();
+    let _ = write!(
+        s,
+        "\n## Stability: Fig. 4, Wilcoxon and Cliff's δ\n\n\
+         CLE on the frames where the controller sees the vehicle, in pixels (the paper's) and \
+         in degrees off the optical axis (comparable across zoom: at 400× a pixel is 8× smaller \
+         an angle than at 50×).\n\n\
+         ![Fig. 4: CLE in pixels per scenario and controller](fig4_cle_px.svg)\n\n\
+         ![CLE in degrees](fig4_cle_deg.svg)\n\n\
+         PPO against PID, paired by (episode, frame) where both see the vehicle:\n\n{}\n\
+         ### All comparisons\n\n",
+        scenario_table(o)
+    );
+    for c in &a.comparisons {
+        s += &c.to_markdown();
+        s += "\n";
+    }
+    s += "\n## Tables 1 and 2: Scott-Knott ESD ranks\n\nRank 1 is the group with the largest \
+          CLE. The paper ranks its own method only.\n";
+    s += &ranks_section(o);
+    let _ = write!(
+        s,
+        "\n## Image quality\n\nMean teacher p̄ (the stand-in for YOLOv4's recognition \
+         probability) per frame over the {} stability episodes.\n\n\
+         ![Mean p̄ per frame](image_quality.svg)\n\n{}",
+        cfg.stability_episodes as usize * aerotrack_sim::STABILITY_SCENARIOS.len(),
+        image_quality_markdown(&a.iq)
+    );
+    let _ = write!(
+        s,
+        "\n## Robustness: Table 3 and Fig. 5\n\n\
+         The signal is cut for frames 100..=119; at frame 120 a run is inFoV when the vehicle \
+         is still in the image. Ro: % of frames 121..=400 with the vehicle out of view.\n\n\
+         ![Fig. 5: Ro per class](fig5_ro.svg)\n\n{}\n{}",
+        table3_cells(o),
+        robustness_markdown(&a.ro)
+    );
+    let _ = write!(
+        s,
+        "\n## Simulator speed\n\n\
+         The paper's UE-free simulator made training over nine times faster than its UE \
+         simulator; it gives no absolute figure. Ours is timed in-process on every run and \
+         recorded with its verdict in [{RUN_PAGE}]({RUN_PAGE}), because timings are not \
+         reproducible bit for bit. The criterion benchmark: `cargo bench -p aerotrack-sim \
+         --bench sim` (`docs/MODEL.md` §1, Speed).\n"
+    );
+    s += "\n## Additions\n\n### The ground-truth upper bound, AR, EL and success rate\n\n\
+          AR: accumulated reward of an episode; EL: the step at which Algorithm 1's r_sum \
+          rule would stop it (400 if never); success: share of frames in view. Means per \
+          episode.\n\n";
+    s += &metrics_table(o);
+    for (i, sum) in a.summaries.iter().enumerate() {
+        let _ = write!(
+            s,
+            "\n#### Stability: {}\n\n{}",
+            a.names[i],
+            stability_markdown(sum)
+        );
+    }
+    s += "\n### The selected and the final checkpoint\n\n";
+    s += &final_checkpoint(o);
+    s += "\n### Training\n\n";
+    s += &training(o);
+    s += "\n### Seeds\n\n";
+    s += &seeds(o);
+    s += "\n### Versions\n\n";
+    let v = versions(&p.root);
+    let _ = writeln!(
+        s,
+        "aerotrack {}; from `Cargo.lock`: {}. The compiler and the machine are in [{RUN_PAGE}]({RUN_PAGE}).",
+        env!("CARGO_PKG_VERSION"),
+        if v.is_empty() {
+            "not found".to_string()
+        } else {
+            v.iter()
+                .map(|(n, v)| format!("{n} {v}"))
+                .collect::<Vec<_>>()
+                .join(", ")
+        }
+    );
+    s += "\n### Files\n\n\
+          | file | content |\n|---|---|\n\
+          | `cle_samples.csv` | every CLE sample of the stability protocol: one row per (scenario, episode, frame ≥ 1), px and ° per controller, empty where it does not see the vehicle |\n\
+          | `stability_episodes.csv` | one row per stability episode and controller: lost share, success, AR, EL, CLE mean and median |\n\
+          | `image_quality.csv` | the mean p̄ curve per controller |\n\
+          | `robustness_runs.csv` | one row per robustness run and controller: class, Ro, misses, f = 0 share |\n\
+          | `ppo_episodes.csv`, `srm_epochs.csv` | the training logs |\n\
+          | `fig4_cle_px.svg`, `fig4_cle_deg.svg`, `image_quality.svg`, `fig5_ro.svg`, `ground_track.svg`, `ppo_learning_curve.svg`, `srm_learning_curve.svg` | the figures |\n\n\
+          Every frame of every episode (27 columns) is one command away: `cargo run --release \
+          --example evaluate -- --controller ppo:DIR --compare pid`.\n";
+    let _ = writeln!(
+        s,
+        "\n![Ground track of the first {TRACK_SCENARIO} episode](ground_track.svg)"
+    );
+    s
+}
+
+fn copy(from: &Path, to: &Path) -> Result<()> {
+    let bytes = std::fs::read(from).with_context(|| format!("cannot read {}", from.display()))?;
+    write_atomic(to, &bytes)?;
+    Ok(())
+}
+
+/// Writes every compared file into the plan's write directory; returns their names.
+pub fn write_results(o: &Outcome) -> Result<Vec<String>> {
+    let dir = &o.plan.write_dir;
+    prepare_output_dir(dir)?;
+    let a = &o.analysis;
+    let st: Vec<&[EpisodeRecord]> = o.runs.stability.iter().take(3).map(Vec::as_slice).collect();
+    let mut names = Vec::new();
+    let mut file = |name: &str| {
+        names.push(name.to_string());
+        dir.join(name)
+    };
+    cle_boxes(&file("fig4_cle_px.svg"), &st, CleUnit::Px)?;
+    cle_boxes(&file("fig4_cle_deg.svg"), &st, CleUnit::Deg)?;
+    let track: Vec<&EpisodeRecord> = st
+        .iter()
+        .filter_map(|r| {
+            r.iter()
+                .find(|e| e.scenario == TRACK_SCENARIO)
+                .or(r.first())
+        })
+        .collect();
+    ground_track(
+        &file("ground_track.svg"),
+        &track,
+        &o.runs.config.base.camera,
+        TRACK_EVERY,
+    )?;
+    image_quality_curves(&file("image_quality.svg"), &a.iq[..3])?;
+    ro_violins(&file("fig5_ro.svg"), &a.ro[..3])?;
+    copy(
+        &o.ppo.dir.join(aerotrack_ppo::checkpoint::CURVE),
+        &file("ppo_learning_curve.svg"),
+    )?;
+    copy(
+        &o.ppo.dir.join(aerotrack_ppo::checkpoint::CSV),
+        &file("ppo_episodes.csv"),
+    )?;
+    copy(
+        &o.srm.dir.join("learning_curve.svg"),
+        &file("srm_learning_curve.svg"),
+    )?;
+    copy(&o.srm.dir.join("epochs.csv"), &file("srm_epochs.csv"))?;
+    let names3: Vec<&str> = a.names.iter().take(3).map(String::as_str).collect();
+    let samples = crate::samples::cle_samples_csv(&names3, &st)?;
+    write_atomic(&file("cle_samples.csv"), samples.as_bytes())?;
+    let all: Vec<EpisodeRecord> = o.runs.stability.iter().flatten().cloned().collect();
+    write_atomic(
+        &file("stability_episodes.csv"),
+        episodes_csv(&all).as_bytes(),
+    )?;
+    write_atomic(
+        &file("image_quality.csv"),
+        image_quality_csv(&a.iq).as_bytes(),
+    )?;
+    write_atomic(
+        &file("robustness_runs.csv"),
+        robustness_runs_csv(&a.ro).as_bytes(),
+    )?;
+    write_atomic(&file(PAGE), reproduction_page(o).as_bytes())?;
+    Ok(names)
+}
+
+fn first_line(path: &str, key: &str) -> Option<String> {
+    let text = std::fs::read_to_string(path).ok()?;
+    text.lines()
+        .find(|l| l.starts_with(key))
+        .and_then(|l| l.split(':').nth(1))
+        .map(|v| v.trim().to_string())
+}
+
+fn command_line(cmd: &str, args: &[&str], dir: &Path) -> Option<String> {
+    let out = std::process::Command::new(cmd)
+        .args(args)
+        .current_dir(dir)
+        .output()
+        .ok()?;
+    out.status
+        .success()
+        .then(|| String::from_utf8_lossy(&out.stdout).trim().to_string())
+}
+
+/// `RUN.md`: what the run cost and where it ran (never compared by `--check`).
+pub fn write_run_page(o: &Outcome, stages: &[StageTime], total: f64) -> Result<()> {
+    let p = o.plan;
+    let mut s = format!(
+        "# Run record\n\nThe machine-dependent facts of the `cargo xtask reproduce` run that \
+         wrote this directory (with {}, seed {}). `--check` does not compare this file.\n\n",
+        p.kind.describe(),
+        p.seed
+    );
+    let mut rows: Vec<Vec<String>> = stages
+        .iter()
+        .enumerate()
+        .map(|(i, t)| {
+            vec![
+                format!("{}. {}", i + 1, t.name),
+                t.detail.clone(),
+                format!("{:.1} s", t.seconds),
+            ]
+        })
+        .collect();
+    rows.push(vec!["total".into(), String::new(), format!("{total:.1} s")]);
+    s += &text_table(&["stage", "what", "wall time"], &rows);
+    let cores = std::thread::available_parallelism().map_or(0, |n| n.get());
+    let commit = command_line("git", &["rev-parse", "--short", "HEAD"], &p.root);
+    let dirty = command_line("git", &["status", "--porcelain"], &p.root).map(|s| !s.is_empty());
+    let _ = write!(
+        s,
+        "\n## Machine\n\n| what | value |\n|---|---|\n\
+         | CPU | {} |\n| logical cores | {cores} |\n| memory | {} |\n| OS | {} {} |\n\
+         | compiler | {} |\n| evaluation threads | {} |\n| network threads | {} |\n\
+         | commit | {}{} |\n| code fingerprint (checkpoint reuse) | {} |\n",
+        first_line("/proc/cpuinfo", "model name").unwrap_or_else(|| "unknown".into()),
+        first_line("/proc/meminfo", "MemTotal").unwrap_or_else(|| "unknown".into()),
+        std::env::consts::OS,
+        std::fs::read_to_string("/proc/sys/kernel/osrelease")
+            .map(|v| v.trim().to_string())
+            .unwrap_or_default(),
+        env!("XTASK_RUSTC_VERSION"),
+        p.threads,
+        o.ppo.config.threads,
+        commit.unwrap_or_else(|| "unknown".into()),
+        if dirty == Some(true) {
+            " (with uncommitted changes)"
+        } else {
+            ""
+        },
+        crate::pipeline::CODE_HASH
+    );
+    let how = |pr: &Provenance| match pr {
+        Provenance::Trained => "trained in this run".to_string(),
+        Provenance::Resumed(k) => format!("resumed after {k} episodes"),
+        Provenance::Reused => "reused from an earlier run".to_string(),
+    };
+    let _ = write!(
+        s,
+        "\nSRM: {} ({}). PPO: {} ({}).\n",
+        how(&o.srm.provenance),
+        p.show(&o.srm.dir),
+        how(&o.ppo.provenance),
+        p.show(&o.ppo.dir)
+    );
+    let sp = &o.speed;
+    let median = sp.median();
+    let per_s = 1e9 / median;
+    let ratio = per_s / UE_FPS;
+    let level = if ratio >= PAPER_SPEEDUP {
+        Level::Partly
+    } else {
+        Level::NotReproduced
+    };
+    let _ = write!(
+        s,
+        "\n## Simulator speed\n\n\
+         An in-process timing of `Env::step` (random scenario, teacher p̄ included, one \
+         thread, a fixed cycle of actions): {} repetitions of {} steps, median {median:.0} ns \
+         a step (range {:.0}–{:.0} ns), {:.2} M steps/s. This is a short timing, not a \
+         benchmark: `cargo bench -p aerotrack-sim --bench sim` gives the criterion figure.\n\n\
+         | claim | paper | ours | verdict |\n|---|---|---|---|\n\
+         | the UE-free simulator makes training over 9× faster than the UE one | > {PAPER_SPEEDUP}× | {:.0}× the {UE_FPS} frames/s assumed for a rendered UE step | {} |\n\n\
+         Why: the paper's UE simulator is not available, so its {PAPER_SPEEDUP}× cannot be \
+         checked; against an assumed {UE_FPS} rendered frames/s ours steps {:.0}× faster, \
+         which {} the claim in kind.\n",
+        sp.ns_per_step.len(),
+        sp.steps,
+        sp.ns_per_step.first().copied().unwrap_or(f64::NAN),
+        sp.ns_per_step.last().copied().unwrap_or(f64::NAN),
+        per_s / 1e6,
+        ratio,
+        verdict(level),
+        ratio,
+        if level == Level::Partly {
+            "supports"
+        } else {
+            "does not support"
+        }
+    );
+    if let Some(t) = stages.iter().find(|t| t.name == "PPO agent")
+        && o.ppo.provenance != Provenance::Reused
+    {
+        let _ = write!(
+            s,
+            "\nTraining took {:.0} s for {} simulator steps; at {UE_FPS} frames/s the steps \
+             alone would take {:.0} s.\n",
+            t.seconds,
+            o.ppo.steps,
+            o.ppo.steps as f64 / UE_FPS
+        );
+    }
+    write_atomic(&p.write_dir.join(RUN_PAGE), s.as_bytes())?;
+    Ok(())
+}
+
+/// The README's results block (the summary table and Fig. 4), markers included.
+pub fn readme_block(o: &Outcome) -> String {
+    let claims: Vec<Vec<String>> = o
+        .analysis
+        .claims
+        .iter()
+        .map(|c| {
+            vec![
+                c.source.to_string(),
+                c.claim.clone(),
+                c.paper.clone(),
+                c.ours.clone(),
+                verdict(c.level),
+            ]
+        })
+        .collect();
+    format!(
+        "{README_BEGIN}\n\
+         Every claim of the paper beside ours, from `cargo xtask reproduce` (seed {}; PPO \
+         trained {} episodes, {} episodes per stability scenario, {} robustness runs). Why \
+         each verdict, the rules, every table and figure: \
+         [docs/results/{PAGE}](docs/results/{PAGE}); run time and the simulator's speed: \
+         [docs/results/{RUN_PAGE}](docs/results/{RUN_PAGE}).\n\n{}\n\
+         ![Fig. 4: CLE in pixels per scenario, PPO, PID and ground truth](docs/results/fig4_cle_px.svg)\n\
+         {README_END}",
+        o.plan.seed,
+        o.ppo.episodes,
+        o.runs.config.stability_episodes,
+        o.runs.config.robustness_runs,
+        text_table(&["source", "claim", "paper", "ours", "verdict"], &claims)
+    )
+}
+
+/// Replaces the README's results block with `block`.
+pub fn update_readme(path: &Path, block: &str) -> Result<()> {
+    let text =
+        std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
+    let Some(old) = crate::check::readme_block_of(&text) else {
+        anyhow::bail!(
+            "{} has no results block: add the lines {README_BEGIN} and {README_END} where it \
+             should go",
+            path.display()
+        );
+    };
+    let new = text.replacen(old, block, 1);
+    if new != text {
+        write_atomic(path, new.as_bytes())?;
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn versions_come_from_the_lock_file() {
+        let v = versions(&crate::pipeline::workspace_root());
+        assert!(v.iter().any(|(n, _)| n == "candle-core"), "{v:?}");
+    }
+
+    #[test]
+    fn the_readme_block_is_replaced_between_its_markers() {
+        let dir = std::env::temp_dir().join(format!("xtask-readme-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("README.md");
+        std::fs::write(
+            &path,
+            format!("# t\n\n{README_BEGIN}\nold\n{README_END}\n\nrest\n"),
+        )
+        .unwrap();
+        let block = format!("{README_BEGIN}\nnew | table\n{README_END}");
+        update_readme(&path, &block).unwrap();
+        let text = std::fs::read_to_string(&path).unwrap();
+        assert_eq!(text, format!("# t\n\n{block}\n\nrest\n"));
+        std::fs::write(&path, "no markers\n").unwrap();
+        assert!(update_readme(&path, &block).is_err());
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    #[test]
+    fn text_tables_escape_pipes() {
+        let t = text_table(&["a", "b"], &[vec!["x|y".into(), "z".into()]]);
+        assert_eq!(t, "| a | b |\n|---|---|\n| x\\|y | z |\n");
+    }
+}
