@@ -13,7 +13,7 @@ use std::process::ExitCode;
 
 use aerotrack_eval::table::markdown_table;
 use aerotrack_eval::{EvalConfig, image_quality, no_progress, run_scenarios, summarize};
-use aerotrack_examples::{controller_factory, one_thread_for_candle, parse_args, usage_error};
+use aerotrack_examples::{controller_factory, parse_args, usage_error};
 use aerotrack_ppo::{PpoController, RewardModel, TrainConfig, Trainer};
 use aerotrack_sim::{Controller, Scenario};
 use clap::Parser;
@@ -65,7 +65,7 @@ fn agent(dir: Option<PathBuf>) -> Result<(PpoController, String), String> {
 }
 
 fn main() -> ExitCode {
-    if let Some(code) = one_thread_for_candle() {
+    if let Some(code) = aerotrack_ppo::runtime::single_threaded_candle() {
         return code;
     }
     let args: Args = parse_args();

@@ -11,9 +11,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 use std::time::Instant;
 
-use aerotrack_examples::{
-    controller_by_name, one_thread_for_candle, parse_args, progress_bar, usage_error,
-};
+use aerotrack_examples::{controller_by_name, parse_args, progress_bar, usage_error};
 use aerotrack_ppo::run::{self, SrmSource};
 use aerotrack_ppo::{PpoController, PpoError, TrainConfig, Trainer, checkpoint};
 use aerotrack_sim::{Controller, SimConfig};
@@ -55,7 +53,7 @@ struct Args {
 }
 
 fn main() -> ExitCode {
-    if let Some(code) = one_thread_for_candle() {
+    if let Some(code) = aerotrack_ppo::runtime::single_threaded_candle() {
         return code;
     }
     let args: Args = parse_args();

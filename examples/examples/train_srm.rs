@@ -6,7 +6,7 @@
 
 use std::process::ExitCode;
 
-use aerotrack_examples::{one_thread_for_candle, parse_args, usage_error};
+use aerotrack_examples::{parse_args, usage_error};
 use aerotrack_recognition::{EpochLog, PipelineConfig, SrmError, pipeline};
 use clap::Parser;
 
@@ -31,7 +31,7 @@ struct Args {
 }
 
 fn main() -> ExitCode {
-    if let Some(code) = one_thread_for_candle() {
+    if let Some(code) = aerotrack_ppo::runtime::single_threaded_candle() {
         return code;
     }
     let args: Args = parse_args();

@@ -103,26 +103,6 @@ pub fn progress_bar(len: u64, message: &str, unit: &str) -> indicatif::ProgressB
     bar
 }
 
-/// The one place that sets up threads for candle (DESIGN §6): candle's CPU matmuls read
-/// `RAYON_NUM_THREADS` and otherwise use every core, which on these small networks is
-/// ≈ 1.7–2.5× slower for the same bits. Setting the variable in-process is `unsafe` in
-/// Rust 2024, so when it is unset this re-runs the current binary with
-/// `RAYON_NUM_THREADS=1` and returns its exit code; `None` means "carry on, already set".
-pub fn one_thread_for_candle() -> Option<ExitCode> {
-    if std::env::var_os("RAYON_NUM_THREADS").is_some() {
-        return None;
-    }
-    let exe = std::env::current_exe().ok()?;
-    let status = std::process::Command::new(exe)
-        .args(std::env::args_os().skip(1))
-        .env("RAYON_NUM_THREADS", "1")
-        .status()
-        .ok()?;
-    Some(ExitCode::from(
-        u8::try_from(status.code().unwrap_or(1)).unwrap_or(1),
-    ))
-}
-
 /// The world of a run: the defaults or a TOML file, the sensor (`default` or `ideal`) and a
 /// built-in scenario on top; errors name what was wrong.
 pub fn world(

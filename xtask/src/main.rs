@@ -16,7 +16,7 @@ mod samples;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-use aerotrack_examples::{one_thread_for_candle, parse_args, usage_error};
+use aerotrack_examples::{parse_args, usage_error};
 use clap::{Parser, Subcommand};
 
 #[derive(Parser)]
@@ -68,7 +68,7 @@ pub struct ReproduceArgs {
 }
 
 fn main() -> ExitCode {
-    if let Some(code) = one_thread_for_candle() {
+    if let Some(code) = aerotrack_ppo::runtime::single_threaded_candle() {
         return code;
     }
     let cli: Cli = parse_args();

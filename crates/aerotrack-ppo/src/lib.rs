@@ -58,6 +58,7 @@ pub mod plot;
 pub mod ppo;
 pub mod quick_eval;
 pub mod run;
+pub mod runtime;
 pub mod train;
 pub mod update;
 

@@ -43,9 +43,23 @@ pub fn avx2_fma() -> bool {
     }
 }
 
-/// Defines an elementwise kernel once and runs it compiled for AVX2 when the CPU has it,
-/// else for the baseline target. The arithmetic is the same in both builds (no fused
-/// multiply-add is written and the compiler adds none), only the vector width changes.
+/// Whether the CPU has AVX-512F (checked once).
+pub fn avx512() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    {
+        static HAS: std::sync::OnceLock<bool> = std::sync::OnceLock::new();
+        *HAS.get_or_init(|| std::arch::is_x86_feature_detected!("avx512f"))
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        false
+    }
+}
+
+/// Defines an elementwise kernel once and runs it compiled for AVX-512 or AVX2 when the
+/// CPU has them (the widest first), else for the baseline target. The arithmetic is the
+/// same in every build (no fused multiply-add is written and the compiler adds none), only
+/// the vector width changes.
 macro_rules! dispatched {
     ($(#[$m:meta])* fn $name:ident($($arg:ident: $ty:ty),* $(,)?) $body:block) => {
         $(#[$m])*
@@ -59,6 +73,21 @@ macro_rules! dispatched {
             #[allow(clippy::too_many_arguments)]
             fn fast($($arg: $ty),*) {
                 body($($arg),*)
+            }
+            #[cfg(target_arch = "x86_64")]
+            #[target_feature(enable = "avx512f")]
+            #[allow(clippy::too_many_arguments)]
+            fn wide($($arg: $ty),*) {
+                body($($arg),*)
+            }
+            #[cfg(target_arch = "x86_64")]
+            if avx512() {
+                // SAFETY: the CPU reported AVX-512F, which is all `wide` requires.
+                #[allow(unsafe_code)]
+                unsafe {
+                    wide($($arg),*)
+                };
+                return;
             }
             #[cfg(target_arch = "x86_64")]
             if avx2_fma() {
