@@ -25,7 +25,31 @@ pub struct FrozenNet {
     bhh: Vec<f32>,
     wht: Vec<f32>,
     bh: Vec<f32>,
-    simd: bool,
+    simd: Simd,
+}
+
+/// Which build of the frozen step this CPU runs.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Simd {
+    None,
+    Avx2,
+    Avx512,
+}
+
+impl Simd {
+    fn detect() -> Self {
+        #[cfg(target_arch = "x86_64")]
+        {
+            if simd_available() {
+                return if std::arch::is_x86_feature_detected!("avx512f") {
+                    Simd::Avx512
+                } else {
+                    Simd::Avx2
+                };
+            }
+        }
+        Simd::None
+    }
 }
 
 /// Working memory for [`FrozenNet::step`] (and for [`FrozenPolicy::step_batch`] up to its
@@ -105,7 +129,7 @@ fn pack(wt: &[f32], ni: usize, no: usize) -> Vec<f32> {
 /// panel at once, so that eight independent accumulators hide the multiply-add latency;
 /// blocks of four rows share each weight load 16 outputs at a time.
 #[inline(always)]
-fn affine_batch(
+fn affine_batch<const WIDE: bool>(
     x: &[f32],
     ni: usize,
     packed: &[f32],
@@ -116,17 +140,17 @@ fn affine_batch(
 ) {
     let mut r = 0;
     while r + 4 <= batch {
-        affine_rows::<4>(&x[r * ni..], ni, packed, b, &mut y[r * no..], no);
+        affine_rows::<4, WIDE>(&x[r * ni..], ni, packed, b, &mut y[r * no..], no);
         r += 4;
     }
     while r < batch {
-        affine_rows::<1>(&x[r * ni..], ni, packed, b, &mut y[r * no..], no);
+        affine_rows::<1, WIDE>(&x[r * ni..], ni, packed, b, &mut y[r * no..], no);
         r += 1;
     }
 }
 
 #[inline(always)]
-fn affine_rows<const R: usize>(
+fn affine_rows<const R: usize, const WIDE: bool>(
     x: &[f32],
     ni: usize,
     packed: &[f32],
@@ -140,6 +164,8 @@ fn affine_rows<const R: usize>(
             let panel = &packed[start..start + ni * w];
             match (R, w) {
                 (1, 64) => affine_block::<R, 64>(x, ni, panel, 64, 0, b, y, no, j),
+                // 16 zmm accumulators with AVX-512
+                (_, 64) if WIDE => affine_block::<R, 64>(x, ni, panel, 64, 0, b, y, no, j),
                 (_, 64) => {
                     for sub in 0..4 {
                         affine_block::<R, 16>(x, ni, panel, 64, 16 * sub, b, y, no, j + 16 * sub)
@@ -273,7 +299,7 @@ impl FrozenNet {
             bhh: v[7].clone(),
             wht: pack(&transpose(&v[8], out, h), h, out),
             bh: v[9].clone(),
-            simd: simd_available(),
+            simd: Simd::detect(),
         })
     }
 
@@ -288,42 +314,19 @@ impl FrozenNet {
     }
 
     /// One step: reads `obs` and the hidden state `h` (updated in place), writes the head's
-    /// output to `out` (`self.out()` values). Runs the AVX2/FMA build of the same code when
-    /// the CPU has it: the arithmetic per element is the same (exactly rounded fused
-    /// multiply-adds in both, no
-    /// reassociation), so both give the same bits.
+    /// output to `out` (`self.out()` values): [`FrozenNet::step_batch`] with one sample.
     pub fn step(&self, obs: &[f32; OBS_DIM], h: &mut [f32], s: &mut Scratch, out: &mut [f32]) {
-        #[cfg(target_arch = "x86_64")]
-        if self.simd {
-            // SAFETY: `simd` is true only when the CPU reported AVX2 and FMA at construction
-            // (`simd_available`), which is all `step_avx2`'s target feature requires.
-            #[allow(unsafe_code)]
-            unsafe {
-                self.step_avx2(obs, h, s, out)
-            };
-            return;
-        }
-        self.step_body(obs, h, s, out)
-    }
-
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx2,fma")]
-    fn step_avx2(&self, obs: &[f32; OBS_DIM], h: &mut [f32], s: &mut Scratch, out: &mut [f32]) {
-        self.step_body(obs, h, s, out)
-    }
-
-    /// The body of [`FrozenNet::step`], compiled for the baseline CPU and for AVX2/FMA:
-    /// the batched body with one sample.
-    #[inline(always)]
-    fn step_body(&self, obs: &[f32; OBS_DIM], h: &mut [f32], s: &mut Scratch, out: &mut [f32]) {
-        self.step_batch_body(std::slice::from_ref(obs), h, s, out)
+        self.step_batch(std::slice::from_ref(obs), h, s, out)
     }
 }
 
 impl FrozenNet {
     /// [`FrozenNet::step`] for `obs.len()` samples at once (≤ the scratch's batch): `h` holds
     /// their hidden states row by row (updated), `out` their head outputs row by row. Gives
-    /// bitwise the results of one `step` per sample.
+    /// bitwise the results of one `step` per sample. Runs the AVX-512 or AVX2/FMA build of
+    /// the same code when the CPU has it: the arithmetic per element is the same in every
+    /// build (exactly rounded fused multiply-adds, no reassociation), so all give the same
+    /// bits; AVX-512 only widens the register blocks.
     pub fn step_batch(
         &self,
         obs: &[[f32; OBS_DIM]],
@@ -332,15 +335,27 @@ impl FrozenNet {
         out: &mut [f32],
     ) {
         #[cfg(target_arch = "x86_64")]
-        if self.simd {
-            // SAFETY: as in `step`: `simd` means the CPU reported AVX2 and FMA.
-            #[allow(unsafe_code)]
-            unsafe {
-                self.step_batch_avx2(obs, h, s, out)
-            };
-            return;
+        match self.simd {
+            Simd::Avx512 => {
+                // SAFETY: `Avx512` is set only when the CPU reported AVX-512F, AVX2 and FMA
+                // at construction (`Simd::detect`), all `step_batch_avx512` requires.
+                #[allow(unsafe_code)]
+                unsafe {
+                    self.step_batch_avx512(obs, h, s, out)
+                };
+                return;
+            }
+            Simd::Avx2 => {
+                // SAFETY: `Avx2` is set only when the CPU reported AVX2 and FMA.
+                #[allow(unsafe_code)]
+                unsafe {
+                    self.step_batch_avx2(obs, h, s, out)
+                };
+                return;
+            }
+            Simd::None => {}
         }
-        self.step_batch_body(obs, h, s, out)
+        self.step_batch_body::<false>(obs, h, s, out)
     }
 
     #[cfg(target_arch = "x86_64")]
@@ -352,12 +367,24 @@ impl FrozenNet {
         s: &mut Scratch,
         out: &mut [f32],
     ) {
-        self.step_batch_body(obs, h, s, out)
+        self.step_batch_body::<false>(obs, h, s, out)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx512f,avx2,fma")]
+    fn step_batch_avx512(
+        &self,
+        obs: &[[f32; OBS_DIM]],
+        h: &mut [f32],
+        s: &mut Scratch,
+        out: &mut [f32],
+    ) {
+        self.step_batch_body::<true>(obs, h, s, out)
     }
 
     #[allow(clippy::needless_range_loop)]
     #[inline(always)]
-    fn step_batch_body(
+    fn step_batch_body<const WIDE: bool>(
         &self,
         obs: &[[f32; OBS_DIM]],
         h: &mut [f32],
@@ -372,13 +399,13 @@ impl FrozenNet {
             s.batch
         );
         let x = obs.as_flattened();
-        affine_batch(x, OBS_DIM, &self.w1t, &self.b1, &mut s.a1, n, bsz);
-        affine_batch(&s.a1, n, &self.w2t, &self.b2, &mut s.a2, n, bsz);
+        affine_batch::<WIDE>(x, OBS_DIM, &self.w1t, &self.b1, &mut s.a1, n, bsz);
+        affine_batch::<WIDE>(&s.a1, n, &self.w2t, &self.b2, &mut s.a2, n, bsz);
         for v in s.a2[..bsz * n].iter_mut() {
             *v = mish_f32(*v);
         }
-        affine_batch(&s.a2, n, &self.wiht, &self.bih, &mut s.gi, 3 * n, bsz);
-        affine_batch(h, n, &self.whht, &self.bhh, &mut s.gh, 3 * n, bsz);
+        affine_batch::<WIDE>(&s.a2, n, &self.wiht, &self.bih, &mut s.gi, 3 * n, bsz);
+        affine_batch::<WIDE>(h, n, &self.whht, &self.bhh, &mut s.gh, 3 * n, bsz);
         for r in 0..bsz {
             let gi = &s.gi[r * 3 * n..(r + 1) * 3 * n];
             let gh = &s.gh[r * 3 * n..(r + 1) * 3 * n];
@@ -394,7 +421,7 @@ impl FrozenNet {
                 m[j] = mish_f32(hr[j]);
             }
         }
-        affine_batch(&s.m, n, &self.wht, &self.bh, out, self.out, bsz);
+        affine_batch::<WIDE>(&s.m, n, &self.wht, &self.bh, out, self.out, bsz);
     }
 }
 
