@@ -27,7 +27,8 @@ pub struct EvalConfig {
     /// Steps per episode after the reset frame (the paper: 400). Evaluation episodes always
     /// run all of them: the r_sum early stop belongs to training.
     pub steps: u32,
-    /// Worker threads; `None` uses rayon's global pool. Results do not depend on it.
+    /// Worker threads; `None` is one per core (always a pool of its own, whatever
+    /// `RAYON_NUM_THREADS` says). Results do not depend on it.
     pub threads: Option<usize>,
 }
 

@@ -64,17 +64,19 @@ pub fn run_scenarios(
             })
             .collect::<Result<Vec<_>>>()
     };
-    match config.threads {
-        None => work(),
-        Some(threads) => rayon::ThreadPoolBuilder::new()
-            .num_threads(threads)
-            .build()
-            .map_err(|e| EvalError::ThreadPool {
-                threads,
-                message: e.to_string(),
-            })?
-            .install(work),
-    }
+    // our own pool either way, so `RAYON_NUM_THREADS` (set to 1 for candle's sake,
+    // `aerotrack_ppo::runtime`) never limits the evaluation
+    let threads = config
+        .threads
+        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .map_err(|e| EvalError::ThreadPool {
+            threads,
+            message: e.to_string(),
+        })?
+        .install(work)
 }
 
 /// The stability protocol (§4.2): [`EvalConfig::stability_episodes`] episodes of each of the

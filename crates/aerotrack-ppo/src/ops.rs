@@ -227,6 +227,41 @@ fn tanh_f32(x: f32) -> f32 {
     1.0 - 2.0 / (exp(2.0 * x) + 1.0)
 }
 
+// ------------------------------------------------------------------------ scratch pool
+
+thread_local! {
+    /// Buffers of this thread's earlier backward passes, for reuse.
+    static POOL: std::cell::RefCell<Vec<Vec<f32>>> = const { std::cell::RefCell::new(Vec::new()) };
+}
+
+/// A buffer of `n` values for the caller to overwrite whole: a recycled one when the pool
+/// has one large enough (its old values are left in place), else a fresh zeroed one.
+fn scratch(n: usize) -> Vec<f32> {
+    let reused = POOL.with(|p| {
+        let mut p = p.borrow_mut();
+        let i = p.iter().position(|v| v.capacity() >= n)?;
+        Some(p.swap_remove(i))
+    });
+    match reused {
+        Some(mut v) => {
+            v.truncate(n);
+            v.resize(n, 0.0);
+            v
+        }
+        None => vec![0.0; n],
+    }
+}
+
+/// Returns a buffer to this thread's pool (which keeps at most eight).
+fn recycle(v: Vec<f32>) {
+    POOL.with(|p| {
+        let mut p = p.borrow_mut();
+        if p.len() < 8 {
+            p.push(v);
+        }
+    });
+}
+
 // ------------------------------------------------------------------------------- linear
 
 struct Linear;
@@ -553,8 +588,9 @@ impl CustomOp3 for GruLayer {
             wih,
             (1, k),
         );
-        let mut hs = vec![0.0f32; b * l * h];
-        let mut saved = vec![0.0f32; b * l * 4 * h];
+        // both written whole below
+        let mut hs = scratch(b * l * h);
+        let mut saved = scratch(b * l * 4 * h);
         let mut gh = vec![0.0f32; b * 3 * h];
         for t in 0..l {
             for row in gh.chunks_exact_mut(3 * h) {
@@ -614,25 +650,40 @@ impl CustomOp3 for GruLayer {
     ) -> CResult<(Option<Tensor>, Option<Tensor>, Option<Tensor>)> {
         let (b, l, k) = x.dims3()?;
         let h = self.hidden;
-        let saved = self.lock()?;
+        // taken out of the op, to be recycled at the end (a second backward pass through
+        // the same graph is an error)
+        let saved = std::mem::take(&mut *self.lock()?);
         if saved.len() != b * l * 4 * h {
-            bail!("gru: backward without a forward");
+            bail!("gru: backward without a forward, or a second backward through the same graph");
         }
-        let h0 = with_data(h0, "gru h0", <[f32]>::to_vec)?;
-        let hs = with_data(res, "gru output", <[f32]>::to_vec)?;
-        let gout = with_data(grad, "gru grad", <[f32]>::to_vec)?;
-        let p = with_data(params, "gru parameters", <[f32]>::to_vec)?;
-        let xv = with_data(x, "gru x", <[f32]>::to_vec)?;
-        let (wih, _, whh, _) = self.split(&p, k);
-        // h_{t−1} of every (sequence, step), row-major (B·L, h)
-        let mut hprev = vec![0.0f32; b * l * h];
+        // read the inputs in place: hold their storages for the whole backward pass
+        let held = [
+            h0.contiguous()?,
+            res.contiguous()?,
+            grad.contiguous()?,
+            params.contiguous()?,
+            x.contiguous()?,
+        ];
+        let guards: Vec<_> = held.iter().map(Tensor::storage_and_layout).collect();
+        let mut data: Vec<&[f32]> = Vec::with_capacity(guards.len());
+        for (st, l) in &guards {
+            match &**st {
+                Storage::Cpu(cs) => data.push(slice(cs, l, "gru backward")?),
+                _ => bail!("gru: runs on the CPU only"),
+            }
+        }
+        let (h0, hs, gout, p, xv) = (data[0], data[1], data[2], data[3], data[4]);
+        let (wih, _, whh, _) = self.split(p, k);
+        // h_{t−1} of every (sequence, step), row-major (B·L, h); it and the two gate
+        // gradients below are written whole, so they come from the scratch pool unzeroed
+        let mut hprev = scratch(b * l * h);
         for s in 0..b {
             hprev[s * l * h..(s * l + 1) * h].copy_from_slice(&h0[s * h..(s + 1) * h]);
             hprev[(s * l + 1) * h..(s + 1) * l * h]
                 .copy_from_slice(&hs[s * l * h..((s + 1) * l - 1) * h]);
         }
-        let mut dgi = vec![0.0f32; b * l * 3 * h];
-        let mut dgh = vec![0.0f32; b * l * 3 * h];
+        let mut dgi = scratch(b * l * 3 * h);
+        let mut dgh = scratch(b * l * 3 * h);
         let mut carry = vec![0.0f32; b * h];
         for t in (0..l).rev() {
             for s in 0..b {
@@ -666,7 +717,7 @@ impl CustomOp3 for GruLayer {
             let (dbih, rest) = rest.split_at_mut(3 * h);
             let (dwhh, dbhh) = rest.split_at_mut(3 * h * h);
             // dW_ih = dgiᵀ·x, dW_hh = dghᵀ·h_prev, the biases the column sums
-            sgemm((3 * h, k, n), dwih, k, false, &dgi, (1, 3 * h), &xv, (k, 1));
+            sgemm((3 * h, k, n), dwih, k, false, &dgi, (1, 3 * h), xv, (k, 1));
             sgemm(
                 (3 * h, h, n),
                 dwhh,
@@ -696,6 +747,9 @@ impl CustomOp3 for GruLayer {
             wih,
             (k, 1),
         );
+        for v in [hprev, dgi, dgh, saved] {
+            recycle(v);
+        }
         Ok((
             Some(tensor(dx, &[b, l, k])?),
             Some(tensor(carry, &[b, h])?),

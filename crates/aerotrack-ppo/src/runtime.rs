@@ -7,15 +7,18 @@
 //!   `mimalloc` feature this crate installs mimalloc as the global allocator of every
 //!   program that links it (examples, `cargo xtask`, tests, benches). Build with
 //!   `--no-default-features` to keep the system allocator.
-//! - **candle's elementwise pool.** candle runs elementwise ops on tensors of 64 Ki
-//!   elements or more on a spinning pool of `CANDLE_NUM_THREADS` threads (default: the
-//!   physical cores). At our sizes that costs more than it gains (17 % of a GRU train step
-//!   went to the pool's barrier), and the two threads of an update (actor and critic)
-//!   would queue on it. `.cargo/config.toml` sets `CANDLE_NUM_THREADS=1` for everything
-//!   cargo runs; a binary started directly calls [`single_threaded_candle`] first.
-//! - **Matrix products.** The ops call `gemm` on the calling thread
-//!   ([`crate::ops::sgemm`]), never candle's rayon pool, so `RAYON_NUM_THREADS` does not
-//!   matter to the networks.
+//! - **candle's thread pools.** candle runs elementwise ops on tensors of 64 Ki elements
+//!   or more on a spinning pool of `CANDLE_NUM_THREADS` threads, and its own matrix
+//!   products on `RAYON_NUM_THREADS` threads (both default to the physical cores). At our
+//!   sizes both cost more than they gain: 17 % of a GRU train step went to the
+//!   elementwise pool's barrier, the two threads of an update (actor and critic) would
+//!   queue on it, and the SRM's training (plain candle layers) is 2× slower on two matmul
+//!   threads. `.cargo/config.toml` sets both variables to 1 for everything cargo runs; a
+//!   binary started directly calls [`single_threaded_candle`] first. Our own parallel
+//!   work never reads them: evaluation sizes its own pool, `VecEnv` and the update keep
+//!   their own threads.
+//! - **Matrix products of the networks.** The ops call `gemm` on the calling thread
+//!   ([`crate::ops::sgemm`]), never a pool.
 //! - **Parallelism we do want.** An update steps the actor and the critic on two threads
 //!   ([`crate::TrainConfig::threads`]); evaluation and `VecEnv` keep their own threads.
 //!   None of it changes a result bit.
@@ -26,29 +29,38 @@ use std::process::ExitCode;
 #[global_allocator]
 static GLOBAL: mimalloc::MiMalloc = mimalloc::MiMalloc;
 
-/// The variable that sizes candle's elementwise pool.
-pub const CANDLE_THREADS_VAR: &str = "CANDLE_NUM_THREADS";
+/// The variables that size candle's elementwise pool and its matrix-product threads.
+pub const CANDLE_THREAD_VARS: [&str; 2] = ["CANDLE_NUM_THREADS", "RAYON_NUM_THREADS"];
 
-/// Whether candle's elementwise pool is off (`CANDLE_NUM_THREADS=1`) in this process.
+/// Whether both of candle's pools are single-threaded in this process.
 pub fn candle_is_single_threaded() -> bool {
-    std::env::var(CANDLE_THREADS_VAR).is_ok_and(|v| v.trim() == "1")
+    CANDLE_THREAD_VARS
+        .iter()
+        .all(|v| std::env::var(v).is_ok_and(|x| x.trim() == "1"))
 }
 
-/// Call first in `main`: when `CANDLE_NUM_THREADS` is unset, runs this program again with
-/// it set to 1 and returns the child's exit code (the caller returns it); otherwise, or if
-/// the program cannot be re-run, returns `None` and the caller goes on. A child process is
-/// the sound way: changing the environment of a running process is not, once any thread
-/// may read it. An explicit value, 1 or not, is respected.
+/// Call first in `main`: when either variable of [`CANDLE_THREAD_VARS`] is unset, runs
+/// this program again with the unset ones at 1 and returns the child's exit code (the
+/// caller returns it); otherwise, or if the program cannot be re-run, returns `None` and
+/// the caller goes on. A child process is the sound way: changing the environment of a
+/// running process is not, once any thread may read it. An explicit value, 1 or not, is
+/// respected.
 pub fn single_threaded_candle() -> Option<ExitCode> {
-    if std::env::var_os(CANDLE_THREADS_VAR).is_some() {
+    let unset: Vec<&str> = CANDLE_THREAD_VARS
+        .iter()
+        .copied()
+        .filter(|v| std::env::var_os(v).is_none())
+        .collect();
+    if unset.is_empty() {
         return None;
     }
     let exe = std::env::current_exe().ok()?;
-    let status = std::process::Command::new(exe)
-        .args(std::env::args_os().skip(1))
-        .env(CANDLE_THREADS_VAR, "1")
-        .status()
-        .ok()?;
+    let mut cmd = std::process::Command::new(exe);
+    cmd.args(std::env::args_os().skip(1));
+    for v in unset {
+        cmd.env(v, "1");
+    }
+    let status = cmd.status().ok()?;
     Some(ExitCode::from(
         u8::try_from(status.code().unwrap_or(1)).unwrap_or(1),
     ))
