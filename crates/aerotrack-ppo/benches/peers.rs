@@ -1,12 +1,13 @@
 //! The work of `../shared/bench/bench_torch.py`, case by case, done with aerotrack's
 //! candle ops, so that each PyTorch figure has our figure for the same work beside it
 //! (docs/PERFORMANCE.md): the 5-128-128-20 tanh MLP train step and forward, GRU sequence
-//! train steps, and the MultiDiscrete 4×5 PPO loss step. Shapes, losses and optimiser
+//! train steps, and the MultiDiscrete 4×5 PPO loss step and action selection. Shapes, losses and optimiser
 //! settings follow the Python script; the weights are our seeded draws.
 
 #![allow(missing_docs)] // criterion_group! generates undocumented items
 
 use aerotrack_ppo::adam::Adam;
+use aerotrack_ppo::frozen::{choose, log_prob_of, log_softmax_heads};
 use aerotrack_ppo::ops;
 use candle_core::{Device, Tensor, Var};
 use criterion::{Criterion, criterion_group, criterion_main};
@@ -177,6 +178,28 @@ fn benches(c: &mut Criterion) {
             popt.step(&agent, &grads, 0.5).unwrap()
         })
     });
+    // e+: rollout-time action selection of the same agent (forward, four categorical
+    // draws, their log-probability), no gradient
+    for bs in [1usize, 64] {
+        let ob = data(&mut rng, &[bs, 5]);
+        let mut draws = Pcg64Mcg::seed_from_u64(9);
+        g.bench_function(format!("e_ppo_act_b{bs}"), |b| {
+            b.iter(|| {
+                let hb = ops::tanh(&ops::linear(&ob, a(0), a(1)).unwrap()).unwrap();
+                let hb = ops::tanh(&ops::linear(&hb, a(2), a(3)).unwrap()).unwrap();
+                let logits = ops::linear(&hb, a(4), a(5)).unwrap();
+                let v = ops::linear(&hb, a(6), a(7)).unwrap();
+                let mut total = 0.0f32;
+                for row in logits.to_vec2::<f32>().unwrap() {
+                    let mut lp: [f32; 20] = row.try_into().unwrap();
+                    log_softmax_heads(&mut lp);
+                    let u = std::array::from_fn(|_| draws.random::<f64>());
+                    total += log_prob_of(&lp, &choose(&lp, Some(u)));
+                }
+                (total, v)
+            })
+        });
+    }
     g.finish();
 }
 

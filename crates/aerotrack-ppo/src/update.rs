@@ -163,6 +163,21 @@ fn finite(x: f64, what: &str) -> Result<f64> {
     }
 }
 
+/// The one persistent thread the critic's steps run on (started on first use; `None` if
+/// it cannot start, and the steps then run one after the other). Persistent, so its
+/// allocator heap and scratch buffers stay warm across updates.
+fn critic_pool() -> Option<&'static rayon::ThreadPool> {
+    static POOL: std::sync::OnceLock<Option<rayon::ThreadPool>> = std::sync::OnceLock::new();
+    POOL.get_or_init(|| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(1)
+            .thread_name(|_| "aerotrack-critic".into())
+            .build()
+            .ok()
+    })
+    .as_ref()
+}
+
 /// What the actor's step measured.
 struct ActorStep {
     loss: f64,
@@ -275,20 +290,24 @@ pub fn update_point(
     for (k, (batch, old)) in batches.iter().enumerate() {
         // the two networks' steps are independent: with two threads the critic's runs beside
         // the actor's (each single-threaded, so the bits do not depend on it)
-        let (actor, critic) = if cfg.threads >= 2 {
-            std::thread::scope(|s| {
-                let c = s.spawn(|| critic_step(ac, adam_critic, batch, cfg));
-                let a = actor_step(ac, adam_actor, batch, old.as_ref(), cfg);
-                let c = c.join().unwrap_or_else(|_| {
-                    Err(PpoError::Other("the critic's thread panicked".into()))
+        let (actor, critic) = match (cfg.threads >= 2).then(critic_pool).flatten() {
+            Some(pool) => {
+                let mut critic = None;
+                let mut actor = None;
+                pool.in_place_scope(|s| {
+                    s.spawn(|_| critic = Some(critic_step(ac, adam_critic, batch, cfg)));
+                    actor = Some(actor_step(ac, adam_actor, batch, old.as_ref(), cfg));
                 });
-                (a, c)
-            })
-        } else {
-            (
+                let lost = || PpoError::Other("an update step did not run".into());
+                (
+                    actor.unwrap_or_else(|| Err(lost())),
+                    critic.unwrap_or_else(|| Err(lost())),
+                )
+            }
+            None => (
                 actor_step(ac, adam_actor, batch, old.as_ref(), cfg),
                 critic_step(ac, adam_critic, batch, cfg),
-            )
+            ),
         };
         let ActorStep {
             loss: lp,
