@@ -2,7 +2,8 @@
 //! in one scenario, as a small table.
 //!
 //! The agent is the checkpoint in `--agent DIR` (default `target/aerotrack/ppo/best`, then
-//! `target/aerotrack/ppo`: what `train_ppo` writes). When there is none, it trains a tiny
+//! `target/aerotrack/ppo`: what `train_ppo` writes; then the newest `cargo xtask reproduce`
+//! agent, `target/aerotrack/ppo-<hash>/best`). When there is none, it trains a tiny
 //! agent first (300 episodes, h = 64, the teacher's p̄ as the reward; a few seconds), which
 //! zooms in but tracks poorly: train a real one with `train_ppo` or `cargo xtask reproduce`.
 //!
@@ -29,9 +30,26 @@ struct Args {
     #[arg(long, default_value_t = 7)]
     seed: u64,
     /// A `train_ppo` checkpoint directory (default: target/aerotrack/ppo/best, then
-    /// target/aerotrack/ppo; a tiny agent is trained when neither exists).
+    /// target/aerotrack/ppo, then the newest `cargo xtask reproduce` agent,
+    /// target/aerotrack/ppo-<hash>/best; a tiny agent is trained when none exists).
     #[arg(long)]
     agent: Option<PathBuf>,
+}
+
+/// The selected agent of the newest `cargo xtask reproduce` run
+/// (`target/aerotrack/ppo-<hash>/best`), if any.
+fn newest_reproduction_agent() -> Option<PathBuf> {
+    std::fs::read_dir("target/aerotrack")
+        .ok()?
+        .filter_map(Result::ok)
+        .filter(|e| e.file_name().to_string_lossy().starts_with("ppo-"))
+        .map(|e| e.path().join("best"))
+        .filter(|d| d.join("weights.safetensors").exists())
+        .max_by_key(|d| {
+            std::fs::metadata(d.join("weights.safetensors"))
+                .and_then(|m| m.modified())
+                .ok()
+        })
 }
 
 fn agent(dir: Option<PathBuf>) -> Result<(PpoController, String), String> {
@@ -43,7 +61,8 @@ fn agent(dir: Option<PathBuf>) -> Result<(PpoController, String), String> {
         Some(d) => Some(d),
         None => defaults
             .into_iter()
-            .find(|d| d.join("weights.safetensors").exists()),
+            .find(|d| d.join("weights.safetensors").exists())
+            .or_else(newest_reproduction_agent),
     };
     if let Some(d) = found {
         let agent = PpoController::load(&d).map_err(|e| e.to_string())?;
