@@ -35,8 +35,9 @@ fn layers(rng: &mut Pcg64Mcg, sizes: &[usize]) -> Vec<Var> {
         .collect()
 }
 
-/// Linear → tanh → Linear → tanh → Linear (the script's `mlp`).
-fn mlp(p: &[Var], x: &Tensor) -> Tensor {
+/// Linear → tanh → Linear → tanh → Linear (the script's `mlp`). Variables' tensors build
+/// the autograd graph; detached ones (the no-gradient cases) do not.
+fn mlp(p: &[Tensor], x: &Tensor) -> Tensor {
     let h = ops::tanh(&ops::linear(x, &p[0], &p[1]).unwrap()).unwrap();
     let h = ops::tanh(&ops::linear(&h, &p[2], &p[3]).unwrap()).unwrap();
     ops::linear(&h, &p[4], &p[5]).unwrap()
@@ -58,9 +59,10 @@ fn benches(c: &mut Criterion) {
     let pol = layers(&mut rng, &[5, 128, 128, 20]);
     let mut opt = adam(&pol, 3e-4, 1e-8);
     let (x256, y20) = (data(&mut rng, &[256, 5]), data(&mut rng, &[256, 20]));
+    let pol_t: Vec<Tensor> = pol.iter().map(|v| v.as_tensor().clone()).collect();
     g.bench_function("a_policy_mlp_train_b256", |b| {
         b.iter(|| {
-            let grads = mse(&mlp(&pol, &x256), &y20).backward().unwrap();
+            let grads = mse(&mlp(&pol_t, &x256), &y20).backward().unwrap();
             opt.step(&pol, &grads, f64::INFINITY).unwrap()
         })
     });
@@ -69,12 +71,8 @@ fn benches(c: &mut Criterion) {
     for bs in [1usize, 16, 64, 256] {
         let xb = data(&mut rng, &[bs, 5]);
         let frozen: Vec<Tensor> = pol.iter().map(|v| v.as_tensor().detach()).collect();
-        let fv: Vec<Var> = frozen
-            .iter()
-            .map(|t| Var::from_tensor(t).unwrap())
-            .collect();
         g.bench_function(format!("b_policy_mlp_fwd_b{bs}"), |b| {
-            b.iter(|| mlp(&fv, &xb).detach())
+            b.iter(|| mlp(&frozen, &xb))
         });
     }
 
@@ -180,6 +178,8 @@ fn benches(c: &mut Criterion) {
     });
     // e+: rollout-time action selection of the same agent (forward, four categorical
     // draws, their log-probability), no gradient
+    let frozen: Vec<Tensor> = agent.iter().map(|v| v.as_tensor().detach()).collect();
+    let a = |i: usize| &frozen[i];
     for bs in [1usize, 64] {
         let ob = data(&mut rng, &[bs, 5]);
         let mut draws = Pcg64Mcg::seed_from_u64(9);

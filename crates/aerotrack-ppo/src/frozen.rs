@@ -40,8 +40,8 @@ impl Simd {
     fn detect() -> Self {
         #[cfg(target_arch = "x86_64")]
         {
-            if simd_available() {
-                return if std::arch::is_x86_feature_detected!("avx512f") {
+            if crate::ops::avx2_fma() {
+                return if crate::ops::avx512() {
                     Simd::Avx512
                 } else {
                     Simd::Avx2
@@ -242,23 +242,31 @@ pub fn exp(x: f32) -> f32 {
 /// x = 20 it is x to f32 precision).
 #[inline(always)]
 pub fn mish_f32(x: f32) -> f32 {
+    mish_parts(x).0
+}
+
+/// [`mish_f32`] with the parts its derivative needs: (mish(x), t = tanh(softplus(x)),
+/// σ(x)), so that mish'(x) = t + x·(1 − t²)·σ(x). The fused op `ops::mish` uses the same.
+#[inline(always)]
+pub(crate) fn mish_parts(x: f32) -> (f32, f32, f32) {
     if x > 20.0 {
-        return x;
+        return (x, 1.0, 1.0);
     }
     let n = exp(x);
     let q = n * (n + 2.0);
-    x * q / (q + 2.0)
+    let t = q / (q + 2.0);
+    (x * t, t, n / (1.0 + n))
 }
 
 #[inline(always)]
-fn sigmoid(x: f32) -> f32 {
+pub(crate) fn sigmoid(x: f32) -> f32 {
     1.0 / (1.0 + exp(-x))
 }
 
 /// tanh as 1 − 2/(e^{2x} + 1) (one exponential; libm's `tanhf` goes through `expm1f` and
 /// costs ≈ 3× more). Absolute error ≈ 1e-7.
 #[inline(always)]
-fn tanh(x: f32) -> f32 {
+pub(crate) fn tanh(x: f32) -> f32 {
     1.0 - 2.0 / (exp(2.0 * x) + 1.0)
 }
 
@@ -422,18 +430,6 @@ impl FrozenNet {
             }
         }
         affine_batch::<WIDE>(&s.m, n, &self.wht, &self.bh, out, self.out, bsz);
-    }
-}
-
-/// Whether this CPU runs the AVX2/FMA build of the frozen step.
-pub fn simd_available() -> bool {
-    #[cfg(target_arch = "x86_64")]
-    {
-        std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")
-    }
-    #[cfg(not(target_arch = "x86_64"))]
-    {
-        false
     }
 }
 

@@ -24,7 +24,7 @@
 use candle_core::{CpuStorage, CustomOp1, CustomOp2, CustomOp3, Layout, Shape, Storage, Tensor};
 use candle_core::{Result as CResult, bail};
 
-use crate::frozen::exp;
+use crate::frozen::{exp, mish_parts, sigmoid, tanh as tanh_f32};
 use crate::net::{CHOICES, HEADS};
 
 /// Whether the CPU has AVX2 and FMA (checked once).
@@ -204,29 +204,6 @@ fn dims2(l: &Layout, op: &str) -> CResult<(usize, usize)> {
     }
 }
 
-/// Mish with one exponential: for n = eˣ, tanh(ln(1 + n)) = n(n + 2)/(n(n + 2) + 2); above
-/// x = 20 it is x to f32 precision. Returns (mish(x), tanh(softplus(x)), σ(x)).
-#[inline(always)]
-fn mish_parts(x: f32) -> (f32, f32, f32) {
-    if x > 20.0 {
-        return (x, 1.0, 1.0);
-    }
-    let n = exp(x);
-    let q = n * (n + 2.0);
-    let t = q / (q + 2.0);
-    (x * t, t, n / (1.0 + n))
-}
-
-#[inline(always)]
-fn sigmoid(x: f32) -> f32 {
-    1.0 / (1.0 + exp(-x))
-}
-
-#[inline(always)]
-fn tanh_f32(x: f32) -> f32 {
-    1.0 - 2.0 / (exp(2.0 * x) + 1.0)
-}
-
 // ------------------------------------------------------------------------ scratch pool
 
 thread_local! {
@@ -371,27 +348,45 @@ dispatched! {
     }
 }
 
-struct Mish;
+/// An elementwise activation with its own backward.
+#[derive(Clone, Copy)]
+enum Activation {
+    /// x·tanh(softplus(x)); the backward reads x.
+    Mish,
+    /// tanh(x); the backward reads y (tanh' = 1 − y²).
+    Tanh,
+}
 
-impl CustomOp1 for Mish {
+impl CustomOp1 for Activation {
     fn name(&self) -> &'static str {
-        "aerotrack-mish"
+        match self {
+            Activation::Mish => "aerotrack-mish",
+            Activation::Tanh => "aerotrack-tanh",
+        }
     }
 
     fn cpu_fwd(&self, s: &CpuStorage, l: &Layout) -> CResult<(CpuStorage, Shape)> {
-        let x = slice(s, l, "mish")?;
+        let x = slice(s, l, self.name())?;
         let mut y = vec![0.0f32; x.len()];
-        mish_fwd(x, &mut y);
+        match self {
+            Activation::Mish => mish_fwd(x, &mut y),
+            Activation::Tanh => tanh_fwd(x, &mut y),
+        }
         Ok((CpuStorage::F32(y), l.shape().clone()))
     }
 
-    fn bwd(&self, x: &Tensor, _res: &Tensor, g: &Tensor) -> CResult<Option<Tensor>> {
-        let d = with_data(x, "mish", |x| {
-            with_data(g, "mish grad", |g| {
-                let mut d = vec![0.0f32; x.len()];
-                mish_bwd(x, g, &mut d);
-                d
-            })
+    fn bwd(&self, x: &Tensor, res: &Tensor, g: &Tensor) -> CResult<Option<Tensor>> {
+        let d = with_data(g, self.name(), |g| {
+            let mut d = vec![0.0f32; g.len()];
+            match self {
+                Activation::Mish => with_data(x, "mish", |x| mish_bwd(x, g, &mut d)),
+                Activation::Tanh => with_data(res, "tanh", |y| {
+                    for ((d, &y), &gv) in d.iter_mut().zip(y).zip(g) {
+                        *d = gv * (1.0 - y * y);
+                    }
+                }),
+            }
+            .map(|()| d)
         })??;
         Ok(Some(tensor(d, x.dims())?))
     }
@@ -400,39 +395,12 @@ impl CustomOp1 for Mish {
 /// Mish, x·tanh(softplus(x)), elementwise: exact for every finite input, one exponential
 /// per element, and its own backward.
 pub fn mish(x: &Tensor) -> CResult<Tensor> {
-    x.contiguous()?.apply_op1(Mish)
-}
-
-struct Tanh;
-
-impl CustomOp1 for Tanh {
-    fn name(&self) -> &'static str {
-        "aerotrack-tanh"
-    }
-
-    fn cpu_fwd(&self, s: &CpuStorage, l: &Layout) -> CResult<(CpuStorage, Shape)> {
-        let x = slice(s, l, "tanh")?;
-        let mut y = vec![0.0f32; x.len()];
-        tanh_fwd(x, &mut y);
-        Ok((CpuStorage::F32(y), l.shape().clone()))
-    }
-
-    fn bwd(&self, _x: &Tensor, res: &Tensor, g: &Tensor) -> CResult<Option<Tensor>> {
-        let d = with_data(res, "tanh", |y| {
-            with_data(g, "tanh grad", |g| {
-                y.iter()
-                    .zip(g)
-                    .map(|(&y, &gv)| gv * (1.0 - y * y))
-                    .collect::<Vec<f32>>()
-            })
-        })??;
-        Ok(Some(tensor(d, res.dims())?))
-    }
+    x.contiguous()?.apply_op1(Activation::Mish)
 }
 
 /// tanh(x) = 1 − 2/(e²ˣ + 1) elementwise (absolute error ≈ 1e-7), backward 1 − y².
 pub fn tanh(x: &Tensor) -> CResult<Tensor> {
-    x.contiguous()?.apply_op1(Tanh)
+    x.contiguous()?.apply_op1(Activation::Tanh)
 }
 
 // ------------------------------------------------------------------------------ GRU

@@ -32,13 +32,6 @@ static GLOBAL: mimalloc::MiMalloc = mimalloc::MiMalloc;
 /// The variables that size candle's elementwise pool and its matrix-product threads.
 pub const CANDLE_THREAD_VARS: [&str; 2] = ["CANDLE_NUM_THREADS", "RAYON_NUM_THREADS"];
 
-/// Whether both of candle's pools are single-threaded in this process.
-pub fn candle_is_single_threaded() -> bool {
-    CANDLE_THREAD_VARS
-        .iter()
-        .all(|v| std::env::var(v).is_ok_and(|x| x.trim() == "1"))
-}
-
 /// Call first in `main`: when either variable of [`CANDLE_THREAD_VARS`] is unset, runs
 /// this program again with the unset ones at 1 and returns the child's exit code (the
 /// caller returns it); otherwise, or if the program cannot be re-run, returns `None` and

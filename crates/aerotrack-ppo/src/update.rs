@@ -55,7 +55,8 @@ pub struct UpdateStats {
     pub approx_kl: f64,
     /// Share of samples with |ρ − 1| > ε.
     pub clip_fraction: f64,
-    /// max |ρ − 1| on the first minibatch (0 exactly: the replay reproduces θ_old).
+    /// max |ρ − 1| on the first minibatch (0 exactly: its θ_old is the forward pass it
+    /// differentiates, which the replay makes bitwise deterministic).
     pub first_ratio_dev: f64,
     /// Samples in the pool.
     pub pool: usize,
@@ -233,8 +234,9 @@ fn critic_step(ac: &ActorCritic, adam: &mut Adam, batch: &Batch, cfg: &TrainConf
 
 /// One update point: GAE over `pool`, then `cfg.updates_per_point` minibatch updates of
 /// both networks. θ_old is the policy at the start of the update point: the old
-/// log-probabilities of every minibatch are computed, with the same replay, before the
-/// first gradient step, so the first minibatch's ratio is exactly 1.
+/// log-probabilities of every later minibatch are computed, with the same replay, before
+/// the first gradient step; the first minibatch's are its own forward pass (no step has
+/// been taken yet), so its ratio is exactly 1.
 pub fn update_point(
     ac: &ActorCritic,
     adam_actor: &mut Adam,
@@ -316,12 +318,11 @@ pub fn update_point(
             entropy,
         } = actor?;
         let lv = critic?;
-        let (r, lr) = (ratio, log_ratio);
         let (mut kl, mut clipped, mut dev) = (0.0f64, 0.0f64, 0.0f64);
-        for i in 0..r.len() {
+        for i in 0..ratio.len() {
             let m = f64::from(batch.mask[i]);
-            let ri = f64::from(r[i]);
-            kl += m * ((ri - 1.0) - f64::from(lr[i]));
+            let ri = f64::from(ratio[i]);
+            kl += m * ((ri - 1.0) - f64::from(log_ratio[i]));
             if (ri - 1.0).abs() > cfg.clip {
                 clipped += m;
             }
