@@ -1,5 +1,5 @@
-//! Cost of one step of each model (the simulator's hot path; DESIGN §6 budgets a whole
-//! simulator step at 200 ns). Throughput is in steps.
+//! Cost of one step of each model (the simulator's hot path; docs/MODEL.md §0 budgets a
+//! whole simulator step at 200 ns). Throughput is in steps.
 
 // criterion_group! expands to an undocumented `pub fn`.
 #![allow(missing_docs)]

@@ -48,10 +48,11 @@
 //!
 //! # References
 //!
-//! - The paper §4.2 (`shared/paper/`): vehicle at 12 m/s, UAV at 300 m, the rectilinear,
-//!   S-curve and random motions, speed changes in [0, 20] m/s, arbitrary direction turns,
-//!   slight pitch/roll vibration.
-//! - DESIGN §2: limits, standoff 200–450 m, orbit 0.5–2 °/s, τ ≈ 2 s, 30 m/s, vibration ≈ 0.1°.
+//! - The paper §4.2: vehicle at 12 m/s, UAV at 300 m, the rectilinear, S-curve and random
+//!   motions, speed changes in [0, 20] m/s, arbitrary direction turns, slight pitch/roll
+//!   vibration.
+//! - Our choices where the paper is silent, each with its reason in `docs/MODEL.md` §3:
+//!   limits, standoff 200–450 m, orbit 0.5–2 °/s, τ ≈ 2 s, 30 m/s, vibration ≈ 0.1°.
 //! - Ornstein–Uhlenbeck exact discretisation (Gillespie, *Phys. Rev. E* 54, 2084, 1996):
 //!   x ← a·x + σ·√(1 − a²)·N(0, 1), a = exp(−dt/τ), as used for the turn-rate, gust and
 //!   vibration processes.

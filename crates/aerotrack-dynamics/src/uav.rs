@@ -39,20 +39,26 @@ pub struct UavConfig {
     /// Altitude above the ground plane (m), in (0, 10000]. Default 300 (the paper §4.2).
     pub altitude_m: f64,
     /// Smallest horizontal standoff from the vehicle (m), in (0, 100000]. Default 200
-    /// (DESIGN §2).
+    /// (chosen: a tracking UAV keeps its target a few hundred metres away; docs/MODEL.md §3).
     pub standoff_min_m: f64,
-    /// Largest horizontal standoff (m), in [standoff_min_m, 100000]. Default 450 (DESIGN §2).
+    /// Largest horizontal standoff (m), in [standoff_min_m, 100000]. Default 450 (chosen
+    /// with the smallest).
     pub standoff_max_m: f64,
-    /// Smallest |orbit rate| (°/s), in [0, 30]. Default 0.5 (DESIGN §2).
+    /// Smallest |orbit rate| (°/s), in [0, 30]. Default 0.5 (chosen: the slow drift of the
+    /// bearing turns the line of sight, which is what makes tracking necessary; docs/MODEL.md
+    /// §3).
     pub orbit_rate_min_deg_s: f64,
-    /// Largest |orbit rate| (°/s), in [orbit_rate_min_deg_s, 30]. Default 2 (DESIGN §2).
+    /// Largest |orbit rate| (°/s), in [orbit_rate_min_deg_s, 30]. Default 2 (chosen with the
+    /// smallest).
     pub orbit_rate_max_deg_s: f64,
-    /// Velocity lag time constant (s), in (0, 60]. Default 2 (DESIGN §2).
+    /// Velocity lag time constant (s), in (0, 60]. Default 2 (chosen: a UAV's velocity loop
+    /// settles in seconds, not in one step).
     pub tau_s: f64,
     /// Position feedback gain k_p (1/s), in [0, 10]. Default 0.2 (chosen: well below 1/τ, so
     /// the lagged loop is damped, and still fast enough to remove a 50 m error in ≈ 10 s).
     pub position_gain: f64,
-    /// Maximum horizontal air speed (m/s), in (0, 200]. Default 30 (DESIGN §2).
+    /// Maximum horizontal air speed (m/s), in (0, 200]. Default 30 (chosen: a plausible
+    /// top speed for a small surveillance UAV, above the vehicle's 20 m/s disturbance range).
     pub max_speed_mps: f64,
     /// Stationary standard deviation of each horizontal gust component (m/s), in [0, 20];
     /// 0 turns gusts off. Default 1 (chosen: light wind turbulence).

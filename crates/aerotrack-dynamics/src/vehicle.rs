@@ -31,8 +31,8 @@ const HEADING_REACHED_RAD: f64 = 0.5 * PI / 180.0;
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct VehicleLimits {
-    /// Maximum speed (m/s), in (0, 100]. Default 25 (DESIGN §2, chosen above the paper's
-    /// 20 m/s disturbance range).
+    /// Maximum speed (m/s), in (0, 100]. Default 25 (chosen above the paper's 20 m/s
+    /// disturbance range).
     pub max_speed_mps: f64,
     /// Maximum |d speed / dt| (m/s²), in (0, 20]. Default 3 (chosen: a brisk car).
     pub max_accel_mps2: f64,

@@ -24,7 +24,8 @@ pub const VIBRATION_CLAMP_SIGMAS: f64 = 4.0;
 #[serde(default, deny_unknown_fields)]
 pub struct VibrationConfig {
     /// Stationary standard deviation of each offset (°), in [0, 5]; 0 turns vibration off.
-    /// Default 0.1 (DESIGN §2).
+    /// Default 0.1 (chosen: the paper's vibration is "slight"; 0.1° is ≈ 2 px at 50× and
+    /// ≈ 18 px at 400×).
     pub sigma_deg: f64,
     /// Correlation time (s), in (0, 60]. Default 0.3 (chosen: a few steps at 10 Hz, so the
     /// jitter is visible frame to frame but not white).

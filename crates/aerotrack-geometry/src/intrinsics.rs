@@ -1,8 +1,9 @@
 //! The PTZ camera's intrinsics: image size and the zoom → focal-length law.
 //!
-//! The lens follows the paper's pinhole model `tan(hfov/2) = K / z` (DESIGN §2): the focal
-//! length in pixels is `f_px = (width/2)·z/K`, pixels are square, so the vertical field of
-//! view follows from the aspect ratio, `tan(vfov/2) = (height/2)/f_px`.
+//! The lens is a pinhole, `tan(hfov/2) = K / z` (our choice: the paper gives no lens law;
+//! docs/MODEL.md §2): the focal length in pixels is `f_px = (width/2)·z/K`, pixels are
+//! square, so the vertical field of view follows from the aspect ratio,
+//! `tan(vfov/2) = (height/2)/f_px`.
 
 use glam::DVec2;
 use serde::{Deserialize, Serialize};
@@ -40,8 +41,8 @@ pub struct Intrinsics {
 
 /// The plain, unvalidated form of [`Intrinsics`] used in config files.
 ///
-/// Every field defaults to the paper's value (DESIGN §2), so a TOML table may give only the
-/// fields it changes; unknown fields are an error.
+/// Every field defaults to [`Intrinsics::paper`] (docs/MODEL.md §2), so a TOML table may give
+/// only the fields it changes; unknown fields are an error.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct IntrinsicsSpec {
@@ -53,13 +54,13 @@ pub struct IntrinsicsSpec {
     pub zoom_min: f64,
     /// Largest zoom factor (paper: 400).
     pub zoom_max: f64,
-    /// Lens constant `K` in `tan(hfov/2) = K/z` (DESIGN §2: 20).
+    /// Lens constant `K` in `tan(hfov/2) = K/z` (chosen: 20; the paper gives no field of view).
     pub k: f64,
 }
 
 impl Default for IntrinsicsSpec {
     fn default() -> Self {
-        // DESIGN §2 / the paper §4.2: 1024 × 768 px, zoom in [1, 400], K = 20.
+        // The paper §3.3: 1024 × 768 px, zoom up to 400; zoom from 1 and K = 20 are chosen.
         Self {
             width: 1024,
             height: 768,
@@ -130,7 +131,7 @@ impl Intrinsics {
         })
     }
 
-    /// The paper's camera: 1024 × 768 px, zoom in [1, 400], K = 20 (DESIGN §2): hfov 43.6°
+    /// The paper's camera: 1024 × 768 px, zoom in [1, 400], K = 20 (chosen): hfov 43.6°
     /// at 50×, 5.7° at 400×.
     pub fn paper() -> Self {
         let s = IntrinsicsSpec::default();

@@ -61,9 +61,9 @@
 //!
 //! # References
 //!
-//! - DESIGN §2 (`/work/shared/DESIGN.md`): frames, camera (1024 × 768, z ∈ [1, 400],
-//!   `tan(hfov/2) = K/z` with K = 20), gimbal, the vehicle box and the ground-truth image
-//!   area (convex hull of the 8 corners, clipped to the image).
+//! - `docs/MODEL.md` §2: frames, camera (1024 × 768, z ∈ [1, 400], `tan(hfov/2) = K/z` with
+//!   K = 20), gimbal, the vehicle box and the ground-truth image area (convex hull of the 8
+//!   corners, clipped to the image), each with its source or the reason for our choice.
 //! - The paper, *Air-to-Ground Active Object Tracking via Reinforcement Learning*: §3.3 (the
 //!   PTZ action space: pitch, yaw, roll, zoom) and §4.2 (the camera and zoom range).
 //! - Algorithms: A. M. Andrew, "Another efficient algorithm for convex hulls in two

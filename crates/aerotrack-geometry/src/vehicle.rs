@@ -28,17 +28,17 @@ pub struct VehicleBox {
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct VehicleBoxSpec {
-    /// Length along the heading, metres (DESIGN §2: 4.5).
+    /// Length along the heading, metres (default 4.5).
     pub length: f64,
-    /// Width across the heading, metres (DESIGN §2: 1.8).
+    /// Width across the heading, metres (default 1.8).
     pub width: f64,
-    /// Height, metres (DESIGN §2: 1.5).
+    /// Height, metres (default 1.5).
     pub height: f64,
 }
 
 impl Default for VehicleBoxSpec {
     fn default() -> Self {
-        // DESIGN §2: a car-sized box, 4.5 × 1.8 × 1.5 m.
+        // A car-sized box, 4.5 × 1.8 × 1.5 m (chosen: the paper gives no dimensions).
         Self {
             length: 4.5,
             width: 1.8,
@@ -85,7 +85,8 @@ impl VehicleBox {
         })
     }
 
-    /// The paper's vehicle: 4.5 × 1.8 × 1.5 m (DESIGN §2).
+    /// The paper's vehicle as we model it: 4.5 × 1.8 × 1.5 m, the size of a mid-size car
+    /// (the paper gives no dimensions; docs/MODEL.md §2).
     pub fn paper() -> Self {
         let s = VehicleBoxSpec::default();
         Self {
@@ -155,7 +156,8 @@ impl VehicleBox {
 pub struct BoxProjection {
     /// Pixel of the box's centroid, `None` when it is behind the camera.
     pub centre_px: Option<DVec2>,
-    /// Whether the centroid's pixel is inside the image (DESIGN §2: "visible").
+    /// Whether the centroid's pixel is inside the image (the ground truth's "visible",
+    /// docs/MODEL.md §2).
     pub centre_in_image: bool,
     /// Area (px²) of the convex hull of the eight projected corners, clipped to the image.
     pub area_px: f64,

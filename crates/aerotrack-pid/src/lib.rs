@@ -34,7 +34,8 @@
 //!
 //! # References
 //! - The paper, §4.1 (the PID law, gains, 50× zoom).
-//! - DESIGN.md §3 (per-axis errors, sign convention, the literal variant).
+//! - `docs/MODEL.md` §4 (per-axis errors, sign convention, the literal variant, the
+//!   closed-loop poles), each with its reason.
 
 mod poles;
 
@@ -57,7 +58,8 @@ pub struct PidGains {
 
 impl PidGains {
     /// The paper's magnitudes (0.005, 0.003, 0.003) with Ki and Kd taking Kp's sign — the
-    /// default (DESIGN §3).
+    /// default, because with the printed signs the 10 Hz loop is unstable and with these it
+    /// is stable at 50× (docs/MODEL.md §4).
     pub fn paper() -> Self {
         Self {
             kp: -0.005,

@@ -1,5 +1,5 @@
-//! Simulator speed (DESIGN §6): one `Env` step with the teacher on one thread, and a
-//! `VecEnv` batch on 1 and 2 threads, reported as steps per second.
+//! Simulator speed (targets in docs/MODEL.md §0): one `Env` step with the teacher on one
+//! thread, and a `VecEnv` batch on 1 and 2 threads, reported as steps per second.
 
 // criterion_group! generates an undocumented public function.
 #![allow(missing_docs)]

@@ -70,11 +70,12 @@ impl Default for SimConfig {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct GimbalConfig {
-    /// Lowest tilt (DESIGN §2: −90°, straight down).
+    /// Lowest tilt (default −90°, straight down).
     pub tilt_min_deg: f64,
-    /// Highest tilt (DESIGN §2: 0°, the horizon).
+    /// Highest tilt (default 0°, the horizon: a camera under a UAV never needs to look up).
     pub tilt_max_deg: f64,
-    /// Roll range ±roll_max_deg (DESIGN §2: 30°).
+    /// Roll range ±roll_max_deg (default 30°: enough to level the picture, not to turn it on
+    /// its side).
     pub roll_max_deg: f64,
     /// Zoom at the start of an episode (paper §4.2: 50×).
     pub initial_zoom: f64,
@@ -101,25 +102,29 @@ impl Default for GimbalConfig {
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "kebab-case")]
 pub enum SensorMode {
-    /// A simulated detector: jitter, misses and one frame of latency (DESIGN §2).
+    /// A simulated detector: jitter, misses and one frame of latency (docs/MODEL.md §1,
+    /// sensor).
     #[default]
     Detector,
     /// The ground truth itself, with no latency.
     Ideal,
 }
 
-/// The simulated detector (DESIGN §2: the paper's observations came from YOLOv4).
+/// The simulated detector (the paper's observations came from YOLOv4 on rendered images;
+/// this stands in for it, docs/MODEL.md §1).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct SensorConfig {
     /// Detector or ideal.
     pub mode: SensorMode,
     /// Standard deviation of the centre jitter as a fraction of the box's size on each axis,
-    /// and of the relative size jitter (DESIGN §2: ≈ 5 %).
+    /// and of the relative size jitter (default 5 %, chosen).
     pub jitter_fraction: f64,
-    /// N50 of the detection-level transfer function (DESIGN §2: ≈ 1 cycle).
+    /// N50 of the detection-level transfer function (default 1 cycle, Johnson's criterion
+    /// for detection).
     pub detect_n50: f64,
-    /// Frames of latency between the image and the observation (DESIGN §2: 1).
+    /// Frames of latency between the image and the observation (default 1: a detector's
+    /// result arrives a frame after its image).
     pub latency_frames: u32,
 }
 
@@ -140,7 +145,7 @@ impl Default for SensorConfig {
 pub struct TeacherConfig {
     /// Cycles across the critical dimension for a 50 % recognition probability. Calibrated:
     /// 8.15 puts the mean p̄ over 200 starts at 0.1235, the paper's ≈ 0.123 (target C1;
-    /// DESIGN's ≈ 8.7 was for the undegraded cycles, our contrast and blur cost ≈ 6 %).
+    /// ≈ 8.7 would meet C1 on the undegraded cycles, our contrast and blur cost ≈ 6 %).
     pub n50: f64,
     /// The TTPF exponent E = e0 + e1·N/N50 (Vollmerhausen/ACQUIRE: 2.7 and 0.7).
     pub e0: f64,
@@ -151,7 +156,8 @@ pub struct TeacherConfig {
     /// Turbulence blur angle in µrad (long-exposure, ≈ 2λ/r0 for r0 ≈ 10 cm in the visible).
     pub turbulence_blur_urad: f64,
     /// Exposure time in seconds over which slew and vibration smear the image
-    /// (DESIGN §2: ≈ 2 ms).
+    /// (default 2 ms, chosen so that slew blur, which the SRM cannot see, stays small;
+    /// docs/MODEL.md §1, teacher).
     pub exposure_s: f64,
 }
 

@@ -31,7 +31,8 @@
 //!
 //! # References
 //! - The paper, §3.3 (state, action, reward), §4.2 (scenarios, start conditions).
-//! - DESIGN.md §2: the world model, sensor, teacher and calibration targets C1–C5.
+//! - `docs/MODEL.md` §1: the world model, sensor, teacher and calibration targets C1–C5,
+//!   each with its source or the reason for our choice.
 //! - Vollmerhausen & Jacobs, *The Targeting Task Performance Metric* (2004), for the TTPF
 //!   form P = (N/N50)^E / (1 + (N/N50)^E), E = 2.7 + 0.7·N/N50.
 //! - Koschmieder's law for the contrast loss over range, σ = 3.912 / V.

@@ -3,7 +3,8 @@
 //!
 //! The seven stability scenarios overlap (`normal` is rectilinear motion without
 //! disturbance, like `rectilinear`); each draws its episodes from seeds derived from its own
-//! name, so their samples differ (DESIGN §2).
+//! name, so their samples differ (with shared seeds `normal` and `rectilinear` would give
+//! identical numbers).
 
 use aerotrack_dynamics::{Motion, VehicleDisturbance};
 use serde::{Deserialize, Serialize};
@@ -32,7 +33,8 @@ pub const DISTURBANCE_SCENARIOS: [&str; 4] = ["normal", "speed", "direction", "v
 /// The robustness protocol's scenario.
 pub const ROBUSTNESS_SCENARIO: &str = "robustness";
 
-/// The gimbal vibration of the vibration scenario (DESIGN §2: ≈ 0.1°).
+/// The gimbal vibration of the vibration scenario (σ = 0.1°, the paper's "slight"
+/// vibration; docs/MODEL.md §3).
 pub const VIBRATION_SIGMA_DEG: f64 = 0.1;
 
 /// One scenario: what it changes in the base config.

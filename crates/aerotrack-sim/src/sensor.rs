@@ -1,5 +1,5 @@
-//! The simulated detector (DESIGN §2): the paper's observations came from YOLOv4 on
-//! rendered images, so ours come from a detector model with the same failure modes —
+//! The simulated detector (docs/MODEL.md §1, sensor): the paper's observations came from
+//! YOLOv4 on rendered images, so ours come from a detector model with the same failure modes —
 //! Gaussian jitter of the box, misses that grow as the target's resolvable cycles fall, and
 //! one frame of latency.
 

@@ -1,5 +1,6 @@
 //! The teacher recognition probability p̄: the simulator's stand-in for YOLOv4 run on
-//! rendered images (DESIGN §2), and the label the state recognition model learns.
+//! rendered images (docs/MODEL.md §1, teacher), and the label the state recognition model
+//! learns.
 //!
 //! The Johnson/ACQUIRE target transfer probability function (TTPF)
 //! P = (N/N50)^E / (1 + (N/N50)^E), E = e0 + e1·N/N50, of the resolvable cycles N across the

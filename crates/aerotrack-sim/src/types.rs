@@ -124,7 +124,7 @@ pub struct RecognitionQuery {
 }
 
 /// Anything that turns the camera state into a recognition probability p ∈ [0, 1]: the
-/// teacher p̄ (DESIGN §2) or the trained state recognition model (§3.2).
+/// teacher p̄ (docs/MODEL.md §1) or the trained state recognition model (§3.2).
 pub trait Recognizer: Send + Sync {
     /// The probability for one query.
     fn probability(&self, query: &RecognitionQuery) -> f64;

@@ -193,7 +193,8 @@ fn uav_keeps_its_standoff_and_orbits_at_its_rate() {
 
 #[test]
 fn line_of_sight_rate_is_that_of_a_slow_orbit() {
-    // The camera has to turn at this rate to keep the vehicle centred (DESIGN §2: ≈ 0.5–3 °/s).
+    // The camera has to turn at this rate to keep the vehicle centred (the world is meant to
+    // give ≈ 0.5–3 °/s: docs/MODEL.md §3, line-of-sight rate).
     let uav = UavConfig::default();
     for (name, vc) in scenarios() {
         let mut episode_means = Vec::new();

@@ -13,10 +13,10 @@ use glam::{DVec2, DVec3};
 use rand::SeedableRng;
 use rand_pcg::Pcg64Mcg;
 
-/// The simulator's step (DESIGN §2).
+/// The simulator's step (docs/MODEL.md §1: 10 Hz).
 pub const DT: f64 = 0.1;
 
-/// The test RNG (DESIGN §1: one seeded stream per test).
+/// The test RNG (docs/MODEL.md §0: one seeded stream per test, never `thread_rng`).
 pub fn rng(seed: u64) -> Pcg64Mcg {
     Pcg64Mcg::seed_from_u64(seed)
 }
@@ -31,8 +31,9 @@ pub fn start(config: &VehicleConfig, heading_rad: f64) -> VehicleState {
     }
 }
 
-/// The vehicle configurations of the paper's seven scenarios (DESIGN §2: disturbances are
-/// applied on the rectilinear motion; normal and vibration share the rectilinear vehicle).
+/// The vehicle configurations of the paper's seven scenarios (disturbances are applied on
+/// the rectilinear motion, docs/MODEL.md §3; normal and vibration share the rectilinear
+/// vehicle).
 pub fn scenarios() -> Vec<(&'static str, VehicleConfig)> {
     let with = |motion, disturbance| VehicleConfig {
         motion,

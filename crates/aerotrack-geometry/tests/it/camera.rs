@@ -19,7 +19,7 @@ fn paper_fields_of_view() {
             "vfov at {zoom}"
         );
     };
-    // DESIGN §2: hfov 43.6° at 50×, 5.7° at 400×. 2·atan(20/50) = 43.603°,
+    // docs/MODEL.md §2: hfov 43.6° at 50×, 5.7° at 400×. 2·atan(20/50) = 43.603°,
     // 2·atan(20/400) = 5.725°; vfov 2·atan(384/f_px) with f_px = 1280, 10240.
     check(50.0, 43.6028, 33.3985);
     check(400.0, 5.7248, 4.2953);

@@ -1,5 +1,5 @@
-//! The calibration targets C1–C5 of DESIGN §2. Measured values are printed (run with
-//! `--nocapture`) and recorded in docs/MODEL.md.
+//! The calibration targets C1–C5 (stated, with their reasons, in docs/MODEL.md §1). Measured
+//! values are printed (run with `--nocapture`) and recorded in docs/MODEL.md.
 
 use aerotrack_sim::{
     Action, Controller, Env, GroundTruthController, HoldController, Observation,

@@ -1,5 +1,5 @@
-//! Integration tests of the simulator: calibration targets C1–C5 (DESIGN §2), determinism,
-//! `VecEnv` equivalence, config validation and the step's contract.
+//! Integration tests of the simulator: calibration targets C1–C5 (docs/MODEL.md §1),
+//! determinism, `VecEnv` equivalence, config validation and the step's contract.
 
 mod calibration;
 mod configs;
