@@ -84,7 +84,7 @@ fn agent(dir: Option<PathBuf>) -> Result<(PpoController, String), String> {
 }
 
 fn main() -> ExitCode {
-    if let Some(code) = aerotrack_ppo::runtime::single_threaded_candle() {
+    if let Some(code) = aerotrack_examples::single_threaded_candle() {
         return code;
     }
     let args: Args = parse_args();

@@ -31,7 +31,7 @@ struct Args {
 }
 
 fn main() -> ExitCode {
-    if let Some(code) = aerotrack_ppo::runtime::single_threaded_candle() {
+    if let Some(code) = aerotrack_examples::single_threaded_candle() {
         return code;
     }
     let args: Args = parse_args();

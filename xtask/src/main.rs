@@ -68,9 +68,6 @@ pub struct ReproduceArgs {
 }
 
 fn main() -> ExitCode {
-    if let Some(code) = aerotrack_ppo::runtime::single_threaded_candle() {
-        return code;
-    }
     let cli: Cli = parse_args();
     match cli.command {
         Command::Reproduce(args) => match pipeline::Plan::new(&args) {

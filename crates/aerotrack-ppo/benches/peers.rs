@@ -6,9 +6,13 @@
 
 #![allow(missing_docs)] // criterion_group! generates undocumented items
 
-use aerotrack_ppo::adam::Adam;
-use aerotrack_ppo::frozen::{choose, log_prob_of, log_softmax_heads};
-use aerotrack_ppo::ops;
+// the binaries' allocator (docs/PERFORMANCE.md), so the figures and timings are theirs
+#[global_allocator]
+static GLOBAL: mimalloc::MiMalloc = mimalloc::MiMalloc;
+
+use aerotrack_kernels::Adam;
+use aerotrack_kernels::ops;
+use aerotrack_ppo::policy::{choose, log_prob_of, log_softmax_heads};
 use candle_core::{Device, Tensor, Var};
 use criterion::{Criterion, criterion_group, criterion_main};
 use rand::{Rng, SeedableRng};
@@ -137,7 +141,7 @@ fn benches(c: &mut Criterion) {
         let v = ops::linear(&hb, a(6), a(7)).unwrap().squeeze(1).unwrap();
         (terms, v)
     };
-    let heads = |logits: &Tensor| ops::policy_terms(logits, &acts).unwrap();
+    let heads = |logits: &Tensor| ops::policy_terms::<4, 5>(logits, &acts).unwrap();
     let old = forward(&heads)
         .0
         .narrow(1, 0, 1)

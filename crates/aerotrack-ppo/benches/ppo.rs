@@ -4,10 +4,14 @@
 
 #![allow(missing_docs)] // criterion_group! generates undocumented items
 
+// the binaries' allocator (docs/PERFORMANCE.md), so the figures and timings are theirs
+#[global_allocator]
+static GLOBAL: mimalloc::MiMalloc = mimalloc::MiMalloc;
+
+use aerotrack_kernels::Adam;
 use aerotrack_ppo::TrainConfig;
-use aerotrack_ppo::adam::Adam;
-use aerotrack_ppo::frozen::{FrozenPolicy, Scratch, choose};
 use aerotrack_ppo::net::{ActorCritic, OBS_DIM};
+use aerotrack_ppo::policy::{FrozenPolicy, PolicyOut, PolicyScratch, choose};
 use aerotrack_ppo::update::{Trajectory, update_point};
 use candle_core::{Device, Tensor};
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
@@ -167,7 +171,7 @@ fn benches(c: &mut Criterion) {
     let mut g = c.benchmark_group("ppo");
 
     g.throughput(Throughput::Elements(1));
-    let (mut ha, mut hc, mut s) = (vec![0.0; h], vec![0.0; h], Scratch::new(h));
+    let (mut ha, mut hc, mut s) = (vec![0.0; h], vec![0.0; h], PolicyScratch::new(h));
     let o = obs(&mut rng);
     g.bench_function("act_frozen_batch1", |b| {
         b.iter(|| {
@@ -199,8 +203,8 @@ fn benches(c: &mut Criterion) {
     g.throughput(Throughput::Elements(64));
     let batch: Vec<[f32; OBS_DIM]> = (0..64).map(|_| obs(&mut rng)).collect();
     let (mut ha64, mut hc64) = (vec![0.0f32; 64 * h], vec![0.0f32; 64 * h]);
-    let mut s64 = Scratch::with_batch(h, 64);
-    let zero = aerotrack_ppo::frozen::PolicyOut {
+    let mut s64 = PolicyScratch::with_batch(h, 64);
+    let zero = PolicyOut {
         log_probs: [0.0; 20],
         value: 0.0,
     };

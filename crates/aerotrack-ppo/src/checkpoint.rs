@@ -11,11 +11,11 @@ use std::path::{Path, PathBuf};
 use candle_core::{Device, Tensor};
 use serde::{Deserialize, Serialize};
 
-use crate::adam::Adam;
 use crate::config::TrainConfig;
 use crate::error::{PpoError, Result, io};
 use crate::net::{ActorCritic, Net, Role, parameter_specs};
 use crate::train::{RewardModel, TrainState, Trainer};
+use aerotrack_kernels::Adam;
 
 /// The checkpoint format version.
 pub const FORMAT: u32 = 1;

@@ -8,8 +8,8 @@ use rand::{Rng, SeedableRng};
 use rand_pcg::Pcg64Mcg;
 
 use crate::error::Result;
-use crate::frozen::{FrozenPolicy, Scratch, choose, to_action};
-use crate::net::{CHOICES, HEADS};
+use crate::net::HEADS;
+use crate::policy::{FrozenPolicy, PolicyScratch, choose};
 
 /// A trained agent. It reads only the observation, never the ground truth.
 #[derive(Clone, Debug)]
@@ -17,9 +17,8 @@ pub struct PpoController {
     name: String,
     policy: FrozenPolicy,
     ha: Vec<f32>,
-    scratch: Scratch,
+    scratch: PolicyScratch,
     sampling: Option<(u64, Pcg64Mcg)>,
-    mean: bool,
     obs_scale: [f32; 5],
 }
 
@@ -31,9 +30,8 @@ impl PpoController {
             name: "ppo".to_string(),
             policy,
             ha: vec![0.0; h],
-            scratch: Scratch::new(h),
+            scratch: PolicyScratch::new(h),
             sampling: None,
-            mean: false,
             obs_scale: [1.0; 5],
         }
     }
@@ -63,25 +61,18 @@ impl PpoController {
         self
     }
 
-    /// Takes each head's expected action Σ p_k·(k − 2), rounded to the nearest step, instead
-    /// of the most probable one (a proportional response where the argmax has a dead band).
-    pub fn mean_action(mut self) -> Self {
-        self.mean = true;
-        self.name = "ppo-mean".to_string();
-        self
-    }
-
     /// Renames it (for tables).
     pub fn with_name(mut self, name: impl Into<String>) -> Self {
         self.name = name.into();
         self
     }
 
-    /// The action indices and the step's output for one observation (advances the memory).
-    pub fn policy_step(&mut self, obs: &Observation) -> [usize; HEADS] {
+    /// The action indices (see [`Action::from_indices`]) for one observation; advances the
+    /// memory.
+    pub fn policy_step(&mut self, obs: &Observation) -> [u8; HEADS] {
         // the actor alone: a controller needs no value
         let log_probs = self.policy.act(
-            &crate::train::scaled(obs, &self.obs_scale),
+            &obs.scaled(&self.obs_scale),
             &mut self.ha,
             &mut self.scratch,
         );
@@ -89,14 +80,6 @@ impl PpoController {
             .sampling
             .as_mut()
             .map(|(_, rng)| std::array::from_fn(|_| rng.random::<f64>()));
-        if self.mean && u.is_none() {
-            return std::array::from_fn(|k| {
-                let e: f32 = (0..CHOICES)
-                    .map(|i| log_probs[k * CHOICES + i].exp() * i as f32)
-                    .sum();
-                (e.round() as usize).min(CHOICES - 1)
-            });
-        }
         choose(&log_probs, u)
     }
 }
@@ -114,7 +97,6 @@ impl Controller for PpoController {
     }
 
     fn act(&mut self, observation: &Observation, _truth: &StepInfo) -> Action {
-        let a = self.policy_step(observation);
-        to_action(&a)
+        Action::from_indices(self.policy_step(observation))
     }
 }

@@ -57,6 +57,9 @@ pub enum PpoError {
     /// An error from the state recognition model (loading or training it).
     #[error("SRM: {0}")]
     Srm(#[from] aerotrack_recognition::SrmError),
+    /// An error from the network kernels (weights of the wrong shape).
+    #[error(transparent)]
+    Kernel(#[from] aerotrack_kernels::KernelError),
     /// An error from candle.
     #[error("candle: {0}")]
     Candle(#[from] candle_core::Error),

@@ -46,26 +46,23 @@
 //! - Misra 2019, *Mish: A Self Regularized Non-Monotonic Activation Function*.
 //! - Cho et al. 2014 and PyTorch `nn.GRU` (the GRU cell and its gate order r, z, n).
 
-pub mod adam;
 pub mod checkpoint;
 pub mod config;
 pub mod controller;
 pub mod error;
-pub mod frozen;
 pub mod net;
-pub mod ops;
 pub mod plot;
+pub mod policy;
 pub mod ppo;
 pub mod quick_eval;
 pub mod run;
-pub mod runtime;
 pub mod train;
 pub mod update;
 
 pub use config::TrainConfig;
 pub use controller::PpoController;
 pub use error::{PpoError, Result};
-pub use frozen::FrozenPolicy;
 pub use net::ActorCritic;
+pub use policy::FrozenPolicy;
 pub use train::{EpisodeRecord, RewardModel, Trainer};
 pub use update::UpdateStats;

@@ -6,39 +6,37 @@
 //! cannot be seeded) and live in a [`VarMap`] under PyTorch's names, so a checkpoint reads
 //! like a `state_dict`.
 
-use candle_core::{D, DType, Device, Tensor, Var};
+use candle_core::{D, Device, Tensor, Var};
 use candle_nn::VarMap;
 use rand::{Rng, SeedableRng};
 use rand_pcg::Pcg64Mcg;
 
+use aerotrack_kernels::frozen::{FrozenNet, NetShape};
+use aerotrack_kernels::ops;
+use aerotrack_sim::{Action, Observation};
+
 use crate::error::Result;
-use crate::ops;
 
-/// Observation size (the paper's s_t has five entries).
-pub const OBS_DIM: usize = 5;
-/// Action heads: pitch, yaw, roll, zoom.
-pub const HEADS: usize = 4;
-/// Choices per head: −2..=2.
-pub const CHOICES: usize = 5;
+/// Observation size ([`Observation::DIM`]: the paper's s_t has five entries).
+pub const OBS_DIM: usize = Observation::DIM;
+/// Action heads ([`Action::AXES`]): pitch, yaw, roll, zoom.
+pub const HEADS: usize = Action::AXES;
+/// Choices per head ([`Action::LEVELS`]): −2..=2.
+pub const CHOICES: usize = Action::LEVELS;
 
-/// The parameter names and shapes of one network, in a fixed order (init, checkpoint and
-/// frozen copies all follow it). `out` is 20 for the actor and 1 for the critic.
+/// The parameter names and shapes of one network of width `hidden` with a head of `out`
+/// (20 for the actor, 1 for the critic), in the fixed order that initialisation,
+/// checkpoints and frozen copies follow ([`NetShape::parameter_specs`]).
 pub fn parameter_specs(hidden: usize, out: usize) -> Vec<(&'static str, Vec<usize>)> {
-    vec![
-        ("fc1.weight", vec![hidden, OBS_DIM]),
-        ("fc1.bias", vec![hidden]),
-        ("fc2.weight", vec![hidden, hidden]),
-        ("fc2.bias", vec![hidden]),
-        ("gru.weight_ih", vec![3 * hidden, hidden]),
-        ("gru.weight_hh", vec![3 * hidden, hidden]),
-        ("gru.bias_ih", vec![3 * hidden]),
-        ("gru.bias_hh", vec![3 * hidden]),
-        ("head.weight", vec![out, hidden]),
-        ("head.bias", vec![out]),
-    ]
+    NetShape {
+        input: OBS_DIM,
+        hidden,
+        out,
+    }
+    .parameter_specs()
 }
 
-/// Mish in plain candle operations (the reference for [`crate::ops::mish`]),
+/// Mish in plain candle operations (the reference for [`aerotrack_kernels::ops::mish`]),
 /// x·tanh(softplus(x)), with softplus(x) = max(x, 0) + ln(1 + e^−|x|): exact for every
 /// finite input and free of overflow (candle's `mish` computes ln(1 + eˣ), which is ∞ for
 /// x ≳ 89 and then gives NaN gradients).
@@ -62,6 +60,15 @@ impl Role {
         match self {
             Role::Actor => HEADS * CHOICES,
             Role::Critic => 1,
+        }
+    }
+
+    /// The network's widths at hidden width `hidden`.
+    pub fn shape(self, hidden: usize) -> NetShape {
+        NetShape {
+            input: OBS_DIM,
+            hidden,
+            out: self.out(),
         }
     }
 }
@@ -169,6 +176,14 @@ impl Net {
         &self.varmap
     }
 
+    /// A frozen copy of the current weights (the candle-free forward).
+    pub fn frozen(&self) -> Result<FrozenNet> {
+        Ok(FrozenNet::from_values(
+            self.role.shape(self.hidden),
+            &self.values()?,
+        )?)
+    }
+
     /// The weights as flat row-major vectors in [`parameter_specs`] order.
     pub fn values(&self) -> Result<Vec<Vec<f32>>> {
         self.vars
@@ -197,7 +212,8 @@ impl Net {
     /// The forward pass over `B` sequences of `L` steps: `obs` is `(B, L, 5)`, `h0` is
     /// `(B, h)` (each sequence's stored initial hidden state). Returns the head's output
     /// `(B·L, out)` in sequence-major order (sample `b·L + t`) and the last hidden `(B, h)`.
-    /// Built from the fused ops of [`crate::ops`]: six fused nodes for the whole sequence.
+    /// Built from the fused ops of [`aerotrack_kernels::ops`]: six fused nodes for the whole
+    /// sequence.
     pub fn forward_seq(&self, obs: &Tensor, h0: &Tensor) -> Result<(Tensor, Tensor)> {
         let (b, l, _) = obs.dims3()?;
         let h = self.hidden;
@@ -252,11 +268,6 @@ pub fn log_probs(logits: &Tensor) -> Result<Tensor> {
         &logits.reshape((n, HEADS, CHOICES))?,
         D::Minus1,
     )?)
-}
-
-/// Zeros of `(b, h)`: the hidden state at an episode's start.
-pub fn zeros_hidden(b: usize, h: usize) -> Result<Tensor> {
-    Ok(Tensor::zeros((b, h), DType::F32, &Device::Cpu)?)
 }
 
 /// The actor and critic together.

@@ -8,18 +8,18 @@
 use std::sync::Arc;
 
 use aerotrack_sim::seed::derive_seed;
-use aerotrack_sim::{Env, Observation, Recognizer, Scenario, SimConfig};
+use aerotrack_sim::{Action, Env, Observation, Recognizer, Scenario, SimConfig};
 use rand::{Rng, SeedableRng};
 use rand_pcg::Pcg64Mcg;
 use serde::{Deserialize, Serialize};
 
-use crate::adam::Adam;
 use crate::config::TrainConfig;
 use crate::error::{PpoError, Result};
-use crate::frozen::{FrozenPolicy, Scratch, choose, to_action};
 use crate::net::{ActorCritic, HEADS};
+use crate::policy::{FrozenPolicy, PolicyOut, PolicyScratch, choose};
 use crate::ppo::{rsum_stops, rsum_update};
 use crate::update::{Trajectory, UpdateStats, update_point};
+use aerotrack_kernels::Adam;
 
 /// Sub-stream tags of the run seed.
 pub(crate) mod stream {
@@ -148,12 +148,6 @@ impl EpisodeRecord {
             self.clip_fraction
         )
     }
-}
-
-/// The network input: the observation times the config's fixed `obs_scale`.
-pub fn scaled(obs: &Observation, scale: &[f32; 5]) -> [f32; 5] {
-    let o = obs.to_f32();
-    std::array::from_fn(|i| o[i] * scale[i])
 }
 
 /// One environment slot of the lock-step loop.
@@ -403,13 +397,13 @@ impl Trainer {
         }
         let scale = cfg.obs_scale.map(|v| v as f32);
         let mut waiting: Vec<Trajectory> = Vec::new();
-        let mut scratch = Scratch::with_batch(h, n);
+        let mut scratch = PolicyScratch::with_batch(h, n);
         // the batched frozen forward's inputs and outputs, one row per active slot
         let mut active: Vec<usize> = Vec::with_capacity(n);
         let mut obs_b = vec![[0.0f32; 5]; n];
         let (mut ha_b, mut hc_b) = (vec![0.0f32; n * h], vec![0.0f32; n * h]);
         let mut outs = vec![
-            crate::frozen::PolicyOut {
+            PolicyOut {
                 log_probs: [0.0; HEADS * crate::net::CHOICES],
                 value: 0.0
             };
@@ -426,7 +420,7 @@ impl Trainer {
                     slot.pre_ha.copy_from_slice(&slot.ha);
                     slot.pre_hc.copy_from_slice(&slot.hc);
                 }
-                obs_b[r] = scaled(&slot.obs, &scale);
+                obs_b[r] = slot.obs.scaled(&scale);
                 ha_b[r * h..(r + 1) * h].copy_from_slice(&slot.ha);
                 hc_b[r * h..(r + 1) * h].copy_from_slice(&slot.hc);
             }
@@ -446,7 +440,7 @@ impl Trainer {
                 let t = slot.traj.len();
                 let u: [f64; HEADS] = std::array::from_fn(|_| slot.rng.random::<f64>());
                 let a = choose(&out.log_probs, Some(u));
-                let res = slot.env.step(&to_action(&a));
+                let res = slot.env.step(&Action::from_indices(a));
                 slot.steps += 1;
                 let r = res.reward;
                 slot.ret += r;
@@ -467,11 +461,11 @@ impl Trainer {
                             .push((slot.pre_ha.clone(), slot.pre_hc.clone()));
                     }
                     slot.traj.obs.push(obs);
-                    slot.traj.actions.push(a.map(|k| k as u8));
+                    slot.traj.actions.push(a);
                     slot.traj.rewards.push(r as f32);
                     slot.traj.values.push(out.value);
                     if res.truncated || slot.steps >= cfg.max_steps {
-                        let next_obs = scaled(&res.observation, &scale);
+                        let next_obs = res.observation.scaled(&scale);
                         slot.traj.bootstrap =
                             self.frozen.peek_value(&next_obs, &slot.hc, &mut scratch);
                         slot.traj.finished = true;
@@ -495,7 +489,7 @@ impl Trainer {
                         .sum::<usize>();
                 if size >= cfg.minibatch {
                     for slot in slots.iter_mut().filter(|s| s.active && !s.done) {
-                        let o = scaled(&slot.obs, &scale);
+                        let o = slot.obs.scaled(&scale);
                         slot.traj.bootstrap = self.frozen.peek_value(&o, &slot.hc, &mut scratch);
                     }
                     self.run_update(&slots, &waiting)?;

@@ -6,10 +6,10 @@
 use candle_core::{Device, Tensor};
 use rand::Rng;
 
-use crate::adam::Adam;
 use crate::config::TrainConfig;
 use crate::error::{PpoError, Result};
-use crate::net::{ActorCritic, HEADS, OBS_DIM};
+use crate::net::{ActorCritic, CHOICES, HEADS, OBS_DIM};
+use aerotrack_kernels::Adam;
 
 /// One episode's trajectory D (Algorithm 1), with the hidden states at each chunk start.
 #[derive(Clone, Debug, Default)]
@@ -142,7 +142,7 @@ fn build_batch(
 /// a batch.
 fn actor_eval(ac: &ActorCritic, batch: &Batch) -> Result<(Tensor, Tensor)> {
     let (logits, _) = ac.actor.forward_seq(&batch.obs, &batch.ha)?;
-    let terms = crate::ops::policy_terms(&logits, &batch.actions)?; // (N, 2)
+    let terms = aerotrack_kernels::ops::policy_terms::<HEADS, CHOICES>(&logits, &batch.actions)?; // (N, 2)
     let taken = terms.narrow(1, 0, 1)?.squeeze(1)?;
     let ent = terms.narrow(1, 1, 1)?.squeeze(1)?;
     Ok((taken, ent))

@@ -5,7 +5,7 @@
 use aerotrack_geometry::{aim_at, wrap_deg};
 
 use crate::config::SimConfig;
-use crate::env::ACTION_MAX;
+
 use crate::types::{Action, Command, Controller, Observation, StepInfo};
 
 /// How much more than the needed correction one step of the ground-truth controller must be
@@ -68,15 +68,15 @@ impl Controller for GroundTruthController {
         let uav = truth.uav_position + truth.uav_velocity * dt;
         let (pan, tilt) = aim_at(uav, vehicle);
         let cmd = truth.commanded;
-        let max_angle = self.alpha * f64::from(ACTION_MAX) / cmd.zoom;
-        let max_zoom = self.beta * f64::from(ACTION_MAX);
+        let max_angle = self.alpha * f64::from(Action::MAX) / cmd.zoom;
+        let max_zoom = self.beta * f64::from(Action::MAX);
         let lim = |v: f64| v.clamp(-max_angle, max_angle);
         let d_tilt = tilt - cmd.tilt_deg;
         let d_pan = wrap_deg(pan - cmd.pan_deg);
         // The angle the optical axis must turn (a pan step turns it by cos(tilt) of itself).
         let needed = d_tilt.hypot(d_pan * tilt.to_radians().cos());
         let zoom_cap = if needed > 0.0 && self.slew_margin > 0.0 {
-            self.alpha * f64::from(ACTION_MAX) / (self.slew_margin * needed)
+            self.alpha * f64::from(Action::MAX) / (self.slew_margin * needed)
         } else {
             f64::INFINITY
         };

@@ -23,9 +23,6 @@ use crate::types::{
     StepResult, ViewTruth,
 };
 
-/// The largest discrete action value (§3.3: actions are integers in −2..=2).
-pub const ACTION_MAX: i8 = 2;
-
 /// One simulated episode at a time; `reset(seed)` starts the next.
 #[derive(Clone)]
 pub struct Env {
@@ -260,11 +257,11 @@ impl Env {
     fn apply(&mut self, action: &Action) {
         let g = &self.cfg.gimbal;
         let z = self.commanded.zoom;
-        let max_angle = g.alpha * f64::from(ACTION_MAX) / z;
-        let max_zoom = g.beta * f64::from(ACTION_MAX);
+        let max_angle = g.alpha * f64::from(Action::MAX) / z;
+        let max_zoom = g.beta * f64::from(Action::MAX);
         let (dp, dy, dr, dz) = match *action {
             Action::Discrete(a) => {
-                let c = |v: i8| f64::from(v.clamp(-ACTION_MAX, ACTION_MAX));
+                let c = |v: i8| f64::from(v.clamp(-Action::MAX, Action::MAX));
                 let k = g.alpha / z;
                 (k * c(a[0]), k * c(a[1]), k * c(a[2]), g.beta * c(a[3]))
             }

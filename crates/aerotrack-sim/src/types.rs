@@ -11,6 +11,9 @@ use serde::{Deserialize, Serialize};
 pub struct Observation(pub [f64; 5]);
 
 impl Observation {
+    /// The number of entries (the paper's s_t has five).
+    pub const DIM: usize = 5;
+
     /// The lost state for a camera at `zoom_fraction` = z / z_max.
     pub fn lost(zoom_fraction: f64) -> Self {
         Self([0.0, 0.0, zoom_fraction, 0.0, 0.0])
@@ -35,9 +38,16 @@ impl Observation {
     pub fn found(&self) -> bool {
         self.0[4] > 0.5
     }
-    /// The five values as `f32`, the networks' input.
+    /// The five values as `f32`.
     pub fn to_f32(&self) -> [f32; 5] {
         self.0.map(|v| v as f32)
+    }
+
+    /// A network's input: the values as `f32`, each times its fixed `scale` (a learner's
+    /// observation scaling, e.g. `aerotrack_ppo::TrainConfig::obs_scale`).
+    pub fn scaled(&self, scale: &[f32; 5]) -> [f32; 5] {
+        let o = self.to_f32();
+        std::array::from_fn(|i| o[i] * scale[i])
     }
 }
 
@@ -68,6 +78,30 @@ pub enum Action {
 impl Action {
     /// The action that changes nothing.
     pub const HOLD: Action = Action::Discrete([0; 4]);
+    /// The axes of a discrete action: pitch, yaw, roll, zoom.
+    pub const AXES: usize = 4;
+    /// The largest discrete value (§3.3: each axis takes an integer in −2..=2).
+    pub const MAX: i8 = 2;
+    /// The values each axis of a discrete action takes (−2..=2).
+    pub const LEVELS: usize = 2 * Self::MAX as usize + 1;
+
+    /// The discrete action of per-axis indices 0..[`Action::LEVELS`], as a learner's
+    /// categorical heads choose them: index k is the value k − 2. Indices past the last
+    /// level clamp to it.
+    pub fn from_indices(indices: [u8; 4]) -> Action {
+        Action::Discrete(indices.map(|k| k.min(2 * Self::MAX as u8) as i8 - Self::MAX))
+    }
+
+    /// The per-axis indices of a discrete action (values clamped to −2..=2 first, as the
+    /// simulator applies them); `None` for a continuous command.
+    pub fn indices(&self) -> Option<[u8; 4]> {
+        match self {
+            Action::Discrete(a) => {
+                Some(a.map(|v| (v.clamp(-Self::MAX, Self::MAX) + Self::MAX) as u8))
+            }
+            Action::Continuous(_) => None,
+        }
+    }
 }
 
 /// The state recognition model's input [Δd, ζ, θ, z, f] (§3.2).

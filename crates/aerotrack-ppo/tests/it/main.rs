@@ -1,9 +1,12 @@
 //! Integration tests of `aerotrack-ppo` (one binary, DESIGN's testing convention).
 
+// the binaries' allocator (docs/PERFORMANCE.md), so the figures and timings are theirs
+#[global_allocator]
+static GLOBAL: mimalloc::MiMalloc = mimalloc::MiMalloc;
+
 mod checkpoint;
 mod maths;
 mod nets;
-mod ops;
 mod training;
 
 use aerotrack_ppo::TrainConfig;

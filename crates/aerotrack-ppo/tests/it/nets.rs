@@ -1,8 +1,19 @@
 //! The networks: Mish stability, the frozen forward against candle, the head's shape.
 
-use aerotrack_ppo::frozen::{FrozenPolicy, Scratch, mish_f32};
+use aerotrack_kernels::math::mish_f32;
 use aerotrack_ppo::net::{ActorCritic, CHOICES, HEADS, OBS_DIM, log_probs, mish};
+use aerotrack_ppo::policy::{FrozenPolicy, PolicyOut, PolicyScratch};
 use candle_core::{Device, Tensor, Var};
+use rand::{Rng, SeedableRng};
+use rand_pcg::Pcg64Mcg;
+
+fn rand_vec(rng: &mut Pcg64Mcg, n: usize, scale: f32) -> Vec<f32> {
+    (0..n).map(|_| rng.random_range(-scale..scale)).collect()
+}
+
+fn flat(t: &Tensor) -> Vec<f32> {
+    t.flatten_all().unwrap().to_vec1::<f32>().unwrap()
+}
 
 #[test]
 fn mish_has_finite_values_and_gradients_for_inputs_of_plus_minus_100() {
@@ -61,7 +72,7 @@ fn check_frozen_against_candle(hidden: usize, seed: u64) {
         .unwrap();
     let (v, _) = ac.critic.forward_seq(&x, &h0t).unwrap();
     let v = v.flatten_all().unwrap().to_vec1::<f32>().unwrap();
-    let mut s = Scratch::new(hidden);
+    let mut s = PolicyScratch::new(hidden);
     let mut worst = 0.0f32;
     for seq in 0..b {
         let mut ha = h0[seq * hidden..(seq + 1) * hidden].to_vec();
@@ -126,12 +137,12 @@ fn initial_weights_follow_pytorch_bounds_and_the_seed() {
 fn the_batched_frozen_step_gives_bitwise_the_single_steps() {
     let (h, b) = (128, 5);
     let frozen = FrozenPolicy::from_nets(&ActorCritic::init(h, 6).unwrap()).unwrap();
-    let mut single = Scratch::new(h);
-    let mut batch = Scratch::with_batch(h, 8);
+    let mut single = PolicyScratch::new(h);
+    let mut batch = PolicyScratch::with_batch(h, 8);
     let mut ha: Vec<f32> = (0..b * h).map(|i| ((i as f32) * 0.3).sin() * 0.4).collect();
     let mut hc: Vec<f32> = (0..b * h).map(|i| ((i as f32) * 0.2).cos() * 0.4).collect();
     let (mut ha1, mut hc1) = (ha.clone(), hc.clone());
-    let zero = aerotrack_ppo::frozen::PolicyOut {
+    let zero = PolicyOut {
         log_probs: [0.0; HEADS * CHOICES],
         value: 0.0,
     };
@@ -165,5 +176,47 @@ fn the_batched_frozen_step_gives_bitwise_the_single_steps() {
         }
         assert_eq!(ha, ha1);
         assert_eq!(hc, hc1);
+    }
+}
+
+/// The whole network: the fused forward and its gradients against the plain composition.
+#[test]
+fn network_forward_and_gradients_match_the_plain_composition() {
+    let ac = ActorCritic::init(16, 11).unwrap();
+    let mut rng = Pcg64Mcg::seed_from_u64(12);
+    let (b, l) = (4, 6);
+    let obs = Tensor::from_vec(
+        rand_vec(&mut rng, b * l * OBS_DIM, 1.0),
+        (b, l, OBS_DIM),
+        &Device::Cpu,
+    )
+    .unwrap();
+    let h0 = Tensor::from_vec(rand_vec(&mut rng, b * 16, 0.5), (b, 16), &Device::Cpu).unwrap();
+    for net in [&ac.actor, &ac.critic] {
+        let (yf, lf) = net.forward_seq(&obs, &h0).unwrap();
+        let (yp, lp) = net.forward_seq_plain(&obs, &h0).unwrap();
+        // the replay is bitwise deterministic: the update takes θ_old of its first
+        // minibatch from the same forward it differentiates
+        let (again, _) = net.forward_seq(&obs, &h0).unwrap();
+        let bits = |t: &Tensor| flat(t).iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+        assert_eq!(bits(&yf), bits(&again));
+        for (a, b) in flat(&yf)
+            .iter()
+            .chain(&flat(&lf))
+            .zip(flat(&yp).iter().chain(&flat(&lp)))
+        {
+            assert!((a - b).abs() <= 1e-5 * b.abs().max(1.0), "{a} vs {b}");
+        }
+        let gf = yf.sqr().unwrap().sum_all().unwrap().backward().unwrap();
+        let gp = yp.sqr().unwrap().sum_all().unwrap().backward().unwrap();
+        for v in net.vars() {
+            let (a, b) = (
+                flat(gf.get(v.as_tensor()).unwrap()),
+                flat(gp.get(v.as_tensor()).unwrap()),
+            );
+            for (x, y) in a.iter().zip(&b) {
+                assert!((x - y).abs() <= 1e-4 * y.abs().max(1.0), "{x} vs {y}");
+            }
+        }
     }
 }

@@ -1,6 +1,6 @@
 //! Training: a tiny run, determinism, the recurrent replay, config errors, the controller.
 
-use aerotrack_ppo::adam::Adam;
+use aerotrack_kernels::Adam;
 use aerotrack_ppo::update::{Trajectory, update_point};
 use aerotrack_ppo::{ActorCritic, PpoController, PpoError, RewardModel, TrainConfig, Trainer};
 use aerotrack_sim::{Controller, Env, Scenario, SimConfig};

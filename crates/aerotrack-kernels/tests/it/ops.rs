@@ -1,11 +1,31 @@
 //! The fused ops: gradients against central finite differences, and values and gradients
 //! against the plain candle composition of the same maths.
 
-use aerotrack_ppo::net::{ActorCritic, CHOICES, HEADS, OBS_DIM, log_probs};
-use aerotrack_ppo::ops;
+use aerotrack_kernels::ops;
 use candle_core::{D, Device, Tensor, Var};
 use rand::{Rng, SeedableRng};
 use rand_pcg::Pcg64Mcg;
+
+/// The multi-discrete head of the tests: four heads of five choices (the agent's).
+const HEADS: usize = 4;
+const CHOICES: usize = 5;
+
+/// Mish in plain candle operations, x·tanh(softplus(x)) with a stable softplus.
+fn plain_mish(x: &Tensor) -> Tensor {
+    let softplus = (x.relu().unwrap()
+        + (x.abs().unwrap().neg().unwrap().exp().unwrap() + 1.0)
+            .unwrap()
+            .log()
+            .unwrap())
+    .unwrap();
+    (x * softplus.tanh().unwrap()).unwrap()
+}
+
+/// Log-softmax over each head of `(N, HEADS·CHOICES)` logits, as `(N, HEADS, CHOICES)`.
+fn log_probs(logits: &Tensor) -> Tensor {
+    let n = logits.dim(0).unwrap();
+    candle_nn::ops::log_softmax(&logits.reshape((n, HEADS, CHOICES)).unwrap(), D::Minus1).unwrap()
+}
 
 fn rand_vec(rng: &mut Pcg64Mcg, n: usize, scale: f32) -> Vec<f32> {
     (0..n).map(|_| rng.random_range(-scale..scale)).collect()
@@ -142,13 +162,7 @@ fn mish_and_tanh_gradients_match_finite_differences_and_plain_candle() {
     let xs = || vec![var(x.clone(), &[x.len()])];
     let m = |t: &[Tensor]| ops::mish(&t[0]).unwrap();
     check_finite_differences(&xs(), &m, 1e-2, 1e-3, 2);
-    check_against_plain(
-        &xs(),
-        &m,
-        &|t: &[Tensor]| aerotrack_ppo::net::mish(&t[0]).unwrap(),
-        1e-5,
-        1e-4,
-    );
+    check_against_plain(&xs(), &m, &|t: &[Tensor]| plain_mish(&t[0]), 1e-5, 1e-4);
     let th = |t: &[Tensor]| ops::tanh(&t[0]).unwrap();
     check_finite_differences(&xs(), &th, 1e-2, 1e-3, 3);
     check_against_plain(&xs(), &th, &|t: &[Tensor]| t[0].tanh().unwrap(), 1e-5, 1e-4);
@@ -225,13 +239,13 @@ fn head_inputs(seed: u64, n: usize) -> (Vec<Var>, Tensor) {
 fn policy_head_gradients_match_finite_differences_and_plain_candle() {
     let (x, a) = head_inputs(6, 5);
     let fa = a.clone();
-    let f = move |t: &[Tensor]| ops::policy_terms(&t[0], &fa).unwrap();
+    let f = move |t: &[Tensor]| ops::policy_terms::<HEADS, CHOICES>(&t[0], &fa).unwrap();
     check_finite_differences(&x, &f, 1e-2, 1e-3, 6);
     let (x, a) = head_inputs(7, 33);
     let (fa, pa) = (a.clone(), a.unsqueeze(2).unwrap());
-    let f = move |t: &[Tensor]| ops::policy_terms(&t[0], &fa).unwrap();
+    let f = move |t: &[Tensor]| ops::policy_terms::<HEADS, CHOICES>(&t[0], &fa).unwrap();
     let plain = move |t: &[Tensor]| {
-        let lp = log_probs(&t[0]).unwrap();
+        let lp = log_probs(&t[0]);
         let taken = lp
             .gather(&pa, D::Minus1)
             .unwrap()
@@ -257,55 +271,16 @@ fn bad_inputs_are_errors_not_panics() {
     let (w, b) = (t(&[6, 2]), t(&[6]));
     assert!(ops::gru(&t(&[2, 3, 2]), &t(&[2, 3]), (&w, &b, &w, &b)).is_err());
     assert!(
-        ops::policy_terms(&t(&[2, 20]), &t(&[2, 4])).is_err(),
+        ops::policy_terms::<HEADS, CHOICES>(&t(&[2, 20]), &t(&[2, 4])).is_err(),
         "f32 actions"
     );
     let bad = Tensor::from_vec(vec![5u32; 8], (2, 4), &Device::Cpu).unwrap();
-    assert!(ops::policy_terms(&t(&[2, 20]), &bad).is_err(), "action 5");
+    assert!(
+        ops::policy_terms::<HEADS, CHOICES>(&t(&[2, 20]), &bad).is_err(),
+        "action 5"
+    );
     let half = Tensor::zeros(3, candle_core::DType::F64, &Device::Cpu).unwrap();
     assert!(ops::mish(&half).is_err());
-}
-
-/// The whole network: the fused forward and its gradients against the plain composition.
-#[test]
-fn network_forward_and_gradients_match_the_plain_composition() {
-    let ac = ActorCritic::init(16, 11).unwrap();
-    let mut rng = Pcg64Mcg::seed_from_u64(12);
-    let (b, l) = (4, 6);
-    let obs = Tensor::from_vec(
-        rand_vec(&mut rng, b * l * OBS_DIM, 1.0),
-        (b, l, OBS_DIM),
-        &Device::Cpu,
-    )
-    .unwrap();
-    let h0 = Tensor::from_vec(rand_vec(&mut rng, b * 16, 0.5), (b, 16), &Device::Cpu).unwrap();
-    for net in [&ac.actor, &ac.critic] {
-        let (yf, lf) = net.forward_seq(&obs, &h0).unwrap();
-        let (yp, lp) = net.forward_seq_plain(&obs, &h0).unwrap();
-        // the replay is bitwise deterministic: the update takes θ_old of its first
-        // minibatch from the same forward it differentiates
-        let (again, _) = net.forward_seq(&obs, &h0).unwrap();
-        let bits = |t: &Tensor| flat(t).iter().map(|v| v.to_bits()).collect::<Vec<_>>();
-        assert_eq!(bits(&yf), bits(&again));
-        for (a, b) in flat(&yf)
-            .iter()
-            .chain(&flat(&lf))
-            .zip(flat(&yp).iter().chain(&flat(&lp)))
-        {
-            assert!((a - b).abs() <= 1e-5 * b.abs().max(1.0), "{a} vs {b}");
-        }
-        let gf = yf.sqr().unwrap().sum_all().unwrap().backward().unwrap();
-        let gp = yp.sqr().unwrap().sum_all().unwrap().backward().unwrap();
-        for v in net.vars() {
-            let (a, b) = (
-                flat(gf.get(v.as_tensor()).unwrap()),
-                flat(gp.get(v.as_tensor()).unwrap()),
-            );
-            for (x, y) in a.iter().zip(&b) {
-                assert!((x - y).abs() <= 1e-4 * y.abs().max(1.0), "{x} vs {y}");
-            }
-        }
-    }
 }
 
 /// The vectorisable exponential every op and the frozen forward use: relative error
@@ -316,15 +291,15 @@ fn the_fast_exponential_is_accurate_over_its_range() {
     let mut x = -87.0f32;
     while x <= 88.0 {
         let want = f64::from(x).exp();
-        let got = f64::from(aerotrack_ppo::frozen::exp(x));
+        let got = f64::from(aerotrack_kernels::math::exp(x));
         worst = worst.max(((got - want) / want).abs());
         x += 0.0137;
     }
     assert!(worst < 3e-7, "worst relative error {worst}");
     assert_eq!(
-        aerotrack_ppo::frozen::exp(-1000.0),
-        aerotrack_ppo::frozen::exp(-87.0)
+        aerotrack_kernels::math::exp(-1000.0),
+        aerotrack_kernels::math::exp(-87.0)
     );
-    assert!(aerotrack_ppo::frozen::exp(1000.0).is_finite());
-    assert!(aerotrack_ppo::frozen::exp(f32::NAN).is_nan());
+    assert!(aerotrack_kernels::math::exp(1000.0).is_finite());
+    assert!(aerotrack_kernels::math::exp(f32::NAN).is_nan());
 }

@@ -8,13 +8,13 @@
 //! - [`tanh`]: 1 − 2/(e²ˣ + 1) with one exponential (candle calls libm's `tanhf` per element);
 //! - [`gru`]: a whole GRU layer over whole sequences (PyTorch's gate order r, z, n), so the backward pass runs the recurrence once instead of one
 //!   `narrow` (each allocating a full-size zero gradient) per step;
-//! - [`policy_terms`]: the actor's four five-way log-softmax heads, the taken actions'
-//!   summed log-probability and the summed entropy, as one `(N, 2)` result.
+//! - [`policy_terms`]: a multi-discrete policy's heads (H groups of C logits), the taken
+//!   actions' summed log-probability and the summed entropy, as one `(N, 2)` result.
 //!
 //! Every matrix product goes through the `gemm` crate (the kernel candle itself uses) on
 //! the calling thread only ([`sgemm`]), so the network path never wakes candle's rayon
 //! pool: the thread set-up these sizes need is built into the ops, with no environment
-//! variable. The exponential is the vectorisable [`crate::frozen::exp`]
+//! variable. The exponential is the vectorisable [`crate::math::exp`]
 //! (relative error < 2e-7). The gradient tests compare each op with finite differences and
 //! with the plain candle composition.
 //!
@@ -24,84 +24,8 @@
 use candle_core::{CpuStorage, CustomOp1, CustomOp2, CustomOp3, Layout, Shape, Storage, Tensor};
 use candle_core::{Result as CResult, bail};
 
-use crate::frozen::{exp, mish_parts, sigmoid, tanh as tanh_f32};
-use crate::net::{CHOICES, HEADS};
-
-/// Whether the CPU has AVX2 and FMA (checked once).
-pub fn avx2_fma() -> bool {
-    #[cfg(target_arch = "x86_64")]
-    {
-        static HAS: std::sync::OnceLock<bool> = std::sync::OnceLock::new();
-        *HAS.get_or_init(|| {
-            std::arch::is_x86_feature_detected!("avx2")
-                && std::arch::is_x86_feature_detected!("fma")
-        })
-    }
-    #[cfg(not(target_arch = "x86_64"))]
-    {
-        false
-    }
-}
-
-/// Whether the CPU has AVX-512F (checked once).
-pub fn avx512() -> bool {
-    #[cfg(target_arch = "x86_64")]
-    {
-        static HAS: std::sync::OnceLock<bool> = std::sync::OnceLock::new();
-        *HAS.get_or_init(|| std::arch::is_x86_feature_detected!("avx512f"))
-    }
-    #[cfg(not(target_arch = "x86_64"))]
-    {
-        false
-    }
-}
-
-/// Defines an elementwise kernel once and runs it compiled for AVX-512 or AVX2 when the
-/// CPU has them (the widest first), else for the baseline target. The arithmetic is the
-/// same in every build (no fused multiply-add is written and the compiler adds none), only
-/// the vector width changes.
-macro_rules! dispatched {
-    ($(#[$m:meta])* fn $name:ident($($arg:ident: $ty:ty),* $(,)?) $body:block) => {
-        $(#[$m])*
-        #[allow(clippy::too_many_arguments)]
-        fn $name($($arg: $ty),*) {
-            #[inline(always)]
-            #[allow(clippy::too_many_arguments)]
-            fn body($($arg: $ty),*) $body
-            #[cfg(target_arch = "x86_64")]
-            #[target_feature(enable = "avx2,fma")]
-            #[allow(clippy::too_many_arguments)]
-            fn fast($($arg: $ty),*) {
-                body($($arg),*)
-            }
-            #[cfg(target_arch = "x86_64")]
-            #[target_feature(enable = "avx512f")]
-            #[allow(clippy::too_many_arguments)]
-            fn wide($($arg: $ty),*) {
-                body($($arg),*)
-            }
-            #[cfg(target_arch = "x86_64")]
-            if avx512() {
-                // SAFETY: the CPU reported AVX-512F, which is all `wide` requires.
-                #[allow(unsafe_code)]
-                unsafe {
-                    wide($($arg),*)
-                };
-                return;
-            }
-            #[cfg(target_arch = "x86_64")]
-            if avx2_fma() {
-                // SAFETY: the CPU reported AVX2 and FMA, which is all `fast` requires.
-                #[allow(unsafe_code)]
-                unsafe {
-                    fast($($arg),*)
-                };
-                return;
-            }
-            body($($arg),*)
-        }
-    };
-}
+use crate::cpu::dispatched;
+use crate::math::{exp, mish_parts, sigmoid, tanh as tanh_f32};
 
 /// C (m×n, row stride `c_rs`, unit column stride) = [C +] A·B, with A (m×k) and B (k×n)
 /// given by their row and column strides, on this thread.
@@ -759,20 +683,21 @@ pub fn gru(
 
 // ---------------------------------------------------------------------- policy head
 
-struct PolicyTerms;
+/// `H` heads of `C` choices each.
+struct PolicyTerms<const H: usize, const C: usize>;
 
-/// Log-probabilities of one group of five logits, and its entropy.
+/// Log-probabilities of one group of `C` logits, and its entropy.
 #[inline(always)]
-fn log_softmax5(x: &[f32]) -> ([f32; CHOICES], f32) {
+fn log_softmax_group<const C: usize>(x: &[f32]) -> ([f32; C], f32) {
     let m = x.iter().fold(f32::NEG_INFINITY, |a, &b| a.max(b));
-    let mut e = [0.0f32; CHOICES];
+    let mut e = [0.0f32; C];
     let mut s = 0.0f32;
     for (ei, &xi) in e.iter_mut().zip(x) {
         *ei = exp(xi - m);
         s += *ei;
     }
     let lse = m + s.ln();
-    let mut lp = [0.0f32; CHOICES];
+    let mut lp = [0.0f32; C];
     let mut ent = 0.0f32;
     for (j, l) in lp.iter_mut().enumerate() {
         *l = x[j] - lse;
@@ -781,7 +706,7 @@ fn log_softmax5(x: &[f32]) -> ([f32; CHOICES], f32) {
     (lp, ent)
 }
 
-impl CustomOp2 for PolicyTerms {
+impl<const H: usize, const C: usize> CustomOp2 for PolicyTerms<H, C> {
     fn name(&self) -> &'static str {
         "aerotrack-policy-terms"
     }
@@ -795,20 +720,17 @@ impl CustomOp2 for PolicyTerms {
     ) -> CResult<(CpuStorage, Shape)> {
         let x = slice(s1, l1, "policy_terms logits")?;
         let (n, w) = dims2(l1, "policy_terms logits")?;
-        let a = actions(s2, l2, n)?;
-        if w != HEADS * CHOICES {
-            bail!(
-                "policy_terms: logits must be (N, {}), got (N, {w})",
-                HEADS * CHOICES
-            );
+        let a = actions::<H, C>(s2, l2, n)?;
+        if w != H * C {
+            bail!("policy_terms: logits must be (N, {}), got (N, {w})", H * C);
         }
         let mut out = vec![0.0f32; n * 2];
         for i in 0..n {
             let (mut lp, mut ent) = (0.0f32, 0.0f32);
-            for g in 0..HEADS {
-                let off = i * w + g * CHOICES;
-                let (l, e) = log_softmax5(&x[off..off + CHOICES]);
-                lp += l[a[i * HEADS + g] as usize];
+            for g in 0..H {
+                let off = i * w + g * C;
+                let (l, e) = log_softmax_group::<C>(&x[off..off + C]);
+                lp += l[a[i * H + g] as usize];
                 ent += e;
             }
             out[2 * i] = lp;
@@ -831,11 +753,11 @@ impl CustomOp2 for PolicyTerms {
             let mut d = vec![0.0f32; n * w];
             for i in 0..n {
                 let (gl, ge) = (g[2 * i], g[2 * i + 1]);
-                for h in 0..HEADS {
-                    let off = i * w + h * CHOICES;
-                    let (lp, ent) = log_softmax5(&x[off..off + CHOICES]);
-                    let taken = a[i * HEADS + h] as usize;
-                    for j in 0..CHOICES {
+                for h in 0..H {
+                    let off = i * w + h * C;
+                    let (lp, ent) = log_softmax_group::<C>(&x[off..off + C]);
+                    let taken = a[i * H + h] as usize;
+                    for j in 0..C {
                         let p = exp(lp[j]);
                         // ∂ log p_a/∂x_j = 1[j = a] − p_j; ∂H/∂x_j = −p_j·(log p_j + H)
                         let one = if j == taken { 1.0 } else { 0.0 };
@@ -849,7 +771,11 @@ impl CustomOp2 for PolicyTerms {
     }
 }
 
-fn actions<'a>(s: &'a CpuStorage, l: &Layout, n: usize) -> CResult<&'a [u32]> {
+fn actions<'a, const H: usize, const C: usize>(
+    s: &'a CpuStorage,
+    l: &Layout,
+    n: usize,
+) -> CResult<&'a [u32]> {
     let CpuStorage::U32(v) = s else {
         bail!("policy_terms: actions must be u32")
     };
@@ -857,18 +783,21 @@ fn actions<'a>(s: &'a CpuStorage, l: &Layout, n: usize) -> CResult<&'a [u32]> {
         bail!("policy_terms: actions must be contiguous")
     };
     let v = &v[a..b];
-    if v.len() != n * HEADS || v.iter().any(|&x| x as usize >= CHOICES) {
-        bail!("policy_terms: actions must be (N, {HEADS}) indices below {CHOICES}");
+    if v.len() != n * H || v.iter().any(|&x| x as usize >= C) {
+        bail!("policy_terms: actions must be (N, {H}) indices below {C}");
     }
     Ok(v)
 }
 
-/// The actor's head in one op: from logits `(N, 20)` (four groups of five) and the taken
-/// actions `(N, 4)` (u32 indices), returns `(N, 2)`: column 0 the log-probability of the
-/// taken actions summed over the four heads, column 1 the entropy summed over the heads.
-/// Each group's log-softmax is computed once, stably (max-shifted).
-pub fn policy_terms(logits: &Tensor, actions: &Tensor) -> CResult<Tensor> {
+/// A multi-discrete policy's head in one op: from logits `(N, H·C)` (`H` groups of `C`)
+/// and the taken actions `(N, H)` (u32 indices below `C`), returns `(N, 2)`: column 0 the
+/// log-probability of the taken actions summed over the heads, column 1 the entropy summed
+/// over the heads. Each group's log-softmax is computed once, stably (max-shifted).
+pub fn policy_terms<const H: usize, const C: usize>(
+    logits: &Tensor,
+    actions: &Tensor,
+) -> CResult<Tensor> {
     logits
         .contiguous()?
-        .apply_op2(&actions.contiguous()?, PolicyTerms)
+        .apply_op2(&actions.contiguous()?, PolicyTerms::<H, C>)
 }

@@ -108,7 +108,7 @@ fn read<R>(t: &Tensor, f: impl FnOnce(&[f32]) -> R) -> Result<R> {
         (candle_core::Storage::Cpu(candle_core::CpuStorage::F32(v)), Some((a, b))) => {
             Ok(f(&v[a..b]))
         }
-        _ => Err(crate::error::PpoError::Other(
+        _ => Err(crate::error::KernelError::Layout(
             "Adam: expected contiguous f32 CPU tensors".into(),
         )),
     }

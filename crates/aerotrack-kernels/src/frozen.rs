@@ -1,0 +1,395 @@
+//! The candle-free frozen forward of the recurrent body FC(n→h) → FC(h→h) + Mish →
+//! GRU(h) + Mish → head(h→o): the same network as the candle ops compute, in plain `f32`,
+//! with no allocation per call. Rollouts and deployment use it; a learner rebuilds it from
+//! its candle weights after each update.
+//!
+//! Weights are stored transposed (input-major) and packed in output panels, so each layer
+//! is a sequence of `y += x_i · W[i, :]` row updates that the compiler vectorises, with
+//! each output element one fused multiply-add chain in input order (see `affine_batch`):
+//! a batch gives bitwise the results of one sample at a time, and every SIMD build
+//! (baseline, AVX2, AVX-512) the same bits.
+
+use crate::cpu::SimdLevel;
+use crate::error::{Result, shape};
+use crate::math::{mish_f32, sigmoid, tanh};
+
+/// The widths of one recurrent network: `input` observations, `hidden` units in the two
+/// dense layers and the GRU, `out` head outputs.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct NetShape {
+    /// Input width n.
+    pub input: usize,
+    /// Hidden width h.
+    pub hidden: usize,
+    /// Head width o.
+    pub out: usize,
+}
+
+impl NetShape {
+    /// The parameter names and shapes, in the fixed order that initialisation, checkpoints,
+    /// the candle network and the frozen copy all follow (PyTorch's layout: a weight is
+    /// `[out, in]`; the GRU's gates are stacked r, z, n).
+    pub fn parameter_specs(&self) -> Vec<(&'static str, Vec<usize>)> {
+        let (n, h, o) = (self.input, self.hidden, self.out);
+        vec![
+            ("fc1.weight", vec![h, n]),
+            ("fc1.bias", vec![h]),
+            ("fc2.weight", vec![h, h]),
+            ("fc2.bias", vec![h]),
+            ("gru.weight_ih", vec![3 * h, h]),
+            ("gru.weight_hh", vec![3 * h, h]),
+            ("gru.bias_ih", vec![3 * h]),
+            ("gru.bias_hh", vec![3 * h]),
+            ("head.weight", vec![o, h]),
+            ("head.bias", vec![o]),
+        ]
+    }
+}
+
+/// One network's weights, transposed and packed for the row-update layout.
+#[derive(Clone, Debug, PartialEq)]
+pub struct FrozenNet {
+    shape: NetShape,
+    w1t: Vec<f32>,
+    b1: Vec<f32>,
+    w2t: Vec<f32>,
+    b2: Vec<f32>,
+    wiht: Vec<f32>,
+    bih: Vec<f32>,
+    whht: Vec<f32>,
+    bhh: Vec<f32>,
+    wht: Vec<f32>,
+    bh: Vec<f32>,
+    simd: SimdLevel,
+}
+
+/// Working memory for [`FrozenNet::step_batch`] up to its batch size, allocated once.
+#[derive(Clone, Debug)]
+pub struct Scratch {
+    batch: usize,
+    a1: Vec<f32>,
+    a2: Vec<f32>,
+    gi: Vec<f32>,
+    gh: Vec<f32>,
+    m: Vec<f32>,
+}
+
+impl Scratch {
+    /// Scratch for width `hidden` and one sample at a time.
+    pub fn new(hidden: usize) -> Self {
+        Self::with_batch(hidden, 1)
+    }
+
+    /// Scratch for width `hidden` and batches of up to `batch` samples.
+    pub fn with_batch(hidden: usize, batch: usize) -> Self {
+        let b = batch.max(1);
+        Self {
+            batch: b,
+            a1: vec![0.0; b * hidden],
+            a2: vec![0.0; b * hidden],
+            gi: vec![0.0; b * 3 * hidden],
+            gh: vec![0.0; b * 3 * hidden],
+            m: vec![0.0; b * hidden],
+        }
+    }
+
+    /// The largest batch it holds.
+    pub fn batch(&self) -> usize {
+        self.batch
+    }
+}
+
+fn transpose(w: &[f32], rows: usize, cols: usize) -> Vec<f32> {
+    let mut t = vec![0.0; w.len()];
+    for r in 0..rows {
+        for c in 0..cols {
+            t[c * rows + r] = w[r * cols + c];
+        }
+    }
+    t
+}
+
+/// The widths of the output panels, widest first: a layer of `no` outputs is cut into
+/// panels of 64 while they fit, then 16, 8 and 1.
+const PANELS: [usize; 4] = [64, 16, 8, 1];
+
+/// An input-major weight matrix (`ni` rows of `no`) stored panel by panel: each panel of
+/// `w` outputs holds its `ni × w` weights contiguously, so a layer streams through memory
+/// in one pass.
+fn pack(wt: &[f32], ni: usize, no: usize) -> Vec<f32> {
+    let mut out = Vec::with_capacity(ni * no);
+    let mut j = 0;
+    for w in PANELS {
+        while j + w <= no {
+            for i in 0..ni {
+                out.extend_from_slice(&wt[i * no + j..i * no + j + w]);
+            }
+            j += w;
+        }
+    }
+    out
+}
+
+/// `batch` rows of y (each `no` wide) = b + x·W for `batch` rows of x (each `ni` wide),
+/// with W packed by [`pack`]. Every output element is one fused multiply-add chain over
+/// the inputs in order, started from its bias, whatever the blocking: so any batch size
+/// gives the same bits as one row at a time, and the baseline build (libm's exactly
+/// rounded `fmaf`) the same bits as the AVX2/FMA build. One row at a time runs a 64-wide
+/// panel at once, so that eight independent accumulators hide the multiply-add latency;
+/// blocks of four rows share each weight load 16 outputs at a time.
+#[inline(always)]
+fn affine_batch<const WIDE: bool>(
+    x: &[f32],
+    ni: usize,
+    packed: &[f32],
+    b: &[f32],
+    y: &mut [f32],
+    no: usize,
+    batch: usize,
+) {
+    let mut r = 0;
+    while r + 4 <= batch {
+        affine_rows::<4, WIDE>(&x[r * ni..], ni, packed, b, &mut y[r * no..], no);
+        r += 4;
+    }
+    while r < batch {
+        affine_rows::<1, WIDE>(&x[r * ni..], ni, packed, b, &mut y[r * no..], no);
+        r += 1;
+    }
+}
+
+#[inline(always)]
+fn affine_rows<const R: usize, const WIDE: bool>(
+    x: &[f32],
+    ni: usize,
+    packed: &[f32],
+    b: &[f32],
+    y: &mut [f32],
+    no: usize,
+) {
+    let (mut j, mut start) = (0, 0);
+    for w in PANELS {
+        while j + w <= no {
+            let panel = &packed[start..start + ni * w];
+            match (R, w) {
+                (1, 64) => affine_block::<R, 64>(x, ni, panel, 64, 0, b, y, no, j),
+                // 16 zmm accumulators with AVX-512
+                (_, 64) if WIDE => affine_block::<R, 64>(x, ni, panel, 64, 0, b, y, no, j),
+                (_, 64) => {
+                    for sub in 0..4 {
+                        affine_block::<R, 16>(x, ni, panel, 64, 16 * sub, b, y, no, j + 16 * sub)
+                    }
+                }
+                (_, 16) => affine_block::<R, 16>(x, ni, panel, 16, 0, b, y, no, j),
+                (_, 8) => affine_block::<R, 8>(x, ni, panel, 8, 0, b, y, no, j),
+                _ => affine_block::<R, 1>(x, ni, panel, 1, 0, b, y, no, j),
+            }
+            j += w;
+            start += ni * w;
+        }
+    }
+}
+
+/// Outputs `j0..j0 + W` of `R` rows, accumulated in registers, from columns
+/// `off..off + W` of a panel `pw` wide.
+#[inline(always)]
+#[allow(clippy::needless_range_loop, clippy::too_many_arguments)]
+fn affine_block<const R: usize, const W: usize>(
+    x: &[f32],
+    ni: usize,
+    panel: &[f32],
+    pw: usize,
+    off: usize,
+    b: &[f32],
+    y: &mut [f32],
+    no: usize,
+    j0: usize,
+) {
+    let mut acc = [[0.0f32; W]; R];
+    for a in acc.iter_mut() {
+        a.copy_from_slice(&b[j0..j0 + W]);
+    }
+    for i in 0..ni {
+        let w = &panel[i * pw + off..][..W];
+        for r in 0..R {
+            let xv = x[r * ni + i];
+            for jj in 0..W {
+                acc[r][jj] = xv.mul_add(w[jj], acc[r][jj]);
+            }
+        }
+    }
+    for r in 0..R {
+        y[r * no + j0..][..W].copy_from_slice(&acc[r]);
+    }
+}
+
+impl FrozenNet {
+    /// From flat row-major values in [`NetShape::parameter_specs`] order.
+    ///
+    /// # Errors
+    /// [`crate::KernelError::Shape`] when the count or a size is not the shape's.
+    pub fn from_values(net: NetShape, v: &[Vec<f32>]) -> Result<Self> {
+        let specs = net.parameter_specs();
+        if v.len() != specs.len() {
+            return Err(shape(
+                "weights",
+                format!("{} tensors", specs.len()),
+                v.len(),
+            ));
+        }
+        for ((name, dims), x) in specs.iter().zip(v) {
+            let n: usize = dims.iter().product();
+            if x.len() != n {
+                return Err(shape(*name, format!("{n} values"), x.len()));
+            }
+        }
+        let (ni, h, out) = (net.input, net.hidden, net.out);
+        Ok(Self {
+            shape: net,
+            w1t: pack(&transpose(&v[0], h, ni), ni, h),
+            b1: v[1].clone(),
+            w2t: pack(&transpose(&v[2], h, h), h, h),
+            b2: v[3].clone(),
+            wiht: pack(&transpose(&v[4], 3 * h, h), h, 3 * h),
+            whht: pack(&transpose(&v[5], 3 * h, h), h, 3 * h),
+            bih: v[6].clone(),
+            bhh: v[7].clone(),
+            wht: pack(&transpose(&v[8], out, h), h, out),
+            bh: v[9].clone(),
+            simd: SimdLevel::detect(),
+        })
+    }
+
+    /// The widths.
+    pub fn shape(&self) -> NetShape {
+        self.shape
+    }
+
+    /// The hidden width.
+    pub fn hidden(&self) -> usize {
+        self.shape.hidden
+    }
+
+    /// The head's width.
+    pub fn out(&self) -> usize {
+        self.shape.out
+    }
+
+    /// One step: reads `obs` and the hidden state `h` (updated in place), writes the head's
+    /// output to `out` (`self.out()` values): [`FrozenNet::step_batch`] with one sample.
+    pub fn step<const N: usize>(
+        &self,
+        obs: &[f32; N],
+        h: &mut [f32],
+        s: &mut Scratch,
+        out: &mut [f32],
+    ) {
+        self.step_batch(std::slice::from_ref(obs), h, s, out)
+    }
+}
+
+impl FrozenNet {
+    /// [`FrozenNet::step`] for `obs.len()` samples at once (≤ the scratch's batch): `h` holds
+    /// their hidden states row by row (updated), `out` their head outputs row by row. Gives
+    /// bitwise the results of one `step` per sample. Runs the AVX-512 or AVX2/FMA build of
+    /// the same code when the CPU has it: the arithmetic per element is the same in every
+    /// build (exactly rounded fused multiply-adds, no reassociation), so all give the same
+    /// bits; AVX-512 only widens the register blocks.
+    pub fn step_batch<const N: usize>(
+        &self,
+        obs: &[[f32; N]],
+        h: &mut [f32],
+        s: &mut Scratch,
+        out: &mut [f32],
+    ) {
+        #[cfg(target_arch = "x86_64")]
+        match self.simd {
+            SimdLevel::Avx512 => {
+                // SAFETY: `Avx512` is set only when the CPU reported AVX-512F, AVX2 and FMA
+                // at construction (`SimdLevel::detect`), all `step_batch_avx512` requires.
+                #[allow(unsafe_code)]
+                unsafe {
+                    self.step_batch_avx512(obs, h, s, out)
+                };
+                return;
+            }
+            SimdLevel::Avx2 => {
+                // SAFETY: `Avx2` is set only when the CPU reported AVX2 and FMA.
+                #[allow(unsafe_code)]
+                unsafe {
+                    self.step_batch_avx2(obs, h, s, out)
+                };
+                return;
+            }
+            SimdLevel::Baseline => {}
+        }
+        self.step_batch_body::<false, N>(obs, h, s, out)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma")]
+    fn step_batch_avx2<const N: usize>(
+        &self,
+        obs: &[[f32; N]],
+        h: &mut [f32],
+        s: &mut Scratch,
+        out: &mut [f32],
+    ) {
+        self.step_batch_body::<false, N>(obs, h, s, out)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx512f,avx2,fma")]
+    fn step_batch_avx512<const N: usize>(
+        &self,
+        obs: &[[f32; N]],
+        h: &mut [f32],
+        s: &mut Scratch,
+        out: &mut [f32],
+    ) {
+        self.step_batch_body::<true, N>(obs, h, s, out)
+    }
+
+    #[allow(clippy::needless_range_loop)]
+    #[inline(always)]
+    fn step_batch_body<const WIDE: bool, const N: usize>(
+        &self,
+        obs: &[[f32; N]],
+        h: &mut [f32],
+        s: &mut Scratch,
+        out: &mut [f32],
+    ) {
+        let n = self.shape.hidden;
+        let bsz = obs.len();
+        assert!(
+            bsz <= s.batch,
+            "batch {bsz} exceeds the scratch's {}",
+            s.batch
+        );
+        assert_eq!(N, self.shape.input, "observation width");
+        let x = obs.as_flattened();
+        affine_batch::<WIDE>(x, N, &self.w1t, &self.b1, &mut s.a1, n, bsz);
+        affine_batch::<WIDE>(&s.a1, n, &self.w2t, &self.b2, &mut s.a2, n, bsz);
+        for v in s.a2[..bsz * n].iter_mut() {
+            *v = mish_f32(*v);
+        }
+        affine_batch::<WIDE>(&s.a2, n, &self.wiht, &self.bih, &mut s.gi, 3 * n, bsz);
+        affine_batch::<WIDE>(h, n, &self.whht, &self.bhh, &mut s.gh, 3 * n, bsz);
+        for r in 0..bsz {
+            let gi = &s.gi[r * 3 * n..(r + 1) * 3 * n];
+            let gh = &s.gh[r * 3 * n..(r + 1) * 3 * n];
+            let (gir, giz, gin) = (&gi[..n], &gi[n..2 * n], &gi[2 * n..3 * n]);
+            let (ghr, ghz, ghn) = (&gh[..n], &gh[n..2 * n], &gh[2 * n..3 * n]);
+            let hr = &mut h[r * n..(r + 1) * n];
+            let m = &mut s.m[r * n..(r + 1) * n];
+            for j in 0..n {
+                let rg = sigmoid(gir[j] + ghr[j]);
+                let z = sigmoid(giz[j] + ghz[j]);
+                let c = tanh(gin[j] + rg * ghn[j]);
+                hr[j] = c + z * (hr[j] - c);
+                m[j] = mish_f32(hr[j]);
+            }
+        }
+        affine_batch::<WIDE>(&s.m, n, &self.wht, &self.bh, out, self.shape.out, bsz);
+    }
+}

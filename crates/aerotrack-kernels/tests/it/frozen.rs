@@ -1,0 +1,77 @@
+//! The frozen forward's contract: a batch gives bitwise the results of one sample at a
+//! time, whatever its size, and bad weights are errors.
+
+use aerotrack_kernels::frozen::{FrozenNet, NetShape, Scratch};
+use rand::{Rng, SeedableRng};
+use rand_pcg::Pcg64Mcg;
+
+fn random_net(shape: NetShape, seed: u64) -> FrozenNet {
+    let mut rng = Pcg64Mcg::seed_from_u64(seed);
+    let values: Vec<Vec<f32>> = shape
+        .parameter_specs()
+        .iter()
+        .map(|(_, dims)| {
+            let n: usize = dims.iter().product();
+            (0..n).map(|_| rng.random_range(-0.3f32..0.3)).collect()
+        })
+        .collect();
+    FrozenNet::from_values(shape, &values).unwrap()
+}
+
+/// Widths that exercise every panel (64, 16, 8, 1) and both row blocks (4 and 1).
+#[test]
+fn a_batch_gives_the_bits_of_one_sample_at_a_time() {
+    for (hidden, out, batch) in [(8, 1, 3), (24, 20, 9), (128, 20, 7), (72, 3, 5)] {
+        let shape = NetShape {
+            input: 5,
+            hidden,
+            out,
+        };
+        let net = random_net(shape, hidden as u64);
+        let mut rng = Pcg64Mcg::seed_from_u64(99);
+        let obs: Vec<[f32; 5]> = (0..batch)
+            .map(|_| std::array::from_fn(|_| rng.random_range(-1.0f32..1.0)))
+            .collect();
+        let h0: Vec<f32> = (0..batch * hidden)
+            .map(|_| rng.random_range(-0.5f32..0.5))
+            .collect();
+        let (mut hb, mut yb) = (h0.clone(), vec![0.0f32; batch * out]);
+        let mut sb = Scratch::with_batch(hidden, batch);
+        net.step_batch(&obs, &mut hb, &mut sb, &mut yb);
+        let mut s1 = Scratch::new(hidden);
+        for (i, o) in obs.iter().enumerate() {
+            let mut h = h0[i * hidden..(i + 1) * hidden].to_vec();
+            let mut y = vec![0.0f32; out];
+            net.step(o, &mut h, &mut s1, &mut y);
+            let bits = |v: &[f32]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+            assert_eq!(
+                bits(&y),
+                bits(&yb[i * out..(i + 1) * out]),
+                "h {hidden} row {i}"
+            );
+            assert_eq!(bits(&h), bits(&hb[i * hidden..(i + 1) * hidden]));
+        }
+        assert!(yb.iter().all(|v| v.is_finite() && *v != 0.0));
+    }
+}
+
+#[test]
+fn weights_of_the_wrong_size_are_errors() {
+    let shape = NetShape {
+        input: 5,
+        hidden: 8,
+        out: 2,
+    };
+    let mut values: Vec<Vec<f32>> = shape
+        .parameter_specs()
+        .iter()
+        .map(|(_, dims)| vec![0.0; dims.iter().product()])
+        .collect();
+    assert!(
+        FrozenNet::from_values(shape, &values[..9]).is_err(),
+        "9 tensors"
+    );
+    values[4].pop();
+    let e = FrozenNet::from_values(shape, &values).unwrap_err();
+    assert!(e.to_string().contains("gru.weight_ih"), "{e}");
+}

@@ -1,0 +1,4 @@
+//! Integration tests of `aerotrack-kernels` (one binary).
+
+mod frozen;
+mod ops;
