@@ -49,8 +49,8 @@ pub enum Error {
         /// What was given.
         got: String,
     },
-    /// The input is valid but the statistic is undefined for it (all differences zero,
-    /// zero variance, ...). The message says which and why.
+    /// The input is valid but the statistic is undefined for it (constant samples, zero
+    /// bandwidth, ...). The message says which and why.
     #[error("{field}: {reason}")]
     Degenerate {
         /// Name of the input.

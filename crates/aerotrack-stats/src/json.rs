@@ -6,9 +6,13 @@
 //! than silently ignored. Any failure — unparsable JSON, a bad option, invalid data — becomes
 //! `{"error":"…"}` on that line.
 //!
+//! A number that is not finite is written as `null`: JSON has no NaN. The Wilcoxon
+//! `pvalue` and `z` are NaN (so `null`) for the asymptotic method when every difference is
+//! zero under `wilcox` or `pratt`, as scipy's are.
+//!
 //! ```text
 //! {"test":"wilcoxon","x":[..],"y":[..]|null,"zero_method":"wilcox","correction":false,"alternative":"two-sided","method":"auto"}
-//!   → {"statistic":..,"pvalue":..,"resolved_method":"exact|asymptotic|permutation","r_plus":..,"r_minus":..,"n_zero":..,"z":..|null}
+//!   → {"statistic":..,"pvalue":..|null,"resolved_method":"exact|asymptotic|permutation","r_plus":..,"r_minus":..,"n_zero":..,"z":..|null}
 //! {"test":"cliff_delta","x":[..],"y":[..]}   (optional: conf_level, use_unbiased, use_normal, algorithm)
 //!   → {"estimate":..,"magnitude":"negligible|small|medium|large","variance":..,"ci_low":..,"ci_high":..}
 //! {"test":"cohen_d","x":[..],"y":[..]}
@@ -19,7 +23,7 @@
 
 use std::collections::BTreeMap;
 
-use serde::{Deserialize, Serialize};
+use serde::{Deserialize, Serialize, Serializer};
 
 use crate::cliff::{CliffAlgorithm, CliffOptions, cliff_delta};
 use crate::cohen::cohen_d;
@@ -113,18 +117,24 @@ pub enum Response {
     /// Wilcoxon signed-rank result.
     Wilcoxon {
         /// min(W⁺, W⁻) two-sided, W⁺ otherwise.
+        #[serde(serialize_with = "finite_or_null")]
         statistic: f64,
-        /// p-value.
+        /// p-value; `null` when NaN (see the module documentation).
+        #[serde(serialize_with = "finite_or_null")]
         pvalue: f64,
         /// exact | asymptotic | permutation.
         resolved_method: String,
         /// W⁺.
+        #[serde(serialize_with = "finite_or_null")]
         r_plus: f64,
         /// W⁻.
+        #[serde(serialize_with = "finite_or_null")]
         r_minus: f64,
         /// Number of zero differences.
         n_zero: usize,
-        /// Standardised statistic (asymptotic only), positive when W⁺ exceeds its mean.
+        /// Standardised statistic (asymptotic only), positive when W⁺ exceeds its mean;
+        /// `null` for the other methods and when NaN.
+        #[serde(serialize_with = "optional_finite_or_null")]
         z: Option<f64>,
     },
     /// Cliff's delta result.
@@ -162,6 +172,28 @@ pub enum Response {
         /// What went wrong.
         error: String,
     },
+}
+
+/// Writes a finite number as itself and NaN or ±∞ as `null`. serde_json already does this
+/// when it writes text, but not every serializer does (and a NaN must never reach a reader
+/// as a number), so the protocol states it here rather than rely on that.
+fn finite_or_null<S: Serializer>(value: &f64, serializer: S) -> Result<S::Ok, S::Error> {
+    if value.is_finite() {
+        serializer.serialize_f64(*value)
+    } else {
+        serializer.serialize_none()
+    }
+}
+
+/// [`finite_or_null`] for an optional number: `None` is `null` too.
+fn optional_finite_or_null<S: Serializer>(
+    value: &Option<f64>,
+    serializer: S,
+) -> Result<S::Ok, S::Error> {
+    match value {
+        Some(v) => finite_or_null(v, serializer),
+        None => serializer.serialize_none(),
+    }
 }
 
 impl Response {

@@ -99,7 +99,8 @@ pub struct WilcoxonOptions {
 pub struct WilcoxonResult {
     /// scipy's statistic: min(W⁺, W⁻) for the two-sided test, W⁺ otherwise.
     pub statistic: f64,
-    /// The p-value, in [0, 1].
+    /// The p-value, in [0, 1]; NaN only for the asymptotic method when the null variance is
+    /// zero (every difference zero under `wilcox` or `pratt`), as scipy.
     pub pvalue: f64,
     /// The method used (what `auto` resolved to).
     pub method: ResolvedMethod,
@@ -115,10 +116,12 @@ pub struct WilcoxonResult {
     pub n_used: usize,
     /// Mean of W⁺ under the null (adjusted for zeros under `pratt`).
     pub mean_null: f64,
-    /// Tie-corrected standard deviation of W⁺ under the null.
+    /// Tie-corrected standard deviation of W⁺ under the null (0 when nothing is left to
+    /// rank, or under `pratt` when every difference is zero).
     pub se_null: f64,
     /// The standardised statistic (W⁺ − mean) / se after continuity correction, signed so
-    /// that positive means W⁺ above its null mean; `Some` only for the asymptotic method.
+    /// that positive means W⁺ above its null mean; `Some` only for the asymptotic method,
+    /// and NaN (0/0) when `se_null` is 0.
     pub z: Option<f64>,
 }
 
@@ -139,15 +142,21 @@ const MAX_DP_WORK: u128 = 1 << 33;
 /// The Wilcoxon signed-rank test of `x − y` (or of `x` itself when `y` is `None`).
 ///
 /// Matches `scipy.stats.wilcoxon(x, y, zero_method, correction, alternative, method)` of
-/// scipy 1.17, with two documented differences: `method = permutation` always enumerates
-/// every sign flip exactly (scipy samples 9 999 random flips when 2ⁿ > 9 999), and inputs
-/// that scipy answers with NaN (empty input, all differences zero) are errors here.
+/// scipy 1.17, with documented differences: `method = permutation` always enumerates every
+/// sign flip exactly (scipy samples 9 999 random flips when 2ⁿ > 9 999, and refuses n = 1),
+/// and empty input, which scipy answers with NaN, is an error here.
+///
+/// When every difference is zero the result is scipy's, not an error: the statistic is 0
+/// (`wilcox`, `pratt`) or n(n+1)/4 (`zsplit`), and the p-value is whatever the chosen
+/// method gives for that statistic. In particular the asymptotic method has a null
+/// variance of zero under `wilcox` and `pratt`, so its `z` and `pvalue` are NaN there;
+/// `auto` picks permutation for n ≤ 13 (p = 1) and asymptotic above. `docs/STATS.md` has
+/// the full table.
 ///
 /// # Errors
 /// - [`Error::LengthMismatch`] when `x` and `y` differ in length;
 /// - [`Error::NonFinite`] for NaN or ±∞ in `x` or `y`;
 /// - [`Error::TooFewSamples`] for empty input;
-/// - [`Error::Degenerate`] when every difference is zero (the test has no information);
 /// - [`Error::InvalidParameter`] when `exact` or `permutation` is asked for an n so large that
 ///   the exact distribution would take more than ~10¹⁰ operations (use `asymptotic`).
 pub fn wilcoxon(x: &[f64], y: Option<&[f64]>, options: &WilcoxonOptions) -> Result<WilcoxonResult> {
@@ -265,16 +274,10 @@ fn signed_rank(d: &[f64], options: &WilcoxonOptions) -> Result<WilcoxonResult> {
         });
     }
     let n = d.len();
+    // Every difference zero is not special-cased: the general computation gives scipy's
+    // answer for each method (see `wilcoxon`), including the NaN of `asymptotic` when the
+    // null variance is zero.
     let ranked = rank_differences(d, options.zero_method);
-    if ranked.n_zero == n {
-        return Err(Error::Degenerate {
-            field: "x".into(),
-            reason: format!(
-                "all {n} differences are zero, so the signed-rank test has no information \
-                 (scipy returns NaN or 1 here)"
-            ),
-        });
-    }
     let method = match options.method {
         Method::Auto => {
             if n > 50 {
@@ -316,7 +319,7 @@ fn signed_rank(d: &[f64], options: &WilcoxonOptions) -> Result<WilcoxonResult> {
             match alt {
                 Alternative::Less => normal_cdf(zz),
                 Alternative::Greater => normal_sf(zz),
-                Alternative::TwoSided => (2.0 * normal_sf(zz.abs())).min(1.0),
+                Alternative::TwoSided => at_most_one(2.0 * normal_sf(zz.abs())),
             }
         }
         ResolvedMethod::Exact => {
@@ -374,8 +377,14 @@ fn tail_pvalue(alt: Alternative, less: f64, greater: f64) -> f64 {
     match alt {
         Alternative::Less => less,
         Alternative::Greater => greater,
-        Alternative::TwoSided => (2.0 * less.min(greater)).min(1.0),
+        Alternative::TwoSided => at_most_one(2.0 * less.min(greater)),
     }
+}
+
+/// `min(p, 1)` that keeps a NaN (`f64::min` would turn NaN into 1, a p-value that reads
+/// like a result).
+fn at_most_one(p: f64) -> f64 {
+    if p > 1.0 { 1.0 } else { p }
 }
 
 /// The null distribution of S = Σ wᵢ·Bᵢ with independent fair Bᵢ ∈ {0, 1}: for weights

@@ -40,7 +40,9 @@ fn wilcoxon_non_finite() {
 }
 
 #[test]
-fn wilcoxon_empty_and_all_zero() {
+fn wilcoxon_empty() {
+    // Every difference zero is not an error (it gives scipy's answer: tests/it/all_zero.rs);
+    // no differences at all is.
     let e = wilcoxon(&[], None, &WilcoxonOptions::default()).unwrap_err();
     assert!(matches!(
         e,
@@ -50,9 +52,9 @@ fn wilcoxon_empty_and_all_zero() {
             ..
         }
     ));
-    let e = wilcoxon(&[2.0, 3.0], Some(&[2.0, 3.0]), &WilcoxonOptions::default()).unwrap_err();
-    assert!(matches!(e, Error::Degenerate { .. }));
-    check_message(e, &["all 2 differences are zero"]);
+    check_message(e, &["x needs at least 1 values, got 0"]);
+    let e = wilcoxon(&[], Some(&[]), &WilcoxonOptions::default()).unwrap_err();
+    assert!(matches!(e, Error::TooFewSamples { got: 0, .. }));
 }
 
 #[test]

@@ -1,11 +1,12 @@
 //! Properties: Cliff's delta is antisymmetric and invariant under monotone transforms;
-//! Wilcoxon p-values lie in [0, 1], are unchanged by swapping x and y (two-sided), and the
+//! Wilcoxon p-values lie in [0, 1] (NaN only where scipy's are: asymptotic, every difference
+//! zero, `wilcox` or `pratt`), are unchanged by swapping x and y (two-sided), and the
 //! permutation method equals brute-force enumeration of sign flips; Scott-Knott ranks are
 //! invariant under relabelling and input order. Case counts are kept modest.
 
 use aerotrack_stats::{
-    Alternative, CliffOptions, Error, Method, SkOptions, SkPairs, SkVersion, WilcoxonOptions,
-    ZeroMethod, cliff_delta, sk_esd, wilcoxon,
+    Alternative, CliffOptions, Method, ResolvedMethod, SkOptions, SkPairs, SkVersion,
+    WilcoxonOptions, ZeroMethod, cliff_delta, sk_esd, wilcoxon,
 };
 use proptest::prelude::*;
 
@@ -119,10 +120,17 @@ proptest! {
         correction in any::<bool>(),
     ) {
         let o = WilcoxonOptions { zero_method: zm, correction, alternative: alt, method: m };
-        match wilcoxon(&x, None, &o) {
-            Ok(r) => prop_assert!((0.0..=1.0).contains(&r.pvalue), "p = {}", r.pvalue),
-            Err(Error::Degenerate { .. }) => prop_assert!(x.iter().all(|v| *v == 0.0)),
-            Err(e) => prop_assert!(false, "unexpected error {}", e),
+        let r = wilcoxon(&x, None, &o);
+        prop_assert!(r.is_ok(), "unexpected error {:?}", r);
+        let r = r.unwrap();
+        // The null variance is zero only when nothing non-zero is ranked.
+        let undefined = x.iter().all(|v| *v == 0.0)
+            && r.method == ResolvedMethod::Asymptotic
+            && zm != ZeroMethod::Zsplit;
+        if undefined {
+            prop_assert!(r.pvalue.is_nan(), "p = {}", r.pvalue);
+        } else {
+            prop_assert!((0.0..=1.0).contains(&r.pvalue), "p = {}", r.pvalue);
         }
     }
 
@@ -138,7 +146,6 @@ proptest! {
         prop_assume!(!(m == Method::Exact && zm == ZeroMethod::Pratt));
         let x: Vec<f64> = pairs.iter().map(|p| f64::from(p.0)).collect();
         let y: Vec<f64> = pairs.iter().map(|p| f64::from(p.1)).collect();
-        prop_assume!(x != y);
         let o = WilcoxonOptions { zero_method: zm, correction, alternative: Alternative::TwoSided, method: m };
         let a = wilcoxon(&x, Some(&y), &o).unwrap();
         let b = wilcoxon(&y, Some(&x), &o).unwrap();
@@ -153,7 +160,6 @@ proptest! {
         zm in zero_method(),
     ) {
         let d: Vec<f64> = d.into_iter().map(f64::from).collect();
-        prop_assume!(d.iter().any(|v| *v != 0.0));
         let (less, greater) = brute_force_permutation(&d, zm);
         for (alt, want) in [
             (Alternative::Less, less),

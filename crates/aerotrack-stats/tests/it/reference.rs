@@ -1,4 +1,5 @@
-//! Every case of `shared/reference/stats-vectors.json`, one test per case id, checking every
+//! Every case of `tests/data/stats-vectors.json` (values computed with scipy 1.17.1 and with
+//! effsize 0.8.1 and ScottKnottESD's algorithms), one test per case id, checking every
 //! expected field: statistics and p-values to 1e-9 relative, counts, ranks, orders and
 //! decisions exactly.
 
@@ -17,14 +18,9 @@ const REL: f64 = 1e-9;
 fn reference() -> &'static Value {
     static DATA: OnceLock<Value> = OnceLock::new();
     DATA.get_or_init(|| {
-        // CI clones main with a copy of shared/ beside it, so this relative path holds.
-        let path = concat!(
-            env!("CARGO_MANIFEST_DIR"),
-            "/../../../shared/reference/stats-vectors.json"
-        );
-        let text = std::fs::read_to_string(path)
-            .unwrap_or_else(|e| panic!("cannot read reference vectors at {path}: {e}"));
-        serde_json::from_str(&text).expect("stats-vectors.json is valid JSON")
+        // Compiled in, so the tests need nothing outside the repository at run time.
+        serde_json::from_str(include_str!("../data/stats-vectors.json"))
+            .expect("stats-vectors.json is valid JSON")
     })
 }
 
@@ -360,9 +356,6 @@ fn check_sk(id: &str) {
                     }
                 }
                 "trace" => check_trace(&r.trace, want, &what),
-                // Robustness margins of the reference run itself (how far each decision was
-                // from flipping); informational, nothing to compare.
-                "min_margins" => {}
                 other => panic!("{what}: unchecked expected field {other}"),
             }
         }
