@@ -70,7 +70,9 @@ pub struct PairedTest {
     /// Mean of x − y.
     pub mean_difference: f64,
     /// Two-sided Wilcoxon signed-rank p-value (scipy defaults: zero_method wilcox, no
-    /// correction, method auto); `None` when undefined (too few pairs, all differences 0).
+    /// correction, method auto); `None` when undefined: no pairs, or more than 13 pairs
+    /// that all tie (scipy's p-value is NaN there; with 13 or fewer its permutation test
+    /// gives 1).
     pub wilcoxon_p: Option<f64>,
     /// Cliff's δ of x against y (δ > 0: x tends to be larger); `None` when undefined.
     pub cliff_delta: Option<f64>,
@@ -86,6 +88,12 @@ pub fn paired_test(x: &[f64], y: &[f64]) -> PairedTest {
     let n = x.len().min(y.len());
     let (x, y) = (&x[..n], &y[..n]);
     let wilcoxon_p = match wilcoxon(x, Some(y), &WilcoxonOptions::default()) {
+        // Every difference zero and `auto` chose the normal approximation, whose null
+        // variance is then zero: scipy's NaN, which is no p-value.
+        Ok(w) if w.pvalue.is_nan() => {
+            notes.push("Wilcoxon: p-value undefined (every difference is zero)".to_owned());
+            None
+        }
         Ok(w) => Some(w.pvalue),
         Err(e) => {
             notes.push(format!("Wilcoxon: {e}"));

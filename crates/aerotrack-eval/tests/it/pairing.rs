@@ -114,6 +114,20 @@ fn undefined_statistics_are_missing_with_a_reason() {
 }
 
 #[test]
+fn identical_samples_follow_scipy() {
+    // Every difference zero: scipy's auto picks its permutation test up to 13 pairs (p = 1)
+    // and the normal approximation above, whose p-value is NaN: missing, with a reason.
+    let x: Vec<f64> = (0..20).map(|i| f64::from(i) * 0.5).collect();
+    let t = paired_test(&x[..13], &x[..13]);
+    assert_eq!((t.wilcoxon_p, t.note), (Some(1.0), None));
+    let t = paired_test(&x, &x);
+    assert_eq!(t.wilcoxon_p, None);
+    assert_eq!(t.cliff_delta, Some(0.0));
+    let note = t.note.unwrap();
+    assert!(note.contains("every difference is zero"), "{note}");
+}
+
+#[test]
 fn comparison_rows_hold_both_summaries_and_the_tests() {
     let a = vec![
         visible("a", "s", 0, &[0.0, 5.0, 6.0, 7.0, 8.0]),
