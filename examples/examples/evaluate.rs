@@ -1,27 +1,32 @@
 //! `evaluate`: puts a controller through the paper's experiments (§4) — stability, image
-//! quality, robustness — prints the tables and writes CSV, Markdown and SVG files.
+//! quality, robustness — prints the tables and writes CSV, Markdown and SVG files (and the
+//! world, `world.toml`) to `--out`.
 //!
-//! `cargo run --release --example evaluate -- --controller pid --protocol all
-//! [--compare ground-truth] [--episodes N] [--out DIR] [--seed S] [--threads N]`
+//! `cargo run --release --example evaluate -- --controller pid [--compare ground-truth]
+//! [--protocol all] [--world FILE.toml] [--episodes N] [--out DIR] [--seed 0] [--threads N]
+//! [--allow-other-world]`
 
 use std::process::ExitCode;
 
-use aerotrack_eval::{ControllerFactory, EvalConfig, EvalError, Protocol, evaluate};
-use aerotrack_examples::{Factory, controller_factory, parse_args, progress_bar, usage_error};
+use aerotrack_eval::{ControllerFactory, EvalConfig, Protocol, evaluate};
+use aerotrack_repro::ReproError;
+use aerotrack_repro::cli::{exit_with, parse_args};
+use aerotrack_repro::progress::Progress;
+use aerotrack_repro::registry::{self, CONTROLLERS};
 use clap::Parser;
 
 #[derive(Parser)]
 #[command(about = "The paper's stability, image-quality and robustness protocols")]
 struct Args {
-    /// Controller: pid, pid-literal, ground-truth or hold.
-    #[arg(long)]
+    #[arg(long, help = format!("Controller: {CONTROLLERS}"))]
     controller: String,
-    /// Protocol: stability, image-quality, robustness or all.
-    #[arg(long, default_value = "all", value_parser = |s: &str| s.parse::<Protocol>())]
-    protocol: Protocol,
-    /// A second controller to compare the first with (comparison tables, paired tests).
-    #[arg(long)]
+    #[arg(long, help = format!("A second controller to compare the first with (comparison tables, paired tests): {CONTROLLERS}"))]
     compare: Option<String>,
+    #[arg(long, default_value = "all", value_parser = |s: &str| s.parse::<Protocol>(), help = format!("Protocol: {}", Protocol::NAMES))]
+    protocol: Protocol,
+    /// The world file (as configs/world.toml; default: the paper's world).
+    #[arg(long, value_name = "FILE.toml")]
+    world: Option<std::path::PathBuf>,
     /// Episodes per stability scenario and robustness runs (default: the paper's 30 and 50).
     #[arg(long)]
     episodes: Option<u32>,
@@ -34,49 +39,45 @@ struct Args {
     /// Worker threads (default: all cores); results do not depend on it.
     #[arg(long)]
     threads: Option<usize>,
+    /// Use a checkpoint trained in another world.
+    #[arg(long)]
+    allow_other_world: bool,
 }
 
 fn main() -> ExitCode {
-    let args: Args = parse_args();
-    let names: Vec<String> = std::iter::once(args.controller)
-        .chain(args.compare)
-        .collect();
-    let factories: Vec<Factory> = match names.iter().map(|n| controller_factory(n)).collect() {
-        Ok(f) => f,
-        Err(e) => return usage_error(e),
+    let a: Args = parse_args();
+    let names: Vec<String> = std::iter::once(a.controller).chain(a.compare).collect();
+    let built = registry::world(a.world.as_deref(), "default").and_then(|world| {
+        let factories = names
+            .iter()
+            .map(|n| registry::controller_factory(n, &world, a.allow_other_world))
+            .collect::<Result<Vec<_>, _>>()?;
+        Ok((world, factories))
+    });
+    let (world, factories) = match built {
+        Ok(b) => b,
+        Err(e) => return exit_with(&e),
     };
     let mut config = EvalConfig {
-        root_seed: args.seed,
-        threads: args.threads,
+        world,
+        root_seed: a.seed,
+        threads: a.threads,
         ..EvalConfig::paper()
     };
-    if let Some(n) = args.episodes {
+    if let Some(n) = a.episodes {
         (config.stability_episodes, config.robustness_runs) = (n, n);
     }
-    let refs: Vec<&ControllerFactory> = factories
-        .iter()
-        .map(|f| f.as_ref() as &ControllerFactory)
-        .collect();
-    let bar = progress_bar(
-        args.protocol.episodes(&config) * names.len() as u64,
-        &names.join(" vs "),
-        "episodes",
-    );
-    let result = evaluate(&config, args.protocol, &refs, &args.out, &|| bar.inc(1));
-    bar.finish_and_clear();
+    let refs: Vec<&ControllerFactory> = factories.iter().map(|f| f.as_ref()).collect();
+    let len = a.protocol.episodes(&config) * names.len() as u64;
+    let bar = Progress::new(len, &names.join(" vs "), "episodes");
+    let result = evaluate(&config, a.protocol, &refs, &a.out, &|| bar.inc(1));
+    bar.finish();
     match result {
         Ok(e) => {
             println!("{}", e.markdown);
-            println!("wrote {} files to {}", e.files.len(), args.out.display());
+            println!("wrote {} files to {}", e.files.len(), a.out.display());
             ExitCode::SUCCESS
         }
-        // A bad setting or output directory is a usage error (exit 2), checked before any run.
-        Err(e @ (EvalError::InvalidParameter { .. } | EvalError::OutputDir { .. })) => {
-            usage_error(e)
-        }
-        Err(e) => {
-            eprintln!("error: {}", e.to_string().replace('\n', " "));
-            ExitCode::FAILURE
-        }
+        Err(e) => exit_with(&ReproError::Eval(e)),
     }
 }

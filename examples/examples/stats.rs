@@ -5,11 +5,13 @@
 //!   goes on. Blank lines are skipped.
 //! - `stats sk-esd FILE.csv` ranks the treatments of a wide CSV file (a header row of names,
 //!   one column of values per treatment) with Scott-Knott ESD and prints a rank table.
+//!
+//! A bad option exits with code 2; a file that cannot be read or ranked, with code 1.
 
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-use aerotrack_examples::{parse_args, usage_error};
+use aerotrack_repro::cli::{failure, parse_args};
 use aerotrack_stats::{SkOptions, SkPairs, SkVersion, json::serve, read_wide_csv, sk_esd};
 use clap::{Parser, Subcommand};
 
@@ -49,7 +51,7 @@ fn main() -> ExitCode {
             Ok(()) => ExitCode::SUCCESS,
             // A closed stdout just means nobody is listening any more.
             Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => ExitCode::SUCCESS,
-            Err(e) => usage_error(format!("json: {e}")),
+            Err(e) => failure(format!("json: {e}")),
         },
         Command::SkEsd {
             file,
@@ -75,7 +77,7 @@ fn main() -> ExitCode {
                     }
                     ExitCode::SUCCESS
                 }
-                Err(e) => usage_error(format!("{}: {e}", file.display())),
+                Err(e) => failure(format!("{}: {e}", file.display())),
             }
         }
     }

@@ -1,21 +1,27 @@
-//! `trace`: runs one episode and writes one JSON object per step to stdout — the
+//! `trace`: runs one episode and writes one JSON object per frame to stdout — the
 //! simulator's ground truth, the observation, the reward — so others can check the model.
+//! The reset frame's line also names the world (`"world": HASH`).
 //!
-//! `cargo run --release --example trace -- --scenario s-curve --seed 1 --steps 400
-//! --controller ground-truth [--sensor default|ideal] [--config FILE.toml]
-//! [--recognizer srm:DIR]`
+//! `cargo run --release --example trace -- [--world FILE.toml] [--scenario normal] [--seed 0]
+//! [--steps 400] [--controller ground-truth] [--sensor default|ideal]
+//! [--recognizer teacher|srm:DIR] [--allow-other-world]`
 
 use std::io::Write;
 use std::process::ExitCode;
 
-use aerotrack_examples::{controller_by_name, parse_args, recognizer_by_name, usage_error, world};
+use aerotrack_repro::cli::{exit_with, failure, parse_args};
+use aerotrack_repro::registry::{self, CONTROLLERS, RECOGNIZERS, SENSORS};
 use aerotrack_sim::{Env, TraceRecord};
 use clap::Parser;
 
 #[derive(Parser)]
 #[command(about = "One episode of the simulator as JSON lines (step 0 is the reset frame)")]
 struct Args {
-    /// Scenario: rectilinear, s-curve, random, normal, speed, direction, vibration, robustness.
+    /// The world file (as configs/world.toml; default: the paper's world).
+    #[arg(long, value_name = "FILE.toml")]
+    world: Option<std::path::PathBuf>,
+    /// A scenario of the world: rectilinear, s-curve, random, normal, speed, direction,
+    /// vibration, robustness, or one the world file adds.
     #[arg(long, default_value = "normal")]
     scenario: String,
     /// Episode seed.
@@ -24,53 +30,58 @@ struct Args {
     /// Steps after the reset frame.
     #[arg(long, default_value_t = 400)]
     steps: u32,
-    /// Controller: hold, ground-truth, pid, pid-literal or ppo:DIR.
-    #[arg(long, default_value = "ground-truth")]
+    #[arg(long, default_value = "ground-truth", help = format!("Controller: {CONTROLLERS}"))]
     controller: String,
-    /// Sensor: default (the detector) or ideal (the ground truth).
-    #[arg(long, default_value = "default")]
+    #[arg(long, default_value = "default", help = format!("Sensor: {SENSORS} (default: the detector; ideal: the ground truth)"))]
     sensor: String,
-    /// A TOML file overriding the world's defaults (the scenario is applied on top).
-    #[arg(long)]
-    config: Option<std::path::PathBuf>,
-    /// The recognizer of the reward's p_t: `teacher` (default) or `srm:DIR`, a trained state
-    /// recognition model (the checkpoint directory `train_srm` writes). With an SRM, each
-    /// line gains `srm_p` and the reward uses it, as in PPO training; `teacher_p` is always
-    /// reported beside it.
-    #[arg(long, default_value = "teacher")]
+    #[arg(long, default_value = "teacher", help = format!("The reward's recognizer: {RECOGNIZERS}; with an SRM each line gains srm_p and the reward uses it, as in training"))]
     recognizer: String,
+    /// Use a checkpoint trained in another world.
+    #[arg(long)]
+    allow_other_world: bool,
 }
 
 fn main() -> ExitCode {
-    let args: Args = parse_args();
-    let config = match world(args.config.as_deref(), &args.sensor, &args.scenario) {
+    let a: Args = parse_args();
+    let built = registry::world(a.world.as_deref(), &a.sensor).and_then(|world| {
+        let config = world.config(&a.scenario)?;
+        let factory = registry::controller_factory(&a.controller, &world, a.allow_other_world)?;
+        let reward = registry::recognizer(&a.recognizer, &world, a.allow_other_world)?;
+        Ok((world, config, factory, reward))
+    });
+    let (world, config, factory, reward) = match built {
+        Ok(b) => b,
+        Err(e) => return exit_with(&e),
+    };
+    let mut controller = match factory(config.get()) {
         Ok(c) => c,
-        Err(e) => return usage_error(e),
+        Err(e) => return failure(e),
     };
-    let mut controller = match controller_by_name(&args.controller, config.get()) {
-        Ok(c) => c,
-        Err(e) => return usage_error(e),
+    let srm = reward.recognizer();
+    let mut env = match &srm {
+        None => Env::new(&config),
+        Some(r) => Env::with_recognizer(&config, r.clone()),
     };
-    let (mut env, srm) = match recognizer_by_name(&args.recognizer) {
-        Ok(None) => (Env::new(&config), false),
-        Ok(Some(r)) => (Env::with_recognizer(&config, r), true),
-        Err(e) => return usage_error(e),
-    };
-    let mut obs = env.reset(args.seed);
-    controller.reset(args.seed);
     let mut out = std::io::BufWriter::new(std::io::stdout().lock());
-    let mut emit =
-        |r: TraceRecord| serde_json::to_writer(&mut out, &r).is_ok() && writeln!(out).is_ok();
-    if !emit(TraceRecord::new(env.info(), &obs, 0.0, srm)) {
-        return ExitCode::from(1);
-    }
-    for _ in 0..args.steps {
-        let action = controller.act(&obs, env.info());
-        let step = env.step(&action);
-        obs = step.observation;
-        if !emit(TraceRecord::new(&step.info, &obs, step.reward, srm)) {
-            return ExitCode::from(1);
+    for frame in env.episode(controller.as_mut(), a.seed, a.steps) {
+        let mut record = TraceRecord::new(
+            &frame.info,
+            &frame.observation,
+            frame.reward.unwrap_or(0.0),
+            srm.is_some(),
+        );
+        if frame.step == 0 {
+            record.world = Some(world.hash().to_string());
+        }
+        if let Err(e) = serde_json::to_writer(&mut out, &record)
+            .map_err(std::io::Error::from)
+            .and_then(|()| writeln!(out))
+        {
+            return failure(format!("stdout: {e}"));
         }
     }
-    ExitCode::SUCCESS
+    match out.flush() {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => failure(format!("stdout: {e}")),
+    }
 }

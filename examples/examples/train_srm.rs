@@ -1,13 +1,17 @@
 //! `train_srm`: generates the state recognition model's data from the simulator, trains it
-//! (paper §3.2), and writes the checkpoint, the CSVs and the figures.
+//! (paper §3.2), and writes the checkpoint, the world, the CSVs and the figures to `--out`.
+//! A directory that already holds this SRM (same settings, world and code) is reused;
+//! one that holds another is refused unless `--fresh`.
 //!
-//! `cargo run --release --example train_srm -- [--samples 24000] [--epochs 30] [--seed S]
-//! [--out DIR]`
+//! `cargo run --release --example train_srm -- [--samples 24000] [--epochs 30] [--seed 0]
+//! [--world FILE.toml] [--out DIR] [--fresh]`
 
 use std::process::ExitCode;
 
-use aerotrack_examples::{parse_args, usage_error};
-use aerotrack_recognition::{EpochLog, PipelineConfig, SrmError, pipeline};
+use aerotrack_recognition::{EpochLog, PipelineConfig, pipeline};
+use aerotrack_repro::cli::{exit_with, parse_args};
+use aerotrack_repro::{CODE_HASH, ReproError, registry};
+use aerotrack_sim::files::Reuse;
 use clap::Parser;
 
 #[derive(Parser)]
@@ -24,31 +28,46 @@ struct Args {
     /// Root seed of the data, the initialisation and the shuffles.
     #[arg(long, default_value_t = 0)]
     seed: u64,
-    /// Output directory: srm.safetensors, srm.json, samples.csv, epochs.csv,
+    /// The world file the data come from (as configs/world.toml; default: the paper's).
+    #[arg(long, value_name = "FILE.toml")]
+    world: Option<std::path::PathBuf>,
+    /// Output directory: srm.safetensors, srm.json, world.toml, samples.csv, epochs.csv,
     /// validation.csv and the SVG figures.
     #[arg(long, default_value = "target/aerotrack/srm")]
     out: std::path::PathBuf,
+    /// Train even when --out holds a matching SRM, and replace one of other settings.
+    #[arg(long)]
+    fresh: bool,
 }
 
 fn main() -> ExitCode {
     if let Some(code) = aerotrack_examples::single_threaded_candle() {
         return code;
     }
-    let args: Args = parse_args();
-    let config = PipelineConfig::new(args.samples, args.epochs, args.seed, &args.out);
-    if let Err(e) = config.validate() {
-        return usage_error(e);
-    }
-    println!("{}", EpochLog::TABLE_HEADER);
-    let row = |e: &EpochLog| println!("{e}");
-    let report = match pipeline::run(&config, row) {
-        Ok(r) => r,
-        Err(e @ (SrmError::Invalid { .. } | SrmError::Io { .. })) => return usage_error(e),
-        Err(e) => {
-            eprintln!("error: {e}");
-            return ExitCode::FAILURE;
-        }
+    let a: Args = parse_args();
+    let world = match registry::world(a.world.as_deref(), "default") {
+        Ok(w) => w,
+        Err(e) => return exit_with(&e),
     };
-    print!("{report}");
-    ExitCode::SUCCESS
+    let config = PipelineConfig::new(a.samples, a.epochs, a.seed, &world, &a.out);
+    let reuse = if a.fresh {
+        Reuse::Fresh
+    } else {
+        Reuse::Matching
+    };
+    println!("{}", EpochLog::TABLE_HEADER);
+    match pipeline::ensure(&config, CODE_HASH, reuse, |e| println!("{e}")) {
+        Ok(e) => {
+            match e.trained {
+                Some(report) => print!("{report}"),
+                None => println!(
+                    "reused the SRM in {} (validation MAE {}; --fresh trains again)",
+                    a.out.display(),
+                    e.meta.val_mae.map_or("—".into(), |v| format!("{v:.5}"))
+                ),
+            }
+            ExitCode::SUCCESS
+        }
+        Err(e) => exit_with(&ReproError::Srm(e)),
+    }
 }

@@ -97,6 +97,7 @@ fn bad_options_exit_2_with_one_line() {
         vec!["reproduce", "--frobnicate"],
         vec!["reproduce", "--episodes", "0"],
         vec!["reproduce", "--quick", "--out", committed],
+        vec!["reproduce", "--world", "/nonexistent/world.toml"],
         vec!["replicate"],
         vec![],
     ] {

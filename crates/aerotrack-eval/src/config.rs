@@ -2,7 +2,7 @@
 //! (§4.2: 30 episodes per stability scenario, 50 robustness runs, 400 steps) and the number
 //! of worker threads; and which protocols to run.
 
-use aerotrack_sim::{SignalCut, SimConfig};
+use aerotrack_sim::{SignalCut, SimConfig, ValidConfig, World};
 use serde::{Deserialize, Serialize};
 
 use crate::error::{Result, invalid};
@@ -12,11 +12,10 @@ use crate::error::{Result, invalid};
 pub const MAX_EPISODES: u32 = 100_000;
 
 /// The settings of a protocol run.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(default, deny_unknown_fields)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct EvalConfig {
-    /// The world every scenario is applied to.
-    pub base: SimConfig,
+    /// The world: its base config and the scenarios the protocols run.
+    pub world: World,
     /// The root seed: episode e of scenario s runs with `Scenario::episode_seed(root, e)`,
     /// so every controller sees the same episodes.
     pub root_seed: u64,
@@ -42,7 +41,7 @@ impl EvalConfig {
     /// The paper's protocols (§4.2) on the default world, root seed 0.
     pub fn paper() -> Self {
         Self {
-            base: SimConfig::default(),
+            world: World::paper(),
             root_seed: 0,
             stability_episodes: 30,
             robustness_runs: 50,
@@ -79,11 +78,16 @@ impl EvalConfig {
         Ok(())
     }
 
-    /// The world with this run's episode length.
-    pub(crate) fn world(&self) -> SimConfig {
-        let mut base = self.base.clone();
+    /// The world's base config with this run's episode length.
+    pub(crate) fn base(&self) -> SimConfig {
+        let mut base = self.world.base().clone();
         base.episode_steps = self.steps;
         base
+    }
+
+    /// Scenario `name` of the world with this run's episode length, validated.
+    pub(crate) fn scenario(&self, name: &str) -> Result<ValidConfig> {
+        Ok(self.world.scenario(name)?.apply(&self.base())?)
     }
 
     /// The frame at which the robustness protocol's signal comes back (the paper: 120).

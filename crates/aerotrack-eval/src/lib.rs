@@ -36,7 +36,8 @@
 //! # References
 //! - The paper, §4.1 (criteria: CLE, Ro, recognition probability) and §4.2 (protocols,
 //!   Fig. 4, Tables 1–3, Fig. 5).
-//! - DESIGN.md §4 (the protocols as this project runs them) and §5 (the statistics).
+//! - `docs/EVAL.md` (the protocols as this project runs them) and `docs/STATS.md` (the
+//!   statistics).
 //! - Wilcoxon signed-rank as `scipy.stats.wilcoxon`; Cliff's delta and Romano et al.
 //!   (2006)'s magnitudes as R `effsize::cliff.delta`; Scott-Knott ESD as R
 //!   `ScottKnottESD::sk_esd` — all through `aerotrack-stats`.

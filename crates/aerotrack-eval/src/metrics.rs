@@ -21,7 +21,7 @@ use serde::{Deserialize, Serialize};
 use crate::error::{EvalError, Result, stats};
 use crate::record::{CleUnit, EpisodeRecord};
 
-/// Algorithm 1 (DESIGN §3): positive rewards count at most this much toward r_sum.
+/// Algorithm 1 (the paper §3.3): positive rewards count at most this much toward r_sum.
 pub const R_SUM_CLIP_POSITIVE: f64 = 0.02;
 /// Algorithm 1: negative rewards count at least this much toward r_sum.
 pub const R_SUM_CLIP_NEGATIVE: f64 = -0.01;

@@ -1,8 +1,7 @@
 //! Writing results: the output directory, and files written atomically (a temporary file in
 //! the same directory, then a rename), so a reader never sees half a file and an
-//! interrupted run leaves the previous file in place (DESIGN §7).
+//! interrupted run leaves the previous file in place (docs/MODEL.md §0, reliability).
 
-use std::io::Write as _;
 use std::path::Path;
 
 use crate::error::{EvalError, Result, io};
@@ -24,30 +23,10 @@ pub fn prepare_output_dir(dir: &Path) -> Result<()> {
     })
 }
 
-/// Writes `contents` to `path` atomically: into `.NAME.tmp-PID` beside it, flushed to disk,
-/// then renamed over `path`.
+/// Writes `contents` to `path` atomically ([`aerotrack_sim::files::write_atomic`]).
 ///
 /// # Errors
 /// [`EvalError::Io`] naming the file.
 pub fn write_atomic(path: &Path, contents: &[u8]) -> Result<()> {
-    let name = path
-        .file_name()
-        .ok_or_else(|| {
-            io(
-                path,
-                std::io::Error::new(std::io::ErrorKind::InvalidInput, "not a file name"),
-            )
-        })?
-        .to_string_lossy();
-    let tmp = path.with_file_name(format!(".{name}.tmp-{}", std::process::id()));
-    let result = (|| {
-        let mut f = std::fs::File::create(&tmp)?;
-        f.write_all(contents)?;
-        f.sync_all()?;
-        std::fs::rename(&tmp, path)
-    })();
-    result.map_err(|e| {
-        let _ = std::fs::remove_file(&tmp);
-        io(path, e)
-    })
+    aerotrack_sim::files::write_atomic(path, contents).map_err(|e| io(path, e))
 }

@@ -95,7 +95,7 @@ pub fn evaluate(
     // Name the controllers first: two with the same name would overwrite each other.
     let mut names: Vec<String> = Vec::new();
     for f in controllers {
-        let c = f(&config.world()).map_err(|message| EvalError::Controller {
+        let c = f(&config.base()).map_err(|message| EvalError::Controller {
             context: "controller".into(),
             message,
         })?;
@@ -120,13 +120,15 @@ pub fn evaluate(
     }
     let mut md = format!(
         "# Evaluation: {}\n\nroot seed {}, {} episodes per stability scenario, {} robustness runs, \
-         {} steps per episode.\n",
+         {} steps per episode; world {} (`world.toml`).\n",
         names.join(" vs "),
         config.root_seed,
         config.stability_episodes,
         config.robustness_runs,
-        config.steps
+        config.steps,
+        config.world.hash()
     );
+    w.text("world.toml", &config.world.to_toml())?;
     if protocol.runs_stability_episodes() {
         let all: Vec<EpisodeRecord> = stability.iter().flatten().cloned().collect();
         w.text("stability.csv", &steps_csv(&all, config.root_seed))?;
@@ -184,7 +186,7 @@ pub fn evaluate(
             })
             .collect();
         let p = w.path("ground_track.svg");
-        ground_track(&p, &track, &config.base.camera, GROUND_TRACK_EVERY)?;
+        ground_track(&p, &track, &config.world.base().camera, GROUND_TRACK_EVERY)?;
     }
     if protocol.image_quality() {
         let results = stability

@@ -3,7 +3,7 @@
 //! on the number of threads.
 
 use aerotrack_sim::{
-    Controller, Env, ROBUSTNESS_SCENARIO, STABILITY_SCENARIOS, Scenario, SimConfig, ValidConfig,
+    Controller, Env, ROBUSTNESS_SCENARIO, STABILITY_SCENARIOS, SimConfig, ValidConfig,
 };
 use rayon::prelude::*;
 
@@ -38,12 +38,11 @@ pub fn run_scenarios(
     if episodes == 0 {
         return Err(invalid("episodes", "at least 1", episodes));
     }
-    let world = config.world();
     let mut jobs = Vec::new();
     let mut worlds = Vec::new();
     for (i, name) in scenarios.iter().enumerate() {
-        let scenario = Scenario::builtin(name)?;
-        worlds.push(scenario.apply(&world)?);
+        let scenario = config.world.scenario(name)?;
+        worlds.push(config.scenario(name)?);
         for e in 0..episodes {
             jobs.push((i, e, scenario.episode_seed(config.root_seed, u64::from(e))));
         }
@@ -64,8 +63,8 @@ pub fn run_scenarios(
             })
             .collect::<Result<Vec<_>>>()
     };
-    // our own pool either way, so `RAYON_NUM_THREADS` (set to 1 for candle's sake,
-    // `aerotrack_ppo::runtime`) never limits the evaluation
+    // our own pool either way, so `RAYON_NUM_THREADS` (set to 1 for candle's sake by the
+    // binaries) never limits the evaluation
     let threads = config
         .threads
         .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
@@ -141,17 +140,11 @@ fn run_episode(
         context: format!("controller for scenario '{scenario}'"),
         message,
     })?;
-    controller.reset(seed);
     let mut env = Env::new(world);
-    let mut observation = env.reset(seed);
-    let mut records = Vec::with_capacity(steps as usize + 1);
-    records.push(StepRecord::from_info(env.info(), None));
-    for _ in 0..steps {
-        let action = controller.act(&observation, env.info());
-        let result = env.step(&action);
-        records.push(StepRecord::from_info(&result.info, Some(result.reward)));
-        observation = result.observation;
-    }
+    let records = env
+        .episode(controller.as_mut(), seed, steps)
+        .map(|f| StepRecord::from_info(&f.info, f.reward))
+        .collect();
     Ok(EpisodeRecord {
         controller: controller.name().to_string(),
         scenario: scenario.to_string(),

@@ -1,30 +1,34 @@
 //! Checkpoints: a directory with `weights.safetensors` (actor and critic under PyTorch-style
 //! names), `optimizer.safetensors` (both Adams' moments), `config.toml` (the full
-//! [`TrainConfig`]), `state.json` (counters, the optimisers' step counts, the SRM hash, the
-//! file hashes and the episode log), `episodes.csv` and `learning_curve.svg`. Every file is
-//! written to a temporary name and renamed; `state.json` goes last and names the hashes of
+//! [`TrainConfig`]), `world.toml` (the world it was trained in), `state.json` (counters, the
+//! optimisers' step counts, the SRM, world and code identities, the file hashes and the
+//! episode log), `episodes.csv` and `learning_curve.svg`. Every file is written atomically
+//! ([`aerotrack_sim::files::write_atomic`]); `state.json` goes last and names the hashes of
 //! the weight files, so a torn or corrupt checkpoint is detected on load.
 
 use std::collections::HashMap;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
+use aerotrack_sim::World;
 use candle_core::{Device, Tensor};
 use serde::{Deserialize, Serialize};
 
 use crate::config::TrainConfig;
-use crate::error::{PpoError, Result, io};
+use crate::error::{PpoError, Result, io, write_atomic};
 use crate::net::{ActorCritic, Net, Role, parameter_specs};
 use crate::train::{RewardModel, TrainState, Trainer};
 use aerotrack_kernels::Adam;
 
 /// The checkpoint format version.
-pub const FORMAT: u32 = 1;
+pub const FORMAT: u32 = 2;
 
 /// The weights file's name.
 pub const WEIGHTS: &str = "weights.safetensors";
 const OPTIMIZER: &str = "optimizer.safetensors";
 const CONFIG: &str = "config.toml";
 const STATE: &str = "state.json";
+/// The world file's name.
+pub const WORLD: &str = "world.toml";
 /// The per-episode CSV's name.
 pub const CSV: &str = "episodes.csv";
 /// The learning curve's name.
@@ -38,6 +42,11 @@ pub struct CheckpointState {
     pub format: u32,
     /// The reward recogniser's identity (the SRM checkpoint hash, or `"teacher"`).
     pub srm_hash: String,
+    /// [`World::hash`] of the world it was trained in (`world.toml`).
+    pub world_hash: String,
+    /// The fingerprint of the code that trained it ([`crate::Trainer::with_code`]; empty
+    /// when unknown).
+    pub code: String,
     /// FNV-1a 64 of `weights.safetensors`.
     pub weights_hash: String,
     /// FNV-1a 64 of `optimizer.safetensors`.
@@ -48,31 +57,7 @@ pub struct CheckpointState {
     pub train: TrainState,
 }
 
-/// FNV-1a 64 of bytes, as 16 hex digits.
-pub fn fnv_hex(bytes: &[u8]) -> String {
-    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-    for b in bytes {
-        h ^= u64::from(*b);
-        h = h.wrapping_mul(0x0000_0100_0000_01B3);
-    }
-    format!("{h:016x}")
-}
-
-/// Writes `bytes` to `path` through a temporary file and a rename.
-pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
-    let tmp = tmp_path(path);
-    std::fs::write(&tmp, bytes).map_err(|e| io(&tmp, e))?;
-    std::fs::rename(&tmp, path).map_err(|e| io(path, e))
-}
-
-fn tmp_path(path: &Path) -> PathBuf {
-    let mut name = path
-        .file_name()
-        .map(|n| n.to_os_string())
-        .unwrap_or_default();
-    name.push(".tmp");
-    path.with_file_name(name)
-}
+use aerotrack_sim::files::fnv_hex;
 
 fn bad(path: &Path, message: impl Into<String>) -> PpoError {
     PpoError::Checkpoint {
@@ -133,6 +118,7 @@ pub fn save(trainer: &Trainer, dir: &Path) -> Result<()> {
     write_atomic(&dir.join(WEIGHTS), &wbytes)?;
     write_atomic(&dir.join(OPTIMIZER), &obytes)?;
     write_atomic(&dir.join(CONFIG), trainer.config().to_toml()?.as_bytes())?;
+    write_atomic(&dir.join(WORLD), trainer.world().to_toml().as_bytes())?;
     let mut csv = String::from(crate::train::EpisodeRecord::CSV_HEADER);
     csv.push('\n');
     for r in trainer.log() {
@@ -144,6 +130,8 @@ pub fn save(trainer: &Trainer, dir: &Path) -> Result<()> {
     let state = CheckpointState {
         format: FORMAT,
         srm_hash: trainer.reward().hash().to_string(),
+        world_hash: trainer.world().hash().to_string(),
+        code: trainer.code().to_string(),
         weights_hash: fnv_hex(&wbytes),
         optimizer_hash: fnv_hex(&obytes),
         adam_steps: (aa.t, acr.t),
@@ -215,7 +203,32 @@ pub fn load_config(dir: &Path) -> Result<TrainConfig> {
         .map_err(|e| bad(&path, e.to_string()))
 }
 
-fn load_state(dir: &Path) -> Result<CheckpointState> {
+/// Reads a checkpoint's `world.toml`, checked against the hash in `state.json`.
+///
+/// # Errors
+/// [`PpoError::Checkpoint`] for a missing, unreadable or mismatched world.
+pub fn load_world(dir: &Path) -> Result<World> {
+    let st = load_state(dir)?;
+    let path = dir.join(WORLD);
+    let world = World::load(&path).map_err(|e| bad(&path, e.to_string()))?;
+    if world.hash() != st.world_hash {
+        return Err(bad(
+            &path,
+            format!(
+                "world hash {} differs from state.json's {} (edited or torn)",
+                world.hash(),
+                st.world_hash
+            ),
+        ));
+    }
+    Ok(world)
+}
+
+/// Reads and checks a checkpoint's `state.json`: counters, the episode log, the hashes.
+///
+/// # Errors
+/// [`PpoError::Checkpoint`] for a missing or unreadable file or another format.
+pub fn load_state(dir: &Path) -> Result<CheckpointState> {
     let path = dir.join(STATE);
     let st: CheckpointState = serde_json::from_slice(&read(&path)?)
         .map_err(|e| bad(&path, format!("cannot parse: {e}")))?;
@@ -248,7 +261,8 @@ pub fn load_networks(dir: &Path) -> Result<(TrainConfig, ActorCritic)> {
     Ok((cfg, ac))
 }
 
-/// Resumes a run from `dir`: the reward model must be the one it was trained with.
+/// Resumes a run from `dir` (in the world it was trained in, by its code fingerprint): the
+/// reward model must be the one it was trained with.
 pub fn resume(dir: &Path, reward: RewardModel) -> Result<Trainer> {
     let st = load_state(dir)?;
     if st.srm_hash != reward.hash() {
@@ -277,5 +291,9 @@ pub fn resume(dir: &Path, reward: RewardModel) -> Result<Trainer> {
     }
     let adam_critic = adams.pop().ok_or_else(|| bad(dir, "no optimiser"))?;
     let adam_actor = adams.pop().ok_or_else(|| bad(dir, "no optimiser"))?;
-    Trainer::assemble(cfg, ac, adam_actor, adam_critic, reward, st.train)
+    let world = load_world(dir)?;
+    Ok(
+        Trainer::assemble(cfg, ac, adam_actor, adam_critic, reward, &world, st.train)?
+            .with_code(st.code),
+    )
 }

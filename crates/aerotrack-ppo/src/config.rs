@@ -18,7 +18,7 @@ pub struct TrainConfig {
     pub max_steps: u32,
     /// Environments in lock-step; 1 is Algorithm 1 exactly.
     pub envs: usize,
-    /// Hidden width h (DESIGN §3: 128).
+    /// Hidden width h (128, docs/MODEL.md §6).
     pub hidden: usize,
     /// Discount γ (the paper: 0.99).
     pub gamma: f64,
@@ -219,20 +219,9 @@ impl TrainConfig {
         check_f("rsum_pos_cap", self.rsum_pos_cap, 0.0, 1e6, true)?;
         check_f("rsum_neg_cap", self.rsum_neg_cap, 0.0, 1e6, true)?;
         check_f("rsum_stop", self.rsum_stop, -1e9, 0.0, false)?;
+        // the names are checked against the world the trainer runs in (`Trainer::new`)
         if self.scenarios.is_empty() {
             return Err(invalid("scenarios", "at least one scenario", "[]"));
-        }
-        for s in &self.scenarios {
-            aerotrack_sim::Scenario::builtin(s).map_err(|_| {
-                invalid(
-                    "scenarios",
-                    format!(
-                        "built-in names ({})",
-                        aerotrack_sim::Scenario::builtin_names().join(", ")
-                    ),
-                    s,
-                )
-            })?;
         }
         check_u("checkpoint_every", self.checkpoint_every, 1, 100_000_000)?;
         check_u("threads", self.threads as u64, 1, 256)?;

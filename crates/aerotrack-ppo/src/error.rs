@@ -57,6 +57,9 @@ pub enum PpoError {
     /// An error from the state recognition model (loading or training it).
     #[error("SRM: {0}")]
     Srm(#[from] aerotrack_recognition::SrmError),
+    /// An error from the evaluation (the quick evaluation and the validation episodes).
+    #[error("evaluation: {0}")]
+    Eval(#[from] aerotrack_eval::EvalError),
     /// An error from the network kernels (weights of the wrong shape).
     #[error(transparent)]
     Kernel(#[from] aerotrack_kernels::KernelError),
@@ -90,4 +93,9 @@ pub(crate) fn io(path: &std::path::Path, source: std::io::Error) -> PpoError {
         path: path.display().to_string(),
         source,
     }
+}
+
+/// [`aerotrack_sim::files::write_atomic`], its error naming `path`.
+pub(crate) fn write_atomic(path: &std::path::Path, bytes: &[u8]) -> Result<()> {
+    aerotrack_sim::files::write_atomic(path, bytes).map_err(|e| io(path, e))
 }

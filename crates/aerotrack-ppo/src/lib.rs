@@ -21,7 +21,7 @@
 //! // a tiny run: 2 episodes of 60 steps, small networks
 //! let cfg = TrainConfig { episodes: 2, max_steps: 60, envs: 2, hidden: 8, minibatch: 32,
 //!                         seq_len: 8, update_every: 20, ..TrainConfig::default() };
-//! let mut trainer = Trainer::new(cfg, RewardModel::teacher())?;
+//! let mut trainer = Trainer::new(cfg, RewardModel::teacher(), &aerotrack_sim::World::paper())?;
 //! trainer.train(&mut |_| {}, &mut |_| Ok(()))?;
 //! assert_eq!(trainer.episodes_done(), 2);
 //!

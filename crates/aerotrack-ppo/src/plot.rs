@@ -102,5 +102,5 @@ pub fn learning_curve(log: &[EpisodeRecord], path: &Path) -> Result<()> {
             .map_err(|e| err(e.to_string()))?;
         root.present().map_err(|e| err(e.to_string()))?;
     }
-    crate::checkpoint::write_atomic(path, svg.as_bytes())
+    crate::error::write_atomic(path, svg.as_bytes())
 }

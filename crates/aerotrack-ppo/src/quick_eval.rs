@@ -1,8 +1,12 @@
-//! A quick evaluation for watching training (not the paper's protocols, which live in
-//! `aerotrack-eval`): any controller over a few episodes of each scenario with the
-//! evaluation seeds (`Scenario::episode_seed`, disjoint from the training streams).
+//! A quick look at controllers while training (not the paper's protocols at their full
+//! size): a few episodes of each scenario through `aerotrack_eval`, summarised with its own
+//! metrics, and the validation score that selects the best checkpoint.
 
-use aerotrack_sim::{Controller, Env, Scenario, SimConfig};
+use aerotrack_eval::{
+    ControllerFactory, EvalConfig, IMAGE_QUALITY_TAIL, IMAGE_QUALITY_TARGET, image_quality,
+    no_progress, robustness, run_scenarios, summarize,
+};
+use aerotrack_sim::{Controller, World};
 
 use crate::error::Result;
 
@@ -11,70 +15,63 @@ use crate::error::Result;
 pub struct QuickSummary {
     /// Scenario name.
     pub scenario: String,
-    /// Mean accumulated reward per episode (400 steps).
+    /// Mean accumulated reward per episode (AR).
     pub reward: f64,
-    /// Mean teacher p̄ over steps 60..400.
+    /// Mean p̄ over the image-quality tail ([`IMAGE_QUALITY_TAIL`] frames).
     pub p_tail: f64,
-    /// First step at which the mean p̄ over episodes reaches 0.9 (`None`: never).
-    pub steps_to_09: Option<usize>,
+    /// First frame at which the mean p̄ reaches [`IMAGE_QUALITY_TARGET`] (`None`: never).
+    pub steps_to_target: Option<u32>,
     /// Share of frames with the vehicle in view.
     pub visible: f64,
-    /// Mean CLE in degrees over visible frames.
-    pub cle_deg: f64,
-    /// Share of frames out of view after step 120 (the robustness protocol's Ro).
-    pub ro_after_120: f64,
+    /// Mean CLE in degrees over visible frames (`None` when none is visible).
+    pub cle_deg: Option<f64>,
+    /// Mean Ro (%) after the robustness protocol's return frame.
+    pub ro_pct: f64,
 }
 
-/// Runs `controller` for `episodes` episodes of each named scenario (seed root `root`).
+/// The quick evaluation's settings: `episodes` episodes of each scenario of `world` from
+/// the seeds of `root`, on `threads` threads.
+pub fn quick_config(world: &World, episodes: u32, root: u64, threads: usize) -> EvalConfig {
+    EvalConfig {
+        world: world.clone(),
+        root_seed: root,
+        stability_episodes: episodes,
+        robustness_runs: episodes,
+        threads: Some(threads),
+        ..EvalConfig::paper()
+    }
+}
+
+/// Runs the controllers `factory` makes for `config.stability_episodes` episodes of each
+/// named scenario and summarises each scenario.
+///
+/// # Errors
+/// An unknown scenario, a failing factory, or episodes too short for the metrics.
 pub fn quick_eval(
-    controller: &mut dyn Controller,
+    config: &EvalConfig,
+    factory: &ControllerFactory,
     scenarios: &[&str],
-    episodes: u64,
-    root: u64,
 ) -> Result<Vec<QuickSummary>> {
-    let base = SimConfig::default();
-    let mut out = Vec::new();
+    let mut out = Vec::with_capacity(scenarios.len());
     for name in scenarios {
-        let sc = Scenario::builtin(name)?;
-        let mut env = Env::new(&sc.apply(&base)?);
-        let mut p_by_step = vec![0.0f64; 400];
-        let (mut reward, mut vis, mut cle, mut n_cle, mut ro, mut n_ro) =
-            (0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64);
-        for ep in 0..episodes {
-            let seed = sc.episode_seed(root, ep);
-            let mut obs = env.reset(seed);
-            controller.reset(seed);
-            let mut info = *env.info();
-            for p_t in p_by_step.iter_mut() {
-                let a = controller.act(&obs, &info);
-                let r = env.step(&a);
-                reward += r.reward;
-                *p_t += r.info.teacher_p;
-                vis += f64::from(u8::from(r.info.visible));
-                if let (true, Some(c)) = (r.info.visible, r.info.cle_deg()) {
-                    cle += c;
-                    n_cle += 1.0;
-                }
-                if r.info.step >= 120 {
-                    ro += f64::from(u8::from(!r.info.visible));
-                    n_ro += 1.0;
-                }
-                obs = r.observation;
-                info = r.info;
-            }
-        }
-        let e = episodes as f64;
-        for p in p_by_step.iter_mut() {
-            *p /= e;
-        }
+        let records = run_scenarios(
+            config,
+            &[name],
+            config.stability_episodes,
+            factory,
+            &no_progress,
+        )?;
+        let s = summarize(&records, name)?;
+        let q = image_quality(&records, IMAGE_QUALITY_TAIL, IMAGE_QUALITY_TARGET)?;
+        let r = robustness(&records, config.return_frame())?;
         out.push(QuickSummary {
             scenario: name.to_string(),
-            reward: reward / e,
-            p_tail: p_by_step[60..].iter().sum::<f64>() / 340.0,
-            steps_to_09: p_by_step.iter().position(|p| *p >= 0.9).map(|i| i + 1),
-            visible: vis / (e * 400.0),
-            cle_deg: cle / n_cle.max(1.0),
-            ro_after_120: ro / n_ro.max(1.0),
+            reward: s.accumulated_reward,
+            p_tail: q.tail_mean,
+            steps_to_target: q.step_to_target,
+            visible: 1.0 - s.lost_share,
+            cle_deg: s.cle_deg.map(|c| c.mean),
+            ro_pct: r.total.ro_pct.unwrap_or(f64::NAN),
         });
     }
     Ok(out)
@@ -84,32 +81,43 @@ impl QuickSummary {
     /// One table line, prefixed by the controller's name.
     pub fn line(&self, controller: &str) -> String {
         format!(
-            "{controller:<13} {:<12} AR {:>7.2} p(60..) {:.3} to0.9 {:>4} vis {:.3} CLE {:.4}° Ro>120 {:.3}",
+            "{controller:<13} {:<12} AR {:>7.2} p(tail) {:.3} to{IMAGE_QUALITY_TARGET} {:>4} vis {:.3} CLE {} Ro {:.1} %",
             self.scenario,
             self.reward,
             self.p_tail,
-            self.steps_to_09.map_or("-".to_string(), |v| v.to_string()),
+            self.steps_to_target
+                .map_or("-".to_string(), |v| v.to_string()),
             self.visible,
-            self.cle_deg,
-            self.ro_after_120
+            self.cle_deg.map_or("-".to_string(), |c| format!("{c:.4}°")),
+            self.ro_pct
         )
     }
 }
 
-/// The root of the validation episodes: [`Scenario::episode_seed`] under it never meets the
-/// evaluation's (root 0 by default) or the training streams.
+/// The root of the validation episodes: [`aerotrack_sim::Scenario::episode_seed`] under it
+/// never meets the evaluation's (root 0 by default) or the training streams.
 pub const VALIDATION_ROOT: u64 = 0x7A11_DA7E;
 
+/// The scenarios of the validation score: the robustness scenario (signal cut) and the
+/// random motion.
+pub const VALIDATION_SCENARIOS: [&str; 2] = ["robustness", "random"];
+
 /// A validation score of a trainer's current greedy policy for checkpoint selection: the
-/// mean accumulated reward over `episodes` episodes each of the robustness scenario (signal
-/// cut) and the random-motion scenario, on the validation seeds.
-pub fn validation_score(trainer: &crate::Trainer, episodes: u64) -> Result<f64> {
-    let mut agent = crate::PpoController::from_trainer(trainer);
-    let rows = quick_eval(
-        &mut agent,
-        &["robustness", "random"],
+/// mean accumulated reward over `episodes` episodes of each of
+/// [`VALIDATION_SCENARIOS`] of the trainer's world, on the validation seeds.
+///
+/// # Errors
+/// As [`quick_eval`].
+pub fn validation_score(trainer: &crate::Trainer, episodes: u32) -> Result<f64> {
+    let agent = crate::PpoController::from_trainer(trainer);
+    let factory =
+        move |_: &aerotrack_sim::SimConfig| Ok(Box::new(agent.clone()) as Box<dyn Controller>);
+    let config = quick_config(
+        trainer.world(),
         episodes,
         VALIDATION_ROOT,
-    )?;
+        trainer.config().threads,
+    );
+    let rows = quick_eval(&config, &factory, &VALIDATION_SCENARIOS)?;
     Ok(rows.iter().map(|r| r.reward).sum::<f64>() / rows.len().max(1) as f64)
 }

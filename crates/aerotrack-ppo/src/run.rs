@@ -1,21 +1,23 @@
-//! A whole training run, as `train_ppo` and `cargo xtask reproduce` do it: the reward's
-//! recogniser, training with a checkpoint at each segment end, the choice of the segment
-//! end whose policy validates best (held-out seeds) kept in `OUT/best`, reuse or resumption
-//! of an earlier run of the same config, and the quick evaluation table.
-//!
-//! Both front ends call these functions, so the checkpoint that `train_ppo` writes is the
-//! one `cargo xtask reproduce` evaluates.
+//! A whole training run, and the one owner of "train, resume or reuse" for the agent
+//! ([`ensure`]): training with a checkpoint at each segment end, the choice of the segment
+//! end whose policy validates best (held-out seeds) kept in `OUT/best`, and the decision,
+//! by config, world, reward model and code fingerprint, whether a directory's run is
+//! reused, resumed or trained afresh. `train_ppo`, `cargo xtask reproduce` and every other
+//! caller go through [`ensure`], so the checkpoint `train_ppo` writes is the one `cargo
+//! xtask reproduce` evaluates.
 
 use std::collections::VecDeque;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
-use aerotrack_sim::{Controller, ROBUSTNESS_SCENARIO, STABILITY_SCENARIOS};
+use aerotrack_eval::ControllerFactory;
+use aerotrack_sim::files::{Reuse, fnv_hex};
+use aerotrack_sim::{ROBUSTNESS_SCENARIO, STABILITY_SCENARIOS, World};
 use serde::{Deserialize, Serialize};
 
-use crate::checkpoint::{self, CheckpointState, fnv_hex, write_atomic};
+use crate::checkpoint::{self, CheckpointState};
 use crate::config::TrainConfig;
-use crate::error::{PpoError, Result, io};
-use crate::quick_eval::{quick_eval, validation_score};
+use crate::error::{PpoError, Result, io, write_atomic};
+use crate::quick_eval::{quick_config, quick_eval, validation_score};
 use crate::train::{EpisodeRecord, RewardModel, Trainer};
 
 /// The sub-directory of a run's output that holds the best-validating checkpoint.
@@ -25,43 +27,11 @@ pub const BEST_DIR: &str = "best";
 /// resumed run selects as an uninterrupted one would).
 pub const BEST_FILE: &str = "best.json";
 
-/// A checkpoint's counters and log (the name `checkpoint::save` writes).
-const STATE_FILE: &str = "state.json";
-
-/// Validation episodes per scenario at each segment end (`train_ppo`'s default).
-pub const VALIDATION_EPISODES: u64 = 10;
+/// Validation episodes per scenario at each segment end (the default).
+pub const VALIDATION_EPISODES: u32 = 10;
 
 /// The root seed of the quick evaluation's episodes (`Scenario::episode_seed`).
 pub const QUICK_EVAL_ROOT: u64 = 1;
-
-/// Where the reward's recognition probability p_t comes from.
-#[derive(Clone, Debug, PartialEq, Eq)]
-pub enum SrmSource {
-    /// The simulator's teacher p̄.
-    Teacher,
-    /// A trained SRM checkpoint directory (`train_srm`'s output).
-    Dir(PathBuf),
-    /// The SRM in this directory, trained there first with the paper's defaults (24,000
-    /// samples, 30 epochs, this seed) when it holds none.
-    TrainIfMissing {
-        /// The checkpoint directory.
-        dir: PathBuf,
-        /// The SRM's root seed.
-        seed: u64,
-    },
-}
-
-/// The reward model of a source.
-///
-/// # Errors
-/// A checkpoint that is missing or corrupt, or an SRM training that fails.
-pub fn reward_model(source: &SrmSource) -> Result<RewardModel> {
-    match source {
-        SrmSource::Teacher => Ok(RewardModel::teacher()),
-        SrmSource::Dir(dir) => RewardModel::srm(dir),
-        SrmSource::TrainIfMissing { dir, seed } => RewardModel::srm_or_train(dir, *seed),
-    }
-}
 
 /// The best segment end so far: its episode count and its validation score.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -73,14 +43,17 @@ pub struct BestRecord {
     pub score: f64,
     /// `score`'s bits, so that the file reads back exactly.
     pub score_bits: u64,
+    /// Validation episodes per scenario that scored it.
+    pub validation_episodes: u32,
 }
 
 impl BestRecord {
-    fn new(episode: u64, score: f64) -> Self {
+    fn new(episode: u64, score: f64, validation_episodes: u32) -> Self {
         Self {
             episode,
             score,
             score_bits: score.to_bits(),
+            validation_episodes,
         }
     }
 }
@@ -139,7 +112,7 @@ pub struct RunSummary {
 pub fn train_and_select(
     trainer: &mut Trainer,
     out: &Path,
-    validation_episodes: u64,
+    validation_episodes: u32,
     prior: Option<BestRecord>,
     on_episode: &mut dyn FnMut(&EpisodeRecord),
 ) -> Result<RunSummary> {
@@ -151,7 +124,7 @@ pub fn train_and_select(
         }
         let score = validation_score(t, validation_episodes)?;
         if best.is_none_or(|b| score > b.score) {
-            let record = BestRecord::new(t.episodes_done(), score);
+            let record = BestRecord::new(t.episodes_done(), score, validation_episodes);
             checkpoint::save(t, &out.join(BEST_DIR))?;
             save_best(out, &record)?;
             best = Some(record);
@@ -165,85 +138,223 @@ pub fn train_and_select(
     })
 }
 
-/// The identity of a run: FNV-1a 64 of the config's TOML, the reward model's hash and the
-/// validation size. A directory named after it holds that run and no other.
-///
-/// # Errors
-/// A config that cannot be written as TOML.
-pub fn run_hash(
-    cfg: &TrainConfig,
-    reward: &RewardModel,
-    validation_episodes: u64,
-) -> Result<String> {
-    let text = format!(
-        "{}\nreward = {}\nvalidation_episodes = {validation_episodes}\n",
-        cfg.to_toml()?,
-        reward.hash()
-    );
-    Ok(fnv_hex(text.as_bytes()))
+/// Everything that identifies a training run besides its reward model and code.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RunSpec {
+    /// The training config.
+    pub config: TrainConfig,
+    /// The world it trains in.
+    pub world: World,
+    /// Validation episodes per scenario at each segment end (0: no checkpoint selection).
+    pub validation_episodes: u32,
 }
 
-/// Reads a checkpoint's `state.json`: counters, the episode log, the hashes.
-///
-/// # Errors
-/// [`PpoError::Checkpoint`] for a missing or unreadable file or another format.
-pub fn load_state(dir: &Path) -> Result<CheckpointState> {
-    let path = dir.join(STATE_FILE);
-    let bad = |message: String| PpoError::Checkpoint {
-        path: path.display().to_string(),
-        message,
-    };
-    let bytes = std::fs::read(&path).map_err(|e| bad(format!("cannot read: {e}")))?;
-    let state: CheckpointState =
-        serde_json::from_slice(&bytes).map_err(|e| bad(format!("cannot parse: {e}")))?;
-    if state.format != checkpoint::FORMAT {
-        return Err(bad(format!(
-            "format {} is not the supported {}",
-            state.format,
-            checkpoint::FORMAT
-        )));
+impl RunSpec {
+    /// The identity of the run with `reward`: FNV-1a 64 of the config's TOML, the reward
+    /// model's hash, the world's hash and the validation size. A directory named after it
+    /// holds that run and no other.
+    ///
+    /// # Errors
+    /// A config that cannot be written as TOML.
+    pub fn hash(&self, reward: &RewardModel) -> Result<String> {
+        let text = format!(
+            "{}\nreward = {}\nworld = {}\nvalidation_episodes = {}\n",
+            self.config.to_toml()?,
+            reward.hash(),
+            self.world.hash(),
+            self.validation_episodes
+        );
+        Ok(fnv_hex(text.as_bytes()))
     }
-    Ok(state)
+}
+
+/// How [`ensure`] came by its run.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum Provenance {
+    /// Trained in this call from the start.
+    Trained,
+    /// Resumed from a checkpoint of the same run after this many episodes.
+    Resumed(u64),
+    /// A finished run of the same spec, reward and code was reused.
+    Reused,
+}
+
+/// What [`ensure`] found or did.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RunOutcome {
+    /// Trained, resumed or reused.
+    pub provenance: Provenance,
+    /// The run's final checkpoint state (counters, log, identities).
+    pub state: CheckpointState,
+    /// The best-validating segment end (`None` without validation).
+    pub best: Option<BestRecord>,
 }
 
 /// What a directory holds of a run.
 #[derive(Clone, Debug, PartialEq)]
-pub enum Prior {
-    /// Nothing usable: no checkpoint, or one of another config or reward model.
-    None,
+enum Prior {
+    /// No checkpoint at all.
+    Empty,
+    /// Another run (or a checkpoint that does not load); the reason.
+    Other(String),
     /// The same run, stopped at a segment end before its last episode.
-    Partial {
-        /// Episodes done.
-        episodes_done: u64,
-    },
+    Partial(u64),
     /// The same run, finished (and its best checkpoint written, when validation is on).
     Complete,
 }
 
-/// Looks at `dir` for a checkpoint of the run `cfg` with `reward`. Anything that does not
-/// load or does not match is [`Prior::None`] (the caller trains afresh over it).
-pub fn prior_run(dir: &Path, cfg: &TrainConfig, reward: &RewardModel, validate: bool) -> Prior {
-    let Ok(saved) = checkpoint::load_config(dir) else {
-        return Prior::None;
-    };
-    let Ok(state) = load_state(dir) else {
-        return Prior::None;
-    };
-    if saved != *cfg || state.srm_hash != reward.hash() {
-        return Prior::None;
+fn prior_run(dir: &Path, spec: &RunSpec, reward: &RewardModel, code: &str) -> Prior {
+    if !dir.join(checkpoint::WEIGHTS).exists() && !dir.join(BEST_FILE).exists() {
+        return Prior::Empty;
     }
-    let done = state.train.episodes_done;
-    let best_ok =
-        !validate || (load_best(dir).ok().flatten().is_some() && dir.join(BEST_DIR).is_dir());
-    if !best_ok {
-        Prior::None
-    } else if done >= cfg.episodes {
+    let state = match checkpoint::load_state(dir) {
+        Ok(s) => s,
+        Err(e) => return Prior::Other(format!("its state cannot be read ({e})")),
+    };
+    let saved = match checkpoint::load_config(dir) {
+        Ok(c) => c,
+        Err(e) => return Prior::Other(format!("its config cannot be read ({e})")),
+    };
+    if saved != spec.config {
+        return Prior::Other("its training config differs".into());
+    }
+    if state.srm_hash != reward.hash() {
+        return Prior::Other(format!(
+            "it was trained with recogniser {}, not {}",
+            state.srm_hash,
+            reward.hash()
+        ));
+    }
+    if state.world_hash != spec.world.hash() {
+        return Prior::Other(format!(
+            "it was trained in world {}, not {}",
+            state.world_hash,
+            spec.world.hash()
+        ));
+    }
+    if state.code != code {
+        return Prior::Other(format!(
+            "it was trained by other code ({}, this build is {code})",
+            if state.code.is_empty() {
+                "unknown"
+            } else {
+                &state.code
+            }
+        ));
+    }
+    let validate = spec.validation_episodes > 0;
+    let best = load_best(dir).ok().flatten();
+    if validate
+        && state.train.episodes_done > 0
+        && (best.is_none_or(|b| b.validation_episodes != spec.validation_episodes)
+            || !dir.join(BEST_DIR).is_dir())
+    {
+        return Prior::Other("its checkpoint selection is not this run's".into());
+    }
+    if state.train.episodes_done >= spec.config.episodes {
         Prior::Complete
     } else {
-        Prior::Partial {
-            episodes_done: done,
+        Prior::Partial(state.train.episodes_done)
+    }
+}
+
+/// The files a run writes into its directory (removed before training afresh over it).
+const RUN_FILES: [&str; 8] = [
+    checkpoint::WEIGHTS,
+    "optimizer.safetensors",
+    "config.toml",
+    checkpoint::WORLD,
+    "state.json",
+    checkpoint::CSV,
+    checkpoint::CURVE,
+    BEST_FILE,
+];
+
+fn clear_run(dir: &Path) -> Result<()> {
+    for name in RUN_FILES {
+        let p = dir.join(name);
+        if p.exists() {
+            std::fs::remove_file(&p).map_err(|e| io(&p, e))?;
         }
     }
+    let best = dir.join(BEST_DIR);
+    if best.exists() {
+        std::fs::remove_dir_all(&best).map_err(|e| io(&best, e))?;
+    }
+    Ok(())
+}
+
+/// The one owner of "train, resume or reuse" for the agent. With [`Reuse::Matching`], the
+/// run in `dir` of this `spec`, `reward` and `code` (the fingerprint of the code that
+/// trains, e.g. a hash of its sources) is reused when finished and resumed when stopped at
+/// a segment end; an empty directory is trained into; a directory holding another run is an
+/// error (nothing is overwritten). With [`Reuse::Fresh`] it trains from the start over
+/// whatever the directory holds. `on_episode` sees every episode trained in this call.
+///
+/// # Errors
+/// [`PpoError::Checkpoint`] for a directory holding another run; else as
+/// [`train_and_select`] and [`checkpoint::resume`].
+pub fn ensure(
+    spec: &RunSpec,
+    reward: RewardModel,
+    dir: &Path,
+    code: &str,
+    reuse: Reuse,
+    on_start: &mut dyn FnMut(u64),
+    on_episode: &mut dyn FnMut(&EpisodeRecord),
+) -> Result<RunOutcome> {
+    spec.config.validate()?;
+    let prior = match reuse {
+        Reuse::Fresh => Prior::Empty,
+        Reuse::Matching => prior_run(dir, spec, &reward, code),
+    };
+    let provenance = match prior {
+        Prior::Other(why) => {
+            return Err(PpoError::Checkpoint {
+                path: dir.display().to_string(),
+                message: format!(
+                    "holds another run: {why}; choose another directory, or train afresh over it"
+                ),
+            });
+        }
+        Prior::Complete => Provenance::Reused,
+        Prior::Partial(done) => {
+            let mut trainer = checkpoint::resume(dir, reward)?;
+            let best = load_best(dir)?;
+            on_start(done);
+            train_and_select(
+                &mut trainer,
+                dir,
+                spec.validation_episodes,
+                best,
+                on_episode,
+            )?;
+            Provenance::Resumed(done)
+        }
+        Prior::Empty => {
+            clear_run(dir)?;
+            let mut trainer =
+                Trainer::new(spec.config.clone(), reward, &spec.world)?.with_code(code);
+            on_start(0);
+            train_and_select(
+                &mut trainer,
+                dir,
+                spec.validation_episodes,
+                None,
+                on_episode,
+            )?;
+            Provenance::Trained
+        }
+    };
+    Ok(RunOutcome {
+        provenance,
+        state: checkpoint::load_state(dir)?,
+        best: if spec.validation_episodes > 0 {
+            load_best(dir)?
+        } else {
+            None
+        },
+    })
 }
 
 /// The mean return and p̄ of the last episodes, for a progress line.
@@ -290,18 +401,22 @@ pub fn quick_eval_scenarios() -> Vec<&'static str> {
 }
 
 /// The quick evaluation ([`quick_eval`], root [`QUICK_EVAL_ROOT`]) of each named controller
-/// over `episodes` episodes of every [`quick_eval_scenarios`] scenario, one line each.
+/// over `episodes` episodes of every [`quick_eval_scenarios`] scenario of `world`, one line
+/// each.
 ///
 /// # Errors
 /// As [`quick_eval`].
 pub fn quick_eval_lines(
-    controllers: &mut [(String, Box<dyn Controller>)],
-    episodes: u64,
+    world: &World,
+    controllers: &[(String, Box<ControllerFactory<'_>>)],
+    episodes: u32,
+    threads: usize,
 ) -> Result<Vec<String>> {
     let scenarios = quick_eval_scenarios();
+    let config = quick_config(world, episodes, QUICK_EVAL_ROOT, threads);
     let mut lines = Vec::new();
-    for (name, c) in controllers.iter_mut() {
-        for s in quick_eval(c.as_mut(), &scenarios, episodes, QUICK_EVAL_ROOT)? {
+    for (name, factory) in controllers {
+        for s in quick_eval(&config, factory.as_ref(), &scenarios)? {
             lines.push(s.line(name));
         }
     }
@@ -310,21 +425,27 @@ pub fn quick_eval_lines(
 
 #[cfg(test)]
 mod tests {
+    use std::path::PathBuf;
+
     use super::*;
 
-    fn tiny() -> TrainConfig {
-        TrainConfig {
-            episodes: 4,
-            max_steps: 30,
-            envs: 2,
-            hidden: 8,
-            minibatch: 16,
-            seq_len: 8,
-            update_every: 10,
-            checkpoint_every: 2,
-            // the learning rates must not depend on the total, which a resume extends
-            anneal_lr: false,
-            ..TrainConfig::default()
+    fn tiny(episodes: u64) -> RunSpec {
+        RunSpec {
+            config: TrainConfig {
+                episodes,
+                max_steps: 30,
+                envs: 2,
+                hidden: 8,
+                minibatch: 16,
+                seq_len: 8,
+                update_every: 10,
+                checkpoint_every: 2,
+                // the learning rates must not depend on the total
+                anneal_lr: false,
+                ..TrainConfig::default()
+            },
+            world: World::paper(),
+            validation_episodes: 1,
         }
     }
 
@@ -335,32 +456,52 @@ mod tests {
         dir
     }
 
+    fn go(spec: &RunSpec, dir: &Path, code: &str, reuse: Reuse) -> Result<RunOutcome> {
+        ensure(
+            spec,
+            RewardModel::teacher(),
+            dir,
+            code,
+            reuse,
+            &mut |_| {},
+            &mut |_| {},
+        )
+    }
+
     #[test]
-    fn selection_writes_best_and_a_resumed_run_selects_the_same() -> Result<()> {
+    fn ensure_trains_then_reuses_and_a_resumed_run_selects_as_an_uninterrupted_one() -> Result<()> {
         let (full, part) = (tmp("full"), tmp("part"));
-        let mut t = Trainer::new(tiny(), RewardModel::teacher())?;
-        let a = train_and_select(&mut t, &full, 1, None, &mut |_| {})?;
-        assert_eq!(a.episodes, 4);
+        let a = go(&tiny(4), &full, "c", Reuse::Matching)?;
+        assert_eq!(a.provenance, Provenance::Trained);
+        assert_eq!(a.state.train.episodes_done, 4);
         let best = a.best.expect("validation on");
         assert_eq!(load_best(&full)?, Some(best));
         assert!(full.join(BEST_DIR).join(checkpoint::WEIGHTS).exists());
         assert_eq!(
-            prior_run(&full, &tiny(), &RewardModel::teacher(), true),
-            Prior::Complete
+            go(&tiny(4), &full, "c", Reuse::Matching)?.provenance,
+            Provenance::Reused
         );
 
-        // stop after the first segment, then resume with the recorded best
-        let mut cfg = tiny();
-        cfg.episodes = 2;
-        let mut t = Trainer::new(cfg, RewardModel::teacher())?;
+        // a run stopped after its first segment (as if killed there) is resumed
+        let mut t =
+            Trainer::new(tiny(4).config, RewardModel::teacher(), &World::paper())?.with_code("c");
+        t.config_mut().episodes = 2;
         train_and_select(&mut t, &part, 1, None, &mut |_| {})?;
-        let mut t = checkpoint::resume(&part, RewardModel::teacher())?;
-        t.config_mut().episodes = 4;
-        let b = train_and_select(&mut t, &part, 1, load_best(&part)?, &mut |_| {})?;
+        // its config on disk says 2 episodes: make it the 4-episode run's, as a kill would
+        // have left it
+        let cfg = tiny(4).config.to_toml()?;
+        std::fs::write(part.join("config.toml"), cfg).unwrap();
+        let b = go(&tiny(4), &part, "c", Reuse::Matching)?;
+        assert_eq!(b.provenance, Provenance::Resumed(2));
         assert_eq!(b.best.map(|r| r.score_bits), Some(best.score_bits));
         assert_eq!(b.best.map(|r| r.episode), Some(best.episode));
         let w = |d: &Path| std::fs::read(d.join(BEST_DIR).join(checkpoint::WEIGHTS)).ok();
         assert_eq!(w(&full), w(&part), "the same best weights");
+        assert_eq!(
+            std::fs::read(full.join(checkpoint::WEIGHTS)).ok(),
+            std::fs::read(part.join(checkpoint::WEIGHTS)).ok(),
+            "the same final weights"
+        );
         let _ = (
             std::fs::remove_dir_all(&full),
             std::fs::remove_dir_all(&part),
@@ -369,37 +510,46 @@ mod tests {
     }
 
     #[test]
-    fn prior_run_rejects_another_config_and_reward() -> Result<()> {
-        let dir = tmp("prior");
-        assert_eq!(
-            prior_run(&dir, &tiny(), &RewardModel::teacher(), false),
-            Prior::None
+    fn ensure_refuses_another_run_and_trains_afresh_when_told() -> Result<()> {
+        let dir = tmp("other");
+        go(&tiny(2), &dir, "c", Reuse::Matching)?;
+        let refused = |spec: &RunSpec, code: &str, want: &str| {
+            let e = go(spec, &dir, code, Reuse::Matching)
+                .unwrap_err()
+                .to_string();
+            assert!(e.contains("holds another run") && e.contains(want), "{e}");
+        };
+        refused(&tiny(4), "c", "training config differs");
+        refused(&tiny(2), "d", "other code (c, this build is d)");
+        let k10 = World::from_toml_str("[camera]\nk = 10.0\n", "k10")?;
+        refused(
+            &RunSpec {
+                world: k10,
+                ..tiny(2)
+            },
+            "c",
+            "trained in world",
         );
-        let mut cfg = tiny();
-        cfg.episodes = 2;
-        let mut t = Trainer::new(cfg.clone(), RewardModel::teacher())?;
-        train_and_select(&mut t, &dir, 0, None, &mut |_| {})?;
-        let teacher = RewardModel::teacher();
-        assert_eq!(prior_run(&dir, &cfg, &teacher, false), Prior::Complete);
-        // validation asked for, but this run kept no best checkpoint
-        assert_eq!(prior_run(&dir, &cfg, &teacher, true), Prior::None);
-        let mut longer = cfg.clone();
-        longer.episodes = 4;
-        assert_eq!(
-            prior_run(&dir, &longer, &teacher, false),
-            Prior::None,
-            "another config"
+        let other = ensure(
+            &tiny(2),
+            RewardModel::new(std::sync::Arc::new(Half), "half"),
+            &dir,
+            "c",
+            Reuse::Matching,
+            &mut |_| {},
+            &mut |_| {},
+        )
+        .unwrap_err();
+        assert!(
+            other.to_string().contains("recogniser teacher, not half"),
+            "{other}"
         );
-        let other = RewardModel::new(std::sync::Arc::new(Half), "half");
-        assert_eq!(
-            prior_run(&dir, &cfg, &other, false),
-            Prior::None,
-            "another reward"
-        );
-        assert_ne!(
-            run_hash(&cfg, &teacher, 0)?,
-            run_hash(&longer, &teacher, 0)?
-        );
+        let fresh = go(&tiny(4), &dir, "c", Reuse::Fresh)?;
+        assert_eq!(fresh.provenance, Provenance::Trained);
+        assert_eq!(fresh.state.train.episodes_done, 4);
+        let t = RewardModel::teacher();
+        assert_ne!(tiny(2).hash(&t)?, tiny(4).hash(&t)?);
+        assert_eq!(checkpoint::load_world(&dir)?, World::paper());
         let _ = std::fs::remove_dir_all(&dir);
         Ok(())
     }

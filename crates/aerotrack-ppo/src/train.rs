@@ -8,13 +8,13 @@
 use std::sync::Arc;
 
 use aerotrack_sim::seed::derive_seed;
-use aerotrack_sim::{Action, Env, Observation, Recognizer, Scenario, SimConfig};
+use aerotrack_sim::{Action, Env, Observation, Recognizer, StepBuffers, VecEnv, World};
 use rand::{Rng, SeedableRng};
 use rand_pcg::Pcg64Mcg;
 use serde::{Deserialize, Serialize};
 
 use crate::config::TrainConfig;
-use crate::error::{PpoError, Result};
+use crate::error::{PpoError, Result, invalid};
 use crate::net::{ActorCritic, HEADS};
 use crate::policy::{FrozenPolicy, PolicyOut, PolicyScratch, choose};
 use crate::ppo::{rsum_stops, rsum_update};
@@ -41,6 +41,7 @@ pub(crate) mod stream {
 pub struct RewardModel {
     recognizer: Option<Arc<dyn Recognizer>>,
     hash: String,
+    world: Option<String>,
 }
 
 impl std::fmt::Debug for RewardModel {
@@ -57,6 +58,7 @@ impl RewardModel {
         Self {
             recognizer: None,
             hash: "teacher".to_string(),
+            world: None,
         }
     }
     /// A trained recogniser (the SRM) identified by `hash`.
@@ -64,27 +66,33 @@ impl RewardModel {
         Self {
             recognizer: Some(recognizer),
             hash: hash.into(),
+            world: None,
         }
     }
-    /// The trained SRM in `dir` (a `train_srm` checkpoint), identified by its weights' hash.
+    /// The trained SRM in `dir` (an `aerotrack_recognition` checkpoint), identified by its
+    /// weights' hash.
     pub fn srm(dir: &std::path::Path) -> Result<Self> {
         let (frozen, meta) = aerotrack_recognition::load_frozen(dir)?;
-        Ok(Self::new(Arc::new(frozen), meta.weights_hash))
-    }
-
-    /// The SRM in `dir`, trained there first with the paper's defaults (§3.2: 24,000
-    /// samples, 30 epochs; a few seconds) when `dir` holds none yet.
-    pub fn srm_or_train(dir: &std::path::Path, seed: u64) -> Result<Self> {
-        if !aerotrack_recognition::checkpoint::paths(dir).0.exists() {
-            let cfg = aerotrack_recognition::PipelineConfig::new(24_000, 30, seed, dir);
-            aerotrack_recognition::pipeline::run(&cfg, |_| {})?;
-        }
-        Self::srm(dir)
+        Ok(Self {
+            world: Some(meta.world_hash),
+            ..Self::new(Arc::new(frozen), meta.weights_hash)
+        })
     }
 
     /// The recogniser's identity.
     pub fn hash(&self) -> &str {
         &self.hash
+    }
+
+    /// The trained recogniser (`None` for the teacher: the simulator's own p̄).
+    pub fn recognizer(&self) -> Option<Arc<dyn Recognizer>> {
+        self.recognizer.clone()
+    }
+
+    /// The hash of the world a trained recogniser's data came from (`None` for the teacher
+    /// and for a recogniser without a record of it).
+    pub fn world_hash(&self) -> Option<&str> {
+        self.world.as_deref()
     }
     fn env(&self, cfg: &aerotrack_sim::ValidConfig) -> Env {
         match &self.recognizer {
@@ -150,9 +158,9 @@ impl EpisodeRecord {
     }
 }
 
-/// One environment slot of the lock-step loop.
+/// One environment slot of the lock-step loop (environment k of the segment's
+/// [`VecEnv`] is slot k's).
 struct Slot {
-    env: Env,
     episode: u64,
     scenario: usize,
     traj: Trajectory,
@@ -184,6 +192,8 @@ pub struct Trainer {
     update_points: u64,
     last: UpdateStats,
     reward: RewardModel,
+    world: World,
+    code: String,
     protos: Vec<Env>,
     log: Vec<EpisodeRecord>,
 }
@@ -211,8 +221,8 @@ pub struct TrainState {
 }
 
 impl Trainer {
-    /// A fresh run.
-    pub fn new(cfg: TrainConfig, reward: RewardModel) -> Result<Self> {
+    /// A fresh run in `world` (its scenarios named by `cfg.scenarios`).
+    pub fn new(cfg: TrainConfig, reward: RewardModel, world: &World) -> Result<Self> {
         cfg.validate()?;
         let ac = ActorCritic::init(cfg.hidden, derive_seed(cfg.seed, stream::INIT))?;
         let adam_actor = Adam::new(
@@ -235,6 +245,7 @@ impl Trainer {
             adam_actor,
             adam_critic,
             reward,
+            world,
             TrainState {
                 episodes_done: 0,
                 updates: 0,
@@ -250,12 +261,21 @@ impl Trainer {
         adam_actor: Adam,
         adam_critic: Adam,
         reward: RewardModel,
+        world: &World,
         state: TrainState,
     ) -> Result<Self> {
-        let base = SimConfig::default();
         let mut protos = Vec::with_capacity(cfg.scenarios.len());
         for name in &cfg.scenarios {
-            let valid = Scenario::builtin(name)?.apply(&base)?;
+            let valid = world.config(name).map_err(|_| {
+                invalid(
+                    "scenarios",
+                    format!(
+                        "names of the world's scenarios ({})",
+                        world.scenario_names().join(", ")
+                    ),
+                    name,
+                )
+            })?;
             protos.push(reward.env(&valid));
         }
         let frozen = FrozenPolicy::from_nets(&ac)?;
@@ -270,6 +290,8 @@ impl Trainer {
             update_points: state.update_points,
             last: UpdateStats::default(),
             reward,
+            world: world.clone(),
+            code: String::new(),
             protos,
             log: state.log,
         })
@@ -299,6 +321,20 @@ impl Trainer {
     pub fn reward(&self) -> &RewardModel {
         &self.reward
     }
+    /// The world it trains in.
+    pub fn world(&self) -> &World {
+        &self.world
+    }
+    /// Records `code`, the fingerprint of the code that trains (written into every
+    /// checkpoint, so that a run is resumed or reused only by the same code).
+    pub fn with_code(mut self, code: impl Into<String>) -> Self {
+        self.code = code.into();
+        self
+    }
+    /// The code fingerprint ([`Trainer::with_code`]; empty when unknown).
+    pub fn code(&self) -> &str {
+        &self.code
+    }
     /// Episodes finished.
     pub fn episodes_done(&self) -> u64 {
         self.episodes_done
@@ -321,14 +357,16 @@ impl Trainer {
         &self.last
     }
 
-    fn start(&self, slot: &mut Slot, episode: u64) {
+    /// Starts episode `episode` in slot `k` (environment `k` of `venv`).
+    fn start(&self, slot: &mut Slot, k: usize, venv: &mut VecEnv, episode: u64) -> Result<()> {
         let seed = self.cfg.seed;
         let s = (derive_seed(derive_seed(seed, stream::SCENARIO), episode)
             % self.protos.len() as u64) as usize;
-        slot.env = self.protos[s].clone();
-        slot.obs = slot
-            .env
-            .reset(derive_seed(derive_seed(seed, stream::EPISODE), episode));
+        slot.obs = venv.reset_env(
+            k,
+            s,
+            derive_seed(derive_seed(seed, stream::EPISODE), episode),
+        )?;
         slot.episode = episode;
         slot.scenario = s;
         slot.traj = Trajectory::default();
@@ -343,6 +381,7 @@ impl Trainer {
         slot.active = true;
         slot.done = false;
         slot.stopped = false;
+        Ok(())
     }
 
     /// Trains until `cfg.episodes` episodes are done, calling `on_episode` for each finished
@@ -369,9 +408,9 @@ impl Trainer {
         let n = cfg.envs.min((seg_end - next) as usize);
         let h = cfg.hidden;
         let l = cfg.seq_len;
+        let mut venv = VecEnv::with_worlds(self.protos.clone(), n, 0)?;
         let mut slots: Vec<Slot> = (0..n)
             .map(|_| Slot {
-                env: self.protos[0].clone(),
                 episode: 0,
                 scenario: 0,
                 traj: Trajectory::default(),
@@ -391,8 +430,8 @@ impl Trainer {
                 stopped: false,
             })
             .collect();
-        for slot in slots.iter_mut() {
-            self.start(slot, next);
+        for (k, slot) in slots.iter_mut().enumerate() {
+            self.start(slot, k, &mut venv, next)?;
             next += 1;
         }
         let scale = cfg.obs_scale.map(|v| v as f32);
@@ -409,6 +448,11 @@ impl Trainer {
             };
             n
         ];
+        // the batch step's actions (HOLD for a slot whose last episode is over) and outputs
+        let mut actions = vec![Action::HOLD; n];
+        let mut chosen = vec![[0u8; HEADS]; n];
+        let (mut obs_out, mut rewards, mut truncated) =
+            (vec![[0.0f64; 5]; n], vec![0.0f64; n], vec![false; n]);
         let mut clock: u64 = 0;
         while slots.iter().any(|s| s.active) {
             let mut stopped_now = false;
@@ -436,16 +480,35 @@ impl Trainer {
                 let slot = &mut slots[k];
                 slot.ha.copy_from_slice(&ha_b[r * h..(r + 1) * h]);
                 slot.hc.copy_from_slice(&hc_b[r * h..(r + 1) * h]);
-                let (obs, out) = (obs_b[r], outs[r]);
-                let t = slot.traj.len();
                 let u: [f64; HEADS] = std::array::from_fn(|_| slot.rng.random::<f64>());
-                let a = choose(&out.log_probs, Some(u));
-                let res = slot.env.step(&Action::from_indices(a));
+                chosen[k] = choose(&outs[r].log_probs, Some(u));
+                actions[k] = Action::from_indices(chosen[k]);
+            }
+            for (k, slot) in slots.iter().enumerate() {
+                if !slot.active {
+                    actions[k] = Action::HOLD;
+                }
+            }
+            venv.step(
+                &actions,
+                &mut StepBuffers {
+                    observations: &mut obs_out,
+                    rewards: &mut rewards,
+                    truncated: &mut truncated,
+                    final_observations: None,
+                },
+            )?;
+            for (r, &k) in active.iter().enumerate() {
+                let slot = &mut slots[k];
+                let (obs, out, a) = (obs_b[r], outs[r], chosen[k]);
+                let t = slot.traj.len();
+                let info = venv.info(k);
+                let observation = Observation(obs_out[k]);
                 slot.steps += 1;
-                let r = res.reward;
+                let r = rewards[k];
                 slot.ret += r;
-                slot.psum += res.info.teacher_p;
-                slot.visible += u32::from(res.info.visible);
+                slot.psum += info.teacher_p;
+                slot.visible += u32::from(info.visible);
                 slot.rsum = rsum_update(slot.rsum, r, cfg.rsum_pos_cap, cfg.rsum_neg_cap);
                 if rsum_stops(slot.rsum, cfg.rsum_stop) {
                     // Algorithm 1: break before the transition is collected
@@ -464,15 +527,15 @@ impl Trainer {
                     slot.traj.actions.push(a);
                     slot.traj.rewards.push(r as f32);
                     slot.traj.values.push(out.value);
-                    if res.truncated || slot.steps >= cfg.max_steps {
-                        let next_obs = res.observation.scaled(&scale);
+                    if truncated[k] || slot.steps >= cfg.max_steps {
+                        let next_obs = observation.scaled(&scale);
                         slot.traj.bootstrap =
                             self.frozen.peek_value(&next_obs, &slot.hc, &mut scratch);
                         slot.traj.finished = true;
                         slot.done = true;
                     }
                 }
-                slot.obs = res.observation;
+                slot.obs = observation;
             }
             clock = if cfg.envs == 1 {
                 u64::from(slots[0].steps)
@@ -496,7 +559,10 @@ impl Trainer {
                 }
                 waiting.clear();
             }
-            for slot in slots.iter_mut().filter(|s| s.active && s.done) {
+            for (k, slot) in slots.iter_mut().enumerate() {
+                if !(slot.active && slot.done) {
+                    continue;
+                }
                 let steps = slot.steps.max(1);
                 let rec = EpisodeRecord {
                     episode: slot.episode,
@@ -523,7 +589,7 @@ impl Trainer {
                 if next < seg_end {
                     let e = next;
                     next += 1;
-                    self.start(slot, e);
+                    self.start(slot, k, &mut venv, e)?;
                 } else {
                     slot.active = false;
                 }

@@ -1,4 +1,4 @@
-//! SRM speed (DESIGN §6): the frozen forward per sample at batch 1 and 256 (target ≤ 1 µs a
+//! SRM speed (docs/MODEL.md §0, speed targets): the frozen forward per sample at batch 1 and 256 (target ≤ 1 µs a
 //! sample), the candle forward at the same batches for comparison, and one training epoch
 //! over the default 21,600-sample training split.
 
@@ -15,7 +15,8 @@ use aerotrack_sim::{RecognitionQuery, Recognizer, ViewTruth};
 use criterion::{BatchSize, Criterion, Throughput, criterion_group, criterion_main};
 
 fn data() -> (Vec<SrmSample>, Vec<SrmSample>) {
-    let d = generate(&DataConfig::default()).expect("default design");
+    let d =
+        generate(&DataConfig::default(), &aerotrack_sim::World::paper()).expect("default design");
     let s = d.split(0.1).expect("split");
     (d.select(&s.train), d.select(&s.val))
 }

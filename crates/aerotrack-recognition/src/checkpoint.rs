@@ -14,8 +14,7 @@ use safetensors::tensor::{Dtype, SafeTensors, TensorView};
 use serde::{Deserialize, Serialize};
 
 use crate::data::DataConfig;
-use crate::error::{Result, SrmError, io};
-use crate::files::write_atomic;
+use crate::error::{Result, SrmError, io, write_atomic};
 use crate::frozen::FrozenSrm;
 use crate::model::{Architecture, Normalization, Srm, parameter_specs, weights_hash};
 use crate::train::{EpochLog, TrainConfig};
@@ -25,7 +24,7 @@ pub const WEIGHTS_FILE: &str = "srm.safetensors";
 /// The metadata's file name inside a checkpoint directory.
 pub const META_FILE: &str = "srm.json";
 /// The format tag in `srm.json`.
-pub const FORMAT: &str = "aerotrack-srm/1";
+pub const FORMAT: &str = "aerotrack-srm/2";
 
 /// The contents of `srm.json`.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -49,16 +48,26 @@ pub struct CheckpointMeta {
     pub val_mae: Option<f64>,
     /// [`Srm::weights_hash`] of the weights in `srm.safetensors`.
     pub weights_hash: String,
+    /// [`aerotrack_sim::World::hash`] of the world the data came from (its file is
+    /// `world.toml` beside this one).
+    pub world_hash: String,
+    /// The fingerprint of the code that trained it, as the caller of
+    /// [`crate::pipeline::ensure`] gave it (empty when unknown): a checkpoint is reused
+    /// only by the same code.
+    pub code: String,
 }
 
 impl CheckpointMeta {
-    /// The metadata of `srm` trained with `data` and `train`, whose learning curve is `log`
-    /// (its last row gives the epoch count and the MAE).
+    /// The metadata of `srm` trained with `data` and `train` in the world of `world_hash` by
+    /// the code of fingerprint `code`, whose learning curve is `log` (its last row gives the
+    /// epoch count and the MAE).
     pub fn new(
         srm: &Srm,
         data: &DataConfig,
         train: &TrainConfig,
         log: &[EpochLog],
+        world_hash: &str,
+        code: &str,
     ) -> Result<Self> {
         let last = log.last();
         let finite = |v: f64| v.is_finite().then_some(v);
@@ -72,6 +81,8 @@ impl CheckpointMeta {
             train_mae: last.and_then(|e| finite(e.train_mae)),
             val_mae: last.and_then(|e| finite(e.val_mae)),
             weights_hash: srm.weights_hash()?,
+            world_hash: world_hash.to_string(),
+            code: code.to_string(),
         })
     }
 }

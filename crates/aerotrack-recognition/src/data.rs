@@ -1,5 +1,5 @@
 //! The SRM's training data: camera states sampled around a tracked vehicle in the
-//! simulator, each labelled with the teacher p̄ (the stand-in for YOLOv4, DESIGN §2).
+//! simulator, each labelled with the teacher p̄ (the stand-in for YOLOv4, docs/MODEL.md §1).
 //!
 //! # Sampling design
 //!
@@ -30,7 +30,7 @@ use aerotrack_sim::geometry::aim_at;
 use aerotrack_sim::seed::{derive_seed, name_hash};
 use aerotrack_sim::{
     CameraState, Controller, Env, GroundTruthController, STABILITY_SCENARIOS, Scenario, SimConfig,
-    SrmInput, StepInfo, ValidConfig,
+    SrmInput, StepInfo, ValidConfig, World,
 };
 use rand::{Rng, SeedableRng};
 use rand_pcg::Pcg64Mcg;
@@ -308,14 +308,13 @@ fn sample_of(info: &StepInfo, kind: SampleKind, scenario: u8, episode: u32) -> S
     }
 }
 
-/// Generates the data set of `config` (deterministic in `config`).
-pub fn generate(config: &DataConfig) -> Result<Dataset> {
+/// Generates the data set of `config` in `world`'s seven stability scenarios
+/// (deterministic in both).
+pub fn generate(config: &DataConfig, world: &World) -> Result<Dataset> {
     config.validate()?;
     let mut worlds: Vec<(Scenario, ValidConfig)> = Vec::with_capacity(STABILITY_SCENARIOS.len());
     for name in STABILITY_SCENARIOS {
-        let s = Scenario::builtin(name)?;
-        let cfg = s.apply(&SimConfig::default())?;
-        worlds.push((s, cfg));
+        worlds.push((world.scenario(name)?.clone(), world.config(name)?));
     }
     let mut envs: Vec<Env> = worlds.iter().map(|(_, c)| Env::new(c)).collect();
     let mut samples = Vec::with_capacity(config.samples);
@@ -477,7 +476,7 @@ impl Dataset {
 
     /// Writes [`Dataset::to_csv`] to `path` atomically.
     pub fn write_csv(&self, path: &std::path::Path) -> Result<()> {
-        crate::files::write_atomic(path, self.to_csv().as_bytes())
+        crate::error::write_atomic(path, self.to_csv().as_bytes())
     }
 }
 

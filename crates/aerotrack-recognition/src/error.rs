@@ -96,3 +96,8 @@ pub(crate) fn io(path: &std::path::Path, source: std::io::Error) -> SrmError {
         source,
     }
 }
+
+/// [`aerotrack_sim::files::write_atomic`], its error naming `path`.
+pub(crate) fn write_atomic(path: &std::path::Path, bytes: &[u8]) -> Result<()> {
+    aerotrack_sim::files::write_atomic(path, bytes).map_err(|e| io(path, e))
+}

@@ -7,8 +7,8 @@ use std::path::Path;
 use plotters::prelude::*;
 
 use crate::data::SrmSample;
+use crate::error::write_atomic;
 use crate::error::{Result, SrmError};
-use crate::files::write_atomic;
 use crate::train::EpochLog;
 
 const SIZE: (u32, u32) = (720, 480);

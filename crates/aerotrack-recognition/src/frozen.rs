@@ -1,5 +1,5 @@
 //! The frozen SRM: the trained network's forward pass in plain Rust on fixed-size `f32`
-//! arrays, for the simulator's hot path (DESIGN §3, §6: ≤ 1 µs a sample).
+//! arrays, for the simulator's hot path (docs/MODEL.md §5; the target is ≤ 1 µs a sample, §0).
 //!
 //! No candle, no allocation per call, every loop bound a compile-time constant so the
 //! compiler unrolls and vectorises them. Weights are stored transposed (`[inputs][outputs]`),

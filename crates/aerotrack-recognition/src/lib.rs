@@ -27,13 +27,16 @@
 //! # Ok::<(), aerotrack_recognition::SrmError>(())
 //! ```
 //!
-//! Training end to end is [`pipeline::run`] (the `train_srm` example); loading a trained
-//! model for the simulator is [`checkpoint::load_frozen`].
+//! Training end to end is [`pipeline::run`]; [`pipeline::ensure`] is the one place that
+//! decides whether a directory's SRM is reused or trained (the `train_srm` example, `cargo
+//! xtask reproduce` and the agent's training call it); loading a trained model for the
+//! simulator is [`checkpoint::load_frozen`].
 //!
 //! # References
 //! - The paper, §3.2 (the model, its inputs, L1 loss, Adam, gradient clipping at 0.5,
 //!   lr_e = 1/(1 + 0.02·e), 30 epochs, 24,000 samples) and Fig. 2 (the three parts).
-//! - DESIGN.md §3 (the model as built here), §6 (≤ 1 µs frozen inference), §7 (checkpoints).
+//! - `docs/MODEL.md` §5 (the model as built here, its data, training and checkpoints) and §0
+//!   (the ≤ 1 µs frozen inference target).
 //! - PyTorch `torch.nn.Linear` default initialisation (Kaiming-uniform, a = √5), which our
 //!   seeded initialisation reproduces.
 //! - Kingma & Ba, *Adam* (2015), via candle-nn's `AdamW` with weight decay 0.
@@ -42,7 +45,6 @@ pub mod checkpoint;
 pub mod data;
 pub mod error;
 pub mod figures;
-pub mod files;
 pub mod frozen;
 pub mod model;
 pub mod pipeline;

@@ -1,17 +1,20 @@
-//! The whole SRM pipeline behind `train_srm`: generate the data, split it by episode, fit the
-//! input normalisation on the training split, train, and write the checkpoint, the CSVs and
-//! the figures into one directory.
+//! The whole SRM pipeline: generate the data, split it by episode, fit the input
+//! normalisation on the training split, train, and write the checkpoint, the CSVs and the
+//! figures into one directory ([`run`]); and the one place that decides whether a
+//! directory's SRM is reused or trained ([`ensure`]), which `train_srm`, `cargo xtask
+//! reproduce` and the agent's training all call.
 
 use std::path::PathBuf;
 use std::time::Instant;
 
+use aerotrack_sim::World;
+use aerotrack_sim::files::Reuse;
 use serde::{Deserialize, Serialize};
 
 use crate::checkpoint::{self, CheckpointMeta};
 use crate::data::{DataConfig, Dataset, SampleKind, generate};
-use crate::error::{Result, SrmError};
+use crate::error::{Result, SrmError, write_atomic};
 use crate::figures;
-use crate::files::write_atomic;
 use crate::model::{Normalization, Srm};
 use crate::train::{
     EpochLog, TrainConfig, Trainer, constant_baseline_mae, epochs_csv, inputs, mae, mae_by_kind,
@@ -20,21 +23,38 @@ use crate::train::{
 /// The validation MAE the SRM must reach (issue: ≤ 0.03 against the teacher).
 pub const TARGET_MAE: f64 = 0.03;
 
-/// What to generate and how to train, and where to write.
+/// The file in a checkpoint directory that holds the world the data came from.
+pub const WORLD_FILE: &str = "world.toml";
+
+/// What to generate and how to train, in which world, and where to write.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct PipelineConfig {
     /// The data set.
     pub data: DataConfig,
     /// The training run.
     pub train: TrainConfig,
+    /// The world whose stability scenarios the data come from.
+    pub world: World,
     /// Output directory.
     pub out: PathBuf,
 }
 
 impl PipelineConfig {
+    /// The paper's design (§3.2: 24,000 samples, 30 epochs) in `world` with one root `seed`
+    /// for the data, the initialisation and the shuffles.
+    pub fn paper(seed: u64, world: &World, out: impl Into<PathBuf>) -> Self {
+        Self::new(24_000, 30, seed, world, out)
+    }
+
     /// The default design with `samples` samples, `epochs` epochs and one root `seed` for the
-    /// data, the initialisation and the shuffles.
-    pub fn new(samples: usize, epochs: usize, seed: u64, out: impl Into<PathBuf>) -> Self {
+    /// data, the initialisation and the shuffles, in `world`.
+    pub fn new(
+        samples: usize,
+        epochs: usize,
+        seed: u64,
+        world: &World,
+        out: impl Into<PathBuf>,
+    ) -> Self {
         Self {
             data: DataConfig {
                 samples,
@@ -46,8 +66,19 @@ impl PipelineConfig {
                 seed,
                 ..TrainConfig::default()
             },
+            world: world.clone(),
             out: out.into(),
         }
+    }
+
+    /// Whether a checkpoint's metadata is this config's, trained to the end by the code of
+    /// fingerprint `code`.
+    pub fn matches(&self, meta: &CheckpointMeta, code: &str) -> bool {
+        meta.data == self.data
+            && meta.train == self.train
+            && meta.epochs_done == self.train.epochs
+            && meta.world_hash == self.world.hash()
+            && meta.code == code
     }
 
     /// Checks the data and training settings, and that the data holds at least two
@@ -124,17 +155,98 @@ impl std::fmt::Display for PipelineReport {
     }
 }
 
-/// Runs the pipeline; `on_epoch` sees each learning-curve row as it is logged.
+/// What [`ensure`] found or did.
+#[derive(Clone, Debug)]
+pub struct Ensured {
+    /// The checkpoint's metadata.
+    pub meta: CheckpointMeta,
+    /// The run's report when it trained; `None` when it reused the directory's SRM.
+    pub trained: Option<PipelineReport>,
+}
+
+/// The one owner of "train or reuse" for an SRM: with [`Reuse::Matching`], a checkpoint in
+/// `config.out` whose settings, world and code fingerprint `code` are this call's (and
+/// whose weights load) is reused; an empty directory is trained into; a directory holding
+/// another SRM is an error (nothing is overwritten). With [`Reuse::Fresh`] it trains
+/// whatever the directory holds. `code` identifies the code that trains (e.g. a hash of
+/// its sources): a checkpoint trained by other code is never reused.
+///
+/// # Errors
+/// [`SrmError::Checkpoint`] for a directory holding another SRM, else as [`run`].
+pub fn ensure(
+    config: &PipelineConfig,
+    code: &str,
+    reuse: Reuse,
+    on_epoch: impl FnMut(&EpochLog),
+) -> Result<Ensured> {
+    config.validate()?;
+    let dir = config.out.as_path();
+    let (_, meta_path) = checkpoint::paths(dir);
+    if reuse == Reuse::Matching && meta_path.exists() {
+        let found = checkpoint::load_meta(dir);
+        if let Ok(meta) = &found
+            && config.matches(meta, code)
+            && checkpoint::load_frozen(dir).is_ok()
+        {
+            return Ok(Ensured {
+                meta: meta.clone(),
+                trained: None,
+            });
+        }
+        let why = match found {
+            Err(e) => format!("it cannot be read ({e})"),
+            Ok(m) if m.world_hash != config.world.hash() => {
+                format!(
+                    "it was trained in world {}, not {}",
+                    m.world_hash,
+                    config.world.hash()
+                )
+            }
+            Ok(m) if m.code != code => format!(
+                "it was trained by other code ({}, this build is {code})",
+                if m.code.is_empty() {
+                    "unknown"
+                } else {
+                    &m.code
+                }
+            ),
+            Ok(_) => "its settings differ or its weights do not load".to_string(),
+        };
+        return Err(SrmError::Checkpoint {
+            path: dir.display().to_string(),
+            message: format!(
+                "holds another SRM: {why}; choose another directory, or train afresh over it"
+            ),
+        });
+    }
+    let report = run_with_code(config, code, on_epoch)?;
+    let meta = checkpoint::load_meta(dir)?;
+    Ok(Ensured {
+        meta,
+        trained: Some(report),
+    })
+}
+
+/// Runs the pipeline; `on_epoch` sees each learning-curve row as it is logged. The
+/// checkpoint records no code fingerprint (see [`ensure`]).
 ///
 /// If training diverges, the last good weights are still written as the checkpoint and the
 /// [`SrmError::NonFinite`] is returned.
 pub fn run(config: &PipelineConfig, on_epoch: impl FnMut(&EpochLog)) -> Result<PipelineReport> {
+    run_with_code(config, "", on_epoch)
+}
+
+fn run_with_code(
+    config: &PipelineConfig,
+    code: &str,
+    on_epoch: impl FnMut(&EpochLog),
+) -> Result<PipelineReport> {
     config.validate()?;
     let out = config.out.as_path();
     let mut files = Vec::new();
 
     let t0 = Instant::now();
-    let data = generate(&config.data)?;
+    let data = generate(&config.data, &config.world)?;
     let data_seconds = t0.elapsed().as_secs_f64();
     let csv = out.join("samples.csv");
     data.write_csv(&csv)?;
@@ -153,7 +265,17 @@ pub fn run(config: &PipelineConfig, on_epoch: impl FnMut(&EpochLog)) -> Result<P
     let train_seconds = t1.elapsed().as_secs_f64();
     let srm = trainer.srm();
     let log = trainer.log().to_vec();
-    let meta = CheckpointMeta::new(srm, &config.data, &config.train, &log)?;
+    let meta = CheckpointMeta::new(
+        srm,
+        &config.data,
+        &config.train,
+        &log,
+        config.world.hash(),
+        code,
+    )?;
+    let world_file = out.join(WORLD_FILE);
+    write_atomic(&world_file, config.world.to_toml().as_bytes())?;
+    files.push(world_file);
     checkpoint::save(out, srm, &meta)?;
     let (w, m) = checkpoint::paths(out);
     files.extend([w, m]);

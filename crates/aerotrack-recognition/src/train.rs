@@ -294,7 +294,8 @@ impl Trainer {
             beta1: 0.9,
             beta2: 0.999,
             eps: 1e-8,
-            // Adam, not AdamW: candle's default weight decay is 0.01 (DESIGN §3).
+            // Adam, not AdamW: candle's default weight decay is 0.01, the paper's Adam has none
+            // (docs/MODEL.md §5).
             weight_decay: 0.0,
         };
         let optimizer = AdamW::new(srm.vars().to_vec(), params)?;

@@ -6,7 +6,10 @@
 
 use std::hint::black_box;
 
-use aerotrack_sim::{Action, Controller, Env, GroundTruthController, Scenario, SimConfig, VecEnv};
+use aerotrack_sim::{
+    Action, AutoReset, Controller, Env, GroundTruthController, Scenario, SimConfig, StepBuffers,
+    VecEnv,
+};
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 
 fn config(name: &str) -> aerotrack_sim::ValidConfig {
@@ -68,10 +71,23 @@ fn vec_env(c: &mut Criterion) {
     let n = 256;
     g.throughput(Throughput::Elements(n as u64));
     for threads in [1, 2] {
-        let mut venv = VecEnv::new(&cfg, n, 1, threads).expect("vec env");
+        let mut venv = VecEnv::new(&cfg, n, 1)
+            .and_then(|v| v.with_threads(threads))
+            .expect("vec env")
+            .with_autoreset(AutoReset::NextStep);
         let acts = actions(n);
+        let (mut obs, mut rew, mut trunc) = (vec![[0.0; 5]; n], vec![0.0; n], vec![false; n]);
         g.bench_function(format!("batch{n}/threads{threads}"), |b| {
-            b.iter(|| black_box(venv.step(&acts).len()))
+            b.iter(|| {
+                let mut out = StepBuffers {
+                    observations: &mut obs,
+                    rewards: &mut rew,
+                    truncated: &mut trunc,
+                    final_observations: None,
+                };
+                venv.step(&acts, &mut out).expect("buffers of n rows");
+                black_box(rew[0])
+            })
         });
     }
     g.finish();

@@ -19,8 +19,8 @@ use crate::seed::{derive_seed, stream};
 use crate::sensor::{Detection, Sensor};
 use crate::teacher::Teacher;
 use crate::types::{
-    Action, CameraState, Controller, Observation, RecognitionQuery, Recognizer, SrmInput, StepInfo,
-    StepResult, ViewTruth,
+    Action, CameraState, Observation, RecognitionQuery, Recognizer, SrmInput, StepInfo, StepResult,
+    ViewTruth,
 };
 
 /// One simulated episode at a time; `reset(seed)` starts the next.
@@ -200,28 +200,6 @@ impl Env {
         self.observation
     }
 
-    /// Runs `controller` for one episode of `steps` steps from `reset(seed)` and returns the
-    /// ground truth of every frame: index 0 is the reset frame, index t the frame after step
-    /// t. The controller is reset with the same seed.
-    pub fn rollout(
-        &mut self,
-        controller: &mut dyn Controller,
-        seed: u64,
-        steps: u32,
-    ) -> Vec<StepInfo> {
-        let mut obs = self.reset(seed);
-        controller.reset(seed);
-        let mut infos = Vec::with_capacity(steps as usize + 1);
-        infos.push(self.info);
-        for _ in 0..steps {
-            let action = controller.act(&obs, &self.info);
-            let r = self.step(&action);
-            obs = r.observation;
-            infos.push(r.info);
-        }
-        infos
-    }
-
     /// Applies `action`, advances the world by dt and returns s_{t+1}, r_t and the truth.
     pub fn step(&mut self, action: &Action) -> StepResult {
         self.apply(action);
@@ -236,7 +214,6 @@ impl Env {
         StepResult {
             observation: self.observation,
             reward: self.reward(&self.observation, self.info.reward_p),
-            terminated: false,
             truncated: self.step >= self.cfg.episode_steps,
             info: self.info,
         }

@@ -40,13 +40,16 @@
 pub mod config;
 pub mod controllers;
 pub mod env;
+pub mod episode;
 pub mod error;
+pub mod files;
 pub mod scenario;
 pub mod seed;
 pub mod sensor;
 pub mod teacher;
 pub mod types;
 pub mod vec_env;
+pub mod world;
 
 pub use config::{
     GimbalConfig, RewardConfig, SensorConfig, SensorMode, SignalCut, SimConfig, StartConfig,
@@ -54,6 +57,7 @@ pub use config::{
 };
 pub use controllers::{GroundTruthController, HoldController};
 pub use env::Env;
+pub use episode::{Episode, Frame};
 pub use error::{Result, SimError};
 pub use scenario::{
     DISTURBANCE_SCENARIOS, MOTION_SCENARIOS, ROBUSTNESS_SCENARIO, STABILITY_SCENARIOS, Scenario,
@@ -63,7 +67,8 @@ pub use types::{
     Action, CameraState, Command, Controller, Observation, RecognitionQuery, Recognizer, SrmInput,
     StepInfo, StepResult, TraceRecord, ViewTruth,
 };
-pub use vec_env::{VecEnv, VecStep};
+pub use vec_env::{AutoReset, StepBuffers, VecEnv};
+pub use world::World;
 
 /// Re-exports of the sub-models, so users need only this crate.
 pub use aerotrack_dynamics as dynamics;

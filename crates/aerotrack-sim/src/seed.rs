@@ -18,12 +18,9 @@ pub fn derive_seed(root: u64, stream: u64) -> u64 {
 
 /// A stable 64-bit hash of a name (FNV-1a), for name-keyed sub-streams.
 pub fn name_hash(name: &str) -> u64 {
-    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-    for b in name.bytes() {
-        h ^= u64::from(b);
-        h = h.wrapping_mul(0x0000_0100_0000_01B3);
-    }
-    h
+    let mut h = crate::files::Fnv64::new();
+    h.write(name.as_bytes());
+    h.finish()
 }
 
 /// Named sub-streams of one episode seed.

@@ -242,7 +242,7 @@ impl StepInfo {
 
 /// One frame as the `trace` example prints it (one JSON object a line): the ground truth,
 /// the observation, the reward and the camera, flat and with units in the names.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct TraceRecord {
     /// Frame number (0 = the reset frame).
     pub step: u32,
@@ -286,6 +286,9 @@ pub struct TraceRecord {
     pub signal_cut: u8,
     /// 1 when the sensor reported the vehicle.
     pub detected: u8,
+    /// The world's hash ([`crate::World::hash`]): set by the writer on the first record.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub world: Option<String>,
 }
 
 impl TraceRecord {
@@ -315,6 +318,7 @@ impl TraceRecord {
             uav_xyz: [u.x, u.y, u.z],
             signal_cut: u8::from(info.signal_cut),
             detected: u8::from(info.detected),
+            world: None,
         }
     }
 }
@@ -326,10 +330,8 @@ pub struct StepResult {
     pub observation: Observation,
     /// r_t (§3.3).
     pub reward: f64,
-    /// Never true in this world: tracking has no terminal state (the r_sum stop belongs to
-    /// training).
-    pub terminated: bool,
-    /// The time limit was reached.
+    /// The time limit was reached. (Nothing else ends an episode: tracking has no
+    /// terminal state, and the r_sum stop belongs to training.)
     pub truncated: bool,
     /// Ground truth.
     pub info: StepInfo,

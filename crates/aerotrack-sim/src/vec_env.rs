@@ -1,259 +1,215 @@
-//! N environments stepped together on threads of their own, with auto-reset.
+//! N environments stepped together, writing into buffers the caller owns.
 //!
-//! Each environment is independent and owns its random streams, so the results are those
-//! of N separate [`Env`]s with the seeds of [`VecEnv::episode_seed`], whatever the thread
-//! count. With `threads > 1` the environments are split into contiguous shards: the caller
-//! steps the first, persistent workers the others. Between batches the workers spin for a
-//! short while before they sleep, because waking a sleeping thread costs tens of µs on a
-//! small VM — as much as a whole 256-environment batch's work per thread — which is what
-//! held a rayon pool to 1.2× on two cores.
+//! This is the one vector environment: the trainer steps its lock-step episodes with it
+//! (resetting each environment itself, into any of several worlds), and a binding exposes
+//! it with its own auto-reset rule. Each environment is independent and owns its random
+//! streams, so the results are those of N separate [`Env`]s, whatever the thread count. A
+//! step writes each environment's observation, reward and time-limit flag into the
+//! caller's [`StepBuffers`] (no copy of results per batch); the ground truth stays in the
+//! environments, read with [`VecEnv::info`]. With `threads > 1` the environments are cut
+//! into contiguous shards stepped on a pool of their own; between batches its threads
+//! sleep, so no core spins while the caller works.
 
-use std::sync::atomic::{AtomicBool, AtomicU64, AtomicUsize, Ordering::SeqCst};
-use std::sync::{Arc, Condvar, Mutex, MutexGuard, PoisonError};
-use std::thread::JoinHandle;
+use std::sync::Arc;
+
+use rayon::prelude::*;
 
 use crate::config::ValidConfig;
 use crate::env::Env;
-use crate::error::{Result, SimError};
+use crate::error::{Result, SimError, invalid};
 use crate::seed::derive_seed;
-use crate::types::{Action, Observation, Recognizer, StepResult};
+use crate::types::{Action, Observation, Recognizer};
 
-/// One environment's outcome of a [`VecEnv::step`].
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct VecStep {
-    /// The transition (its observation is the episode's last when it ended).
-    pub result: StepResult,
-    /// When the episode ended, the first observation of the next one (the environment was
-    /// reset); the controller should act on this one next.
-    pub reset_observation: Option<Observation>,
+/// What happens when an environment's episode reaches its time limit.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum AutoReset {
+    /// Nothing: the caller resets it ([`VecEnv::reset_env`]); until then it steps on past
+    /// the limit. The trainer's mode (it stops episodes early and picks each one's world).
+    #[default]
+    Off,
+    /// The next step resets it instead of stepping: that step ignores its action and
+    /// reports the first observation of the next episode with reward 0 and no time limit
+    /// (Gymnasium's `NEXT_STEP`).
+    NextStep,
+    /// The step that reaches the limit resets it at once: it reports the reward and the
+    /// limit of the last transition, the next episode's first observation in
+    /// `observations`, and the last one in `final_observations` (Gymnasium's `SAME_STEP`,
+    /// what Stable-Baselines3 expects).
+    SameStep,
 }
 
-/// One environment and the number of its current episode.
+/// The caller's output buffers of one [`VecEnv::step`], one row per environment.
+#[derive(Debug)]
+pub struct StepBuffers<'a> {
+    /// s_{t+1} of each environment (the paper's five values).
+    pub observations: &'a mut [[f64; 5]],
+    /// r_t of each environment.
+    pub rewards: &'a mut [f64],
+    /// Whether each environment's episode reached its time limit in this step.
+    pub truncated: &'a mut [bool],
+    /// With [`AutoReset::SameStep`], the last observation of each episode that ended in
+    /// this step (other rows are left as they were); ignored otherwise.
+    pub final_observations: Option<&'a mut [[f64; 5]]>,
+}
+
+/// One environment and the state the auto-reset needs.
 #[derive(Clone, Debug)]
 struct Slot {
     env: Env,
     episode: u64,
+    ended: bool,
 }
 
-impl Slot {
-    fn step(&mut self, root: u64, index: usize, action: &Action) -> VecStep {
-        let result = self.env.step(action);
-        let reset_observation = if result.terminated || result.truncated {
-            self.episode += 1;
-            Some(
-                self.env
-                    .reset(VecEnv::episode_seed(root, index, self.episode)),
-            )
-        } else {
-            None
-        };
-        VecStep {
-            result,
-            reset_observation,
-        }
-    }
-}
-
-/// A contiguous run of environments, its actions for the batch and its results.
-#[derive(Debug)]
-struct Shard {
+/// A contiguous run of environments and their rows of the buffers.
+struct Shard<'a> {
     first: usize,
-    slots: Vec<Slot>,
-    actions: Vec<Action>,
-    out: Vec<VecStep>,
+    slots: &'a mut [Slot],
+    actions: &'a [Action],
+    observations: &'a mut [[f64; 5]],
+    rewards: &'a mut [f64],
+    truncated: &'a mut [bool],
+    finals: Option<&'a mut [[f64; 5]]>,
 }
 
-impl Shard {
-    fn run(&mut self, root: u64) {
-        self.out.clear();
-        let first = self.first;
-        let out = &mut self.out;
-        for (k, (slot, action)) in self.slots.iter_mut().zip(&self.actions).enumerate() {
-            out.push(slot.step(root, first + k, action));
-        }
-    }
-
-    fn reset(&mut self, root: u64) -> impl Iterator<Item = Observation> + '_ {
-        let first = self.first;
-        self.slots.iter_mut().enumerate().map(move |(k, slot)| {
-            slot.episode = 0;
-            slot.env.reset(VecEnv::episode_seed(root, first + k, 0))
-        })
-    }
-}
-
-/// A worker's shard is only ever locked by one side at a time (the batch protocol orders
-/// them), so a poisoned lock can only follow a panic in `Env::step`; take the data anyway.
-fn lock<T>(m: &Mutex<T>) -> MutexGuard<'_, T> {
-    m.lock().unwrap_or_else(PoisonError::into_inner)
-}
-
-/// The batch protocol between the caller and the workers.
-#[derive(Debug, Default)]
-struct Signal {
-    /// Bumped by the caller when a batch's actions are in place.
-    generation: AtomicU64,
-    /// Workers done with the current batch.
-    done: AtomicUsize,
-    /// Workers waiting on the condition variable.
-    sleepers: AtomicUsize,
-    stop: AtomicBool,
-    lock: Mutex<()>,
-    wake: Condvar,
-}
-
-/// Spins (≈ 1 ms) a worker makes waiting for the next batch before it sleeps. Chosen: long
-/// enough to span the caller's own work between batches (a policy forward), short enough
-/// not to burn a core when the caller has moved on.
-const SPINS: u32 = 1 << 15;
-
-fn worker(shard: Arc<Mutex<Shard>>, signal: Arc<Signal>, root: u64) {
-    let mut seen = 0;
-    loop {
-        let mut spins = 0;
-        loop {
-            if signal.stop.load(SeqCst) {
-                return;
+impl Shard<'_> {
+    fn run(&mut self, root: u64, mode: AutoReset) {
+        for (k, slot) in self.slots.iter_mut().enumerate() {
+            let index = self.first + k;
+            if mode == AutoReset::NextStep && slot.ended {
+                slot.episode += 1;
+                let obs = slot
+                    .env
+                    .reset(VecEnv::episode_seed(root, index, slot.episode));
+                slot.ended = false;
+                self.observations[k] = obs.0;
+                self.rewards[k] = 0.0;
+                self.truncated[k] = false;
+                continue;
             }
-            let g = signal.generation.load(SeqCst);
-            if g != seen {
-                seen = g;
-                break;
-            }
-            if spins < SPINS {
-                spins += 1;
-                std::hint::spin_loop();
-            } else {
-                signal.sleepers.fetch_add(1, SeqCst);
-                let guard = lock(&signal.lock);
-                if signal.generation.load(SeqCst) == seen && !signal.stop.load(SeqCst) {
-                    // The timeout only bounds a missed wake-up; the protocol has none.
-                    let _ = signal
-                        .wake
-                        .wait_timeout(guard, std::time::Duration::from_millis(50));
+            let r = slot.env.step(&self.actions[k]);
+            self.rewards[k] = r.reward;
+            self.truncated[k] = r.truncated;
+            self.observations[k] = r.observation.0;
+            match mode {
+                AutoReset::Off => {}
+                AutoReset::NextStep => slot.ended = r.truncated,
+                AutoReset::SameStep if r.truncated => {
+                    if let Some(f) = self.finals.as_deref_mut() {
+                        f[k] = r.observation.0;
+                    }
+                    slot.episode += 1;
+                    let obs = slot
+                        .env
+                        .reset(VecEnv::episode_seed(root, index, slot.episode));
+                    self.observations[k] = obs.0;
                 }
-                signal.sleepers.fetch_sub(1, SeqCst);
+                AutoReset::SameStep => {}
             }
         }
-        lock(&shard).run(root);
-        signal.done.fetch_add(1, SeqCst);
     }
 }
 
 /// N environments in lock-step.
 pub struct VecEnv {
-    local: Shard,
-    shards: Vec<Arc<Mutex<Shard>>>,
-    signal: Arc<Signal>,
-    handles: Vec<JoinHandle<()>>,
-    n: usize,
+    protos: Vec<Env>,
+    slots: Vec<Slot>,
     root: u64,
-    out: Vec<VecStep>,
+    autoreset: AutoReset,
+    pool: Option<rayon::ThreadPool>,
 }
 
 impl std::fmt::Debug for VecEnv {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("VecEnv")
-            .field("len", &self.n)
-            .field("threads", &(self.shards.len() + 1))
+            .field("len", &self.slots.len())
+            .field("worlds", &self.protos.len())
+            .field("threads", &self.threads())
             .field("root", &self.root)
+            .field("autoreset", &self.autoreset)
             .finish_non_exhaustive()
     }
 }
 
-impl Drop for VecEnv {
-    fn drop(&mut self) {
-        self.signal.stop.store(true, SeqCst);
-        {
-            let _guard = lock(&self.signal.lock);
-            self.signal.wake.notify_all();
-        }
-        for h in self.handles.drain(..) {
-            let _ = h.join();
-        }
-    }
-}
-
 impl VecEnv {
-    /// `n` environments of `config` (reward from the teacher), episodes seeded from `root`,
-    /// stepped on `threads` threads (1 = on the caller's thread only).
-    pub fn new(config: &ValidConfig, n: usize, root: u64, threads: usize) -> Result<Self> {
-        Self::build(config, n, root, threads, None)
+    /// `n` environments of `config` (reward from the teacher), each at its episode 0 of
+    /// [`VecEnv::episode_seed`] under `root`, stepped on the caller's thread, no
+    /// auto-reset.
+    ///
+    /// # Errors
+    /// [`SimError::Invalid`] for `n` = 0.
+    pub fn new(config: &ValidConfig, n: usize, root: u64) -> Result<Self> {
+        Self::with_worlds(vec![Env::new(config)], n, root)
     }
 
     /// As [`VecEnv::new`] with the reward's p_t from `recognizer`.
+    ///
+    /// # Errors
+    /// As [`VecEnv::new`].
     pub fn with_recognizer(
         config: &ValidConfig,
         n: usize,
         root: u64,
-        threads: usize,
         recognizer: Arc<dyn Recognizer>,
     ) -> Result<Self> {
-        Self::build(config, n, root, threads, Some(recognizer))
+        Self::with_worlds(vec![Env::with_recognizer(config, recognizer)], n, root)
     }
 
-    fn build(
-        config: &ValidConfig,
-        n: usize,
-        root: u64,
-        threads: usize,
-        recognizer: Option<Arc<dyn Recognizer>>,
-    ) -> Result<Self> {
+    /// `n` environments that [`VecEnv::reset_env`] can put into any of `worlds` (an
+    /// environment of each, e.g. one per scenario); all start in world 0 at episode 0.
+    ///
+    /// # Errors
+    /// [`SimError::Invalid`] for `n` = 0 or no world.
+    pub fn with_worlds(worlds: Vec<Env>, n: usize, root: u64) -> Result<Self> {
         if n == 0 {
-            return Err(crate::error::invalid("envs", "at least 1", n));
+            return Err(invalid("envs", "at least 1", n));
         }
-        if !(1..=1024).contains(&threads) {
-            return Err(crate::error::invalid("threads", "in [1, 1024]", threads));
-        }
-        let proto = match recognizer {
-            None => Env::new(config),
-            Some(r) => Env::with_recognizer(config, r),
+        let Some(first) = worlds.first() else {
+            return Err(invalid("worlds", "at least 1", 0));
         };
-        // Contiguous shards as even as possible; never more shards than environments.
-        let t = threads.min(n);
-        let mut shards: Vec<Shard> = (0..t)
-            .map(|s| {
-                let (first, end) = (s * n / t, (s + 1) * n / t);
-                Shard {
-                    first,
-                    slots: vec![
-                        Slot {
-                            env: proto.clone(),
-                            episode: 0,
-                        };
-                        end - first
-                    ],
-                    actions: Vec::with_capacity(end - first),
-                    out: Vec::with_capacity(end - first),
-                }
-            })
-            .collect();
-        let local = shards.remove(0);
-        let signal = Arc::new(Signal::default());
-        let shards: Vec<Arc<Mutex<Shard>>> = shards
-            .into_iter()
-            .map(|s| Arc::new(Mutex::new(s)))
-            .collect();
-        let mut handles = Vec::with_capacity(shards.len());
-        for (k, shard) in shards.iter().enumerate() {
-            let (shard, signal) = (Arc::clone(shard), Arc::clone(&signal));
-            let h = std::thread::Builder::new()
-                .name(format!("vec-env-{}", k + 1))
-                .spawn(move || worker(shard, signal, root))
-                .map_err(|e| SimError::Model(format!("cannot start {threads} threads: {e}")))?;
-            handles.push(h);
-        }
+        let slot = Slot {
+            env: first.clone(),
+            episode: 0,
+            ended: false,
+        };
         let mut v = Self {
-            local,
-            shards,
-            signal,
-            handles,
-            n,
+            slots: vec![slot; n],
+            protos: worlds,
             root,
-            out: Vec::with_capacity(n),
+            autoreset: AutoReset::Off,
+            pool: None,
         };
-        v.reset();
+        v.reset_all();
         Ok(v)
+    }
+
+    /// Steps on `threads` threads (1 = the caller's thread only); the results do not
+    /// depend on it.
+    ///
+    /// # Errors
+    /// [`SimError::Invalid`] outside [1, 1024]; [`SimError::Model`] when the threads cannot
+    /// start.
+    pub fn with_threads(mut self, threads: usize) -> Result<Self> {
+        if !(1..=1024).contains(&threads) {
+            return Err(invalid("threads", "in [1, 1024]", threads));
+        }
+        self.pool = if threads == 1 {
+            None
+        } else {
+            Some(
+                rayon::ThreadPoolBuilder::new()
+                    .num_threads(threads)
+                    .thread_name(|k| format!("vec-env-{k}"))
+                    .build()
+                    .map_err(|e| SimError::Model(format!("cannot start {threads} threads: {e}")))?,
+            )
+        };
+        Ok(self)
+    }
+
+    /// Resets ended episodes by `mode` from now on.
+    pub fn with_autoreset(mut self, mode: AutoReset) -> Self {
+        self.autoreset = mode;
+        self
     }
 
     /// The seed of episode `episode` of environment `index` under `root`.
@@ -263,80 +219,164 @@ impl VecEnv {
 
     /// Number of environments.
     pub fn len(&self) -> usize {
-        self.n
+        self.slots.len()
     }
 
     /// Always false: a `VecEnv` has at least one environment.
     pub fn is_empty(&self) -> bool {
-        self.n == 0
+        self.slots.is_empty()
     }
 
-    /// Calls `f` with environment `index` (e.g. for its latest [`Env::info`]).
-    pub fn with_env<R>(&self, index: usize, f: impl FnOnce(&Env) -> R) -> Option<R> {
-        let local = self.local.slots.len();
-        if index < local {
-            return Some(f(&self.local.slots[index].env));
-        }
-        let shard = self.shards.iter().find(|s| {
-            let s = lock(s);
-            (s.first..s.first + s.slots.len()).contains(&index)
-        })?;
-        let s = lock(shard);
-        Some(f(&s.slots[index - s.first].env))
+    /// The threads a step uses.
+    pub fn threads(&self) -> usize {
+        self.pool
+            .as_ref()
+            .map_or(1, rayon::ThreadPool::current_num_threads)
     }
 
-    /// Restarts every environment at its episode 0 and returns the first observations.
-    pub fn reset(&mut self) -> Vec<Observation> {
-        let root = self.root;
-        let mut obs: Vec<Observation> = self.local.reset(root).collect();
-        for s in &self.shards {
-            obs.extend(lock(s).reset(root));
-        }
-        obs
+    /// The auto-reset rule.
+    pub fn autoreset(&self) -> AutoReset {
+        self.autoreset
     }
 
-    /// Steps every environment with its action (`actions.len() == self.len()`), resetting
-    /// those whose episode ended.
+    /// Environment `index`.
     ///
     /// # Panics
-    /// When `actions` has the wrong length (a programming error, not user input), or when a
-    /// worker thread died (a panic inside `Env::step`, which is infallible by design).
-    pub fn step(&mut self, actions: &[Action]) -> &[VecStep] {
-        assert_eq!(actions.len(), self.n, "one action per environment");
+    /// When `index >= self.len()`.
+    pub fn env(&self, index: usize) -> &Env {
+        &self.slots[index].env
+    }
+
+    /// The latest ground truth of environment `index` ([`Env::info`]).
+    ///
+    /// # Panics
+    /// When `index >= self.len()`.
+    pub fn info(&self, index: usize) -> &crate::types::StepInfo {
+        self.slots[index].env.info()
+    }
+
+    /// Puts environment `index` into world `world` (an index into the worlds it was built
+    /// with) at a new episode of `seed`, and returns its first observation.
+    ///
+    /// # Errors
+    /// [`SimError::Invalid`] for an index out of range.
+    pub fn reset_env(&mut self, index: usize, world: usize, seed: u64) -> Result<Observation> {
+        let n = self.slots.len();
+        let proto = self
+            .protos
+            .get(world)
+            .ok_or_else(|| invalid("world", &format!("below {}", self.protos.len()), world))?;
+        let slot = self
+            .slots
+            .get_mut(index)
+            .ok_or_else(|| invalid("index", &format!("below {n}"), index))?;
+        slot.env = proto.clone();
+        slot.ended = false;
+        Ok(slot.env.reset(seed))
+    }
+
+    /// Restarts every environment at its episode 0 ([`VecEnv::episode_seed`]) in its
+    /// current world and writes the first observations into `observations` (one row per
+    /// environment).
+    ///
+    /// # Errors
+    /// [`SimError::Invalid`] when `observations` has the wrong length.
+    pub fn reset(&mut self, observations: &mut [[f64; 5]]) -> Result<()> {
+        check_len("observations", observations.len(), self.slots.len())?;
+        self.reset_all();
+        for (o, s) in observations.iter_mut().zip(&self.slots) {
+            *o = s.env.observation().0;
+        }
+        Ok(())
+    }
+
+    fn reset_all(&mut self) {
         let root = self.root;
-        let local = self.local.slots.len();
-        self.local.actions.clear();
-        self.local.actions.extend_from_slice(&actions[..local]);
-        if !self.shards.is_empty() {
-            for s in &self.shards {
-                let mut s = lock(s);
-                let (a, b) = (s.first, s.first + s.slots.len());
-                s.actions.clear();
-                s.actions.extend_from_slice(&actions[a..b]);
-            }
-            self.signal.done.store(0, SeqCst);
-            self.signal.generation.fetch_add(1, SeqCst);
-            if self.signal.sleepers.load(SeqCst) > 0 {
-                let _guard = lock(&self.signal.lock);
-                self.signal.wake.notify_all();
-            }
+        for (i, s) in self.slots.iter_mut().enumerate() {
+            s.episode = 0;
+            s.ended = false;
+            s.env.reset(Self::episode_seed(root, i, 0));
         }
-        // The caller's shard writes straight into the output (one copy less).
-        std::mem::swap(&mut self.local.out, &mut self.out);
-        self.local.run(root);
-        std::mem::swap(&mut self.local.out, &mut self.out);
-        let mut spins = 0u32;
-        while self.signal.done.load(SeqCst) < self.shards.len() {
-            std::hint::spin_loop();
-            spins = spins.wrapping_add(1);
-            // A worker only stops by panicking inside `Env::step` (a bug): fail, don't hang.
-            if spins.is_multiple_of(4096) && self.handles.iter().any(|h| h.is_finished()) {
-                panic!("a VecEnv worker thread stopped");
+    }
+
+    /// Steps every environment with its action (one per environment), applying the
+    /// auto-reset rule, and writes the outcome into `out`.
+    ///
+    /// # Errors
+    /// [`SimError::Invalid`] when `actions` or a buffer has the wrong length (nothing is
+    /// stepped then).
+    pub fn step(&mut self, actions: &[Action], out: &mut StepBuffers<'_>) -> Result<()> {
+        let n = self.slots.len();
+        check_len("actions", actions.len(), n)?;
+        check_len("observations", out.observations.len(), n)?;
+        check_len("rewards", out.rewards.len(), n)?;
+        check_len("truncated", out.truncated.len(), n)?;
+        if let Some(f) = out.final_observations.as_deref() {
+            check_len("final_observations", f.len(), n)?;
+        }
+        let (root, mode) = (self.root, self.autoreset);
+        let shards = match &self.pool {
+            None => 1,
+            Some(p) => p.current_num_threads().min(n),
+        };
+        let mut parts = Vec::with_capacity(shards);
+        let (mut slots, mut acts) = (&mut self.slots[..], actions);
+        let (mut obs, mut rew, mut trunc) = (
+            &mut out.observations[..],
+            &mut out.rewards[..],
+            &mut out.truncated[..],
+        );
+        let mut finals = out.final_observations.as_deref_mut();
+        let mut first = 0;
+        for s in 0..shards {
+            let len = (s + 1) * n / shards - s * n / shards;
+            let (a, b) = std::mem::take(&mut slots).split_at_mut(len);
+            slots = b;
+            let (aa, ab) = acts.split_at(len);
+            acts = ab;
+            let (oa, ob) = std::mem::take(&mut obs).split_at_mut(len);
+            obs = ob;
+            let (ra, rb) = std::mem::take(&mut rew).split_at_mut(len);
+            rew = rb;
+            let (ta, tb) = std::mem::take(&mut trunc).split_at_mut(len);
+            trunc = tb;
+            let fa = match finals.take() {
+                Some(f) => {
+                    let (fa, fb) = f.split_at_mut(len);
+                    finals = Some(fb);
+                    Some(fa)
+                }
+                None => None,
+            };
+            parts.push(Shard {
+                first,
+                slots: a,
+                actions: aa,
+                observations: oa,
+                rewards: ra,
+                truncated: ta,
+                finals: fa,
+            });
+            first += len;
+        }
+        match &self.pool {
+            Some(pool) if parts.len() > 1 => {
+                pool.install(|| parts.par_iter_mut().for_each(|p| p.run(root, mode)));
             }
+            _ => parts.iter_mut().for_each(|p| p.run(root, mode)),
         }
-        for s in &self.shards {
-            self.out.extend_from_slice(&lock(s).out);
-        }
-        &self.out
+        Ok(())
+    }
+}
+
+fn check_len(field: &str, got: usize, n: usize) -> Result<()> {
+    if got == n {
+        Ok(())
+    } else {
+        Err(invalid(
+            field,
+            &format!("one row per environment ({n})"),
+            format!("{got} rows"),
+        ))
     }
 }

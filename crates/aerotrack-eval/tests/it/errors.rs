@@ -50,13 +50,14 @@ fn config_errors_name_the_field_and_its_range() {
 
 #[test]
 fn a_world_the_simulator_rejects_is_reported() {
+    let err = aerotrack_sim::World::paper()
+        .with_base(|b| b.gimbal.alpha = -1.0)
+        .unwrap_err();
+    assert_eq!(err.to_string(), "gimbal.alpha must be in (0, 1000], got -1");
     let mut cfg = tiny();
-    cfg.base.gimbal.alpha = -1.0;
+    cfg.steps = 100_001;
     let err = run_stability(&cfg, &hold, &|| {}).unwrap_err();
-    assert_eq!(
-        err.to_string(),
-        "simulator: gimbal.alpha must be in (0, 1000], got -1"
-    );
+    assert_eq!(err.to_string(), "steps must be in [1, 100000], got 100001");
     let err = run_scenarios(&tiny(), &["nowhere"], 1, &hold, &|| {}).unwrap_err();
     assert!(
         err.to_string()

@@ -12,7 +12,7 @@ fn scenario(name: &str) -> ValidConfig {
 }
 
 fn run(env: &mut Env, c: &mut dyn Controller, seed: u64, steps: u32) -> Vec<StepInfo> {
-    env.rollout(c, seed, steps)
+    env.episode(c, seed, steps).map(|f| f.info).collect()
 }
 
 /// Plant gain (px per degree of command) at a zoom on the paper's camera.

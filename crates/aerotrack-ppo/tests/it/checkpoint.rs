@@ -14,6 +14,7 @@ fn trained(episodes: u64) -> Trainer {
     let mut t = Trainer::new(
         aerotrack_ppo::TrainConfig { episodes, ..tiny() },
         RewardModel::teacher(),
+        &aerotrack_sim::World::paper(),
     )
     .unwrap();
     t.train(&mut |_| {}, &mut |_| Ok(())).unwrap();

@@ -1,4 +1,4 @@
-//! Integration tests of `aerotrack-ppo` (one binary, DESIGN's testing convention).
+//! Integration tests of `aerotrack-ppo` (one binary, so the crate links once).
 
 // the binaries' allocator (docs/PERFORMANCE.md), so the figures and timings are theirs
 #[global_allocator]

@@ -11,7 +11,12 @@ use crate::{tiny, weight_bits};
 #[test]
 fn a_tiny_run_trains_logs_and_updates() {
     let mut seen = 0;
-    let mut t = Trainer::new(tiny(), RewardModel::teacher()).unwrap();
+    let mut t = Trainer::new(
+        tiny(),
+        RewardModel::teacher(),
+        &aerotrack_sim::World::paper(),
+    )
+    .unwrap();
     let mut segments = 0;
     t.train(&mut |_| seen += 1, &mut |_| {
         segments += 1;
@@ -40,6 +45,7 @@ fn the_same_seed_gives_bitwise_the_same_weights_and_another_seed_does_not() {
                 ..tiny()
             },
             RewardModel::teacher(),
+            &aerotrack_sim::World::paper(),
         )
         .unwrap();
         t.train(&mut |_| {}, &mut |_| Ok(())).unwrap();
@@ -110,7 +116,7 @@ fn bad_configs_name_the_field() {
     assert!(err("lr_actor = nan").contains("lr_actor"));
     assert!(err("envs = 0").contains("envs"));
     assert!(err("minibatch = 250").contains("multiple of seq_len"));
-    assert!(err("scenarios = [\"moon\"]").contains("scenarios"));
+    assert!(err("scenarios = []").contains("scenarios"));
     assert!(err("no_such_field = 1").contains("x.toml"));
     assert!(matches!(
         Trainer::new(
@@ -118,10 +124,26 @@ fn bad_configs_name_the_field() {
                 max_steps: 0,
                 ..tiny()
             },
-            RewardModel::teacher()
+            RewardModel::teacher(),
+            &aerotrack_sim::World::paper()
         ),
         Err(PpoError::Invalid { .. })
     ));
+    // scenario names are the world's
+    let moon = Trainer::new(
+        TrainConfig {
+            scenarios: vec!["moon".into()],
+            ..tiny()
+        },
+        RewardModel::teacher(),
+        &aerotrack_sim::World::paper(),
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(
+        moon.starts_with("scenarios must be names of the world's scenarios (rectilinear,"),
+        "{moon}"
+    );
     assert!(TrainConfig::from_toml_str("episodes = 10\nenvs = 4", "ok.toml").is_ok());
 }
 
@@ -133,6 +155,7 @@ fn the_controller_is_greedy_by_default_resets_its_memory_and_samples_on_request(
             ..tiny()
         },
         RewardModel::teacher(),
+        &aerotrack_sim::World::paper(),
     )
     .unwrap();
     t.train(&mut |_| {}, &mut |_| Ok(())).unwrap();

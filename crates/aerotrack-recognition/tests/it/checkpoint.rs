@@ -19,7 +19,15 @@ fn model(seed: u64) -> (Srm, CheckpointMeta) {
         std: [80.0, 104.0, 9.0, 115.0],
     };
     let srm = Srm::init(norm, seed).unwrap();
-    let meta = CheckpointMeta::new(&srm, &DataConfig::default(), &tiny_train(seed), &[]).unwrap();
+    let meta = CheckpointMeta::new(
+        &srm,
+        &DataConfig::default(),
+        &tiny_train(seed),
+        &[],
+        aerotrack_sim::World::paper().hash(),
+        "",
+    )
+    .unwrap();
     (srm, meta)
 }
 
@@ -179,7 +187,7 @@ fn bad_json_is_an_error() {
             "not a valid SRM metadata file",
         ),
         (
-            good.replace("aerotrack-srm/1", "aerotrack-srm/9"),
+            good.replace("aerotrack-srm/2", "aerotrack-srm/9"),
             "format 'aerotrack-srm/9' is not supported",
         ),
         (

@@ -86,10 +86,14 @@ fn generation_is_deterministic_and_seeded() {
         seed: 5,
         ..DataConfig::default()
     };
-    let a = generate(&cfg).unwrap();
-    let b = generate(&cfg).unwrap();
+    let a = generate(&cfg, &aerotrack_sim::World::paper()).unwrap();
+    let b = generate(&cfg, &aerotrack_sim::World::paper()).unwrap();
     assert_eq!(a.to_csv(), b.to_csv());
-    let c = generate(&DataConfig { seed: 6, ..cfg }).unwrap();
+    let c = generate(
+        &DataConfig { seed: 6, ..cfg },
+        &aerotrack_sim::World::paper(),
+    )
+    .unwrap();
     assert_ne!(a.to_csv(), c.to_csv());
 }
 
@@ -125,7 +129,7 @@ fn split_is_by_episode_and_about_ninety_ten() {
 }
 
 fn check_invalid(cfg: DataConfig, field: &str) {
-    match generate(&cfg) {
+    match generate(&cfg, &aerotrack_sim::World::paper()) {
         Err(SrmError::Invalid { field: f, .. }) => assert_eq!(f, field),
         other => panic!("expected an Invalid {field}, got {other:?}"),
     }

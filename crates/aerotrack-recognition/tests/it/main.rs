@@ -17,11 +17,14 @@ use aerotrack_recognition::{DataConfig, Dataset, SrmSample, TrainConfig, generat
 pub fn tiny_data() -> &'static Dataset {
     static DATA: OnceLock<Dataset> = OnceLock::new();
     DATA.get_or_init(|| {
-        generate(&DataConfig {
-            samples: 2_000,
-            seed: 11,
-            ..DataConfig::default()
-        })
+        generate(
+            &DataConfig {
+                samples: 2_000,
+                seed: 11,
+                ..DataConfig::default()
+            },
+            &aerotrack_sim::World::paper(),
+        )
         .expect("the default design is valid")
     })
 }

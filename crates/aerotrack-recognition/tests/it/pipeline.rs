@@ -19,7 +19,7 @@ const FILES: [&str; 8] = [
 #[test]
 fn a_tiny_pipeline_writes_everything() {
     let dir = scratch("pipeline");
-    let mut cfg = PipelineConfig::new(600, 2, 3, dir.to_path_buf());
+    let mut cfg = PipelineConfig::new(600, 2, 3, &aerotrack_sim::World::paper(), dir.to_path_buf());
     cfg.train.batch_size = 32;
     let mut rows = 0;
     let report = pipeline::run(&cfg, |_| rows += 1).unwrap();
@@ -46,7 +46,7 @@ fn a_tiny_pipeline_writes_everything() {
 #[test]
 fn a_diverging_pipeline_keeps_its_last_good_checkpoint() {
     let dir = scratch("pipeline-nan");
-    let mut cfg = PipelineConfig::new(600, 2, 3, dir.to_path_buf());
+    let mut cfg = PipelineConfig::new(600, 2, 3, &aerotrack_sim::World::paper(), dir.to_path_buf());
     cfg.train.lr0 = 1e38;
     match pipeline::run(&cfg, |_| {}) {
         Err(SrmError::NonFinite { restored_epoch, .. }) => assert_eq!(restored_epoch, 0),
@@ -58,9 +58,61 @@ fn a_diverging_pipeline_keeps_its_last_good_checkpoint() {
 
 #[test]
 fn too_few_samples_for_a_split_is_an_error() {
-    let cfg = PipelineConfig::new(100, 1, 0, scratch("pipeline-small").to_path_buf());
+    let cfg = PipelineConfig::new(
+        100,
+        1,
+        0,
+        &aerotrack_sim::World::paper(),
+        scratch("pipeline-small").to_path_buf(),
+    );
     match cfg.validate() {
         Err(SrmError::Invalid { field, .. }) => assert_eq!(field, "data.samples"),
         other => panic!("expected Invalid data.samples, got {other:?}"),
     }
+}
+
+/// `ensure` is the one owner of "train or reuse": it trains into an empty directory,
+/// reuses a matching checkpoint (same settings, world and code), refuses a directory that
+/// holds another SRM, and trains afresh over it when told.
+#[test]
+fn ensure_trains_reuses_and_refuses_by_settings_world_and_code() {
+    use aerotrack_sim::World;
+    use aerotrack_sim::files::Reuse;
+    let dir = scratch("pipeline-ensure");
+    let cfg = PipelineConfig::new(600, 1, 4, &World::paper(), dir.to_path_buf());
+    let first = pipeline::ensure(&cfg, "code-a", Reuse::Matching, |_| {}).unwrap();
+    assert!(
+        first.trained.is_some(),
+        "an empty directory is trained into"
+    );
+    assert_eq!(first.meta.code, "code-a");
+    assert_eq!(first.meta.world_hash, World::paper().hash());
+    let again =
+        pipeline::ensure(&cfg, "code-a", Reuse::Matching, |_| panic!("no training")).unwrap();
+    assert!(
+        again.trained.is_none(),
+        "the same settings and code are reused"
+    );
+    assert_eq!(again.meta.weights_hash, first.meta.weights_hash);
+    let refuse = |cfg: &PipelineConfig, code: &str, want: &str| {
+        let e = pipeline::ensure(cfg, code, Reuse::Matching, |_| {}).unwrap_err();
+        assert!(e.to_string().contains(want), "{e}");
+    };
+    refuse(
+        &cfg,
+        "code-b",
+        "trained by other code (code-a, this build is code-b)",
+    );
+    let k10 = World::from_toml_str("[camera]\nk = 10.0\n", "k10").unwrap();
+    let other_world = PipelineConfig::new(600, 1, 4, &k10, dir.to_path_buf());
+    refuse(&other_world, "code-a", "trained in world");
+    let other_seed = PipelineConfig::new(600, 1, 5, &World::paper(), dir.to_path_buf());
+    refuse(&other_seed, "code-a", "settings differ");
+    let fresh = pipeline::ensure(&other_seed, "code-a", Reuse::Fresh, |_| {}).unwrap();
+    assert!(fresh.trained.is_some());
+    assert_ne!(fresh.meta.weights_hash, first.meta.weights_hash);
+    assert_eq!(
+        aerotrack_sim::World::load(&dir.join(pipeline::WORLD_FILE)).unwrap(),
+        World::paper()
+    );
 }

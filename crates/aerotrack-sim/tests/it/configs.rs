@@ -1,5 +1,5 @@
-//! The paper's experiments as files: `configs/world.toml` is the default world and
-//! `configs/scenarios.toml` the built-in scenarios, so an experiment is a file, not code.
+//! The paper's experiments as files: `configs/world.toml` is the default world (the
+//! simulator's fields and the built-in scenarios), so an experiment is a file, not code.
 
 use aerotrack_sim::{Scenario, SimConfig};
 use serde::Deserialize;
@@ -13,7 +13,11 @@ fn repo_file(name: &str) -> String {
 
 #[test]
 fn world_toml_is_the_default_world() {
-    let cfg = SimConfig::from_toml_str(&repo_file("world.toml"), "configs/world.toml").unwrap();
+    let text = repo_file("world.toml");
+    let mut table: toml::Table = text.parse().unwrap();
+    table.remove("scenario");
+    let cfg =
+        SimConfig::from_toml_str(&toml::to_string(&table).unwrap(), "configs/world.toml").unwrap();
     assert_eq!(
         cfg.get(),
         &SimConfig::default(),
@@ -29,11 +33,78 @@ struct Scenarios {
 }
 
 #[test]
-fn scenarios_toml_lists_the_builtin_scenarios() {
-    let file: Scenarios = toml::from_str(&repo_file("scenarios.toml")).unwrap();
+fn world_toml_lists_the_builtin_scenarios() {
+    let mut table: toml::Table = repo_file("world.toml").parse().unwrap();
+    let mut only = toml::Table::new();
+    only.insert("scenario".into(), table.remove("scenario").unwrap());
+    let file: Scenarios = only.try_into().unwrap();
     let names: Vec<&str> = file.scenario.iter().map(|s| s.name.as_str()).collect();
     assert_eq!(names, Scenario::builtin_names());
     for s in &file.scenario {
         assert_eq!(s, &Scenario::builtin(&s.name).unwrap(), "{}", s.name);
     }
+}
+
+#[test]
+fn world_toml_is_the_paper_world_and_its_hash_does_not_depend_on_formatting() {
+    use aerotrack_sim::World;
+    let file = World::from_toml_str(&repo_file("world.toml"), "configs/world.toml").unwrap();
+    let paper = World::paper();
+    assert_eq!(file, paper);
+    assert!(file.is_paper());
+    // the canonical text reads back to the same world and hash
+    let again = World::from_toml_str(&paper.to_toml(), "canonical").unwrap();
+    assert_eq!(again.hash(), paper.hash());
+    assert_eq!(paper.hash().len(), 16);
+    // a changed value changes the hash; listing a built-in scenario unchanged does not
+    let k10 = World::from_toml_str("[camera]\nk = 10.0\n", "k10").unwrap();
+    assert_ne!(k10.hash(), paper.hash());
+    let listed = World::from_toml_str(
+        "[[scenario]]\nname = \"vibration\"\nvibration_sigma_deg = 0.1\n\
+         [scenario.motion]\nkind = \"rectilinear\"\n[scenario.disturbance]\nkind = \"none\"\n",
+        "listed",
+    )
+    .unwrap();
+    assert_eq!(listed.hash(), paper.hash());
+}
+
+#[test]
+fn a_world_file_overrides_and_adds_scenarios_and_names_bad_fields() {
+    use aerotrack_sim::World;
+    let w = World::from_toml_str(
+        "[[scenario]]\nname = \"vibration\"\nvibration_sigma_deg = 0.3\n\
+         [scenario.motion]\nkind = \"rectilinear\"\n[scenario.disturbance]\nkind = \"none\"\n\
+         [[scenario]]\nname = \"shaky-random\"\nvibration_sigma_deg = 0.2\n\
+         [scenario.motion]\nkind = \"random\"\n[scenario.disturbance]\nkind = \"none\"\n",
+        "w",
+    )
+    .unwrap();
+    assert_eq!(
+        w.config("vibration").unwrap().get().vibration.sigma_deg,
+        0.3
+    );
+    assert_eq!(w.scenario_names().last(), Some(&"shaky-random"));
+    assert_eq!(w.scenario_names().len(), 9);
+    let check = |text: &str, want: &str| {
+        let e = World::from_toml_str(text, "bad.toml")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains(want), "{e}");
+    };
+    check("[camera]\nzoom = 3\n", "zoom");
+    check("dt_s = -1.0\n", "dt_s must be in");
+    check("[[scenario]]\nname = \"x\"\n", "[[scenario]]");
+    check("not toml", "bad.toml");
+    assert!(World::from_toml_str("", "empty").unwrap().is_paper());
+    assert!(
+        World::paper()
+            .config("nowhere")
+            .unwrap_err()
+            .to_string()
+            .starts_with("unknown scenario 'nowhere'; expected one of rectilinear, s-curve")
+    );
+    // serde round trip (the form checkpoints and configs embed)
+    let json = serde_json::to_string(&w).unwrap();
+    let back: World = serde_json::from_str(&json).unwrap();
+    assert_eq!(back, w);
 }

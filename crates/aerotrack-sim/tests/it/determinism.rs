@@ -1,16 +1,11 @@
-//! Same seed → bitwise the same episode; `VecEnv` equals separate `Env`s for any threads.
+//! Same seed → bitwise the same episode; `VecEnv` equals separate `Env`s for every
+//! auto-reset rule and thread count.
 
-use aerotrack_sim::{Action, Controller, Env, GroundTruthController, StepInfo, StepResult, VecEnv};
+use aerotrack_sim::{
+    Action, AutoReset, Controller, Env, GroundTruthController, StepBuffers, StepInfo, VecEnv,
+};
 
 use crate::{run, scenario};
-
-/// Every number of a step, as bits.
-fn bits(r: &StepResult) -> Vec<u64> {
-    let mut v: Vec<u64> = r.observation.0.iter().map(|x| x.to_bits()).collect();
-    v.push(r.reward.to_bits());
-    v.extend(info_bits(&r.info));
-    v
-}
 
 fn info_bits(i: &StepInfo) -> Vec<u64> {
     let c = i.centre_px.unwrap_or_default();
@@ -63,70 +58,189 @@ fn different_seeds_give_different_episodes() {
     assert_ne!(a[50].vehicle_position, b[50].vehicle_position);
 }
 
-/// Steps a `VecEnv` of `n` environments for `steps` steps with a mix of actions and
-/// returns every result's bits.
-fn vec_trace(threads: usize, n: usize, steps: usize) -> Vec<Vec<u64>> {
-    let cfg = scenario("random");
-    let mut venv = VecEnv::new(&cfg, n, 99, threads).unwrap();
-    let mut out = Vec::new();
+fn obs_bits(o: &[f64; 5]) -> Vec<u64> {
+    o.iter().map(|x| x.to_bits()).collect()
+}
+
+fn test_action(i: usize, t: usize) -> Action {
+    Action::Discrete([((i + t) % 5) as i8 - 2, 1, 0, (t % 3) as i8 - 1])
+}
+
+/// What a `VecEnv` reports per environment over `steps` steps: each step's observation,
+/// reward, time limit and ground truth as bits, and a final observation when SAME_STEP
+/// reset one.
+fn run_vec(
+    cfg: &aerotrack_sim::ValidConfig,
+    n: usize,
+    steps: usize,
+    threads: usize,
+    mode: AutoReset,
+) -> Vec<Vec<Vec<u64>>> {
+    let mut venv = VecEnv::new(cfg, n, 99)
+        .unwrap()
+        .with_threads(threads)
+        .unwrap()
+        .with_autoreset(mode);
+    let (mut obs, mut rew, mut trunc, mut fin) = (
+        vec![[0.0; 5]; n],
+        vec![0.0; n],
+        vec![false; n],
+        vec![[f64::NAN; 5]; n],
+    );
+    venv.reset(&mut obs).unwrap();
+    let mut out: Vec<Vec<Vec<u64>>> = obs.iter().map(|o| vec![obs_bits(o)]).collect();
     for t in 0..steps {
-        let actions: Vec<Action> = (0..n)
-            .map(|i| Action::Discrete([((i + t) % 5) as i8 - 2, 0, 0, (t % 3) as i8 - 1]))
-            .collect();
-        for s in venv.step(&actions) {
-            out.push(bits(&s.result));
+        let actions: Vec<Action> = (0..n).map(|i| test_action(i, t)).collect();
+        fin.fill([f64::NAN; 5]);
+        let mut buffers = StepBuffers {
+            observations: &mut obs,
+            rewards: &mut rew,
+            truncated: &mut trunc,
+            final_observations: Some(&mut fin),
+        };
+        venv.step(&actions, &mut buffers).unwrap();
+        for i in 0..n {
+            let mut row = obs_bits(&obs[i]);
+            row.push(rew[i].to_bits());
+            row.push(u64::from(trunc[i]));
+            if !fin[i][0].is_nan() {
+                row.extend(obs_bits(&fin[i]));
+            }
+            if !(mode == AutoReset::SameStep && trunc[i]) {
+                row.extend(info_bits(venv.info(i)));
+            }
+            out[i].push(row);
         }
     }
     out
 }
 
-#[test]
-fn vec_env_matches_separate_envs_whatever_the_thread_count() {
-    let cfg = {
-        let mut c = scenario("random").get().clone();
-        c.episode_steps = 30; // so auto-reset happens within the test
-        c.validate().unwrap()
-    };
-    let (n, steps) = (7, 75);
-    let run_vec = |threads| {
-        let mut venv = VecEnv::new(&cfg, n, 99, threads).unwrap();
-        let mut out = vec![Vec::new(); n];
-        for t in 0..steps {
-            let actions: Vec<Action> = (0..n)
-                .map(|i| Action::Discrete([((i + t) % 5) as i8 - 2, 1, 0, (t % 3) as i8 - 1]))
-                .collect();
-            for (i, s) in venv.step(&actions).iter().enumerate() {
-                out[i].push(bits(&s.result));
-                if let Some(o) = s.reset_observation {
-                    out[i].push(o.0.iter().map(|x| x.to_bits()).collect());
-                }
-            }
-        }
-        out
-    };
-    let separate: Vec<Vec<Vec<u64>>> = (0..n)
+/// The same episodes from separate `Env`s, with each auto-reset rule written out by hand.
+fn run_separate(
+    cfg: &aerotrack_sim::ValidConfig,
+    n: usize,
+    steps: usize,
+    mode: AutoReset,
+) -> Vec<Vec<Vec<u64>>> {
+    (0..n)
         .map(|i| {
-            let mut env = Env::new(&cfg);
+            let mut env = Env::new(cfg);
             let mut ep = 0;
-            env.reset(VecEnv::episode_seed(99, i, ep));
-            let mut out = Vec::new();
+            let first = env.reset(VecEnv::episode_seed(99, i, ep));
+            let mut out = vec![obs_bits(&first.0)];
+            let mut ended = false;
             for t in 0..steps {
-                let a = Action::Discrete([((i + t) % 5) as i8 - 2, 1, 0, (t % 3) as i8 - 1]);
-                let r = env.step(&a);
-                out.push(bits(&r));
-                if r.truncated {
+                if mode == AutoReset::NextStep && ended {
                     ep += 1;
                     let o = env.reset(VecEnv::episode_seed(99, i, ep));
-                    out.push(o.0.iter().map(|x| x.to_bits()).collect());
+                    let mut row = obs_bits(&o.0);
+                    row.extend([0f64.to_bits(), 0]);
+                    row.extend(info_bits(env.info()));
+                    out.push(row);
+                    ended = false;
+                    continue;
                 }
+                let r = env.step(&test_action(i, t));
+                let mut row = obs_bits(&r.observation.0);
+                row.extend([r.reward.to_bits(), u64::from(r.truncated)]);
+                match mode {
+                    AutoReset::SameStep if r.truncated => {
+                        ep += 1;
+                        let o = env.reset(VecEnv::episode_seed(99, i, ep));
+                        row = obs_bits(&o.0);
+                        row.extend([r.reward.to_bits(), 1]);
+                        row.extend(obs_bits(&r.observation.0));
+                    }
+                    _ => row.extend(info_bits(&r.info)),
+                }
+                ended = r.truncated;
+                out.push(row);
             }
             out
         })
-        .collect();
-    assert_eq!(run_vec(1), separate, "1 thread");
-    assert_eq!(run_vec(2), separate, "2 threads");
-    assert_eq!(run_vec(3), separate, "3 threads");
-    assert_eq!(vec_trace(1, 5, 20), vec_trace(2, 5, 20));
+        .collect()
+}
+
+#[test]
+fn vec_env_matches_separate_envs_for_every_autoreset_and_thread_count() {
+    let cfg = {
+        let mut c = scenario("random").get().clone();
+        c.episode_steps = 30; // so episodes end within the test
+        c.validate().unwrap()
+    };
+    let (n, steps) = (7, 75);
+    for mode in [AutoReset::Off, AutoReset::NextStep, AutoReset::SameStep] {
+        let separate = run_separate(&cfg, n, steps, mode);
+        assert!(separate[0].len() == steps + 1);
+        for threads in [1, 2, 3] {
+            assert_eq!(
+                run_vec(&cfg, n, steps, threads, mode),
+                separate,
+                "{mode:?}, {threads} threads"
+            );
+        }
+    }
+}
+
+#[test]
+fn vec_env_reset_env_puts_one_environment_into_another_world() {
+    let (random, vibration) = (scenario("random"), scenario("vibration"));
+    let worlds = vec![Env::new(&random), Env::new(&vibration)];
+    let mut venv = VecEnv::with_worlds(worlds, 3, 5).unwrap();
+    let got = venv.reset_env(1, 1, 77).unwrap();
+    let mut alone = Env::new(&vibration);
+    assert_eq!(got, alone.reset(77));
+    let (mut obs, mut rew, mut trunc) = (vec![[0.0; 5]; 3], vec![0.0; 3], vec![false; 3]);
+    let mut buffers = StepBuffers {
+        observations: &mut obs,
+        rewards: &mut rew,
+        truncated: &mut trunc,
+        final_observations: None,
+    };
+    venv.step(&[Action::HOLD; 3], &mut buffers).unwrap();
+    let r = alone.step(&Action::HOLD);
+    assert_eq!(obs[1], r.observation.0);
+    assert_eq!(rew[1].to_bits(), r.reward.to_bits());
+    assert_eq!(venv.info(1).camera, r.info.camera);
+    assert!(venv.reset_env(3, 0, 1).is_err(), "index out of range");
+    assert!(venv.reset_env(0, 2, 1).is_err(), "world out of range");
+}
+
+#[test]
+fn vec_env_rejects_buffers_of_the_wrong_length() {
+    let mut venv = VecEnv::new(&scenario("normal"), 4, 1).unwrap();
+    let (mut obs, mut rew, mut trunc) = (vec![[0.0; 5]; 4], vec![0.0; 3], vec![false; 4]);
+    let before = *venv.info(0);
+    let mut buffers = StepBuffers {
+        observations: &mut obs,
+        rewards: &mut rew,
+        truncated: &mut trunc,
+        final_observations: None,
+    };
+    let e = venv.step(&[Action::HOLD; 4], &mut buffers).unwrap_err();
+    assert!(
+        e.to_string()
+            .starts_with("rewards must be one row per environment (4)"),
+        "{e}"
+    );
+    assert_eq!(*venv.info(0), before, "nothing stepped");
+    let mut buffers = StepBuffers {
+        observations: &mut obs,
+        rewards: &mut [0.0; 4],
+        truncated: &mut trunc,
+        final_observations: None,
+    };
+    assert!(
+        venv.step(&[Action::HOLD; 3], &mut buffers).is_err(),
+        "3 actions"
+    );
+    assert!(VecEnv::new(&scenario("normal"), 0, 1).is_err());
+    assert!(
+        VecEnv::new(&scenario("normal"), 2, 1)
+            .unwrap()
+            .with_threads(0)
+            .is_err()
+    );
 }
 
 #[test]

@@ -18,5 +18,5 @@ pub fn scenario(name: &str) -> ValidConfig {
 
 /// Runs one episode of `steps` steps and returns the reset frame's info and every step's.
 pub fn run(env: &mut Env, c: &mut dyn Controller, seed: u64, steps: u32) -> Vec<StepInfo> {
-    env.rollout(c, seed, steps)
+    env.episode(c, seed, steps).map(|f| f.info).collect()
 }

@@ -8,7 +8,7 @@
 use std::collections::BTreeSet;
 use std::path::Path;
 
-use anyhow::{Context, Result};
+use crate::error::{Result, io};
 
 use crate::pipeline::Plan;
 use crate::report::{README_BEGIN, README_END, RUN_PAGE};
@@ -24,10 +24,16 @@ fn listing(dir: &Path) -> Result<BTreeSet<String>> {
     if !dir.exists() {
         return Ok(names);
     }
-    for entry in std::fs::read_dir(dir).with_context(|| format!("cannot list {}", dir.display()))? {
-        let entry = entry?;
+    for entry in std::fs::read_dir(dir).map_err(|e| io(dir, e))? {
+        let entry = entry.map_err(|e| io(dir, e))?;
         let name = entry.file_name().to_string_lossy().to_string();
-        if entry.file_type()?.is_file() && !name.starts_with('.') && name != RUN_PAGE {
+        if entry
+            .file_type()
+            .map_err(|e| io(&entry.path(), e))?
+            .is_file()
+            && !name.starts_with('.')
+            && name != RUN_PAGE
+        {
             names.insert(name);
         }
     }
@@ -89,7 +95,10 @@ pub fn run(plan: &Plan, written: &[String], readme: Option<&str>) -> Result<bool
                 plan.show(committed)
             )),
             (true, true) => {
-                let (a, b) = (std::fs::read(&old)?, std::fs::read(&new)?);
+                let (a, b) = (
+                    std::fs::read(&old).map_err(|e| io(&old, e))?,
+                    std::fs::read(&new).map_err(|e| io(&new, e))?,
+                );
                 if a != b {
                     let (k, n, shown) =
                         line_diff(&String::from_utf8_lossy(&a), &String::from_utf8_lossy(&b));
@@ -105,8 +114,7 @@ pub fn run(plan: &Plan, written: &[String], readme: Option<&str>) -> Result<bool
     }
     if let Some(block) = readme {
         let path = plan.root.join("README.md");
-        let text = std::fs::read_to_string(&path)
-            .with_context(|| format!("cannot read {}", path.display()))?;
+        let text = std::fs::read_to_string(&path).map_err(|e| io(&path, e))?;
         match readme_block_of(&text) {
             None => problems.push(format!(
                 "  README.md: no results block ({README_BEGIN} … {README_END})"

@@ -8,16 +8,56 @@ use std::time::Instant;
 use aerotrack_eval::{
     ControllerFactory, EpisodeRecord, EvalConfig, Protocol, run_robustness, run_stability,
 };
-use aerotrack_examples::progress_bar;
-use aerotrack_pid::{PidController, PidGains};
-use aerotrack_ppo::run::{self, BestRecord, Prior};
-use aerotrack_ppo::{PpoController, RewardModel, TrainConfig, Trainer, checkpoint};
+use aerotrack_ppo::run::{self, BestRecord, RunSpec};
+use aerotrack_ppo::{RewardModel, TrainConfig};
 use aerotrack_recognition::PipelineConfig;
-use aerotrack_sim::{Action, Controller, Env, GroundTruthController, Scenario, SimConfig};
-use anyhow::{Context, Result};
+use aerotrack_sim::files::{Reuse, fnv_hex};
+use aerotrack_sim::{Action, Controller, Env, Observation, StepInfo, World};
 
-use crate::ReproduceArgs;
 use crate::claims::Analysis;
+use crate::error::{ReproError, Result, io};
+use crate::progress::Progress;
+use crate::registry;
+
+/// The options of `cargo xtask reproduce` (and of any front end of [`reproduce`]).
+#[derive(clap::Args, Clone, Debug, Default)]
+pub struct ReproduceArgs {
+    /// The same pipeline at small sizes (300 training episodes, 4 episodes per scenario,
+    /// 10 robustness runs; about a minute). Writes under target/, never docs/results.
+    #[arg(long)]
+    pub quick: bool,
+    /// Regenerate into target/ and fail with a diff when a file in the output directory
+    /// (default docs/results) would change. RUN.md is not compared.
+    #[arg(long)]
+    pub check: bool,
+    /// Train the SRM and the agent again even when matching checkpoints exist (a checkpoint
+    /// matches when its config, its world and the code that trained it are this run's).
+    #[arg(long)]
+    pub fresh: bool,
+    /// PPO training episodes instead of the default (8,000; --quick: 300), for trial runs;
+    /// writes under target/ unless --out is given.
+    #[arg(long)]
+    pub episodes: Option<u64>,
+    /// The world file (the simulator's fields and the scenarios, as configs/world.toml;
+    /// default: the paper's world). Another world writes under target/ unless --out is
+    /// given.
+    #[arg(long, value_name = "FILE.toml")]
+    pub world: Option<PathBuf>,
+    /// Output directory (default docs/results; target/aerotrack/quick with --quick,
+    /// target/aerotrack/trial with --episodes or --world).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Where checkpoints are kept and looked for (default target/aerotrack).
+    #[arg(long)]
+    pub checkpoints: Option<PathBuf>,
+    /// Root seed of the SRM, the agent and the evaluation episodes.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Worker threads of the evaluation (default: all cores). The results do not depend
+    /// on it; training uses its config's own `threads`.
+    #[arg(long)]
+    pub threads: Option<usize>,
+}
 
 /// Which settings a run uses.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -26,7 +66,8 @@ pub enum Kind {
     Full,
     /// `--quick`: small sizes, for CI.
     Quick,
-    /// `--episodes N` without `--quick`: the full evaluation after a shorter training.
+    /// `--episodes N` or `--world FILE` without `--quick`: the full sizes with another
+    /// training length or in another world.
     Trial,
 }
 
@@ -36,7 +77,7 @@ impl Kind {
         match self {
             Kind::Full => "the default settings",
             Kind::Quick => "`--quick`, small sizes",
-            Kind::Trial => "`--episodes`, a training length other than the default",
+            Kind::Trial => "`--episodes` or `--world`, another training length or world",
         }
     }
 }
@@ -51,7 +92,7 @@ pub struct Sizes {
     /// The agent's training config.
     pub train: TrainConfig,
     /// Validation episodes per scenario at each segment end (checkpoint selection).
-    pub validation_episodes: u64,
+    pub validation_episodes: u32,
     /// The protocols' sizes and seed (threads set from the plan).
     pub eval: EvalConfig,
     /// Simulator steps per timing repetition.
@@ -61,7 +102,7 @@ pub struct Sizes {
 }
 
 impl Sizes {
-    fn new(kind: Kind, seed: u64, episodes: Option<u64>) -> Self {
+    fn new(kind: Kind, seed: u64, episodes: Option<u64>, world: &World) -> Self {
         let full = kind == Kind::Full || kind == Kind::Trial;
         let mut train = TrainConfig {
             seed,
@@ -77,6 +118,7 @@ impl Sizes {
             train.episodes = n;
         }
         let eval = EvalConfig {
+            world: world.clone(),
             root_seed: seed,
             ..EvalConfig::paper()
         };
@@ -127,6 +169,8 @@ pub struct Plan {
     pub checkpoints: PathBuf,
     /// Root seed.
     pub seed: u64,
+    /// The world every stage runs in.
+    pub world: World,
     /// Evaluation threads.
     pub threads: usize,
     /// Every size.
@@ -134,12 +178,6 @@ pub struct Plan {
     /// Whether the README's results block is written (or checked): only for the default
     /// run into `docs/results`.
     pub readme: bool,
-}
-
-/// The workspace root (this crate's parent).
-pub fn workspace_root() -> PathBuf {
-    let manifest = Path::new(env!("CARGO_MANIFEST_DIR"));
-    manifest.parent().unwrap_or(manifest).to_path_buf()
 }
 
 /// `path` made absolute against the current directory, with `.` and `..` removed.
@@ -165,20 +203,27 @@ fn absolute(path: &Path) -> PathBuf {
 }
 
 impl Plan {
-    /// Checks the options; the error is one line naming the option and what it expects.
-    pub fn new(args: &ReproduceArgs) -> std::result::Result<Self, String> {
-        let root = workspace_root();
-        let kind = match (args.quick, args.episodes) {
+    /// Checks the options for the workspace at `root` (where `docs/results`, the README
+    /// and `target/` are); the error ([`ReproError::Usage`]) is one line naming the option
+    /// and what it expects.
+    pub fn new(args: &ReproduceArgs, root: &Path) -> Result<Self> {
+        let usage = |m: String| ReproError::Usage(m);
+        let root = absolute(root);
+        let world = match &args.world {
+            None => World::paper(),
+            Some(p) => World::load(p).map_err(|e| usage(format!("--world: {e}")))?,
+        };
+        let kind = match (args.quick, args.episodes.is_some() || !world.is_paper()) {
             (true, _) => Kind::Quick,
-            (false, Some(_)) => Kind::Trial,
-            (false, None) => Kind::Full,
+            (false, true) => Kind::Trial,
+            (false, false) => Kind::Full,
         };
         if args.episodes == Some(0) {
-            return Err("--episodes must be at least 1, got 0".into());
+            return Err(usage("--episodes must be at least 1, got 0".into()));
         }
         let threads = match args.threads {
             Some(t) if !(1..=1024).contains(&t) => {
-                return Err(format!("--threads must be in [1, 1024], got {t}"));
+                return Err(usage(format!("--threads must be in [1, 1024], got {t}")));
             }
             Some(t) => t,
             None => std::thread::available_parallelism().map_or(1, |n| n.get()),
@@ -195,32 +240,33 @@ impl Plan {
             (None, Kind::Trial) => root.join("target/aerotrack/trial"),
         };
         if kind != Kind::Full && out == committed {
-            return Err(format!(
+            return Err(usage(format!(
                 "--out {} holds the committed results, which only the default run writes; \
-                 with --quick or --episodes pass another --out",
+                 with --quick, --episodes or --world pass another --out",
                 out.display()
-            ));
+            )));
         }
         if out.is_file() {
-            return Err(format!(
+            return Err(usage(format!(
                 "--out {} is a file, expected a directory",
                 out.display()
-            ));
+            )));
         }
         if checkpoints.is_file() {
-            return Err(format!(
+            return Err(usage(format!(
                 "--checkpoints {} is a file, expected a directory",
                 checkpoints.display()
-            ));
+            )));
         }
-        let sizes = Sizes::new(kind, args.seed, args.episodes);
+        let sizes = Sizes::new(kind, args.seed, args.episodes, &world);
         sizes
             .train
             .validate()
-            .map_err(|e| format!("training config: {e}"))?;
+            .map_err(|e| usage(format!("training config: {e}")))?;
         let mut eval = sizes.eval.clone();
         eval.threads = Some(threads);
-        eval.validate().map_err(|e| format!("evaluation: {e}"))?;
+        eval.validate()
+            .map_err(|e| usage(format!("evaluation: {e}")))?;
         let write_dir = if args.check {
             checkpoints.join("check")
         } else {
@@ -236,6 +282,7 @@ impl Plan {
             fresh: args.fresh,
             checkpoints,
             seed: args.seed,
+            world,
             threads,
             sizes: Sizes { eval, ..sizes },
         })
@@ -272,7 +319,10 @@ impl Stages {
         let k = self.done.len() + 1;
         println!("[{k}/{}] {name} ...", self.total);
         let t0 = Instant::now();
-        let (value, detail) = f().with_context(|| format!("stage '{name}'"))?;
+        let (value, detail) = f().map_err(|e| ReproError::Stage {
+            stage: name.to_string(),
+            source: Box::new(e),
+        })?;
         let seconds = t0.elapsed().as_secs_f64();
         println!("[{k}/{}] {name}: {detail} ({seconds:.1} s)", self.total);
         self.done.push(StageTime {
@@ -284,16 +334,7 @@ impl Stages {
     }
 }
 
-/// How a stage came by its checkpoint.
-#[derive(Clone, Debug, PartialEq)]
-pub enum Provenance {
-    /// Trained in this run.
-    Trained,
-    /// Resumed from a checkpoint of the same run after this many episodes.
-    Resumed(u64),
-    /// A matching checkpoint was reused.
-    Reused,
-}
+pub use aerotrack_ppo::run::Provenance;
 
 /// The SRM the agent was trained with.
 #[derive(Clone, Debug)]
@@ -335,7 +376,7 @@ pub struct PpoOutcome {
     pub last_return: f64,
     /// See `last_return`.
     pub last_p: f64,
-    /// The run's identity (`run::run_hash`).
+    /// The run's identity ([`RunSpec::hash`]).
     pub hash: String,
     /// Trained, resumed or reused.
     pub provenance: Provenance,
@@ -395,53 +436,60 @@ pub struct Outcome<'a> {
     pub speed: Speed,
 }
 
-fn fnv(bytes: &[u8]) -> String {
-    checkpoint::fnv_hex(bytes)
-}
-
-/// The fingerprint of the code that trains the networks (see `build.rs`): part of every
-/// checkpoint directory's name, so checkpoints of other code are never reused.
-pub const CODE_HASH: &str = env!("XTASK_CODE_HASH");
+/// The fingerprint of the code that trains the networks (see `build.rs`): recorded in
+/// every checkpoint and part of every checkpoint directory's name, so checkpoints of other
+/// code are never reused.
+pub const CODE_HASH: &str = env!("AEROTRACK_CODE_HASH");
 
 /// A checkpoint directory's name: `kind-` and the hash of the run's identity and the code.
 fn checkpoint_dir(plan: &Plan, kind: &str, identity: &str) -> PathBuf {
-    let h = fnv(format!("{identity}\ncode {CODE_HASH}").as_bytes());
+    let h = fnv_hex(format!("{identity}\ncode {CODE_HASH}").as_bytes());
     plan.checkpoints.join(format!("{kind}-{h}"))
 }
 
 fn remove_dir(dir: &Path) -> Result<()> {
     if dir.exists() {
-        std::fs::remove_dir_all(dir).with_context(|| format!("cannot remove {}", dir.display()))?;
+        std::fs::remove_dir_all(dir).map_err(|e| io(dir, e))?;
     }
     Ok(())
 }
 
-/// Stage 1: the SRM, trained or reused.
+fn reuse(plan: &Plan) -> Reuse {
+    if plan.fresh {
+        Reuse::Fresh
+    } else {
+        Reuse::Matching
+    }
+}
+
+/// The SRM of `plan`, in its checkpoint directory (named by its settings, world and code).
+fn srm_config(plan: &Plan) -> Result<PipelineConfig> {
+    let s = &plan.sizes;
+    let base = PipelineConfig::new(s.srm_samples, s.srm_epochs, plan.seed, &plan.world, "");
+    let identity = serde_json::to_string(&(&base.data, &base.train, plan.world.hash()))
+        .map_err(|e| ReproError::Inconsistent(e.to_string()))?;
+    Ok(PipelineConfig {
+        out: checkpoint_dir(plan, "srm", &identity),
+        ..base
+    })
+}
+
+/// Stage 1: the SRM, trained or reused ([`aerotrack_recognition::pipeline::ensure`]).
 fn stage_srm(plan: &Plan) -> Result<(SrmOutcome, String)> {
     let s = &plan.sizes;
-    let base = PipelineConfig::new(s.srm_samples, s.srm_epochs, plan.seed, "");
-    let identity = serde_json::to_string(&(&base.data, &base.train))?;
-    let dir = checkpoint_dir(plan, "srm", &identity);
-    let matches = |dir: &Path| {
-        aerotrack_recognition::checkpoint::load_meta(dir).is_ok_and(|m| {
-            m.data == base.data && m.train == base.train && m.epochs_done == s.srm_epochs
-        }) && aerotrack_recognition::load_frozen(dir).is_ok()
-    };
-    let provenance = if !plan.fresh && matches(&dir) {
-        Provenance::Reused
-    } else {
-        remove_dir(&dir)?;
-        let cfg = PipelineConfig {
-            out: dir.clone(),
-            ..base.clone()
-        };
-        let bar = progress_bar(s.srm_epochs as u64 + 1, "SRM", "epochs");
-        let report = aerotrack_recognition::pipeline::run(&cfg, |_| bar.inc(1));
-        bar.finish_and_clear();
-        report?;
+    let cfg = srm_config(plan)?;
+    let dir = cfg.out.clone();
+    let bar = Progress::new(s.srm_epochs as u64 + 1, "SRM", "epochs");
+    let ensured =
+        aerotrack_recognition::pipeline::ensure(&cfg, CODE_HASH, reuse(plan), |_| bar.inc(1));
+    bar.finish();
+    let ensured = ensured?;
+    let meta = ensured.meta;
+    let provenance = if ensured.trained.is_some() {
         Provenance::Trained
+    } else {
+        Provenance::Reused
     };
-    let meta = aerotrack_recognition::checkpoint::load_meta(&dir)?;
     let detail = format!(
         "{} ({} samples, {} epochs), validation MAE {} → {}",
         if provenance == Provenance::Reused {
@@ -468,58 +516,36 @@ fn stage_srm(plan: &Plan) -> Result<(SrmOutcome, String)> {
     ))
 }
 
-/// Stage 2: the agent, trained, resumed or reused.
+/// Stage 2: the agent, trained, resumed or reused ([`aerotrack_ppo::run::ensure`]).
 fn stage_ppo(plan: &Plan, srm: &SrmOutcome) -> Result<(PpoOutcome, String)> {
     let s = &plan.sizes;
     let reward = RewardModel::srm(&srm.dir)?;
-    let cfg = s.train.clone();
-    let validate = s.validation_episodes > 0;
-    let hash = run::run_hash(&cfg, &reward, s.validation_episodes)?;
+    let spec = RunSpec {
+        config: s.train.clone(),
+        world: plan.world.clone(),
+        validation_episodes: s.validation_episodes,
+    };
+    let hash = spec.hash(&reward)?;
     let dir = checkpoint_dir(plan, "ppo", &hash);
-    let prior = if plan.fresh {
-        Prior::None
-    } else {
-        run::prior_run(&dir, &cfg, &reward, validate)
-    };
-    let provenance = match prior {
-        Prior::Complete => Provenance::Reused,
-        prior => {
-            let (mut trainer, best, provenance) = match prior {
-                Prior::Partial { episodes_done } => (
-                    checkpoint::resume(&dir, reward)?,
-                    run::load_best(&dir)?,
-                    Provenance::Resumed(episodes_done),
-                ),
-                _ => {
-                    remove_dir(&dir)?;
-                    (
-                        Trainer::new(cfg.clone(), reward)?,
-                        None,
-                        Provenance::Trained,
-                    )
-                }
-            };
-            let bar = progress_bar(cfg.episodes, "PPO", "episodes");
-            bar.set_position(trainer.episodes_done());
-            let mut recent = run::Recent::new(100);
-            let result =
-                run::train_and_select(&mut trainer, &dir, s.validation_episodes, best, &mut |r| {
-                    recent.push(r);
-                    bar.set_message(format!("PPO {}", recent.message()));
-                    bar.inc(1);
-                });
-            bar.finish_and_clear();
-            result?;
-            provenance
-        }
-    };
-    let state = run::load_state(&dir)?;
-    let best = if validate {
-        run::load_best(&dir)?
-    } else {
-        None
-    };
-    let log = &state.train.log;
+    let bar = Progress::new(spec.config.episodes, "PPO", "episodes");
+    let mut recent = run::Recent::new(100);
+    let outcome = run::ensure(
+        &spec,
+        reward,
+        &dir,
+        CODE_HASH,
+        reuse(plan),
+        &mut |done| bar.set_position(done),
+        &mut |r| {
+            recent.push(r);
+            bar.set_message(recent.message());
+            bar.inc(1);
+        },
+    );
+    bar.finish();
+    let outcome = outcome?;
+    let validate = s.validation_episodes > 0;
+    let log = &outcome.state.train.log;
     let tail = &log[log.len().saturating_sub(100)..];
     let n = tail.len().max(1) as f64;
     let outcome = PpoOutcome {
@@ -529,15 +555,15 @@ fn stage_ppo(plan: &Plan, srm: &SrmOutcome) -> Result<(PpoOutcome, String)> {
             dir.clone()
         },
         dir,
-        best,
-        config: cfg,
-        episodes: state.train.episodes_done,
-        updates: state.train.updates,
+        best: outcome.best,
+        config: spec.config,
+        episodes: outcome.state.train.episodes_done,
+        updates: outcome.state.train.updates,
         steps: log.iter().map(|r| u64::from(r.steps)).sum(),
         last_return: tail.iter().map(|r| r.ret).sum::<f64>() / n,
         last_p: tail.iter().map(|r| r.mean_p).sum::<f64>() / n,
         hash,
-        provenance,
+        provenance: outcome.provenance,
     };
     let how = match &outcome.provenance {
         Provenance::Trained => "trained".to_string(),
@@ -561,44 +587,39 @@ fn stage_ppo(plan: &Plan, srm: &SrmOutcome) -> Result<(PpoOutcome, String)> {
 
 type Factory<'a> = Box<ControllerFactory<'a>>;
 
-/// A factory that clones one loaded agent per episode.
-fn agent_factory(agent: PpoController) -> Factory<'static> {
-    Box::new(move |_: &SimConfig| Ok(Box::new(agent.clone()) as Box<dyn Controller>))
-}
-
 /// Stage 3: every protocol for every controller.
 fn stage_eval(plan: &Plan, ppo: &PpoOutcome) -> Result<(Runs, String)> {
     let config = plan.sizes.eval.clone();
-    let selected = PpoController::load(&ppo.selected)?.with_name("ppo");
+    let agent = |dir: &Path, name: &str| -> Result<Factory<'static>> {
+        let a = registry::load_agent(dir, &plan.world, false)?.with_name(name);
+        Ok(Box::new(move |_: &aerotrack_sim::SimConfig| {
+            Ok(Box::new(a.clone()) as Box<dyn Controller>)
+        }))
+    };
     let mut controllers: Vec<(String, Factory)> = vec![
-        ("ppo".into(), agent_factory(selected)),
+        ("ppo".into(), agent(&ppo.selected, "ppo")?),
         (
             "pid".into(),
-            Box::new(|w: &SimConfig| {
-                Ok(Box::new(PidController::new(PidGains::paper(), w)) as Box<dyn Controller>)
-            }),
+            registry::controller_factory("pid", &plan.world, false)?,
         ),
         (
             "ground-truth".into(),
-            Box::new(|w: &SimConfig| {
-                Ok(Box::new(GroundTruthController::new(w)) as Box<dyn Controller>)
-            }),
+            registry::controller_factory("ground-truth", &plan.world, false)?,
         ),
     ];
     if ppo.best.is_some_and(|b| b.episode != ppo.episodes) {
-        let last = PpoController::load(&ppo.dir)?.with_name("ppo-final");
-        controllers.push(("ppo-final".into(), agent_factory(last)));
+        controllers.push(("ppo-final".into(), agent(&ppo.dir, "ppo-final")?));
     }
     let per = Protocol::All.episodes(&config);
-    let bar = progress_bar(per * controllers.len() as u64, "evaluation", "episodes");
+    let bar = Progress::new(per * controllers.len() as u64, "evaluation", "episodes");
     let (mut stability, mut robustness, mut names) = (Vec::new(), Vec::new(), Vec::new());
     for (name, factory) in &controllers {
-        bar.set_message(format!("evaluation: {name}"));
+        bar.set_message(name.clone());
         stability.push(run_stability(&config, factory.as_ref(), &|| bar.inc(1))?);
         robustness.push(run_robustness(&config, factory.as_ref(), &|| bar.inc(1))?);
         names.push(name.clone());
     }
-    bar.finish_and_clear();
+    bar.finish();
     let detail = format!(
         "{} ({} episodes per stability scenario, {} robustness runs, {} steps, {} threads)",
         names.join(", "),
@@ -618,11 +639,27 @@ fn stage_eval(plan: &Plan, ppo: &PpoOutcome) -> Result<(Runs, String)> {
     ))
 }
 
-/// Stage 5: a short in-process timing of `Env::step` (the random scenario, teacher
-/// included, one thread, a fixed cycle of discrete actions as in `cargo bench -p
-/// aerotrack-sim`).
-fn measure_speed(steps: u64, reps: usize) -> Result<Speed> {
-    let cfg = Scenario::builtin("random")?.apply(&SimConfig::default())?;
+/// A controller that cycles through a fixed list of discrete actions (the simulator
+/// timing's: it exercises every axis and zoom direction at no cost of its own).
+struct Cycle(Vec<Action>, usize);
+
+impl Controller for Cycle {
+    fn name(&self) -> &str {
+        "cycle"
+    }
+    fn reset(&mut self, _seed: u64) {}
+    fn act(&mut self, _: &Observation, _: &StepInfo) -> Action {
+        self.1 += 1;
+        self.0[(self.1 - 1) % self.0.len()]
+    }
+}
+
+/// Stage 5: a short in-process timing of the simulator: episodes of the world's random
+/// scenario (teacher included, one thread) through the episode driver, with a fixed cycle of
+/// discrete actions as in `cargo bench -p aerotrack-sim`; each repetition runs whole
+/// episodes until `steps` steps are done and reports ns per step.
+fn measure_speed(world: &World, steps: u64, reps: usize) -> Result<Speed> {
+    let cfg = world.config("random")?;
     let actions: Vec<Action> = (0..400)
         .map(|i| {
             let a = (i * 7 % 5) as i8 - 2;
@@ -630,21 +667,23 @@ fn measure_speed(steps: u64, reps: usize) -> Result<Speed> {
         })
         .collect();
     let mut env = Env::new(&cfg);
+    let mut cycle = Cycle(actions, 0);
+    let per_episode = cfg.get().episode_steps;
     let mut seed = 0;
-    env.reset(seed);
     let mut sink = 0.0;
     let mut times = Vec::with_capacity(reps);
     for _ in 0..reps.max(1) {
         let t0 = Instant::now();
-        for k in 0..steps {
-            let r = env.step(&actions[(k % 400) as usize]);
-            sink += r.reward;
-            if r.truncated {
-                seed += 1;
-                env.reset(seed);
+        let mut done = 0u64;
+        while done < steps.max(1) {
+            let n = per_episode.min(u32::try_from(steps - done).unwrap_or(u32::MAX));
+            for frame in env.episode(&mut cycle, seed, n) {
+                sink += frame.reward.unwrap_or(0.0);
             }
+            done += u64::from(n);
+            seed += 1;
         }
-        times.push(t0.elapsed().as_secs_f64() * 1e9 / steps.max(1) as f64);
+        times.push(t0.elapsed().as_secs_f64() * 1e9 / done as f64);
     }
     std::hint::black_box(sink);
     times.sort_by(f64::total_cmp);
@@ -652,6 +691,27 @@ fn measure_speed(steps: u64, reps: usize) -> Result<Speed> {
         steps,
         ns_per_step: times,
     })
+}
+
+/// The selected agent of the default `cargo xtask reproduce` run (root seed 0) in `world`
+/// for the workspace at `root`, when that run has finished: `None` otherwise.
+pub fn reproduction_agent(root: &Path, world: &World) -> Option<PathBuf> {
+    let plan = Plan::new(&ReproduceArgs::default(), root).ok()?;
+    let plan = Plan {
+        world: world.clone(),
+        ..plan
+    };
+    let s = &plan.sizes;
+    let reward = RewardModel::srm(&srm_config(&plan).ok()?.out).ok()?;
+    let spec = RunSpec {
+        config: s.train.clone(),
+        world: plan.world.clone(),
+        validation_episodes: s.validation_episodes,
+    };
+    let dir = checkpoint_dir(&plan, "ppo", &spec.hash(&reward).ok()?);
+    let state = aerotrack_ppo::checkpoint::load_state(&dir).ok()?;
+    let best = dir.join(run::BEST_DIR);
+    (state.train.episodes_done >= spec.config.episodes && best.is_dir()).then_some(best)
 }
 
 /// Runs the plan. `Ok(false)`: `--check` found differences.
@@ -685,9 +745,9 @@ pub fn reproduce(plan: &Plan) -> Result<bool> {
         Ok((a, detail))
     })?;
     let speed = stages.run("simulator speed", || {
-        let s = measure_speed(plan.sizes.speed_steps, plan.sizes.speed_reps)?;
+        let s = measure_speed(&plan.world, plan.sizes.speed_steps, plan.sizes.speed_reps)?;
         let detail = format!(
-            "median {:.0} ns a step ({} × {} steps, in-process; `cargo bench -p aerotrack-sim` for criterion)",
+            "median {:.0} ns a step ({} × {} steps of whole episodes, in-process; `cargo bench -p aerotrack-sim` for criterion)",
             s.median(),
             s.ns_per_step.len(),
             s.steps
@@ -730,7 +790,11 @@ pub fn reproduce(plan: &Plan) -> Result<bool> {
 mod tests {
     use super::*;
 
-    fn args(extra: &[&str]) -> ReproduceArgs {
+    fn root() -> PathBuf {
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
+    }
+
+    fn plan(extra: &[&str]) -> Result<Plan> {
         use clap::Parser;
         #[derive(Parser)]
         struct A {
@@ -739,42 +803,63 @@ mod tests {
         }
         let mut v = vec!["reproduce"];
         v.extend_from_slice(extra);
-        A::try_parse_from(v).expect("parses").r
+        Plan::new(&A::try_parse_from(v).expect("parses").r, &root())
     }
 
     #[test]
     fn quick_never_writes_the_committed_results() {
-        let p = Plan::new(&args(&["--quick"])).unwrap();
+        let p = plan(&["--quick"]).unwrap();
         assert_eq!(p.kind, Kind::Quick);
         assert!(p.out.starts_with(p.root.join("target")));
         assert!(!p.readme);
         let committed = p.root.join("docs/results");
-        let e = Plan::new(&args(&["--quick", "--out", committed.to_str().unwrap()])).unwrap_err();
-        assert!(e.contains("--out"), "{e}");
-        let full = Plan::new(&args(&[])).unwrap();
+        let e = plan(&["--quick", "--out", committed.to_str().unwrap()]).unwrap_err();
+        assert!(e.is_usage() && e.to_string().starts_with("--out"), "{e}");
+        let full = plan(&[]).unwrap();
         assert_eq!(full.out, committed);
         assert!(full.readme);
         assert_eq!(full.sizes.train, TrainConfig::default());
+        assert!(full.world.is_paper());
+    }
+
+    #[test]
+    fn another_world_is_a_trial_and_a_bad_world_file_names_the_option() {
+        let world = root().join("target/aerotrack-repro-test-world.toml");
+        std::fs::create_dir_all(world.parent().unwrap()).unwrap();
+        std::fs::write(&world, "[camera]\nk = 10.0\n").unwrap();
+        let p = plan(&["--world", world.to_str().unwrap()]).unwrap();
+        assert_eq!(p.kind, Kind::Trial);
+        assert!(!p.readme && !p.world.is_paper());
+        assert_eq!(p.sizes.eval.world, p.world);
+        std::fs::write(&world, "[camera]\nk = -1.0\n").unwrap();
+        let e = plan(&["--world", world.to_str().unwrap()]).unwrap_err();
+        let text = e.to_string();
+        assert!(e.is_usage() && text.starts_with("--world: "), "{e}");
+        assert!(
+            text.contains("k must be in (0, 1000], got -1 in `camera`"),
+            "{e}"
+        );
+        let _ = std::fs::remove_file(&world);
     }
 
     #[test]
     fn check_regenerates_under_the_checkpoints_dir() {
-        let p = Plan::new(&args(&["--check"])).unwrap();
-        assert_eq!(p.write_dir, p.root.join("target/aerotrack/check"));
+        let p = plan(&["--check"]).unwrap();
+        assert_eq!(p.write_dir, p.checkpoints.join("check"));
         assert_eq!(p.out, p.root.join("docs/results"));
     }
 
     #[test]
     fn bad_values_name_the_option() {
-        let e = Plan::new(&args(&["--threads", "0"])).unwrap_err();
+        let e = plan(&["--threads", "0"]).unwrap_err().to_string();
         assert!(e.starts_with("--threads"), "{e}");
-        let e = Plan::new(&args(&["--episodes", "0"])).unwrap_err();
+        let e = plan(&["--episodes", "0"]).unwrap_err().to_string();
         assert!(e.starts_with("--episodes"), "{e}");
     }
 
     #[test]
-    fn speed_is_measured() {
-        let s = measure_speed(1000, 3).unwrap();
+    fn speed_is_measured_over_whole_episodes() {
+        let s = measure_speed(&World::paper(), 1000, 3).unwrap();
         assert_eq!(s.ns_per_step.len(), 3);
         assert!(s.median() > 0.0);
     }

@@ -5,15 +5,13 @@
 use std::fmt::Write as _;
 use std::path::Path;
 
+use crate::error::{ReproError, Result, io, write_atomic};
 use aerotrack_eval::csv::{episodes_csv, image_quality_csv, robustness_runs_csv};
 use aerotrack_eval::plot::{cle_boxes, ground_track, image_quality_curves, ro_violins};
 use aerotrack_eval::table::{
     image_quality_markdown, ranks_markdown, robustness_markdown, stability_markdown,
 };
-use aerotrack_eval::{
-    CleUnit, EpisodeRecord, IMAGE_QUALITY_TARGET, prepare_output_dir, write_atomic,
-};
-use anyhow::{Context, Result};
+use aerotrack_eval::{CleUnit, EpisodeRecord, IMAGE_QUALITY_TARGET, prepare_output_dir};
 
 use crate::claims::{
     ALPHA, COUNT_TOL_PCT, Claim, FIG4_RATIO, LARGE_DELTA, Level, P_REL_PARTLY, P_REL_TOL, P_STEPS,
@@ -340,7 +338,7 @@ fn seeds(o: &Outcome) -> String {
     format!(
         "| what | seed |\n|---|---|\n\
          | root (`--seed`) | {} |\n\
-         | SRM data, initialisation and shuffles (`PipelineConfig::new(.., seed)`) | {} |\n\
+         | SRM data, initialisation and shuffles (`PipelineConfig::paper(seed, ..)`) | {} |\n\
          | PPO weights, scenarios, episodes, actions, minibatches (`TrainConfig::seed`) | {} |\n\
          | checkpoint selection: validation episodes (`quick_eval::VALIDATION_ROOT`) | {:#x} |\n\
          | evaluation episodes (`EvalConfig::root_seed`, `Scenario::episode_seed`) | {} |\n",
@@ -372,7 +370,7 @@ fn training(o: &Outcome) -> String {
          most {} steps, {} environments, h = {}, lr {} / {} (annealed: {}), {} updates a \
          point, minibatch {} in chunks of {}, entropy bonus {}; the SRM as the reward's p_t. \
          {} minibatch updates. Last 100 training episodes: mean return {:.2}, mean p̄ {:.3}. \
-         Run {} (`aerotrack_ppo::run::run_hash`).",
+         Run {} (`aerotrack_ppo::run::RunSpec::hash`).",
         t.episodes,
         c.max_steps,
         c.envs,
@@ -419,20 +417,27 @@ fn reproduction_page(o: &Outcome) -> String {
          baseline (`PidGains::paper()`: the printed magnitudes, zoom held at 50×), \
          `ground-truth` an upper bound that aims at the true centroid and zooms to 400×. \
          Protocols (`aerotrack-eval`, `docs/EVAL.md`): {} episodes per stability scenario, \
-         {} robustness runs, {} steps each; every controller sees the same episodes.\n\n",
+         {} robustness runs, {} steps each; every controller sees the same episodes. \
+         World: {} (hash {}).\n\n",
         p.kind.describe(),
         p.seed,
         o.ppo.episodes,
         cfg.stability_episodes,
         cfg.robustness_runs,
-        cfg.steps
+        cfg.steps,
+        if p.world.is_paper() {
+            "the paper's, `configs/world.toml`"
+        } else {
+            "another than the paper's (`--world`)"
+        },
+        p.world.hash()
     );
     match p.kind {
         Kind::Quick => {
             s += "**These are `--quick` results: small sizes for CI, not a reproduction.**\n\n"
         }
         Kind::Trial => {
-            s += "**A trial: the agent's training length is not the default, so these are not the reproduction's results.**\n\n"
+            s += "**A trial: the agent's training length or the world is not the default, so these are not the reproduction's results.**\n\n"
         }
         Kind::Full => {}
     }
@@ -539,7 +544,7 @@ fn reproduction_page(o: &Outcome) -> String {
 }
 
 fn copy(from: &Path, to: &Path) -> Result<()> {
-    let bytes = std::fs::read(from).with_context(|| format!("cannot read {}", from.display()))?;
+    let bytes = std::fs::read(from).map_err(|e| io(from, e))?;
     write_atomic(to, &bytes)?;
     Ok(())
 }
@@ -568,7 +573,7 @@ pub fn write_results(o: &Outcome) -> Result<Vec<String>> {
     ground_track(
         &file("ground_track.svg"),
         &track,
-        &o.runs.config.base.camera,
+        &o.runs.config.world.base().camera,
         TRACK_EVERY,
     )?;
     image_quality_curves(&file("image_quality.svg"), &a.iq[..3])?;
@@ -662,7 +667,7 @@ pub fn write_run_page(o: &Outcome, stages: &[StageTime], total: f64) -> Result<(
         std::fs::read_to_string("/proc/sys/kernel/osrelease")
             .map(|v| v.trim().to_string())
             .unwrap_or_default(),
-        env!("XTASK_RUSTC_VERSION"),
+        crate::RUSTC_VERSION,
         p.threads,
         o.ppo.config.threads,
         commit.unwrap_or_else(|| "unknown".into()),
@@ -772,14 +777,13 @@ pub fn readme_block(o: &Outcome) -> String {
 
 /// Replaces the README's results block with `block`.
 pub fn update_readme(path: &Path, block: &str) -> Result<()> {
-    let text =
-        std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
+    let text = std::fs::read_to_string(path).map_err(|e| io(path, e))?;
     let Some(old) = crate::check::readme_block_of(&text) else {
-        anyhow::bail!(
+        return Err(ReproError::Inconsistent(format!(
             "{} has no results block: add the lines {README_BEGIN} and {README_END} where it \
              should go",
             path.display()
-        );
+        )));
     };
     let new = text.replacen(old, block, 1);
     if new != text {
@@ -794,7 +798,7 @@ mod tests {
 
     #[test]
     fn versions_come_from_the_lock_file() {
-        let v = versions(&crate::pipeline::workspace_root());
+        let v = versions(&std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../.."));
         assert!(v.iter().any(|(n, _)| n == "candle-core"), "{v:?}");
     }
 

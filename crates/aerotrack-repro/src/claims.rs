@@ -1,6 +1,7 @@
 //! The statistics of a run and the verdict on each of the paper's claims, computed from
 //! the numbers by the rules below (the page prints the rules beside the verdicts).
 
+use crate::error::{ReproError, Result};
 use aerotrack_eval::{
     ClassSummary, CleUnit, Comparison, EpisodeRecord, IMAGE_QUALITY_TAIL, IMAGE_QUALITY_TARGET,
     ImageQuality, PAPER_TABLE1, PAPER_TABLE2, PAPER_TABLE3, PaperTable3, RankTable, Robustness,
@@ -8,7 +9,6 @@ use aerotrack_eval::{
     summarize_all,
 };
 use aerotrack_sim::{DISTURBANCE_SCENARIOS, MOTION_SCENARIOS};
-use anyhow::{Result, bail};
 
 use crate::pipeline::Runs;
 
@@ -379,10 +379,10 @@ impl Analysis {
     /// and ground-truth).
     pub fn new(runs: &Runs) -> Result<Self> {
         if runs.names.len() < 3 || runs.names[..3] != ["ppo", "pid", "ground-truth"] {
-            bail!(
+            return Err(ReproError::Inconsistent(format!(
                 "expected the controllers ppo, pid, ground-truth first, got {:?}",
                 runs.names
-            );
+            )));
         }
         let st = &runs.stability;
         let summaries = st

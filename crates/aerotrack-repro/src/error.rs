@@ -1,0 +1,84 @@
+//! The one error type of `aerotrack-repro`.
+
+/// What can stop a reproduction or a tool built on this crate.
+#[derive(Debug, thiserror::Error)]
+pub enum ReproError {
+    /// A bad option or setting: the message names it and what it expects (exit code 2).
+    #[error("{0}")]
+    Usage(String),
+    /// A file could not be read, written or removed.
+    #[error("{path}: {source}")]
+    Io {
+        /// The file or directory.
+        path: String,
+        /// The cause.
+        #[source]
+        source: std::io::Error,
+    },
+    /// A result that cannot be computed from the records (a bug or an inconsistent run).
+    #[error("{0}")]
+    Inconsistent(String),
+    /// A stage failed; the stage's name, then the cause.
+    #[error("stage '{stage}': {source}")]
+    Stage {
+        /// The stage.
+        stage: String,
+        /// What went wrong.
+        #[source]
+        source: Box<ReproError>,
+    },
+    /// From the simulator (a world file, a scenario).
+    #[error(transparent)]
+    Sim(#[from] aerotrack_sim::SimError),
+    /// From the state recognition model.
+    #[error("SRM: {0}")]
+    Srm(#[from] aerotrack_recognition::SrmError),
+    /// From the agent's training or checkpoints.
+    #[error("PPO: {0}")]
+    Ppo(#[from] aerotrack_ppo::PpoError),
+    /// From the evaluation.
+    #[error("evaluation: {0}")]
+    Eval(#[from] aerotrack_eval::EvalError),
+}
+
+impl ReproError {
+    /// Whether it is a usage or configuration error (exit code 2) rather than a failure of
+    /// the work (exit code 1).
+    pub fn is_usage(&self) -> bool {
+        use aerotrack_ppo::PpoError as P;
+        use aerotrack_recognition::SrmError as S;
+        use aerotrack_sim::SimError as W;
+        match self {
+            ReproError::Usage(_) => true,
+            ReproError::Sim(e) => matches!(
+                e,
+                W::Invalid { .. } | W::UnknownScenario { .. } | W::Parse { .. } | W::Model(_)
+            ),
+            ReproError::Srm(e) => matches!(e, S::Invalid { .. }),
+            ReproError::Ppo(e) => matches!(e, P::Invalid { .. } | P::Parse { .. }),
+            ReproError::Eval(e) => matches!(
+                e,
+                aerotrack_eval::EvalError::InvalidParameter { .. }
+                    | aerotrack_eval::EvalError::OutputDir { .. }
+            ),
+            ReproError::Stage { source, .. } => source.is_usage(),
+            _ => false,
+        }
+    }
+}
+
+/// The crate's result type.
+pub type Result<T> = std::result::Result<T, ReproError>;
+
+/// An I/O error naming `path`.
+pub(crate) fn io(path: &std::path::Path, source: std::io::Error) -> ReproError {
+    ReproError::Io {
+        path: path.display().to_string(),
+        source,
+    }
+}
+
+/// [`aerotrack_sim::files::write_atomic`], its error naming `path`.
+pub(crate) fn write_atomic(path: &std::path::Path, bytes: &[u8]) -> Result<()> {
+    aerotrack_sim::files::write_atomic(path, bytes).map_err(|e| io(path, e))
+}

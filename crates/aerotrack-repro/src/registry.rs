@@ -1,0 +1,151 @@
+//! What the tools know by name, each spelled one way everywhere: the world (`--world FILE`,
+//! `--sensor default|ideal`), the controllers (`--controller pid|pid-literal|ground-truth|
+//! hold|ppo:DIR`) and the reward's recogniser (`--recognizer teacher|srm:DIR`). A trained
+//! agent or SRM records the world it was trained in; using it in another world is refused
+//! unless the caller allows it (`--allow-other-world`).
+
+use std::path::Path;
+
+use aerotrack_eval::ControllerFactory;
+use aerotrack_pid::{PidController, PidGains};
+use aerotrack_ppo::{PpoController, RewardModel};
+use aerotrack_sim::{
+    Controller, GroundTruthController, HoldController, SensorMode, SimConfig, World,
+};
+
+use crate::error::{ReproError, Result};
+
+/// The controllers every tool knows by name.
+pub const CONTROLLERS: &str = "pid, pid-literal, ground-truth, hold, ppo:DIR";
+
+/// The recognisers every tool knows by name.
+pub const RECOGNIZERS: &str = "teacher, srm:DIR";
+
+/// The sensors every tool knows by name.
+pub const SENSORS: &str = "default, ideal";
+
+/// The world of a run: `path`'s world file (the paper's world when `None`) with the sensor
+/// `sensor` (`default`, the detector, or `ideal`, the ground truth).
+///
+/// # Errors
+/// [`ReproError::Sim`] naming the file and field, or [`ReproError::Usage`] for an unknown
+/// sensor.
+pub fn world(path: Option<&Path>, sensor: &str) -> Result<World> {
+    let world = match path {
+        None => World::paper(),
+        Some(p) => World::load(p)?,
+    };
+    let mode = match sensor {
+        "default" => return Ok(world),
+        "ideal" => SensorMode::Ideal,
+        other => {
+            return Err(ReproError::Usage(format!(
+                "unknown sensor '{other}'; expected one of {SENSORS}"
+            )));
+        }
+    };
+    Ok(world.with_base(|b| b.sensor.mode = mode)?)
+}
+
+/// Checks that something trained in the world of hash `trained_in` is used in `world`.
+///
+/// # Errors
+/// [`ReproError::Usage`] naming both worlds, unless `allow_other`.
+pub fn check_world(what: &str, trained_in: &str, world: &World, allow_other: bool) -> Result<()> {
+    if allow_other || trained_in == world.hash() {
+        return Ok(());
+    }
+    Err(ReproError::Usage(format!(
+        "{what} was trained in world {trained_in}, this run's world is {}; pass \
+         --allow-other-world to use it anyway",
+        world.hash()
+    )))
+}
+
+/// A trained agent: the checkpoint in `dir`, checked against `world`.
+///
+/// # Errors
+/// A checkpoint that does not load, or one of another world (unless `allow_other`).
+pub fn load_agent(dir: &Path, world: &World, allow_other: bool) -> Result<PpoController> {
+    let state = aerotrack_ppo::checkpoint::load_state(dir)?;
+    check_world(
+        &format!("the agent in {}", dir.display()),
+        &state.world_hash,
+        world,
+        allow_other,
+    )?;
+    Ok(PpoController::load(dir)?)
+}
+
+/// A controller factory by name for episodes of `world`: a `ppo:DIR` checkpoint is loaded
+/// (and checked) once and cloned per call; the others are built per call.
+///
+/// # Errors
+/// [`ReproError::Usage`] for an unknown name; a `ppo:DIR` that does not load or was trained
+/// in another world (unless `allow_other_world`).
+pub fn controller_factory(
+    name: &str,
+    world: &World,
+    allow_other_world: bool,
+) -> Result<Box<ControllerFactory<'static>>> {
+    if let Some(dir) = name.strip_prefix("ppo:") {
+        let agent = load_agent(Path::new(dir), world, allow_other_world)?;
+        return Ok(Box::new(move |_: &SimConfig| {
+            Ok(Box::new(agent.clone()) as Box<dyn Controller>)
+        }));
+    }
+    let build: fn(&SimConfig) -> Box<dyn Controller> = match name {
+        "pid" => |c| Box::new(PidController::new(PidGains::paper(), c)),
+        "pid-literal" => |c| Box::new(PidController::new(PidGains::literal(), c)),
+        "hold" => |_| Box::new(HoldController),
+        "ground-truth" => |c| Box::new(GroundTruthController::new(c)),
+        other => {
+            return Err(ReproError::Usage(format!(
+                "unknown controller '{other}'; expected one of {CONTROLLERS}"
+            )));
+        }
+    };
+    Ok(Box::new(move |c: &SimConfig| Ok(build(c))))
+}
+
+/// The reward's recogniser by name: `teacher` (the simulator's own p̄) or `srm:DIR`, a state
+/// recognition model checkpoint, checked against `world`.
+///
+/// # Errors
+/// [`ReproError::Usage`] for an unknown name; an SRM that does not load or was trained in
+/// another world (unless `allow_other_world`).
+pub fn recognizer(name: &str, world: &World, allow_other_world: bool) -> Result<RewardModel> {
+    if name == "teacher" {
+        return Ok(RewardModel::teacher());
+    }
+    let Some(dir) = name.strip_prefix("srm:") else {
+        return Err(ReproError::Usage(format!(
+            "unknown recognizer '{name}'; expected one of {RECOGNIZERS}"
+        )));
+    };
+    let model = RewardModel::srm(Path::new(dir))?;
+    check_world(
+        &format!("the SRM in {dir}"),
+        model.world_hash().unwrap_or("unknown"),
+        world,
+        allow_other_world,
+    )?;
+    Ok(model)
+}
+
+/// The reward model of the paper's SRM (§3.2: 24,000 samples, 30 epochs, `seed`) for
+/// `world`, in `dir`: reused when `dir` holds it, trained there first otherwise
+/// ([`aerotrack_recognition::pipeline::ensure`]).
+///
+/// # Errors
+/// As [`aerotrack_recognition::pipeline::ensure`] and [`RewardModel::srm`].
+pub fn ensure_srm(
+    dir: &Path,
+    seed: u64,
+    world: &World,
+    reuse: aerotrack_sim::files::Reuse,
+) -> Result<RewardModel> {
+    let config = aerotrack_recognition::PipelineConfig::paper(seed, world, dir);
+    aerotrack_recognition::pipeline::ensure(&config, crate::CODE_HASH, reuse, |_| {})?;
+    Ok(RewardModel::srm(dir)?)
+}
