@@ -1,24 +1,32 @@
 #!/usr/bin/env bash
-# Runs, in one sitting, aerotrack's network benchmarks and their PyTorch peers, then writes
-# the ratio table of docs/PERFORMANCE.md to target/perf/table.md.
-#   bash bench/run_all.sh          (needs: python3 -m pip install torch numpy)
+# Runs, in one sitting, aerotrack's benchmarks and their Python peers, then writes the
+# ratio table of docs/PERFORMANCE.md to target/perf/table.md. Everything it runs is in
+# this repository: the criterion benches and the scripts beside this file.
+#   python3 -m venv target/venv && target/venv/bin/pip install torch numpy gymnasium
+#   bash bench/run_all.sh            (PYTHON=... picks another interpreter)
 # Keep the machine otherwise idle: the Python side waits for that itself, criterion does not.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 out=target/perf
 mkdir -p "$out"
-shared=../shared/bench
+py=${PYTHON:-}
+if [ -z "$py" ]; then
+  if [ -x target/venv/bin/python ]; then py=target/venv/bin/python; else py=python3; fi
+fi
 {
   date -u +"%Y-%m-%dT%H:%M:%SZ"
   lscpu | grep -E "Model name|^CPU\(s\)|L2 cache|Flags" | cut -c1-160 | sed 's/Flags:.*\(avx512f\).*/Flags: ... avx512f .../'
   rustc --version
-  python3 -c "import torch; print('torch', torch.__version__)"
+  "$py" -c "import sys, torch, numpy; print('python', sys.version.split()[0], 'torch', torch.__version__, 'numpy', numpy.__version__)"
+  "$py" -c "import gymnasium; print('gymnasium', gymnasium.__version__)" || echo "gymnasium: not installed"
 } > "$out/machine.txt"
 cargo bench -p aerotrack-ppo --bench ppo 2>&1 | tee "$out/bench_ppo.txt" | grep -E "^ppo/|time:" || true
 cargo bench -p aerotrack-ppo --bench peers 2>&1 | tee "$out/bench_peers.txt" | grep -E "^peers/|time:" || true
 cargo bench -p aerotrack-recognition --bench srm 2>&1 | tee "$out/bench_srm.txt" | grep -E "time:|^srm" || true
-python3 "$shared/bench_torch.py" --threads 1 --json "$out/torch_1.json" | tee "$out/torch_1.txt"
-python3 bench/torch_aerotrack.py --threads 1 --json "$out/torch_ours_1.json" | tee "$out/torch_ours_1.txt"
-python3 bench/torch_aerotrack.py --threads 2 --json "$out/torch_ours_2.json" | tee "$out/torch_ours_2.txt"
-python3 bench/table.py "$out" > "$out/table.md"
+cargo bench -p aerotrack-sim --bench sim 2>&1 | tee "$out/bench_sim.txt" | grep -E "^env/|^vec_env/|time:" || true
+"$py" bench/peer_torch.py --threads 1 --json "$out/torch_1.json" | tee "$out/torch_1.txt"
+"$py" bench/torch_aerotrack.py --threads 1 --json "$out/torch_ours_1.json" | tee "$out/torch_ours_1.txt"
+"$py" bench/torch_aerotrack.py --threads 2 --json "$out/torch_ours_2.json" | tee "$out/torch_ours_2.txt"
+"$py" bench/peer_env.py --steps 50000 --json "$out/env_peer.json" | tee "$out/env_peer.txt"
+"$py" bench/table.py "$out" > "$out/table.md"
 cat "$out/table.md"

@@ -3,8 +3,9 @@
 
 Usage: python3 bench/table.py target/perf > target/perf/table.md
 Reads criterion's medians (target/criterion/<group>/<case>/new/estimates.json) and the
-PyTorch scripts' JSON (median per call). Ratio = PyTorch time / aerotrack time (> 1: ours
-is faster).
+JSON of the peer scripts beside this file (median per call): bench/peer_torch.py
+(torch_1.json), bench/torch_aerotrack.py (torch_ours_*.json) and bench/peer_env.py
+(env_peer.json). Ratio = peer time / aerotrack time (> 1: ours is faster).
 """
 import json
 import os
@@ -18,17 +19,24 @@ if not os.path.isdir(crit):
 
 
 def ours(group, case):
-    path = os.path.join(crit, group, case, "new", "estimates.json")
-    with open(path) as fh:
-        return json.load(fh)["median"]["point_estimate"] / 1e3  # ns -> µs
+    # criterion writes a function id "a/b" as the folder a_b
+    for name in (case, case.replace("/", "_")):
+        path = os.path.join(crit, group, name, "new", "estimates.json")
+        if os.path.exists(path):
+            with open(path) as fh:
+                return json.load(fh)["median"]["point_estimate"] / 1e3  # ns -> µs
+    raise OSError(f"no criterion estimate for {group}/{case}")
 
 
 def torch(file, name):
     with open(os.path.join(out, file)) as fh:
         rows = json.load(fh)["results"]
     norm = lambda s: re.sub(r"\s+", " ", s).strip()
+    want = norm(name)
     for r in rows:
-        if norm(r["name"]).startswith(norm(name)):
+        # the whole name, or the name followed by a description in brackets
+        have = norm(r["name"])
+        if have == want or have.startswith(want + " "):
             return r["median_us"]
     raise KeyError(name)
 
@@ -41,42 +49,44 @@ def fmt(us):
     return f"{us:.2f} µs"
 
 
-T1, TO1, TO2 = "torch_1.json", "torch_ours_1.json", "torch_ours_2.json"
+T1, TO1, TO2, ENV = "torch_1.json", "torch_ours_1.json", "torch_ours_2.json", "env_peer.json"
 rows = [
     # (work, pytorch (file, name) or None, ours (group, case), per, target µs or None)
     ("act, batch 1: actor + critic + GRU (our network)", (TO1, "ours act_b1"),
      ("ppo", "act_frozen_batch1"), 1, 10.0),
     ("act, batch 1: actor alone (the deployed controller)", (TO1, "ours act_actor_only_b1"),
      ("ppo", "act_frozen_actor_only_batch1"), 1, None),
-    ("act, batch 1: bench_torch's MLP agent (torch) vs our network (ours)",
-     (T1, "e+ PPO act (fwd+sample+logp) no_grad B=1"), ("ppo", "act_frozen_batch1"), 1, 10.0),
+    ("act, batch 1: peer_torch's MLP agent (torch) vs our network (ours)",
+     (T1, "e_ppo_act_b1"), ("ppo", "act_frozen_batch1"), 1, 10.0),
     ("forward, batch 64: actor + critic + GRU (our network)", (TO1, "ours forward_b64"),
      ("ppo", "forward_frozen_batch64"), 1, None),
-    ("act, batch 64: bench_torch's MLP agent (forward, sample, log-prob)",
-     (T1, "e+ PPO act (fwd+sample+logp) no_grad B=64"), ("peers", "e_ppo_act_b64"), 1, 60.0),
-    ("act, batch 1: bench_torch's MLP agent, the same work in our ops",
-     (T1, "e+ PPO act (fwd+sample+logp) no_grad B=1"), ("peers", "e_ppo_act_b1"), 1, None),
-    ("forward, batch 64: 5-128-128-20 tanh MLP", (T1, "b policy MLP fwd no_grad B=64"),
+    ("act, batch 64: peer_torch's MLP agent (forward, sample, log-prob)",
+     (T1, "e_ppo_act_b64"), ("peers", "e_ppo_act_b64"), 1, 60.0),
+    ("act, batch 1: peer_torch's MLP agent, the same work in our ops",
+     (T1, "e_ppo_act_b1"), ("peers", "e_ppo_act_b1"), 1, None),
+    ("forward, batch 64: 5-128-128-20 tanh MLP", (T1, "b_policy_mlp_fwd_b64"),
      ("peers", "b_policy_mlp_fwd_b64"), 1, 60.0),
-    ("forward, batch 1: 5-128-128-20 tanh MLP", (T1, "b policy MLP fwd no_grad B=1"),
+    ("forward, batch 1: 5-128-128-20 tanh MLP", (T1, "b_policy_mlp_fwd_b1"),
      ("peers", "b_policy_mlp_fwd_b1"), 1, None),
-    ("forward, batch 256: 5-128-128-20 tanh MLP", (T1, "b policy MLP fwd no_grad B=256"),
+    ("forward, batch 16: 5-128-128-20 tanh MLP", (T1, "b_policy_mlp_fwd_b16"),
+     ("peers", "b_policy_mlp_fwd_b16"), 1, None),
+    ("forward, batch 256: 5-128-128-20 tanh MLP", (T1, "b_policy_mlp_fwd_b256"),
      ("peers", "b_policy_mlp_fwd_b256"), 1, None),
     ("PPO minibatch update, batch 256, MLP body (loss + backward + Adam)",
-     (T1, "e PPO MultiDiscrete 4x5 B=256 loss fwd+bwd+Adam"),
+     (T1, "e_ppo_multidiscrete_b256_step"),
      ("peers", "e_ppo_multidiscrete_b256_step"), 1, 900.0),
-    ("… the same with gradient-norm clipping 0.5", (T1, "e+ PPO ... + clip_grad_norm_(0.5)"),
+    ("… the same with gradient-norm clipping 0.5", (T1, "e_ppo_multidiscrete_b256_step_clip05"),
      ("peers", "e_ppo_multidiscrete_b256_step_clip05"), 1, None),
     ("MLP train step, batch 256 (MSE + backward + Adam)",
-     (T1, "a policy MLP 5-128-128-20 train (fwd+MSE+bwd+Adam) B=256"),
-     ("peers", "a_policy_mlp_train_b256"), 1, None),
+     (T1, "a_policy_mlp_train_b256"), ("peers", "a_policy_mlp_train_b256"), 1, None),
     ("recurrent update: GRU(5→128), 16 steps × 64, head, MSE, backward, Adam",
-     (T1, "c GRU(5,128) T=16 B=64 fwd+Linear(128,20)+MSE+bwd+Adam"),
-     ("peers", "c_gru5_t16_b64_train"), 1, 4000.0),
-    ("… GRU(128→128), the same", (T1, "d GRU(128,128) T=16 B=64 fwd+Linear(128,20)+MSE+bwd+Adam"),
+     (T1, "c_gru5_t16_b64_train"), ("peers", "c_gru5_t16_b64_train"), 1, 4000.0),
+    ("… GRU(128→128), the same", (T1, "d_gru128_t16_b64_train"),
      ("peers", "d_gru128_t16_b64_train"), 1, None),
-    ("GRU(5→128) forward, 16 steps × 64, no gradient", (T1, "c GRU(5,128) T=16 B=64 fwd no_grad"),
+    ("GRU(5→128) forward, 16 steps × 64, no gradient", (T1, "c_gru5_t16_b64_fwd"),
      ("peers", "c_gru5_t16_b64_fwd"), 1, None),
+    ("GRU(128→128) forward, 16 steps × 64, no gradient", (T1, "d_gru128_t16_b64_fwd"),
+     ("peers", "d_gru128_t16_b64_fwd"), 1, None),
     ("our PPO update: 16 × 16 sequences, both networks, 1 thread", (TO1, "ours update_256"),
      ("ppo", "update_recurrent_256_seq16"), 1, None),
     ("our PPO update, 2 threads (torch: 2 intra-op threads; ours: critic beside actor)",
@@ -89,23 +99,40 @@ rows = [
     ("SRM frozen inference, per sample, batch 256", None, ("srm-frozen", "batch-256"), 256, 1.0),
 ]
 
-print("| work | PyTorch, 1 thread | aerotrack | PyTorch ÷ aerotrack | target | met |")
-print("|---|---:|---:|---:|---:|:-:|")
-for work, peer, mine, per, target in rows:
-    try:
-        o = ours(*mine) / per
-    except (OSError, KeyError):
-        print(f"| {work} | | (no figure) | | | |")
-        continue
-    if peer is not None:
+ENV_ROWS = [
+    # (work, peer (file, name), ours (group, case), target µs or None)
+    ("simulator step: plain Python (PurePTZ) vs Env::step, random scenario",
+     (ENV, "plain Python PurePTZ.step"), ("env", "step/random"), 0.2),
+    ("simulator step: numpy (NumpyPTZ) vs Env::step, random scenario",
+     (ENV, "numpy NumpyPTZ.step"), ("env", "step/random"), None),
+    ("simulator step: gym.make (pure core) vs Env::step, random scenario",
+     (ENV, "gymnasium gym.make('AeroTrackPTZ-v0').step"), ("env", "step/random"), None),
+]
+
+
+def table(header, rows):
+    print(f"| work | {header} | aerotrack | {header.split(',')[0]} ÷ aerotrack | target | met |")
+    print("|---|---:|---:|---:|---:|:-:|")
+    for work, peer, mine, per, target in rows:
         try:
-            t = torch(*peer)
-            ratio = f"{t / o:.2f}×"
-            ts = fmt(t)
+            o = ours(*mine) / per
         except (OSError, KeyError):
-            ts, ratio = "(no figure)", ""
-    else:
-        ts, ratio = "—", ""
-    tg = f"≤ {fmt(target)}" if target else ""
-    met = ("yes" if o <= target else "no") if target else ""
-    print(f"| {work} | {ts} | {fmt(o)} | {ratio} | {tg} | {met} |")
+            print(f"| {work} | | (no figure) | | | |")
+            continue
+        if peer is not None:
+            try:
+                t = torch(*peer)
+                ratio = f"{t / o:.2f}×"
+                ts = fmt(t)
+            except (OSError, KeyError):
+                ts, ratio = "(no figure)", ""
+        else:
+            ts, ratio = "—", ""
+        tg = f"≤ {fmt(target)}" if target else ""
+        met = ("yes" if o <= target else "no") if target else ""
+        print(f"| {work} | {ts} | {fmt(o)} | {ratio} | {tg} | {met} |")
+
+
+table("PyTorch, 1 thread", rows)
+print()
+table("Python peer", [(w, p, m, 1, t) for w, p, m, t in ENV_ROWS])

@@ -12,63 +12,38 @@ weights and separate Adam optimisers), timed on the same work as our benches:
                   loss for the critic, backward, gradient-norm clip 0.5, two Adam steps
 
 Usage: python3 bench/torch_aerotrack.py --threads 1 [--json out.json] [--target-s 1.5]
-Timing and the idle-machine wait come from ../shared/bench (bench_torch.py's method:
-median of per-call perf_counter_ns after a warm-up).
+Timing and the idle-machine wait come from bench/timing.py (median of per-call
+perf_counter_ns after a warm-up), as in bench/peer_torch.py.
 """
 import argparse
 import json
 import os
-import platform
 import sys
-import time
 
-import numpy as np
 import torch
 import torch.nn as nn
 import torch.nn.functional as F
 
-HERE = os.path.dirname(os.path.abspath(__file__))
-sys.path.insert(0, os.path.join(HERE, "..", "..", "shared", "bench"))
-from idle import measured  # noqa: E402
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from timing import add_wait_option, apply_wait_option, machine_info, time_calls  # noqa: E402
 
 p = argparse.ArgumentParser()
 p.add_argument("--threads", type=int, required=True)
 p.add_argument("--target-s", type=float, default=1.5)
 p.add_argument("--json", type=str, default=None)
+add_wait_option(p)
 args = p.parse_args()
+apply_wait_option(args)
 torch.set_num_threads(args.threads)
 torch.manual_seed(0)
 RESULTS = []
 
 
-def bench(name, fn, warmup_s=0.5, min_reps=50, max_reps=200_000):
-    def run_once():
-        t0 = time.perf_counter()
-        n = 0
-        while n < 20 or time.perf_counter() - t0 < warmup_s:
-            fn()
-            n += 1
-        est = (time.perf_counter() - t0) / n
-        reps = int(min(max(args.target_s / est, min_reps), max_reps))
-        ts = np.empty(reps, dtype=np.int64)
-        pc = time.perf_counter_ns
-        from idle import busy_s
-        b0, own0, wall0 = busy_s(), time.process_time(), time.perf_counter()
-        for i in range(reps):
-            a = pc()
-            fn()
-            ts[i] = pc() - a
-        wall = time.perf_counter() - wall0
-        us = ts / 1e3
-        r = dict(name=name, threads=args.threads, reps=reps,
-                 median_us=float(np.median(us)), p10_us=float(np.percentile(us, 10)),
-                 p90_us=float(np.percentile(us, 90)), mean_us=float(us.mean()))
-        return r, wall, time.process_time() - own0, busy_s() - b0
-
-    r = measured(run_once)
+def bench(name, fn):
+    r = dict(name=name, threads=args.threads, **time_calls(fn, target_s=args.target_s))
     RESULTS.append(r)
     print(f"{name:<40s} thr={args.threads} med={r['median_us']:10.2f}us "
-          f"p10={r['p10_us']:10.2f} p90={r['p90_us']:10.2f} other={r['other_cpu_per_wall']:.2f}",
+          f"p10={r['p10_us']:10.2f} p90={r['p90_us']:10.2f} other={r['other_load']:.2f}",
           flush=True)
 
 
@@ -174,9 +149,9 @@ def update_256():
 
 bench("ours update_256 (16x16, both nets)", update_256)
 
-meta = dict(torch=torch.__version__, numpy=np.__version__, python=platform.python_version(),
-            threads=torch.get_num_threads(),
-            cpu_capability=torch.backends.cpu.get_cpu_capability(), machine=platform.machine())
+meta = machine_info()
+meta.update(torch=torch.__version__, threads=torch.get_num_threads(),
+            cpu_capability=torch.backends.cpu.get_cpu_capability())
 print(json.dumps(meta))
 if args.json:
     with open(args.json, "w") as fh:

@@ -1,8 +1,9 @@
-//! The work of `../shared/bench/bench_torch.py`, case by case, done with aerotrack's
-//! candle ops, so that each PyTorch figure has our figure for the same work beside it
-//! (docs/PERFORMANCE.md): the 5-128-128-20 tanh MLP train step and forward, GRU sequence
-//! train steps, and the MultiDiscrete 4×5 PPO loss step and action selection. Shapes, losses and optimiser
-//! settings follow the Python script; the weights are our seeded draws.
+//! The work of `bench/peer_torch.py`, case by case and under the same case names, done with
+//! aerotrack's candle ops, so that each PyTorch figure has our figure for the same work
+//! beside it (docs/PERFORMANCE.md): the 5-128-128-20 tanh MLP train step and forward, GRU
+//! sequence train steps, and the MultiDiscrete 4×5 PPO loss step and action selection.
+//! Shapes, losses and optimiser settings are the same on both sides; the weights are our
+//! seeded draws.
 
 #![allow(missing_docs)] // criterion_group! generates undocumented items
 
