@@ -211,7 +211,7 @@ impl Plan {
         let root = absolute(root);
         let world = match &args.world {
             None => World::paper(),
-            Some(p) => World::load(p).map_err(|e| usage(format!("--world: {e}")))?,
+            Some(p) => registry::world(Some(p), "default")?,
         };
         let kind = match (args.quick, args.episodes.is_some() || !world.is_paper()) {
             (true, _) => Kind::Quick,

@@ -28,12 +28,11 @@ pub const SENSORS: &str = "default, ideal";
 /// `sensor` (`default`, the detector, or `ideal`, the ground truth).
 ///
 /// # Errors
-/// [`ReproError::Sim`] naming the file and field, or [`ReproError::Usage`] for an unknown
-/// sensor.
+/// [`ReproError::Usage`] naming `--world`, the file and the field, or an unknown sensor.
 pub fn world(path: Option<&Path>, sensor: &str) -> Result<World> {
     let world = match path {
         None => World::paper(),
-        Some(p) => World::load(p)?,
+        Some(p) => World::load(p).map_err(|e| ReproError::Usage(format!("--world: {e}")))?,
     };
     let mode = match sensor {
         "default" => return Ok(world),

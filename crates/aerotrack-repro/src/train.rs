@@ -113,7 +113,9 @@ pub fn train_agent(args: &TrainArgs) -> Result<TrainSummary> {
     let a = args;
     let world = registry::world(a.world.as_deref(), "default")?;
     let mut config = match (&a.config, a.paper) {
-        (Some(p), _) => TrainConfig::load(p)?,
+        (Some(p), _) => {
+            TrainConfig::load(p).map_err(|e| crate::ReproError::Usage(format!("--config: {e}")))?
+        }
         (None, true) => TrainConfig::paper(),
         (None, false) => TrainConfig::default(),
     };
