@@ -66,13 +66,12 @@ fn bad(path: &Path, message: impl Into<String>) -> PpoError {
     }
 }
 
+/// The safetensors bytes of `tensors`, serialised in memory (the bytes candle's own `save`
+/// writes to a file: the same serialiser, tensors sorted by dtype and name), so the file
+/// itself is written once, atomically.
 fn tensors_bytes(tensors: &HashMap<String, Tensor>, dir: &Path, name: &str) -> Result<Vec<u8>> {
-    // candle serialises to a path; write it beside the target and read it back
-    let tmp = dir.join(format!("{name}.build"));
-    candle_core::safetensors::save(tensors, &tmp)?;
-    let bytes = std::fs::read(&tmp).map_err(|e| io(&tmp, e))?;
-    std::fs::remove_file(&tmp).map_err(|e| io(&tmp, e))?;
-    Ok(bytes)
+    safetensors::serialize(tensors, None)
+        .map_err(|e| bad(&dir.join(name), format!("cannot serialise: {e}")))
 }
 
 fn net_tensors(prefix: &str, net: &Net, out: &mut HashMap<String, Tensor>) {
