@@ -527,23 +527,7 @@ fn stage_ppo(plan: &Plan, srm: &SrmOutcome) -> Result<(PpoOutcome, String)> {
     };
     let hash = spec.hash(&reward)?;
     let dir = checkpoint_dir(plan, "ppo", &hash);
-    let bar = Progress::new(spec.config.episodes, "PPO", "episodes");
-    let mut recent = run::Recent::new(100);
-    let outcome = run::ensure(
-        &spec,
-        reward,
-        &dir,
-        CODE_HASH,
-        reuse(plan),
-        &mut |done| bar.set_position(done),
-        &mut |r| {
-            recent.push(r);
-            bar.set_message(recent.message());
-            bar.inc(1);
-        },
-    );
-    bar.finish();
-    let outcome = outcome?;
+    let outcome = crate::train::ensure_with_progress(&spec, reward, &dir, reuse(plan), "PPO")?;
     let validate = s.validation_episodes > 0;
     let log = &outcome.state.train.log;
     let tail = &log[log.len().saturating_sub(100)..];

@@ -53,6 +53,37 @@ pub struct TrainArgs {
     pub allow_other_world: bool,
 }
 
+/// [`aerotrack_ppo::run::ensure`] with this build's code fingerprint and a progress
+/// report under `label` (the episodes, the mean return and p̄ of the last 100).
+///
+/// # Errors
+/// As [`aerotrack_ppo::run::ensure`].
+pub fn ensure_with_progress(
+    spec: &RunSpec,
+    reward: aerotrack_ppo::RewardModel,
+    dir: &std::path::Path,
+    reuse: Reuse,
+    label: &str,
+) -> Result<run::RunOutcome> {
+    let bar = Progress::new(spec.config.episodes, label, "episodes");
+    let mut recent = run::Recent::new(100);
+    let outcome = run::ensure(
+        spec,
+        reward,
+        dir,
+        CODE_HASH,
+        reuse,
+        &mut |done| bar.set_position(done),
+        &mut |r| {
+            recent.push(r);
+            bar.set_message(recent.message());
+            bar.inc(1);
+        },
+    );
+    bar.finish();
+    Ok(outcome?)
+}
+
 /// What [`train_agent`] did.
 #[derive(Clone, Debug)]
 pub struct TrainSummary {
@@ -136,24 +167,8 @@ pub fn train_agent(args: &TrainArgs) -> Result<TrainSummary> {
         world,
         validation_episodes: run::VALIDATION_EPISODES,
     };
-    let bar = Progress::new(spec.config.episodes, "training", "episodes");
-    let mut recent = run::Recent::new(100);
     let start = std::time::Instant::now();
-    let outcome = run::ensure(
-        &spec,
-        reward,
-        &a.out,
-        CODE_HASH,
-        reuse,
-        &mut |done| bar.set_position(done),
-        &mut |r| {
-            recent.push(r);
-            bar.set_message(recent.message());
-            bar.inc(1);
-        },
-    );
-    bar.finish();
-    let outcome = outcome?;
+    let outcome = ensure_with_progress(&spec, reward, &a.out, reuse, "training")?;
     let mut summary = TrainSummary {
         provenance: outcome.provenance,
         episodes: outcome.state.train.episodes_done,
