@@ -36,10 +36,14 @@ fn poles_of_a_pure_proportional_loop_are_exact() {
         ki: 0.0,
         kd: 0.0,
     };
-    let mut p: Vec<f64> = closed_loop_poles(&gains, 20.0, 0)
-        .iter()
-        .map(|c| c.re)
-        .collect();
+    let poles = closed_loop_poles(&gains, 20.0, 0);
+    // A cubic has three roots: a missing or an extra one must fail, not be zipped away.
+    assert_eq!(poles.len(), 3, "{poles:?}");
+    assert!(
+        poles.iter().all(|c| c.im.abs() < 1e-9),
+        "real poles: {poles:?}"
+    );
+    let mut p: Vec<f64> = poles.iter().map(|c| c.re).collect();
     p.sort_by(f64::total_cmp);
     let expected = [0.0, 0.8, 1.0];
     for (a, b) in p.iter().zip(expected) {
@@ -104,22 +108,26 @@ fn pid_acts_on_the_lost_observation_with_its_integral() {
     let seen = aerotrack_sim::Observation([0.01, 0.02, 0.125, 1e-4, 1.0]);
     pid.act(&seen, &info);
     let lost = aerotrack_sim::Observation::lost(0.125);
-    match pid.act(&lost, &info) {
-        aerotrack_sim::Action::Continuous(c) => {
-            // e = 0 now; Σe = 10.24 px (x); Δe = −10.24: u = Ki·Σe + Kd·Δe = 0.
-            let sum = 0.01 * 1024.0;
-            let expected = -0.003 * sum + -0.003 * (0.0 - sum);
-            assert!((c.yaw_deg - expected).abs() < 1e-12);
-            let sum_y = 0.02 * 768.0;
-            let third = pid.act(&lost, &info);
-            if let aerotrack_sim::Action::Continuous(c3) = third {
-                // Integral still holds its state and keeps commanding.
-                assert!((c3.pitch_deg - (-0.003 * sum_y)).abs() < 1e-12);
-            }
-            assert_eq!(c.zoom, 0.0, "zoom held");
-        }
-        other => panic!("continuous command expected, got {other:?}"),
-    }
+    let aerotrack_sim::Action::Continuous(c) = pid.act(&lost, &info) else {
+        panic!("continuous command expected on the first lost frame");
+    };
+    // e = 0 now; Σe = 10.24 px (x), 15.36 px (y); Δe = −Σe: u = Ki·Σe + Kd·Δe = 0.
+    let (sum_x, sum_y) = (0.01 * 1024.0, 0.02 * 768.0);
+    let expected = -0.003 * sum_x + -0.003 * (0.0 - sum_x);
+    assert!((c.yaw_deg - expected).abs() < 1e-12, "{c:?}");
+    let expected = -0.003 * sum_y + -0.003 * (0.0 - sum_y);
+    assert!((c.pitch_deg - expected).abs() < 1e-12, "{c:?}");
+    assert_eq!(c.roll_deg, 0.0, "roll held");
+    assert_eq!(c.zoom, 0.0, "zoom held");
+    // Still lost: Δe = 0, and the integral still holds its state and keeps commanding.
+    let third = pid.act(&lost, &info);
+    let aerotrack_sim::Action::Continuous(c3) = third else {
+        panic!("continuous command expected on the second lost frame, got {third:?}");
+    };
+    assert!((c3.yaw_deg - (-0.003 * sum_x)).abs() < 1e-12, "{c3:?}");
+    assert!((c3.pitch_deg - (-0.003 * sum_y)).abs() < 1e-12, "{c3:?}");
+    assert_eq!(c3.roll_deg, 0.0, "roll held");
+    assert_eq!(c3.zoom, 0.0, "zoom held");
 }
 
 #[test]
@@ -134,17 +142,31 @@ fn default_pid_stability_limit_lies_between_100x_and_400x() {
             max_pole(&PidGains::paper(), z, 0),
         );
     }
-    assert!(max_pole(&PidGains::paper(), 100.0, 1) < 1.0);
+    // The bracket: stable at 100x, unstable at 400x, so a crossing lies between them.
+    let stable = |z: f64| max_pole(&PidGains::paper(), z, 1) < 1.0;
+    assert!(stable(100.0), "default PID unstable at 100x");
+    assert!(!stable(400.0), "default PID stable at 400x");
     // Bisect the zoom at which the default loop loses stability.
     let (mut lo, mut hi) = (100.0, 400.0);
     for _ in 0..40 {
         let mid = 0.5 * (lo + hi);
-        if max_pole(&PidGains::paper(), mid, 1) < 1.0 {
+        if stable(mid) {
             lo = mid;
         } else {
             hi = mid;
         }
     }
     eprintln!("default PID unstable above {lo:.1}x");
-    assert!((100.0..400.0).contains(&lo));
+    // Stable at every zoom of the table below the crossing and just under it.
+    for z in [25.0, 50.0, 100.0, 150.0, 200.0, 250.0, 0.999 * lo] {
+        assert!(
+            stable(z),
+            "default PID unstable at {z}x, below the limit {lo:.1}x"
+        );
+    }
+    // docs/MODEL.md §4 quotes the limit: 279.8x with one frame of latency.
+    assert!(
+        (lo - 279.8_f64).abs() < 0.05,
+        "stability limit {lo:.3}x, docs/MODEL.md §4 says 279.8x"
+    );
 }
