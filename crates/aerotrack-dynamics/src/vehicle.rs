@@ -572,11 +572,6 @@ impl Vehicle {
         self.direction * self.state.speed_mps
     }
 
-    /// The current speed command (m/s): nominal, or the last speed-disturbance draw.
-    pub fn speed_command_mps(&self) -> f64 {
-        self.speed_command
-    }
-
     /// The turn-rate command of the last step (rad/s), after saturation; 0 before any step.
     pub fn turn_rate_command_rad_s(&self) -> f64 {
         self.turn_rate_command

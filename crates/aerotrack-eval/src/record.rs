@@ -129,9 +129,4 @@ impl EpisodeRecord {
     pub fn frames(&self) -> impl Iterator<Item = &StepRecord> {
         self.steps.iter().filter(|s| s.step >= 1)
     }
-
-    /// The number of frames after the reset frame.
-    pub fn frame_count(&self) -> usize {
-        self.frames().count()
-    }
 }

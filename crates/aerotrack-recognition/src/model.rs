@@ -233,11 +233,6 @@ impl Srm {
         Ok(Self { vars, layers, norm })
     }
 
-    /// A deep copy (its variables do not share storage with this network's).
-    pub fn try_clone(&self) -> Result<Self> {
-        Self::from_weights(self.norm.clone(), self.weights()?)
-    }
-
     /// The input normalisation.
     pub fn normalization(&self) -> &Normalization {
         &self.norm
