@@ -171,8 +171,8 @@ fn starts_a_path(line: &str, at: usize) -> bool {
     }
 }
 
-/// A citation of the design document that lies outside the repository: `DESIGN.md` or
-/// `DESIGN §n`.
+/// A citation of the design note that lies outside the repository: its file name, or its
+/// name followed by a section sign (both spelled in pieces below).
 fn cites_design(line: &str) -> bool {
     let design = concat!("DES", "IGN");
     line.match_indices(design).any(|(i, _)| {
