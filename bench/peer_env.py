@@ -36,7 +36,6 @@ per-call perf_counter_ns). The timed steps replay the action cycle of our sim be
 (crates/aerotrack-sim/benches/sim.rs); resets happen outside the timed calls.
 """
 import argparse
-import json
 import math
 import os
 import random
@@ -47,7 +46,7 @@ import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from timing import (add_wait_option, apply_wait_option, machine_info,  # noqa: E402
-                    measure_quietly, summarise)  # noqa: E402
+                    measure_quietly, summarise, write_results)  # noqa: E402
 
 # ------------------------------------------------------------------ the world's numbers
 DT = 0.1
@@ -612,10 +611,7 @@ def main():
     meta.update(gymnasium=None if gym is None else gym.__version__, steps=args.steps,
                 check=dict(max_reward_diff=dr, max_obs_diff=do, in_view_random=seen,
                            in_view_timed=timed_seen))
-    print(json.dumps(meta))
-    if args.json:
-        with open(args.json, "w") as fh:
-            json.dump(dict(meta=meta, results=results), fh, indent=1)
+    write_results(meta, results, args.json)
 
 
 if __name__ == "__main__":

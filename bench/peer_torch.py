@@ -29,7 +29,6 @@ Usage: python3 bench/peer_torch.py --threads 1 --json target/perf/torch_1.json [
 Timing: bench/timing.py (idle-machine wait, warm-up, median of per-call perf_counter_ns).
 """
 import argparse
-import json
 import os
 import sys
 
@@ -38,7 +37,8 @@ import torch.nn as nn
 import torch.nn.functional as F
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from timing import add_wait_option, apply_wait_option, machine_info, time_calls  # noqa: E402
+from timing import (add_wait_option, apply_wait_option, machine_info, time_calls,  # noqa: E402
+                    write_results)
 
 HIDDEN = 128
 HEADS, CHOICES = 4, 5
@@ -210,10 +210,7 @@ def main():
     meta.update(torch=torch.__version__, threads=torch.get_num_threads(),
                 interop_threads=torch.get_num_interop_threads(),
                 cpu_capability=torch.backends.cpu.get_cpu_capability())
-    print(json.dumps(meta))
-    if args.json:
-        with open(args.json, "w") as fh:
-            json.dump(dict(meta=meta, results=results), fh, indent=1)
+    write_results(meta, results, args.json)
 
 
 if __name__ == "__main__":

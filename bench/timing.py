@@ -166,3 +166,14 @@ def machine_info():
         pass
     info["numpy"] = np.__version__
     return info
+
+
+def write_results(meta, results, path):
+    """Prints the machine facts as one JSON line and, given a path, writes them with the
+    results (the file bench/table.py reads)."""
+    import json
+
+    print(json.dumps(meta))
+    if path:
+        with open(path, "w") as fh:
+            json.dump(dict(meta=meta, results=results), fh, indent=1)

@@ -16,7 +16,6 @@ Timing and the idle-machine wait come from bench/timing.py (median of per-call
 perf_counter_ns after a warm-up), as in bench/peer_torch.py.
 """
 import argparse
-import json
 import os
 import sys
 
@@ -25,7 +24,8 @@ import torch.nn as nn
 import torch.nn.functional as F
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from timing import add_wait_option, apply_wait_option, machine_info, time_calls  # noqa: E402
+from timing import (add_wait_option, apply_wait_option, machine_info, time_calls,  # noqa: E402
+                    write_results)
 
 p = argparse.ArgumentParser()
 p.add_argument("--threads", type=int, required=True)
@@ -152,7 +152,4 @@ bench("ours update_256 (16x16, both nets)", update_256)
 meta = machine_info()
 meta.update(torch=torch.__version__, threads=torch.get_num_threads(),
             cpu_capability=torch.backends.cpu.get_cpu_capability())
-print(json.dumps(meta))
-if args.json:
-    with open(args.json, "w") as fh:
-        json.dump(dict(meta=meta, results=RESULTS), fh, indent=1)
+write_results(meta, RESULTS, args.json)
