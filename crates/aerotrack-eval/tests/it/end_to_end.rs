@@ -134,6 +134,7 @@ fn evaluate_writes_every_table_record_and_figure() {
         .map(|p| p.file_name().unwrap().to_string_lossy().into_owned())
         .collect();
     let expected = [
+        "world.toml",
         "stability.csv",
         "stability_episodes.csv",
         "stability.md",
@@ -149,6 +150,8 @@ fn evaluate_writes_every_table_record_and_figure() {
         "fig5_ro.svg",
     ];
     assert_eq!(names, expected);
+    let world = aerotrack_sim::World::load(&out.join("world.toml")).unwrap();
+    assert_eq!(world.hash(), cfg.world.hash(), "the world evaluated in");
     for p in &e.files {
         let text = std::fs::read_to_string(p).unwrap();
         assert!(!text.is_empty(), "{}", p.display());

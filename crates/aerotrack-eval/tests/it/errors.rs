@@ -155,11 +155,21 @@ fn atomic_writes_replace_whole_files_and_name_the_path_on_failure() {
     assert_eq!(std::fs::read_to_string(&p).unwrap(), "new contents");
     let entries = std::fs::read_dir(&dir).unwrap().count();
     assert_eq!(entries, 1, "no temporary file left");
-    let missing = dir.join("no/such/dir/t.csv");
-    let err = write_atomic(&missing, b"x").unwrap_err();
+    // Missing parent directories are created.
+    let nested = dir.join("new/dir/t.csv");
+    write_atomic(&nested, b"x").unwrap();
+    assert_eq!(std::fs::read_to_string(&nested).unwrap(), "x");
+    // A parent that is a file cannot be created: the error names the path.
+    let under_a_file = p.join("t.csv");
+    let err = write_atomic(&under_a_file, b"x").unwrap_err();
     assert!(
-        err.to_string().starts_with(&missing.display().to_string()),
+        err.to_string().starts_with(&under_a_file.display().to_string()),
         "{err}"
+    );
+    assert_eq!(
+        std::fs::read_to_string(&p).unwrap(),
+        "new contents",
+        "the file in the way is untouched"
     );
     let _ = std::fs::remove_dir_all(&dir);
 }
