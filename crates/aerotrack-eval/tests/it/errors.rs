@@ -163,7 +163,8 @@ fn atomic_writes_replace_whole_files_and_name_the_path_on_failure() {
     let under_a_file = p.join("t.csv");
     let err = write_atomic(&under_a_file, b"x").unwrap_err();
     assert!(
-        err.to_string().starts_with(&under_a_file.display().to_string()),
+        err.to_string()
+            .starts_with(&under_a_file.display().to_string()),
         "{err}"
     );
     assert_eq!(
