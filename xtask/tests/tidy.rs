@@ -6,7 +6,6 @@
 //! The files are the ones git knows (tracked, or new and not ignored); without git, the
 //! tree from the workspace root without `target/` and `.git/`.
 
-use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::sync::OnceLock;
@@ -254,54 +253,29 @@ fn no_example_is_over_100_lines() {
 
 // d. Documented public items.
 
-/// The `key = value` lines of a TOML file by table: table → key → (line, value). Just
-/// enough TOML for manifests: a value spans lines only as an array.
-fn toml_tables(text: &str) -> BTreeMap<String, BTreeMap<String, (usize, String)>> {
-    let mut tables: BTreeMap<String, BTreeMap<String, (usize, String)>> = BTreeMap::new();
-    let mut table = String::new();
-    let mut lines = text.lines().enumerate();
-    while let Some((n, line)) = lines.next() {
-        let line = strip_toml_comment(line).trim();
-        if line.starts_with('[') && line.ends_with(']') {
-            table = line.trim_matches(['[', ']']).trim().to_owned();
-            tables.entry(table.clone()).or_default();
-        } else if let Some((key, value)) = line.split_once('=') {
-            let mut value = value.trim().to_owned();
-            if value.starts_with('[') {
-                while !value.contains(']') {
-                    let Some((_, more)) = lines.next() else {
-                        break;
-                    };
-                    value.push(' ');
-                    value.push_str(strip_toml_comment(more).trim());
-                }
-            }
-            tables
-                .entry(table.clone())
-                .or_default()
-                .insert(key.trim().to_owned(), (n + 1, value));
-        }
-    }
-    tables
+/// A manifest, parsed.
+fn manifest(file: &str) -> toml::Table {
+    read_required(file)
+        .parse()
+        .unwrap_or_else(|e| panic!("{file}: not TOML: {e}"))
 }
 
-fn strip_toml_comment(line: &str) -> &str {
-    // Manifests quote no '#'; a '#' starts a comment.
-    line.split_once('#').map_or(line, |(code, _)| code)
+/// The value at a dotted path of tables (`["workspace", "lints", "rust"]`).
+fn lookup<'a>(table: &'a toml::Table, path: &[&str]) -> Option<&'a toml::Value> {
+    let (last, tables) = path.split_last()?;
+    let mut t = table;
+    for key in tables {
+        t = t.get(*key)?.as_table()?;
+    }
+    t.get(*last)
 }
 
 /// The level of a lint value: `"warn"` or `{ level = "warn", priority = 1 }`.
-fn lint_level(value: &str) -> &str {
-    let value = value.trim();
-    let level = match value.strip_prefix('{') {
-        Some(table) => table
-            .split(',')
-            .filter_map(|kv| kv.split_once('='))
-            .find(|(k, _)| k.trim() == "level")
-            .map_or("", |(_, v)| v),
-        None => value,
-    };
-    level.trim().trim_matches(['"', '\''])
+fn lint_level(value: &toml::Value) -> Option<&str> {
+    match value {
+        toml::Value::Table(t) => t.get("level")?.as_str(),
+        v => v.as_str(),
+    }
 }
 
 /// The line (1-based) of byte `index` of `text`.
@@ -347,23 +321,20 @@ fn every_public_item_of_a_library_crate_is_documented() {
     let mut offences = Vec::new();
 
     // The root turns missing docs on for every member that inherits the workspace lints.
-    let manifest = read_required("Cargo.toml");
-    let tables = toml_tables(&manifest);
-    match tables
-        .get("workspace.lints.rust")
-        .and_then(|t| t.get("missing_docs"))
-    {
-        Some((_, v)) if matches!(lint_level(v), "warn" | "deny" | "forbid") => {}
-        Some((n, v)) => offences.push(format!(
-            "Cargo.toml:{n}: [workspace.lints.rust] missing_docs = {v}, expected \"warn\""
+    let root = manifest("Cargo.toml");
+    match lookup(&root, &["workspace", "lints", "rust", "missing_docs"]) {
+        Some(v) if matches!(lint_level(v), Some("warn" | "deny" | "forbid")) => {}
+        Some(v) => offences.push(format!(
+            "Cargo.toml: [workspace.lints.rust] missing_docs = {v}, expected \"warn\""
         )),
         None => offences
             .push("Cargo.toml: [workspace.lints.rust] has no missing_docs = \"warn\"".to_owned()),
     }
-    let members = tables
-        .get("workspace")
-        .and_then(|t| t.get("members"))
-        .map_or("", |(_, v)| v.as_str());
+    let members: Vec<&str> = lookup(&root, &["workspace", "members"])
+        .and_then(toml::Value::as_array)
+        .map_or(Vec::new(), |m| {
+            m.iter().filter_map(toml::Value::as_str).collect()
+        });
 
     // Every crate under crates/ is a member and inherits the workspace lints.
     let crates: Vec<&String> = files()
@@ -376,20 +347,14 @@ fn every_public_item_of_a_library_crate_is_documented() {
     assert!(!crates.is_empty(), "no crates found under crates/");
     for file in crates {
         let dir = file.trim_end_matches("/Cargo.toml");
-        if !members.contains("\"crates/*\"") && !members.contains(&format!("\"{dir}\"")) {
+        if !members.contains(&"crates/*") && !members.contains(&dir) {
             offences.push(format!(
-                "Cargo.toml: [workspace] members = {members} does not include {dir}"
+                "Cargo.toml: [workspace] members = {members:?} does not include {dir}"
             ));
         }
-        let text = read_required(file);
-        match toml_tables(&text)
-            .get("lints")
-            .and_then(|t| t.get("workspace"))
-        {
-            Some((_, v)) if v == "true" => {}
-            Some((n, v)) => offences.push(format!(
-                "{file}:{n}: [lints] workspace = {v}, expected true"
-            )),
+        match lookup(&manifest(file), &["lints", "workspace"]) {
+            Some(toml::Value::Boolean(true)) => {}
+            Some(v) => offences.push(format!("{file}: [lints] workspace = {v}, expected true")),
             None => offences.push(format!(
                 "{file}: no `[lints]` with `workspace = true` (the crate escapes missing_docs)"
             )),
