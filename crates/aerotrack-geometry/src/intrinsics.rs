@@ -54,19 +54,21 @@ pub struct IntrinsicsSpec {
     pub zoom_min: f64,
     /// Largest zoom factor (paper: 400).
     pub zoom_max: f64,
-    /// Lens constant `K` in `tan(hfov/2) = K/z` (chosen: 20; the paper gives no field of view).
+    /// Lens constant `K` in `tan(hfov/2) = K/z` (calibrated: 8, target C5 of docs/MODEL.md §1;
+    /// the paper gives no field of view).
     pub k: f64,
 }
 
 impl Default for IntrinsicsSpec {
     fn default() -> Self {
-        // The paper §3.3: 1024 × 768 px, zoom up to 400; zoom from 1 and K = 20 are chosen.
+        // The paper §3.3: 1024 × 768 px, zoom up to 400; zoom from 1 is chosen, K = 8
+        // calibrated (docs/MODEL.md §1, C5).
         Self {
             width: 1024,
             height: 768,
             zoom_min: 1.0,
             zoom_max: 400.0,
-            k: 20.0,
+            k: 8.0,
         }
     }
 }
@@ -131,8 +133,8 @@ impl Intrinsics {
         })
     }
 
-    /// The paper's camera: 1024 × 768 px, zoom in [1, 400], K = 20 (chosen): hfov 43.6°
-    /// at 50×, 5.7° at 400×.
+    /// The paper's camera: 1024 × 768 px, zoom in [1, 400], K = 8 (calibrated, target C5):
+    /// hfov 18.2° at 50×, 2.29° at 400×.
     pub fn paper() -> Self {
         let s = IntrinsicsSpec::default();
         // The defaults are in range by construction (a unit test checks it).
@@ -220,9 +222,9 @@ mod tests {
     #[test]
     fn focal_length_law() {
         let i = Intrinsics::paper();
-        // f_px = 512·z/20.
-        assert_eq!(i.focal_px(50.0), 1280.0);
-        assert_eq!(i.focal_px(400.0), 10240.0);
+        // f_px = 512·z/8.
+        assert_eq!(i.focal_px(50.0), 3200.0);
+        assert_eq!(i.focal_px(400.0), 25600.0);
         assert_eq!(i.half_extent_px(), DVec2::new(512.0, 384.0));
     }
 

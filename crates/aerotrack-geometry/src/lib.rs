@@ -27,7 +27,7 @@
 //!   counter-clockwise as seen on screen (y down).
 //! - **Pinhole**: `tan(hfov/2) = K/z`, so `f_px = (w/2)·z/K`; square pixels, so
 //!   `tan(vfov/2) = (h/2)/f_px`. Paper defaults ([`Intrinsics::paper`]): 1024 × 768 px,
-//!   z ∈ [1, 400], K = 20 (hfov 43.6° at 50×, 5.7° at 400×).
+//!   z ∈ [1, 400], K = 8 (hfov 18.2° at 50×, 2.29° at 400×).
 //! - **Projection** of a world point p from camera position c: `v = p − c`,
 //!   `(xc, yc, zc) = (v·r, v·d, v·f)`; `None` if `zc ≤ 1e-9` ([`MIN_DEPTH`]), else
 //!   `f_px·(xc/zc, yc/zc)`.
@@ -52,7 +52,7 @@
 //! let centre = seen.centre_px.unwrap();
 //! assert!(centre.length() < 1e-6); // on the optical axis
 //! assert!(seen.centre_in_image && seen.visible_fraction == 1.0);
-//! assert!(seen.area_px > 10.0 && seen.area_px < 200.0); // a few hundred px² at ≈ 400 m
+//! assert!(seen.area_px > 100.0 && seen.area_px < 1500.0); // several hundred px² at ≈ 400 m
 //!
 //! // And back: the image centre seen on the ground, near the vehicle.
 //! let ground = view.ground_point(centre, 0.0).unwrap();
@@ -62,7 +62,7 @@
 //! # References
 //!
 //! - `docs/MODEL.md` §2: frames, camera (1024 × 768, z ∈ [1, 400], `tan(hfov/2) = K/z` with
-//!   K = 20), gimbal, the vehicle box and the ground-truth image area (convex hull of the 8
+//!   K = 8), gimbal, the vehicle box and the ground-truth image area (convex hull of the 8
 //!   corners, clipped to the image), each with its source or the reason for our choice.
 //! - The paper, *Air-to-Ground Active Object Tracking via Reinforcement Learning*: §3.3 (the
 //!   PTZ action space: pitch, yaw, roll, zoom) and §4.2 (the camera and zoom range).

@@ -36,6 +36,15 @@
 //! - The paper, §4.1 (the PID law, gains, 50× zoom).
 //! - `docs/MODEL.md` §4 (per-axis errors, sign convention, the literal variant, the
 //!   closed-loop poles), each with its reason.
+//!
+//! # The lost state
+//!
+//! While the signal is lost the observation is [0, 0, z/z_max, 0, 0]. The paper does not say
+//! how its PID read that, and the readings give very different robustness, so three are named
+//! controllers ([`LostReading`]): `pid` (the error reads 0, the integral keeps commanding),
+//! `pid-reset` (the loop restarts as at an episode's start while f = 0, so the camera holds)
+//! and `pid-corner` (x = y = 0 read as the image's top-left corner, as a detector that
+//! reports corner-origin pixels would give, so the loop drives the camera away).
 
 mod poles;
 
@@ -78,6 +87,21 @@ impl PidGains {
     }
 }
 
+/// How a PID reads the lost observation [0, 0, z/z_max, 0, 0] (f = 0). Which one the paper's
+/// PID used is not known; docs/MODEL.md §4 gives each one's reason.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub enum LostReading {
+    /// `pid`: the error reads 0; the integral keeps its state and keeps commanding, the
+    /// derivative sees the jump to 0 (a loop that nobody told about the loss).
+    Zero,
+    /// `pid-reset`: while f = 0 the loop is cleared (integral and last error, as at an
+    /// episode's start) and commands nothing, so the camera holds its pose.
+    Reset,
+    /// `pid-corner`: x = y = 0 read as the image's top-left corner, an error of
+    /// (−w/2, −h/2) pixels, as a loop on corner-origin detector pixels would see it.
+    Corner,
+}
+
 /// One axis of the discrete PID law.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 struct Axis {
@@ -97,13 +121,13 @@ impl Axis {
 /// The PID baseline: continuous commands, yaw from x, pitch from y, zoom held at
 /// `hold_zoom` (the paper: 50×), roll held at 0.
 ///
-/// When the signal is lost the observation is [0, 0, z, 0, 0] and the controller acts on it
-/// as a real loop would: the error reads 0, the integral keeps its state and keeps
-/// commanding, the derivative sees the jump to 0.
+/// When the signal is lost the observation is [0, 0, z, 0, 0] and the controller reads it
+/// as its [`LostReading`] says (default [`LostReading::Zero`]).
 #[derive(Clone, Debug)]
 pub struct PidController {
     name: &'static str,
     gains: PidGains,
+    lost: LostReading,
     width: f64,
     height: f64,
     zoom_max: f64,
@@ -123,6 +147,7 @@ impl PidController {
         Self {
             name,
             gains,
+            lost: LostReading::Zero,
             width: f64::from(config.camera.width()),
             height: f64::from(config.camera.height()),
             zoom_max: config.camera.zoom_max(),
@@ -132,9 +157,28 @@ impl PidController {
         }
     }
 
+    /// The same controller reading the lost state as `lost`; with the default gains it is
+    /// named `pid`, `pid-reset` or `pid-corner`.
+    pub fn with_lost_reading(mut self, lost: LostReading) -> Self {
+        self.lost = lost;
+        if self.gains == PidGains::paper() {
+            self.name = match lost {
+                LostReading::Zero => "pid",
+                LostReading::Reset => "pid-reset",
+                LostReading::Corner => "pid-corner",
+            };
+        }
+        self
+    }
+
     /// The gains in use.
     pub fn gains(&self) -> &PidGains {
         &self.gains
+    }
+
+    /// How it reads the lost state.
+    pub fn lost_reading(&self) -> LostReading {
+        self.lost
     }
 }
 
@@ -149,9 +193,24 @@ impl Controller for PidController {
     }
 
     fn act(&mut self, observation: &Observation, _truth: &StepInfo) -> Action {
-        let ex = observation.x() * self.width;
-        let ey = observation.y() * self.height;
         let zoom = observation.zoom_fraction() * self.zoom_max;
+        let (ex, ey) = match self.lost {
+            _ if observation.found() => {
+                (observation.x() * self.width, observation.y() * self.height)
+            }
+            LostReading::Zero => (0.0, 0.0),
+            LostReading::Corner => (-0.5 * self.width, -0.5 * self.height),
+            LostReading::Reset => {
+                self.yaw = Axis::default();
+                self.pitch = Axis::default();
+                return Action::Continuous(Command {
+                    pitch_deg: 0.0,
+                    yaw_deg: 0.0,
+                    roll_deg: 0.0,
+                    zoom: self.hold_zoom - zoom,
+                });
+            }
+        };
         Action::Continuous(Command {
             pitch_deg: self.pitch.update(&self.gains, ey),
             yaw_deg: self.yaw.update(&self.gains, ex),

@@ -470,6 +470,134 @@ impl Analysis {
         Ok(a)
     }
 
+    /// The analysis over seeds: `per_seed[0]`'s structure with every figure of `rows`, the
+    /// image quality, the robustness classes and Table 3 replaced by the interquartile mean
+    /// of the seeds' values (the baselines' values are the same in every seed, so they are
+    /// unchanged), the PPO ranks by the grouping most seeds give, and the claims judged
+    /// again on these numbers by the same rules. The per-episode tables (`summaries`,
+    /// `comparisons`) and the runs behind the figures stay the first seed's.
+    ///
+    /// # Errors
+    /// No seeds, or seeds whose analyses do not line up (other scenarios or controllers).
+    pub fn aggregate(per_seed: &[Analysis]) -> Result<Analysis> {
+        let Some(first) = per_seed.first() else {
+            return Err(ReproError::Inconsistent("no seeds to aggregate".into()));
+        };
+        let lined_up = per_seed.iter().all(|a| {
+            a.names == first.names
+                && a.rows.len() == first.rows.len()
+                && a.iq.len() == first.iq.len()
+                && a.ro.len() == first.ro.len()
+                && a.table3.len() == first.table3.len()
+                && a.claims.len() == first.claims.len()
+        });
+        if !lined_up {
+            return Err(ReproError::Inconsistent(
+                "the seeds' analyses do not line up".into(),
+            ));
+        }
+        let of = |f: &dyn Fn(&Analysis) -> Option<f64>| -> Option<f64> {
+            let v: Vec<f64> = per_seed.iter().filter_map(f).collect();
+            // A value that most seeds lack stays missing.
+            (2 * v.len() > per_seed.len())
+                .then(|| aerotrack_stats::iqm(&v).ok())
+                .flatten()
+        };
+        let count = |f: &dyn Fn(&Analysis) -> usize| -> usize {
+            of(&|a| Some(f(a) as f64)).map_or(0, |v| v.round() as usize)
+        };
+        let mut a = Analysis {
+            names: first.names.clone(),
+            summaries: first.summaries.clone(),
+            comparisons: first.comparisons.clone(),
+            rows: first.rows.clone(),
+            ranks: first.ranks.clone(),
+            iq: first.iq.clone(),
+            ro: first.ro.clone(),
+            table3: first.table3.clone(),
+            claims: Vec::new(),
+        };
+        for (k, r) in a.rows.iter_mut().enumerate() {
+            r.mean_px = (of(&|x| x.rows[k].mean_px.0), of(&|x| x.rows[k].mean_px.1));
+            r.mean_deg = (of(&|x| x.rows[k].mean_deg.0), of(&|x| x.rows[k].mean_deg.1));
+            r.ratio_px = of(&|x| x.rows[k].ratio_px);
+            r.ratio_deg = of(&|x| x.rows[k].ratio_deg);
+            r.fig4 = fig4_level(r.ratio_px);
+            r.pairs = count(&|x| x.rows[k].pairs);
+            r.p = of(&|x| x.rows[k].p);
+            r.median_diff = of(&|x| x.rows[k].median_diff);
+            r.wilcoxon = wilcoxon_level(r.p, r.median_diff);
+            r.delta = of(&|x| x.rows[k].delta);
+            r.cliff = cliff_level(r.delta);
+        }
+        for (i, q) in a.iq.iter_mut().enumerate() {
+            q.at_start = of(&|x| Some(x.iq[i].at_start)).unwrap_or(f64::NAN);
+            q.tail_mean = of(&|x| Some(x.iq[i].tail_mean)).unwrap_or(f64::NAN);
+            for (t, v) in q.curve.iter_mut().enumerate() {
+                *v = of(&|x| x.iq[i].curve.get(t).copied()).unwrap_or(f64::NAN);
+            }
+            // Never reaching the target counts as one frame past the last.
+            let never = q.curve.len() as f64;
+            q.step_to_target = of(&|x| Some(x.iq[i].step_to_target.map_or(never, f64::from)))
+                .filter(|s| *s < never)
+                .map(|s| s.round() as u32);
+        }
+        for (i, r) in a.ro.iter_mut().enumerate() {
+            for (class, c) in [(0, &mut r.in_fov), (1, &mut r.out_fov), (2, &mut r.total)] {
+                fn pick(x: &Analysis, i: usize, class: usize) -> &ClassSummary {
+                    match class {
+                        0 => &x.ro[i].in_fov,
+                        1 => &x.ro[i].out_fov,
+                        _ => &x.ro[i].total,
+                    }
+                }
+                c.runs = count(&|x| pick(x, i, class).runs);
+                c.ro_pct = of(&|x| pick(x, i, class).ro_pct);
+                c.miss_pct = of(&|x| pick(x, i, class).miss_pct);
+                c.no_signal_pct = of(&|x| pick(x, i, class).no_signal_pct);
+            }
+        }
+        for (k, c) in a.table3.iter_mut().enumerate() {
+            c.ours = (of(&|x| x.table3[k].ours.0), count(&|x| x.table3[k].ours.1));
+            c.level = ro_level(c.ours.0, c.paper.0);
+        }
+        // PPO's ranks: the first seed whose pixel groupings (motions and modes) most seeds
+        // share.
+        let key = |x: &Analysis| {
+            let g = |r: &std::result::Result<(RankTable, RankTable), String>| match r {
+                Ok((px, _)) => groups_text(&px.grouped()),
+                Err(e) => e.clone(),
+            };
+            (g(&x.ranks[0].motions), g(&x.ranks[0].modes))
+        };
+        let keys: Vec<_> = per_seed.iter().map(key).collect();
+        let modal = (0..keys.len())
+            .max_by_key(|&i| {
+                (
+                    keys.iter().filter(|k| **k == keys[i]).count(),
+                    std::cmp::Reverse(i),
+                )
+            })
+            .unwrap_or(0);
+        a.ranks[0] = per_seed[modal].ranks[0].clone();
+        a.claims = a.make_claims();
+        Ok(a)
+    }
+
+    /// For each claim of `self`, how many of `per_seed` reach the same verdict on their own.
+    pub fn seeds_agreeing(&self, per_seed: &[Analysis]) -> Vec<usize> {
+        self.claims
+            .iter()
+            .enumerate()
+            .map(|(i, c)| {
+                per_seed
+                    .iter()
+                    .filter(|a| a.claims.get(i).is_some_and(|x| x.level == c.level))
+                    .count()
+            })
+            .collect()
+    }
+
     fn make_claims(&self) -> Vec<Claim> {
         let mut claims = Vec::new();
         let n = self.rows.len();

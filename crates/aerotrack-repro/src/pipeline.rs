@@ -3,6 +3,7 @@
 //! the files.
 
 use std::path::{Component, Path, PathBuf};
+use std::sync::Arc;
 use std::time::Instant;
 
 use aerotrack_eval::{
@@ -53,11 +54,33 @@ pub struct ReproduceArgs {
     /// Root seed of the SRM, the agent and the evaluation episodes.
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
+    /// Agents trained, with the training seeds seed, seed + 1, …, seed + N − 1 (default 5;
+    /// --quick: 2). Every PPO figure is given per seed and as the interquartile mean with a
+    /// 95 % stratified-bootstrap interval; the verdicts use the aggregate.
+    #[arg(long, value_name = "N")]
+    pub seeds: Option<u32>,
     /// Worker threads of the evaluation (default: all cores). The results do not depend
     /// on it; training uses its config's own `threads`.
     #[arg(long)]
     pub threads: Option<usize>,
 }
+
+/// Agents trained by default (issue: five seeds; the whole run stays ≤ 15 minutes on two
+/// cores, `docs/results/RUN.md`).
+pub const DEFAULT_SEEDS: u32 = 5;
+/// Agents trained with `--quick` (two, so that the aggregation runs).
+pub const QUICK_SEEDS: u32 = 2;
+/// Bootstrap replicates of the seed aggregates' intervals.
+pub const BOOTSTRAP_REPS: usize = 2000;
+/// The baselines evaluated beside the agents, in the pages' order after `ppo`.
+pub const BASELINES: [&str; 6] = [
+    "pid",
+    "ground-truth",
+    "pid-reset",
+    "pid-corner",
+    "quantized-truth",
+    "predictive",
+];
 
 /// Which settings a run uses.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -66,8 +89,8 @@ pub enum Kind {
     Full,
     /// `--quick`: small sizes, for CI.
     Quick,
-    /// `--episodes N` or `--world FILE` without `--quick`: the full sizes with another
-    /// training length or in another world.
+    /// `--episodes N`, `--world FILE` or `--seeds N` (N ≠ 5) without `--quick`: the full
+    /// sizes with another training length, world or number of agents.
     Trial,
 }
 
@@ -77,7 +100,9 @@ impl Kind {
         match self {
             Kind::Full => "the default settings",
             Kind::Quick => "`--quick`, small sizes",
-            Kind::Trial => "`--episodes` or `--world`, another training length or world",
+            Kind::Trial => {
+                "`--episodes`, `--world` or `--seeds`, another training length, world or number of agents"
+            }
         }
     }
 }
@@ -95,6 +120,8 @@ pub struct Sizes {
     pub validation_episodes: u32,
     /// The protocols' sizes and seed (threads set from the plan).
     pub eval: EvalConfig,
+    /// Agents trained (training seeds root, root + 1, …).
+    pub seeds: u32,
     /// Simulator steps per timing repetition.
     pub speed_steps: u64,
     /// Timing repetitions.
@@ -129,6 +156,7 @@ impl Sizes {
                 train,
                 validation_episodes: run::VALIDATION_EPISODES,
                 eval,
+                seeds: DEFAULT_SEEDS,
                 speed_steps: 200_000,
                 speed_reps: 7,
             }
@@ -138,6 +166,7 @@ impl Sizes {
                 srm_epochs: 10,
                 train,
                 validation_episodes: 2,
+                seeds: QUICK_SEEDS,
                 eval: EvalConfig {
                     stability_episodes: 4,
                     robustness_runs: 10,
@@ -213,7 +242,11 @@ impl Plan {
             None => World::paper(),
             Some(p) => registry::world(Some(p), "default")?,
         };
-        let kind = match (args.quick, args.episodes.is_some() || !world.is_paper()) {
+        let other_seeds = args.seeds.is_some_and(|n| n != DEFAULT_SEEDS);
+        let kind = match (
+            args.quick,
+            args.episodes.is_some() || !world.is_paper() || other_seeds,
+        ) {
             (true, _) => Kind::Quick,
             (false, true) => Kind::Trial,
             (false, false) => Kind::Full,
@@ -258,7 +291,15 @@ impl Plan {
                 checkpoints.display()
             )));
         }
-        let sizes = Sizes::new(kind, args.seed, args.episodes, &world);
+        let mut sizes = Sizes::new(kind, args.seed, args.episodes, &world);
+        match args.seeds {
+            Some(n) if !(1..=64).contains(&n) => {
+                return Err(usage(format!("--seeds must be in [1, 64], got {n}")));
+            }
+            Some(n) => sizes.seeds = n,
+            None => {}
+        }
+
         sizes
             .train
             .validate()
@@ -355,9 +396,11 @@ pub struct SrmOutcome {
     pub provenance: Provenance,
 }
 
-/// The trained agent.
+/// One trained agent.
 #[derive(Clone, Debug)]
 pub struct PpoOutcome {
+    /// Its training seed (`TrainConfig::seed`).
+    pub seed: u64,
     /// The run's checkpoint directory (the final weights).
     pub dir: PathBuf,
     /// The checkpoint evaluated as "ppo": `dir/best`, or `dir` without validation.
@@ -382,17 +425,19 @@ pub struct PpoOutcome {
     pub provenance: Provenance,
 }
 
-/// Every controller's records.
+/// One agent's records beside every baseline's (the baselines' are shared between the
+/// agents: they are evaluated once).
+#[derive(Clone)]
 pub struct Runs {
     /// The protocols' settings.
     pub config: EvalConfig,
-    /// Controller names; the first three are ppo, pid, ground-truth, then ppo-final if the
-    /// selected checkpoint is not the final one.
+    /// Controller names: ppo, then [`BASELINES`] (pid and ground-truth first), then
+    /// ppo-final for the first seed when its selected checkpoint is not the final one.
     pub names: Vec<String>,
     /// Stability records per controller.
-    pub stability: Vec<Vec<EpisodeRecord>>,
+    pub stability: Vec<Arc<Vec<EpisodeRecord>>>,
     /// Robustness records per controller.
-    pub robustness: Vec<Vec<EpisodeRecord>>,
+    pub robustness: Vec<Arc<Vec<EpisodeRecord>>>,
 }
 
 /// The simulator's measured speed (machine-dependent; RUN.md only).
@@ -426,12 +471,19 @@ pub struct Outcome<'a> {
     pub plan: &'a Plan,
     /// The SRM.
     pub srm: SrmOutcome,
-    /// The agent.
+    /// The first seed's agent (its training is what the pages describe in full).
     pub ppo: PpoOutcome,
-    /// The records.
+    /// Every seed's agent, the first one first.
+    pub agents: Vec<PpoOutcome>,
+    /// The first seed's records beside the baselines'.
     pub runs: Runs,
-    /// The statistics.
+    /// Every seed's records (the first one is `runs`).
+    pub seed_runs: Vec<Runs>,
+    /// The statistics over the seeds: every PPO figure the interquartile mean of the
+    /// seeds' ([`Analysis::aggregate`]); the verdicts are judged on these.
     pub analysis: Analysis,
+    /// Every seed's statistics and verdicts.
+    pub per_seed: Vec<Analysis>,
     /// The simulator's speed.
     pub speed: Speed,
 }
@@ -516,23 +568,57 @@ fn stage_srm(plan: &Plan) -> Result<(SrmOutcome, String)> {
     ))
 }
 
-/// Stage 2: the agent, trained, resumed or reused ([`aerotrack_ppo::run::ensure`]).
-fn stage_ppo(plan: &Plan, srm: &SrmOutcome) -> Result<(PpoOutcome, String)> {
+/// Stage 2: the agents, one per seed, each trained, resumed or reused.
+fn stage_agents(plan: &Plan, srm: &SrmOutcome) -> Result<(Vec<PpoOutcome>, String)> {
+    let mut agents = Vec::new();
+    let mut details = Vec::new();
+    for k in 0..plan.sizes.seeds {
+        let (agent, detail) = stage_ppo(plan, srm, plan.seed + u64::from(k))?;
+        println!("  seed {}: {detail}", agent.seed);
+        details.push(format!(
+            "seed {}: {}",
+            agent.seed,
+            match agent.provenance {
+                Provenance::Trained => "trained".to_string(),
+                Provenance::Resumed(n) => format!("resumed after {n}"),
+                Provenance::Reused => "reused".to_string(),
+            }
+        ));
+        agents.push(agent);
+    }
+    let detail = format!(
+        "{} agents of {} episodes ({}); the first: {}",
+        agents.len(),
+        plan.sizes.train.episodes,
+        details.join(", "),
+        plan.show(&agents[0].dir)
+    );
+    Ok((agents, detail))
+}
+
+/// One agent with training seed `seed`, trained, resumed or reused
+/// ([`aerotrack_ppo::run::ensure`]).
+fn stage_ppo(plan: &Plan, srm: &SrmOutcome, seed: u64) -> Result<(PpoOutcome, String)> {
     let s = &plan.sizes;
     let reward = RewardModel::srm(&srm.dir)?;
     let spec = RunSpec {
-        config: s.train.clone(),
+        config: TrainConfig {
+            seed,
+            ..s.train.clone()
+        },
         world: plan.world.clone(),
         validation_episodes: s.validation_episodes,
     };
     let hash = spec.hash(&reward)?;
     let dir = checkpoint_dir(plan, "ppo", &hash);
-    let outcome = crate::train::ensure_with_progress(&spec, reward, &dir, reuse(plan), "PPO")?;
+    let label = format!("PPO seed {seed}");
+    let outcome = crate::train::ensure_with_progress(&spec, reward, &dir, reuse(plan), &label)?;
     let validate = s.validation_episodes > 0;
     let log = &outcome.state.train.log;
     let tail = &log[log.len().saturating_sub(100)..];
     let n = tail.len().max(1) as f64;
     let outcome = PpoOutcome {
+        seed,
         selected: if validate {
             dir.join(run::BEST_DIR)
         } else {
@@ -571,8 +657,8 @@ fn stage_ppo(plan: &Plan, srm: &SrmOutcome) -> Result<(PpoOutcome, String)> {
 
 type Factory<'a> = Box<ControllerFactory<'a>>;
 
-/// Stage 3: every protocol for every controller.
-fn stage_eval(plan: &Plan, ppo: &PpoOutcome) -> Result<(Runs, String)> {
+/// Stage 3: every protocol for every baseline once and for every agent.
+fn stage_eval(plan: &Plan, agents: &[PpoOutcome]) -> Result<(Vec<Runs>, String)> {
     let config = plan.sizes.eval.clone();
     let agent = |dir: &Path, name: &str| -> Result<Factory<'static>> {
         let a = registry::load_agent(dir, &plan.world, false)?.with_name(name);
@@ -580,47 +666,63 @@ fn stage_eval(plan: &Plan, ppo: &PpoOutcome) -> Result<(Runs, String)> {
             Ok(Box::new(a.clone()) as Box<dyn Controller>)
         }))
     };
-    let mut controllers: Vec<(String, Factory)> = vec![
-        ("ppo".into(), agent(&ppo.selected, "ppo")?),
-        (
-            "pid".into(),
-            registry::controller_factory("pid", &plan.world, false)?,
-        ),
-        (
-            "ground-truth".into(),
-            registry::controller_factory("ground-truth", &plan.world, false)?,
-        ),
-    ];
-    if ppo.best.is_some_and(|b| b.episode != ppo.episodes) {
-        controllers.push(("ppo-final".into(), agent(&ppo.dir, "ppo-final")?));
+    let mut baselines: Vec<(String, Factory)> = Vec::new();
+    for name in BASELINES {
+        baselines.push((
+            name.to_string(),
+            registry::controller_factory(name, &plan.world, false)?,
+        ));
     }
+    let first = &agents[0];
+    let final_too = first.best.is_some_and(|b| b.episode != first.episodes);
     let per = Protocol::All.episodes(&config);
-    let bar = Progress::new(per * controllers.len() as u64, "evaluation", "episodes");
-    let (mut stability, mut robustness, mut names) = (Vec::new(), Vec::new(), Vec::new());
-    for (name, factory) in &controllers {
-        bar.set_message(name.clone());
-        stability.push(run_stability(&config, factory.as_ref(), &|| bar.inc(1))?);
-        robustness.push(run_robustness(&config, factory.as_ref(), &|| bar.inc(1))?);
-        names.push(name.clone());
+    let total = baselines.len() + agents.len() + usize::from(final_too);
+    let bar = Progress::new(per * total as u64, "evaluation", "episodes");
+    type Records = (Arc<Vec<EpisodeRecord>>, Arc<Vec<EpisodeRecord>>);
+    let run = |name: &str, factory: &Factory| -> Result<Records> {
+        bar.set_message(name.to_string());
+        let st = run_stability(&config, factory.as_ref(), &|| bar.inc(1))?;
+        let ro = run_robustness(&config, factory.as_ref(), &|| bar.inc(1))?;
+        Ok((Arc::new(st), Arc::new(ro)))
+    };
+    let mut shared = Vec::new();
+    for (name, factory) in &baselines {
+        shared.push((name.clone(), run(name, factory)?));
+    }
+    let mut all = Vec::new();
+    for (k, a) in agents.iter().enumerate() {
+        let mut names = vec!["ppo".to_string()];
+        let (st, ro) = run("ppo", &agent(&a.selected, "ppo")?)?;
+        let (mut stability, mut robustness) = (vec![st], vec![ro]);
+        for (name, (st, ro)) in &shared {
+            names.push(name.clone());
+            stability.push(st.clone());
+            robustness.push(ro.clone());
+        }
+        if k == 0 && final_too {
+            let (st, ro) = run("ppo-final", &agent(&a.dir, "ppo-final")?)?;
+            names.push("ppo-final".into());
+            stability.push(st);
+            robustness.push(ro);
+        }
+        all.push(Runs {
+            config: config.clone(),
+            names,
+            stability,
+            robustness,
+        });
     }
     bar.finish();
     let detail = format!(
-        "{} ({} episodes per stability scenario, {} robustness runs, {} steps, {} threads)",
-        names.join(", "),
+        "{} agents; {} ({} episodes per stability scenario, {} robustness runs, {} steps, {} threads)",
+        agents.len(),
+        all[0].names.join(", "),
         config.stability_episodes,
         config.robustness_runs,
         config.steps,
         plan.threads
     );
-    Ok((
-        Runs {
-            config,
-            names,
-            stability,
-            robustness,
-        },
-        detail,
-    ))
+    Ok((all, detail))
 }
 
 /// A controller that cycles through a fixed list of discrete actions (the simulator
@@ -716,17 +818,22 @@ pub fn reproduce(plan: &Plan) -> Result<bool> {
         done: Vec::new(),
     };
     let srm = stages.run("state recognition model", || stage_srm(plan))?;
-    let ppo = stages.run("PPO agent", || stage_ppo(plan, &srm))?;
-    let runs = stages.run("evaluation", || stage_eval(plan, &ppo))?;
-    let analysis = stages.run("statistics", || {
-        let a = Analysis::new(&runs)?;
+    let agents = stages.run("PPO agent", || stage_agents(plan, &srm))?;
+    let seed_runs = stages.run("evaluation", || stage_eval(plan, &agents))?;
+    let (analysis, per_seed) = stages.run("statistics", || {
+        let per_seed = seed_runs
+            .iter()
+            .map(Analysis::new)
+            .collect::<Result<Vec<_>>>()?;
+        let a = Analysis::aggregate(&per_seed)?;
         let detail = format!(
-            "{} comparisons, Scott-Knott ESD for {} controllers, {} claims",
+            "{} seeds; per seed {} comparisons, Scott-Knott ESD for {} controllers, {} claims",
+            per_seed.len(),
             a.comparisons.len(),
             a.ranks.len(),
             a.claims.len()
         );
-        Ok((a, detail))
+        Ok(((a, per_seed), detail))
     })?;
     let speed = stages.run("simulator speed", || {
         let s = measure_speed(&plan.world, plan.sizes.speed_steps, plan.sizes.speed_reps)?;
@@ -741,9 +848,12 @@ pub fn reproduce(plan: &Plan) -> Result<bool> {
     let outcome = Outcome {
         plan,
         srm,
-        ppo,
-        runs,
+        ppo: agents[0].clone(),
+        agents,
+        runs: seed_runs[0].clone(),
+        seed_runs,
         analysis,
+        per_seed,
         speed,
     };
     let files = stages.run("writing results", || {

@@ -1,22 +1,23 @@
 //! What the tools know by name, each spelled one way everywhere: the world (`--world FILE`,
-//! `--sensor default|ideal`), the controllers (`--controller pid|pid-literal|ground-truth|
-//! hold|ppo:DIR`) and the reward's recogniser (`--recognizer teacher|srm:DIR`). A trained
+//! `--sensor default|ideal`), the controllers (`--controller pid|pid-reset|pid-corner|
+//! pid-literal|predictive|quantized-truth|ground-truth|hold|ppo:DIR`) and the reward's recogniser (`--recognizer teacher|srm:DIR`). A trained
 //! agent or SRM records the world it was trained in; using it in another world is refused
 //! unless the caller allows it (`--allow-other-world`).
 
 use std::path::Path;
 
 use aerotrack_eval::ControllerFactory;
-use aerotrack_pid::{PidController, PidGains};
+use aerotrack_pid::{LostReading, PidController, PidGains};
 use aerotrack_ppo::{PpoController, RewardModel};
 use aerotrack_sim::{
-    Controller, GroundTruthController, HoldController, SensorMode, SimConfig, World,
+    Controller, GroundTruthController, HoldController, QuantizedTruthController, SensorMode,
+    SimConfig, World,
 };
 
 use crate::error::{ReproError, Result};
 
 /// The controllers every tool knows by name.
-pub const CONTROLLERS: &str = "pid, pid-literal, ground-truth, hold, ppo:DIR";
+pub const CONTROLLERS: &str = "pid, pid-reset, pid-corner, pid-literal, predictive, quantized-truth, ground-truth, hold, ppo:DIR";
 
 /// The recognisers every tool knows by name.
 pub const RECOGNIZERS: &str = "teacher, srm:DIR";
@@ -95,7 +96,17 @@ pub fn controller_factory(
     }
     let build: fn(&SimConfig) -> Box<dyn Controller> = match name {
         "pid" => |c| Box::new(PidController::new(PidGains::paper(), c)),
+        "pid-reset" => |c| {
+            Box::new(PidController::new(PidGains::paper(), c).with_lost_reading(LostReading::Reset))
+        },
+        "pid-corner" => |c| {
+            Box::new(
+                PidController::new(PidGains::paper(), c).with_lost_reading(LostReading::Corner),
+            )
+        },
         "pid-literal" => |c| Box::new(PidController::new(PidGains::literal(), c)),
+        "quantized-truth" => |c| Box::new(QuantizedTruthController::new(c)),
+        "predictive" => |c| Box::new(aerotrack_predictive::PredictiveController::new(c)),
         "hold" => |_| Box::new(HoldController),
         "ground-truth" => |c| Box::new(GroundTruthController::new(c)),
         other => {

@@ -14,8 +14,8 @@ use aerotrack_eval::table::{
 use aerotrack_eval::{CleUnit, EpisodeRecord, IMAGE_QUALITY_TARGET, prepare_output_dir};
 
 use crate::claims::{
-    ALPHA, COUNT_TOL_PCT, Claim, FIG4_RATIO, LARGE_DELTA, Level, P_REL_PARTLY, P_REL_TOL, P_STEPS,
-    RO_ABS_TOL, RO_REL_TOL, ro_text,
+    ALPHA, Analysis, COUNT_TOL_PCT, FIG4_RATIO, LARGE_DELTA, Level, P_REL_PARTLY, P_REL_TOL,
+    P_STEPS, RO_ABS_TOL, RO_REL_TOL, ro_text,
 };
 use crate::pipeline::{Kind, Outcome, Provenance, StageTime};
 
@@ -103,28 +103,206 @@ fn versions(root: &Path) -> Vec<(String, String)> {
     found
 }
 
-fn claims_table(claims: &[Claim], with_why: bool) -> String {
-    let rows: Vec<Vec<String>> = claims
+/// The verdicts over the seeds, with how many seeds reach each on their own.
+fn verdicts_table(o: &Outcome) -> String {
+    let agree = o.analysis.seeds_agreeing(&o.per_seed);
+    let n = o.per_seed.len();
+    let mut rows: Vec<Vec<String>> = o
+        .analysis
+        .claims
         .iter()
-        .map(|c| {
-            let mut r = vec![
+        .zip(&agree)
+        .map(|(c, k)| {
+            vec![
                 c.source.to_string(),
                 c.claim.clone(),
                 c.paper.clone(),
                 c.ours.clone(),
                 verdict(c.level),
-            ];
-            if with_why {
-                r.push(c.why.clone());
-            }
+                format!("{k} of {n}"),
+                c.why.clone(),
+            ]
+        })
+        .collect();
+    let mut speed = speed_row();
+    speed.insert(5, "—".into());
+    rows.push(speed);
+    text_table(
+        &[
+            "source",
+            "claim",
+            "paper",
+            "ours (IQM over seeds)",
+            "verdict",
+            "seeds agreeing",
+            "why",
+        ],
+        &rows,
+    )
+}
+
+/// The mean CLE in degrees of controller `name` in scenario row `k` (the first seed's
+/// summary; every baseline is the same in every seed).
+fn mean_deg(a: &Analysis, name: &str, k: usize) -> Option<f64> {
+    let i = a.names.iter().position(|n| n == name)?;
+    a.summaries[i].get(k)?.cle_deg.map(|c| c.mean)
+}
+
+/// An IQM with its interval, `0.1234 [0.1100, 0.1300]`.
+fn interval_text(i: Option<aerotrack_stats::Interval>, digits: usize) -> String {
+    i.map_or("—".into(), |i| {
+        format!(
+            "{:.digits$} [{:.digits$}, {:.digits$}]",
+            i.estimate, i.lo, i.hi
+        )
+    })
+}
+
+/// The IQM and 95 % stratified-bootstrap interval of `scores` (tasks × seeds).
+fn interval(scores: &[Vec<f64>], salt: u64) -> Option<aerotrack_stats::Interval> {
+    aerotrack_stats::stratified_bootstrap_iqm(scores, crate::pipeline::BOOTSTRAP_REPS, salt).ok()
+}
+
+/// Fig. 4 in degrees for every controller: the agent (IQM over seeds, with its interval),
+/// PID, the two baselines on the agent's own sensor and actions and the ground truth; the
+/// PID/PPO ratio in degrees; and the PID CLE that the paper's "2× smaller in pixels" needs.
+fn degrees_table(o: &Outcome) -> String {
+    let a = &o.analysis;
+    let rows: Vec<Vec<String>> = a
+        .rows
+        .iter()
+        .enumerate()
+        .map(|(k, r)| {
+            let seeds: Vec<f64> = o
+                .per_seed
+                .iter()
+                .filter_map(|x| x.rows[k].mean_deg.0)
+                .collect();
+            let ppo = interval(&[seeds], k as u64);
+            let need = ppo.map(|i| 16.0 * i.estimate);
+            vec![
+                r.scenario.clone(),
+                interval_text(ppo, 4),
+                opt(mean_deg(a, "pid", k), 4),
+                opt(mean_deg(a, "predictive", k), 4),
+                opt(mean_deg(a, "quantized-truth", k), 4),
+                opt(mean_deg(a, "ground-truth", k), 4),
+                opt(r.ratio_deg, 2),
+                opt(need, 3),
+            ]
+        })
+        .collect();
+    text_table(
+        &[
+            "scenario",
+            "ppo (IQM [95 % CI])",
+            "pid",
+            "predictive",
+            "quantized-truth",
+            "ground-truth",
+            "PID/PPO °",
+            "PID CLE ° the paper's 2× in px needs",
+        ],
+        &rows,
+    )
+}
+
+/// Every PPO figure per seed, and its IQM with a 95 % stratified-bootstrap interval.
+fn seeds_section(o: &Outcome) -> String {
+    let a = &o.analysis;
+    let mut headers: Vec<String> = vec!["figure".into()];
+    headers.extend(o.agents.iter().map(|g| format!("seed {}", g.seed)));
+    headers.push("IQM [95 % CI]".into());
+    let mut rows = Vec::new();
+    let mut row = |label: String, f: &dyn Fn(&Analysis) -> Vec<Option<f64>>, digits: usize| {
+        let per: Vec<Vec<Option<f64>>> = o.per_seed.iter().map(f).collect();
+        let tasks = per.first().map_or(0, Vec::len);
+        let scores: Vec<Vec<f64>> = (0..tasks)
+            .map(|t| per.iter().filter_map(|s| s[t]).collect())
+            .collect();
+        let mut r = vec![label];
+        for s in &per {
+            let v: Vec<f64> = s.iter().flatten().copied().collect();
+            r.push(opt(
+                (!v.is_empty()).then(|| v.iter().sum::<f64>() / v.len() as f64),
+                digits,
+            ));
+        }
+        r.push(interval_text(interval(&scores, rows.len() as u64), digits));
+        rows.push(r);
+    };
+    for (k, r) in a.rows.iter().enumerate() {
+        row(
+            format!("CLE ° mean, {}", r.scenario),
+            &|x| vec![x.rows[k].mean_deg.0],
+            4,
+        );
+    }
+    row(
+        "CLE ° mean, all scenarios (stratified)".into(),
+        &|x| x.rows.iter().map(|r| r.mean_deg.0).collect(),
+        4,
+    );
+    row(
+        "PID/PPO CLE ratio °, all scenarios (stratified)".into(),
+        &|x| x.rows.iter().map(|r| r.ratio_deg).collect(),
+        3,
+    );
+    row(
+        "PID/PPO CLE ratio px, all scenarios (stratified)".into(),
+        &|x| x.rows.iter().map(|r| r.ratio_px).collect(),
+        3,
+    );
+    row(
+        "p̄ over the last 100 frames".into(),
+        &|x| vec![Some(x.iq[0].tail_mean)],
+        4,
+    );
+    row(
+        "outFoV runs at frame 120".into(),
+        &|x| vec![Some(x.ro[0].out_fov.runs as f64)],
+        1,
+    );
+    row("Ro total %".into(), &|x| vec![x.ro[0].total.ro_pct], 2);
+    row("Ro outFoV %".into(), &|x| vec![x.ro[0].out_fov.ro_pct], 2);
+    let refs: Vec<&str> = headers.iter().map(String::as_str).collect();
+    let mut s = format!(
+        "{} agents, trained with the seeds {}; each is evaluated on the same episodes as the \
+         baselines. A figure per seed (for \"all scenarios\" the mean over the scenarios), and \
+         the interquartile mean (IQM) over the seeds with a 95 % percentile interval from a \
+         stratified bootstrap ({} replicates; for \"all scenarios\" the seeds are resampled \
+         within each scenario and the IQM taken over all of them; Agarwal et al., NeurIPS \
+         2021). The verdicts above are judged on the IQMs; \"seeds agreeing\" counts the seeds \
+         whose own figures give the same verdict.\n\n",
+        o.agents.len(),
+        o.agents
+            .iter()
+            .map(|g| g.seed.to_string())
+            .collect::<Vec<_>>()
+            .join(", "),
+        crate::pipeline::BOOTSTRAP_REPS
+    );
+    s += &text_table(&refs, &rows);
+    s += "\nEach seed's verdicts:\n\n";
+    let mut headers: Vec<String> = vec!["source".into(), "claim".into()];
+    headers.extend(o.agents.iter().map(|g| format!("seed {}", g.seed)));
+    let rows: Vec<Vec<String>> = a
+        .claims
+        .iter()
+        .enumerate()
+        .map(|(i, c)| {
+            let mut r = vec![c.source.to_string(), c.claim.clone()];
+            r.extend(
+                o.per_seed
+                    .iter()
+                    .map(|x| x.claims.get(i).map_or("—".into(), |c| c.level.to_string())),
+            );
             r
         })
         .collect();
-    let mut headers = vec!["source", "claim", "paper", "ours", "verdict"];
-    if with_why {
-        headers.push("why");
-    }
-    text_table(&headers, &rows)
+    let refs: Vec<&str> = headers.iter().map(String::as_str).collect();
+    s += &text_table(&refs, &rows);
+    s
 }
 
 fn speed_row() -> Vec<String> {
@@ -412,15 +590,25 @@ fn reproduction_page(o: &Outcome) -> String {
          `cargo xtask reproduce --check` regenerates every file in this directory and fails \
          if one would change; [{RUN_PAGE}]({RUN_PAGE}) (run time, machine, the simulator's \
          measured speed) is not compared.\n\n\
-         Controllers: `ppo` is the paper's agent trained here ({} episodes; the checkpoint \
-         chosen on held-out validation episodes, see Additions), `pid` the paper's PID \
-         baseline (`PidGains::paper()`: the printed magnitudes, zoom held at 50×), \
-         `ground-truth` an upper bound that aims at the true centroid and zooms to 400×. \
-         Protocols (`aerotrack-eval`, `docs/EVAL.md`): {} episodes per stability scenario, \
+         Controllers: `ppo` is the paper's agent trained here, {} agents with different \
+         training seeds ({} episodes each; the checkpoint chosen on held-out validation \
+         episodes, see Additions), every PPO figure the interquartile mean over the seeds \
+         (per seed: Seeds); `pid` the paper's PID baseline (`PidGains::paper()`: the printed \
+         magnitudes, zoom held at 50×; the error reads 0 while the signal is lost), with two \
+         other readings of the lost state, `pid-reset` (the loop restarts and the camera \
+         holds) and `pid-corner` (the lost state read as the image's top-left corner), since \
+         the paper does not say which its PID used; two baselines with the agent's own sensor \
+         and actions, `predictive` (a Kalman filter on the observation alone, commands \
+         rounded to the five action levels, zoom to 400× and a search after a loss) and \
+         `quantized-truth` (the true aim rounded to the action levels: the best a discrete \
+         agent could do knowing the truth); and `ground-truth`, an upper bound that aims at \
+         the true centroid with continuous commands and zooms to 400× (`docs/MODEL.md` §1, \
+         §4, §4a). Protocols (`aerotrack-eval`, `docs/EVAL.md`): {} episodes per stability scenario, \
          {} robustness runs, {} steps each; every controller sees the same episodes. \
          World: {} (hash {}).\n\n",
         p.kind.describe(),
         p.seed,
+        o.agents.len(),
         o.ppo.episodes,
         cfg.stability_episodes,
         cfg.robustness_runs,
@@ -442,9 +630,7 @@ fn reproduction_page(o: &Outcome) -> String {
         Kind::Full => {}
     }
     s += "## Verdicts\n\n";
-    let mut t = claims_table(&a.claims, true);
-    t += &format!("| {} |\n", speed_row().join(" | "));
-    s += &t;
+    s += &verdicts_table(o);
     s += "\n";
     s += &rules();
     let _ = write!(
@@ -455,16 +641,26 @@ fn reproduction_page(o: &Outcome) -> String {
          an angle than at 50×).\n\n\
          ![Fig. 4: CLE in pixels per scenario and controller](fig4_cle_px.svg)\n\n\
          ![CLE in degrees](fig4_cle_deg.svg)\n\n\
-         PPO against PID, paired by (episode, frame) where both see the vehicle:\n\n{}\n\
-         ### All comparisons\n\n",
-        scenario_table(o)
+         PPO against PID, paired by (episode, frame) where both see the vehicle (each \
+         figure the IQM of the seeds' figures):\n\n{}\n\
+         ### Fig. 4 in degrees: every controller, and what the paper's claim needs\n\n\
+         Mean CLE in degrees off the optical axis (frames where the controller sees the \
+         vehicle). `predictive` and `quantized-truth` are what the agent's own sensor and \
+         five action levels allow without and with the truth: the floors an agent could \
+         reach. The last column is the PID CLE at which the paper's \"PPO's CLE is 2× smaller \
+         in pixels\" would hold: at 400× a pixel is 8× smaller an angle than at 50×, so PID \
+         would need 16× the agent's angle.\n\n{}\n\
+         ### All comparisons (the first seed)\n\n",
+        scenario_table(o),
+        degrees_table(o)
     );
     for c in &a.comparisons {
         s += &c.to_markdown();
         s += "\n";
     }
     s += "\n## Tables 1 and 2: Scott-Knott ESD ranks\n\nRank 1 is the group with the largest \
-          CLE. The paper ranks its own method only.\n";
+          CLE. The paper ranks its own method only. PPO's ranks are those of the first seed \
+          whose grouping most seeds share.\n";
     s += &ranks_section(o);
     let _ = write!(
         s,
@@ -505,11 +701,13 @@ fn reproduction_page(o: &Outcome) -> String {
             stability_markdown(sum)
         );
     }
-    s += "\n### The selected and the final checkpoint\n\n";
+    s += "\n## Seeds\n\n";
+    s += &seeds_section(o);
+    s += "\n### The selected and the final checkpoint (the first seed)\n\n";
     s += &final_checkpoint(o);
     s += "\n### Training\n\n";
     s += &training(o);
-    s += "\n### Seeds\n\n";
+    s += "\n### Seeds of the streams\n\n";
     s += &seeds(o);
     s += "\n### Versions\n\n";
     let v = versions(&p.root);
@@ -554,14 +752,48 @@ pub fn write_results(o: &Outcome) -> Result<Vec<String>> {
     let dir = &o.plan.write_dir;
     prepare_output_dir(dir)?;
     let a = &o.analysis;
-    let st: Vec<&[EpisodeRecord]> = o.runs.stability.iter().take(3).map(Vec::as_slice).collect();
+    let st: Vec<&[EpisodeRecord]> = o
+        .runs
+        .stability
+        .iter()
+        .take(3)
+        .map(|v| v.as_slice())
+        .collect();
+    // Fig. 4 in degrees with the floors: ppo, pid, predictive, quantized-truth, ground truth.
+    let pick = |names: &[&str]| -> Vec<usize> {
+        names
+            .iter()
+            .filter_map(|n| a.names.iter().position(|x| x == n))
+            .collect()
+    };
+    let deg: Vec<&[EpisodeRecord]> = pick(&[
+        "ppo",
+        "pid",
+        "predictive",
+        "quantized-truth",
+        "ground-truth",
+    ])
+    .into_iter()
+    .map(|i| o.runs.stability[i].as_slice())
+    .collect();
+    let robust: Vec<aerotrack_eval::Robustness> = pick(&[
+        "ppo",
+        "pid",
+        "pid-reset",
+        "pid-corner",
+        "predictive",
+        "ground-truth",
+    ])
+    .into_iter()
+    .map(|i| a.ro[i].clone())
+    .collect();
     let mut names = Vec::new();
     let mut file = |name: &str| {
         names.push(name.to_string());
         dir.join(name)
     };
     cle_boxes(&file("fig4_cle_px.svg"), &st, CleUnit::Px)?;
-    cle_boxes(&file("fig4_cle_deg.svg"), &st, CleUnit::Deg)?;
+    cle_boxes(&file("fig4_cle_deg.svg"), &deg, CleUnit::Deg)?;
     let track: Vec<&EpisodeRecord> = st
         .iter()
         .filter_map(|r| {
@@ -577,7 +809,7 @@ pub fn write_results(o: &Outcome) -> Result<Vec<String>> {
         TRACK_EVERY,
     )?;
     image_quality_curves(&file("image_quality.svg"), &a.iq[..3])?;
-    ro_violins(&file("fig5_ro.svg"), &a.ro[..3])?;
+    ro_violins(&file("fig5_ro.svg"), &robust)?;
     copy(
         &o.ppo.dir.join(aerotrack_ppo::checkpoint::CURVE),
         &file("ppo_learning_curve.svg"),
@@ -594,7 +826,13 @@ pub fn write_results(o: &Outcome) -> Result<Vec<String>> {
     let names3: Vec<&str> = a.names.iter().take(3).map(String::as_str).collect();
     let samples = crate::samples::cle_samples_csv(&names3, &st)?;
     write_atomic(&file("cle_samples.csv"), samples.as_bytes())?;
-    let all: Vec<EpisodeRecord> = o.runs.stability.iter().flatten().cloned().collect();
+    let all: Vec<EpisodeRecord> = o
+        .runs
+        .stability
+        .iter()
+        .flat_map(|v| v.iter())
+        .cloned()
+        .collect();
     write_atomic(
         &file("stability_episodes.csv"),
         episodes_csv(&all).as_bytes(),

@@ -120,8 +120,9 @@ pub struct SensorConfig {
     /// Standard deviation of the centre jitter as a fraction of the box's size on each axis,
     /// and of the relative size jitter (default 5 %, chosen).
     pub jitter_fraction: f64,
-    /// N50 of the detection-level transfer function (default 1 cycle, Johnson's criterion
-    /// for detection).
+    /// N50 of the detection-level transfer function (default 2.5 cycles: Johnson's one cycle
+    /// for detection on the K = 20 camera it was first chosen for, scaled by 20/K with the
+    /// teacher's N50 so that detection and recognition keep their ratio; docs/MODEL.md §1).
     pub detect_n50: f64,
     /// Frames of latency between the image and the observation (default 1: a detector's
     /// result arrives a frame after its image).
@@ -133,7 +134,7 @@ impl Default for SensorConfig {
         Self {
             mode: SensorMode::Detector,
             jitter_fraction: 0.05,
-            detect_n50: 1.0,
+            detect_n50: 2.5,
             latency_frames: 1,
         }
     }
@@ -144,8 +145,8 @@ impl Default for SensorConfig {
 #[serde(default, deny_unknown_fields)]
 pub struct TeacherConfig {
     /// Cycles across the critical dimension for a 50 % recognition probability. Calibrated:
-    /// 8.15 puts the mean p̄ over 200 starts at 0.1235, the paper's ≈ 0.123 (target C1;
-    /// ≈ 8.7 would meet C1 on the undegraded cycles, our contrast and blur cost ≈ 6 %).
+    /// 20.375 (8.15 on a K = 20 camera, scaled by 20/K = 2.5 with the image's pixels) puts
+    /// the mean p̄ over 200 starts at ≈ 0.123, the paper's (target C1; docs/MODEL.md §1).
     pub n50: f64,
     /// The TTPF exponent E = e0 + e1·N/N50 (Vollmerhausen/ACQUIRE: 2.7 and 0.7).
     pub e0: f64,
@@ -156,7 +157,8 @@ pub struct TeacherConfig {
     /// Turbulence blur angle in µrad (long-exposure, ≈ 2λ/r0 for r0 ≈ 10 cm in the visible).
     pub turbulence_blur_urad: f64,
     /// Exposure time in seconds over which slew and vibration smear the image
-    /// (default 2 ms, chosen so that slew blur, which the SRM cannot see, stays small;
+    /// (default 0.8 ms: 2 ms on a K = 20 camera, chosen so that slew blur, which the SRM
+    /// cannot see, stays small, scaled by K/20 so the blur in pixels stays what it was;
     /// docs/MODEL.md §1, teacher).
     pub exposure_s: f64,
 }
@@ -164,12 +166,12 @@ pub struct TeacherConfig {
 impl Default for TeacherConfig {
     fn default() -> Self {
         Self {
-            n50: 8.15,
+            n50: 20.375,
             e0: 2.7,
             e1: 0.7,
             visibility_km: 23.0,
             turbulence_blur_urad: 10.0,
-            exposure_s: 0.002,
+            exposure_s: 0.0008,
         }
     }
 }

@@ -1,6 +1,8 @@
-//! Two reference controllers: [`GroundTruthController`], which aims and zooms from
-//! privileged state (the upper bound for every table), and [`HoldController`], which never
-//! moves (the lower bound, and calibration target C3).
+//! Three reference controllers: [`GroundTruthController`], which aims and zooms from
+//! privileged state (the upper bound for every table), [`QuantizedTruthController`], the
+//! same aim with its commands rounded to the agent's discrete action set (the best a
+//! discrete agent could do knowing the truth), and [`HoldController`], which never moves
+//! (the lower bound, and calibration target C3).
 
 use aerotrack_geometry::{aim_at, wrap_deg};
 
@@ -87,6 +89,47 @@ impl Controller for GroundTruthController {
             roll_deg: lim(-cmd.roll_deg),
             zoom: (zoom_goal - cmd.zoom).clamp(-max_zoom, max_zoom),
         })
+    }
+}
+
+/// The ground-truth aim with every command rounded to the paper's discrete action set
+/// ([`Action::quantize`]: α·a/z degrees and β·a zoom, a ∈ −2..=2): what a discrete agent that
+/// knew the exact centroid could do. Its floor is the rounding: a correction smaller than half
+/// a level (α/(2z), 0.0625° at 400×) is not made.
+#[derive(Clone, Debug)]
+pub struct QuantizedTruthController {
+    truth: GroundTruthController,
+    alpha: f64,
+    beta: f64,
+}
+
+impl QuantizedTruthController {
+    /// The controller for a world, zooming to its maximum zoom.
+    pub fn new(config: &SimConfig) -> Self {
+        Self {
+            truth: GroundTruthController::new(config),
+            alpha: config.gimbal.alpha,
+            beta: config.gimbal.beta,
+        }
+    }
+}
+
+impl Controller for QuantizedTruthController {
+    fn name(&self) -> &str {
+        "quantized-truth"
+    }
+
+    fn reset(&mut self, seed: u64) {
+        self.truth.reset(seed);
+    }
+
+    fn act(&mut self, observation: &Observation, truth: &StepInfo) -> Action {
+        match self.truth.act(observation, truth) {
+            Action::Continuous(c) => {
+                Action::quantize(&c, truth.commanded.zoom, self.alpha, self.beta)
+            }
+            discrete => discrete,
+        }
     }
 }
 

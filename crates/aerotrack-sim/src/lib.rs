@@ -55,7 +55,7 @@ pub use config::{
     GimbalConfig, RewardConfig, SensorConfig, SensorMode, SignalCut, SimConfig, StartConfig,
     TeacherConfig, ValidConfig,
 };
-pub use controllers::{GroundTruthController, HoldController};
+pub use controllers::{GroundTruthController, HoldController, QuantizedTruthController};
 pub use env::Env;
 pub use episode::{Episode, Frame};
 pub use error::{Result, SimError};

@@ -92,6 +92,27 @@ impl Action {
         Action::Discrete(indices.map(|k| k.min(2 * Self::MAX as u8) as i8 - Self::MAX))
     }
 
+    /// The discrete action nearest to a continuous command: each angle increment rounded to
+    /// the nearest level α·a/z (a ∈ −2..=2, `zoom` the current zoom z_{t−1}), the zoom
+    /// increment to the nearest β·a. Ties round away from zero; NaN components give 0.
+    pub fn quantize(command: &Command, zoom: f64, alpha: f64, beta: f64) -> Action {
+        let level = |v: f64, step: f64| -> i8 {
+            let a = (v / step).round();
+            if a.is_nan() {
+                0
+            } else {
+                a.clamp(-f64::from(Self::MAX), f64::from(Self::MAX)) as i8
+            }
+        };
+        let angle = alpha / zoom;
+        Action::Discrete([
+            level(command.pitch_deg, angle),
+            level(command.yaw_deg, angle),
+            level(command.roll_deg, angle),
+            level(command.zoom, beta),
+        ])
+    }
+
     /// The per-axis indices of a discrete action (values clamped to −2..=2 first, as the
     /// simulator applies them); `None` for a continuous command.
     pub fn indices(&self) -> Option<[u8; 4]> {

@@ -63,6 +63,7 @@
 //!   (1992) *Multivariate Density Estimation*.
 //! - Quantiles: R `quantile(type = 7)` / `numpy.quantile`; Hyndman, R. J. & Fan, Y. (1996).
 
+pub mod aggregate;
 pub mod cliff;
 pub mod cohen;
 pub mod distributions;
@@ -76,6 +77,7 @@ pub mod summary;
 pub mod wide_csv;
 pub mod wilcoxon;
 
+pub use aggregate::{Interval, iqm, stratified_bootstrap_iqm};
 pub use cliff::{CliffAlgorithm, CliffDelta, CliffOptions, cliff_delta};
 pub use cohen::{CohenD, cohen_d};
 pub use error::{Error, Result};

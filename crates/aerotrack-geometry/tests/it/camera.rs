@@ -4,11 +4,29 @@
 use aerotrack_geometry::{CameraView, Intrinsics, MIN_DEPTH, aim_at};
 use glam::{DVec2, DVec3};
 
-use crate::{assert_close2, assert_close3, nadir, view};
+use crate::{assert_close2, assert_close3, nadir, view, wide};
 
 #[test]
 fn paper_fields_of_view() {
+    // The default camera, K = 8 (calibrated, docs/MODEL.md §1 C5): 2·atan(8/50) = 18.180°,
+    // 2·atan(8/400) = 2.2916°; vfov 2·atan(384/f_px) with f_px = 3200, 25600; zoom 1:
+    // 2·atan(8) = 165.750°, 2·atan(6) = 161.075°.
     let i = Intrinsics::paper();
+    for (zoom, h, v) in [
+        (50.0, 18.1806, 13.6855),
+        (400.0, 2.2916, 1.7188),
+        (1.0, 165.7500, 161.0754),
+    ] {
+        assert!(
+            (i.hfov_rad(zoom).to_degrees() - h).abs() < 0.005,
+            "hfov at {zoom}"
+        );
+        assert!(
+            (i.vfov_rad(zoom).to_degrees() - v).abs() < 0.005,
+            "vfov at {zoom}"
+        );
+    }
+    let i = wide();
     let check = |zoom: f64, hfov_deg: f64, vfov_deg: f64| {
         assert!(
             (i.hfov_rad(zoom).to_degrees() - hfov_deg).abs() < 0.005,
@@ -19,7 +37,7 @@ fn paper_fields_of_view() {
             "vfov at {zoom}"
         );
     };
-    // docs/MODEL.md §2: hfov 43.6° at 50×, 5.7° at 400×. 2·atan(20/50) = 43.603°,
+    // The wide camera (K = 20): hfov 43.6° at 50×, 5.7° at 400×. 2·atan(20/50) = 43.603°,
     // 2·atan(20/400) = 5.725°; vfov 2·atan(384/f_px) with f_px = 1280, 10240.
     check(50.0, 43.6028, 33.3985);
     check(400.0, 5.7248, 4.2953);
@@ -29,7 +47,7 @@ fn paper_fields_of_view() {
 
 #[test]
 fn focal_length_and_fov_agree() {
-    let i = Intrinsics::paper();
+    let i = wide();
     for zoom in [1.0, 7.5, 50.0, 400.0] {
         let f = i.focal_px(zoom);
         assert!(((i.hfov_rad(zoom) / 2.0).tan() * f - 512.0).abs() < 1e-9);

@@ -9,7 +9,15 @@ mod props;
 use aerotrack_geometry::{CameraView, Intrinsics, PtzPose};
 use glam::{DVec2, DVec3};
 
-/// The paper's camera at `position` with the given pan, tilt, roll (degrees) and zoom.
+/// The camera of the hand-computed cases: the paper's 1024 × 768 px and zoom range with
+/// K = 20, the wide field of view the cases were worked out for (the default camera's K is
+/// calibrated to 8; `camera::paper_fields_of_view` checks both).
+pub fn wide() -> Intrinsics {
+    Intrinsics::new(1024, 768, 1.0, 400.0, 20.0).unwrap()
+}
+
+/// The hand-computed cases' camera ([`wide`]) at `position` with the given pan, tilt, roll
+/// (degrees) and zoom.
 pub fn view(position: DVec3, pan: f64, tilt: f64, roll: f64, zoom: f64) -> CameraView {
     let pose = PtzPose {
         pan_deg: pan,
@@ -17,10 +25,10 @@ pub fn view(position: DVec3, pan: f64, tilt: f64, roll: f64, zoom: f64) -> Camer
         roll_deg: roll,
         zoom,
     };
-    CameraView::new(&Intrinsics::paper(), position, &pose)
+    CameraView::new(&wide(), position, &pose)
 }
 
-/// The paper's camera 300 m above the origin looking straight down (pan 0, roll 0).
+/// The hand-computed cases' camera 300 m above the origin looking straight down (pan 0, roll 0).
 pub fn nadir(zoom: f64) -> CameraView {
     view(DVec3::new(0.0, 0.0, 300.0), 0.0, -90.0, 0.0, zoom)
 }

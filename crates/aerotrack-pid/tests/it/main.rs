@@ -1,6 +1,6 @@
 //! Tests of the PID baseline: stability analysis and behaviour in the simulator.
 
-use aerotrack_pid::{PidController, PidGains, closed_loop_poles};
+use aerotrack_pid::{LostReading, PidController, PidGains, closed_loop_poles};
 use aerotrack_sim::{
     Controller, Env, STABILITY_SCENARIOS, Scenario, SimConfig, StepInfo, ValidConfig,
 };
@@ -131,7 +131,7 @@ fn pid_acts_on_the_lost_observation_with_its_integral() {
 }
 
 #[test]
-fn default_pid_stability_limit_lies_between_100x_and_400x() {
+fn default_pid_stability_limit_lies_between_50x_and_400x() {
     // Printed for docs/MODEL.md: max |pole| with one frame of latency by zoom.
     let zooms = [25.0, 50.0, 100.0, 150.0, 200.0, 250.0, 300.0, 400.0];
     for z in zooms {
@@ -142,12 +142,13 @@ fn default_pid_stability_limit_lies_between_100x_and_400x() {
             max_pole(&PidGains::paper(), z, 0),
         );
     }
-    // The bracket: stable at 100x, unstable at 400x, so a crossing lies between them.
+    // The bracket: stable at 50x (the paper's zoom for PID), unstable at 400x, so a crossing
+    // lies between them.
     let stable = |z: f64| max_pole(&PidGains::paper(), z, 1) < 1.0;
-    assert!(stable(100.0), "default PID unstable at 100x");
+    assert!(stable(50.0), "default PID unstable at 50x");
     assert!(!stable(400.0), "default PID stable at 400x");
     // Bisect the zoom at which the default loop loses stability.
-    let (mut lo, mut hi) = (100.0, 400.0);
+    let (mut lo, mut hi) = (50.0, 400.0);
     for _ in 0..40 {
         let mid = 0.5 * (lo + hi);
         if stable(mid) {
@@ -158,15 +159,90 @@ fn default_pid_stability_limit_lies_between_100x_and_400x() {
     }
     eprintln!("default PID unstable above {lo:.1}x");
     // Stable at every zoom of the table below the crossing and just under it.
-    for z in [25.0, 50.0, 100.0, 150.0, 200.0, 250.0, 0.999 * lo] {
+    for z in [25.0, 50.0, 75.0, 100.0, 0.999 * lo] {
         assert!(
             stable(z),
             "default PID unstable at {z}x, below the limit {lo:.1}x"
         );
     }
-    // docs/MODEL.md §4 quotes the limit: 279.8x with one frame of latency.
+    // docs/MODEL.md §4 quotes the limit: 111.9x with one frame of latency (the plant gain
+    // is f_px·π/180 ∝ z/K, so the limit is K/20 of the 279.8x of a K = 20 camera).
     assert!(
-        (lo - 279.8_f64).abs() < 0.05,
-        "stability limit {lo:.3}x, docs/MODEL.md §4 says 279.8x"
+        (lo - 111.9_f64).abs() < 0.05,
+        "stability limit {lo:.3}x, docs/MODEL.md §4 says 111.9x"
+    );
+}
+
+#[test]
+fn pid_reset_holds_the_camera_and_restarts_its_loop_while_lost() {
+    let cfg = scenario("normal");
+    let mut pid =
+        PidController::new(PidGains::paper(), cfg.get()).with_lost_reading(LostReading::Reset);
+    assert_eq!(pid.name(), "pid-reset");
+    let info = StepInfo::default();
+    let seen = aerotrack_sim::Observation([0.01, 0.02, 0.125, 1e-4, 1.0]);
+    let first = pid.act(&seen, &info);
+    let lost = aerotrack_sim::Observation::lost(0.125);
+    for _ in 0..3 {
+        let aerotrack_sim::Action::Continuous(c) = pid.act(&lost, &info) else {
+            panic!("continuous command expected");
+        };
+        assert_eq!(
+            (c.pitch_deg, c.yaw_deg, c.roll_deg, c.zoom),
+            (0.0, 0.0, 0.0, 0.0)
+        );
+    }
+    // Seen again: the loop starts as at an episode's start (same command as the first).
+    assert_eq!(pid.act(&seen, &info), first);
+}
+
+#[test]
+fn pid_corner_reads_the_lost_state_as_the_top_left_corner() {
+    let cfg = scenario("normal");
+    let mut pid =
+        PidController::new(PidGains::paper(), cfg.get()).with_lost_reading(LostReading::Corner);
+    assert_eq!(pid.name(), "pid-corner");
+    let mut fresh = PidController::new(PidGains::paper(), cfg.get());
+    let info = StepInfo::default();
+    let lost = aerotrack_sim::Observation::lost(0.125);
+    let corner = aerotrack_sim::Observation([-0.5, -0.5, 0.125, 1e-4, 1.0]);
+    // The lost state reads as a detection at pixel (0, 0), i.e. (−512, −384) from the centre.
+    for _ in 0..4 {
+        assert_eq!(pid.act(&lost, &info), fresh.act(&corner, &info));
+    }
+    // Seen, it is the default PID.
+    let seen = aerotrack_sim::Observation([0.01, 0.02, 0.125, 1e-4, 1.0]);
+    assert_eq!(pid.act(&seen, &info), fresh.act(&seen, &info));
+}
+
+#[test]
+fn the_lost_readings_split_in_the_robustness_protocol() {
+    // The three readings on the same 30 robustness runs: the camera's pose at frame 120 and
+    // whether the vehicle is in view then and at the end. Only the reading differs.
+    let cfg = scenario("robustness");
+    let s = Scenario::builtin("robustness").unwrap();
+    let mut env = Env::new(&cfg);
+    let mut summary = Vec::new();
+    for lost in [LostReading::Zero, LostReading::Reset, LostReading::Corner] {
+        let (mut in_at_120, mut in_at_end) = (0, 0);
+        for ep in 0..30 {
+            let mut pid = PidController::new(PidGains::paper(), cfg.get()).with_lost_reading(lost);
+            let infos = run(&mut env, &mut pid, s.episode_seed(13, ep), 400);
+            in_at_120 += usize::from(infos[120].visible);
+            in_at_end += usize::from(infos[300..].iter().all(|i| i.visible));
+        }
+        eprintln!(
+            "{lost:?}: in view at frame 120 in {in_at_120}/30, through the last 100 frames in {in_at_end}/30"
+        );
+        summary.push((in_at_120, in_at_end));
+    }
+    // Holding through the cut at 50× (18° of view) keeps the vehicle in view; driving to the
+    // corner for 20 steps at up to 2° a step does not.
+    assert!(summary[1].0 >= 28, "pid-reset: {:?}", summary[1]);
+    assert!(summary[2].0 <= 5, "pid-corner: {:?}", summary[2]);
+    assert!(
+        summary[2].1 <= 5,
+        "pid-corner never finds it again: {:?}",
+        summary[2]
     );
 }

@@ -3,13 +3,13 @@
 
 use aerotrack_sim::{
     Action, Controller, Env, GroundTruthController, HoldController, Observation,
-    STABILITY_SCENARIOS, Scenario, StepInfo,
+    STABILITY_SCENARIOS, Scenario, SimConfig, StepInfo,
 };
 
 use crate::{run, scenario};
 
-/// C1: at the start (50×, centred, random geometry) the mean teacher p̄ over 200 starts is
-/// in [0.08, 0.18] (paper: 0.123).
+/// C1: at the start (50×, centred, random geometry) the mean teacher p̄ over 203 starts
+/// (29 per stability scenario) is within 20 % of the paper's 0.123.
 #[test]
 fn c1_start_probability_matches_paper() {
     let mut sum = 0.0;
@@ -32,13 +32,13 @@ fn c1_start_probability_matches_paper() {
     let mean = sum / n;
     eprintln!("C1: mean teacher p at the start over {n} starts = {mean:.4} (paper 0.123)");
     assert!(
-        (0.08..=0.18).contains(&mean),
+        (0.123 * 0.8..=0.123 * 1.2).contains(&mean),
         "C1: mean p at start = {mean}"
     );
 }
 
-/// C2: the ground-truth controller at 400×: mean p̄ over the last 100 steps ≥ 0.95 in every
-/// scenario.
+/// C2: the ground-truth controller at 400×: mean p̄ over the last 100 steps ≥ 0.99 in every
+/// scenario, with the whole vehicle inside the 400× frame on every one of those frames.
 #[test]
 fn c2_ground_truth_reaches_high_probability_in_every_scenario() {
     for name in STABILITY_SCENARIOS {
@@ -47,13 +47,14 @@ fn c2_ground_truth_reaches_high_probability_in_every_scenario() {
         let mut env = Env::new(&cfg);
         let mut gt = GroundTruthController::new(cfg.get());
         let (mut sum, mut n) = (0.0, 0.0);
-        let mut zoom = 0.0;
+        let (mut zoom, mut clipped) = (0.0, 0);
         for ep in 0..30 {
             let infos = run(&mut env, &mut gt, s.episode_seed(7, ep), 400);
             for i in &infos[301..] {
                 sum += i.teacher_p;
                 n += 1.0;
                 zoom += i.camera.zoom;
+                clipped += usize::from(i.view.visible_fraction < 1.0);
             }
         }
         let (mean, zoom) = (sum / n, zoom / n);
@@ -62,7 +63,8 @@ fn c2_ground_truth_reaches_high_probability_in_every_scenario() {
             zoom > 350.0,
             "{name}: the upper bound works at 400x (mean {zoom})"
         );
-        assert!(mean >= 0.95, "C2 {name}: mean p over the tail = {mean}");
+        assert_eq!(clipped, 0, "{name}: the vehicle fits the 400x frame");
+        assert!(mean >= 0.99, "C2 {name}: mean p over the tail = {mean}");
     }
 }
 
@@ -124,17 +126,19 @@ impl Controller for ZoomThenHold {
     }
 }
 
-/// C4: at 400× one maximal correction (0.25°, ≈ 45 px in tilt) exceeds the typical per-step
-/// image motion of the vehicle (≈ 9–35 px at 0.5–2°/s).
+/// C4: at 400× one maximal correction (0.25°, ≈ 112 px in tilt at K = 8) exceeds the typical
+/// per-step image motion of the vehicle (0.05–0.2° a step at 0.5–2°/s of line-of-sight rate).
 #[test]
 fn c4_one_correction_outruns_the_image_motion_at_full_zoom() {
     let cfg = scenario("normal");
     let cam = &cfg.get().camera;
     let correction_px = cam.focal_px(400.0) * (0.25f64).to_radians().tan();
     assert!(
-        (correction_px - 44.7).abs() < 0.5,
+        (correction_px - 111.7).abs() < 0.5,
         "0.25 deg at 400x = {correction_px} px"
     );
+    // Pixels of image motion at 400× per degree of line of sight.
+    let px_per_deg = cam.focal_px(400.0) * (1.0f64).to_radians();
     let s = Scenario::builtin("normal").unwrap();
     let mut env = Env::new(&cfg);
     let mut motion = Vec::new();
@@ -150,23 +154,74 @@ fn c4_one_correction_outruns_the_image_motion_at_full_zoom() {
     let median = motion[motion.len() / 2];
     let p90 = motion[motion.len() * 9 / 10];
     eprintln!(
-        "C4: per-step image motion at 400x: median {median:.1} px, p90 {p90:.1} px; \
-         max correction {correction_px:.1} px"
+        "C4: per-step image motion at 400x: median {median:.1} px ({:.3} deg), p90 {p90:.1} px; \
+         max correction {correction_px:.1} px",
+        median / px_per_deg
     );
-    assert!((5.0..=40.0).contains(&median), "C4: median motion {median}");
+    assert!(
+        (0.05..=0.2).contains(&(median / px_per_deg)),
+        "C4: median motion {median} px"
+    );
     assert!(
         p90 < correction_px,
         "C4: p90 motion {p90} vs {correction_px}"
     );
 }
 
-/// C5 (reported, not tuned): a controller holding still near 400× through the signal cut
-/// [100, 120) of the robustness scenario finds the vehicle out of view at step 120 in some
-/// share of 50 runs (paper: 41–44 of 50).
+/// C5: a camera that tracks until frame 100 and then holds its pose at 400× through the
+/// signal cut [100, 120) of the robustness scenario has the vehicle out of view at frame 120 in
+/// 75–95 % of 200 runs (the paper: 41 and 44 of 50 runs outFoV, 82–88 %). The target that
+/// calibrated K (docs/MODEL.md §1).
 #[test]
-fn c5_out_of_view_share_after_the_cut_is_reported() {
+fn c5_a_held_camera_loses_the_vehicle_during_the_cut() {
     let cfg = scenario("robustness");
     let s = Scenario::builtin("robustness").unwrap();
+    let mut env = Env::new(&cfg);
+    let mut out = 0;
+    for ep in 0..200 {
+        let mut c = ZoomThenHold {
+            gt: GroundTruthController::new(cfg.get()).with_slew_margin(0.0),
+            hold_from: 100,
+        };
+        let infos = run(&mut env, &mut c, s.episode_seed(5, ep), 120);
+        assert!(infos[100].visible, "tracked until the cut");
+        assert!(infos[100].camera.zoom > 399.0, "held at 400x");
+        assert!(infos[100].signal_cut && infos[119].signal_cut && !infos[99].signal_cut);
+        out += usize::from(!infos[120].visible);
+    }
+    let share = out as f64 / 200.0;
+    eprintln!("C5: out of view at frame 120 in {out}/200 runs ({share:.3}; paper 0.82-0.88)");
+    assert!((0.75..=0.95).contains(&share), "C5: {out}/200 out of view");
+}
+
+/// The wide-field world (`configs/worlds/wide-fov.toml`, the world before K was calibrated)
+/// differs from the default only in the camera's K and in the three constants scaled with it,
+/// and its held camera keeps the vehicle in view through the cut in most runs: why C5 needed
+/// the calibration.
+#[test]
+fn the_wide_field_world_is_the_uncalibrated_one() {
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../configs/worlds/wide-fov.toml"
+    );
+    let wide = aerotrack_sim::World::load(std::path::Path::new(path)).unwrap();
+    let base = wide.base();
+    assert_eq!(base.camera.k(), 20.0);
+    assert_eq!(base.teacher.n50, 8.15);
+    assert_eq!(base.sensor.detect_n50, 1.0);
+    assert_eq!(base.teacher.exposure_s, 0.002);
+    let back = wide
+        .with_base(|b| {
+            let d = SimConfig::default();
+            b.camera = d.camera;
+            b.teacher.n50 = d.teacher.n50;
+            b.sensor.detect_n50 = d.sensor.detect_n50;
+            b.teacher.exposure_s = d.teacher.exposure_s;
+        })
+        .unwrap();
+    assert!(back.is_paper(), "nothing else differs");
+    let cfg = wide.config("robustness").unwrap();
+    let s = wide.scenario("robustness").unwrap();
     let mut env = Env::new(&cfg);
     let mut out = 0;
     for ep in 0..50 {
@@ -174,11 +229,8 @@ fn c5_out_of_view_share_after_the_cut_is_reported() {
             gt: GroundTruthController::new(cfg.get()).with_slew_margin(0.0),
             hold_from: 100,
         };
-        let infos = run(&mut env, &mut c, s.episode_seed(5, ep), 120);
-        assert!(infos[100].visible, "tracked until the cut");
-        assert!(infos[100].signal_cut && infos[119].signal_cut && !infos[99].signal_cut);
-        out += usize::from(!infos[120].visible);
+        out += usize::from(!run(&mut env, &mut c, s.episode_seed(5, ep), 120)[120].visible);
     }
-    eprintln!("C5: out of view at step 120 in {out}/50 runs (paper: 41-44 of 50)");
-    assert!(out > 0 && out < 50, "C5: {out}/50 out of view");
+    eprintln!("wide-fov C5: out of view at frame 120 in {out}/50 runs");
+    assert!(out < 15, "wide-fov: {out}/50 out of view");
 }

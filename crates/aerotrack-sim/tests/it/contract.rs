@@ -114,7 +114,7 @@ fn ideal_sensor_reports_the_ground_truth() {
 fn lost_state_and_penalty_when_the_vehicle_is_out_of_view() {
     let mut env = Env::new(&ideal("normal"));
     env.reset(9);
-    // Pan away by 2° a step until the vehicle leaves the 43.6° view.
+    // Pan away by 2° a step until the vehicle leaves the 18.2° view.
     let mut r = env.step(&Action::Discrete([0, 2, 0, 0]));
     for _ in 0..30 {
         r = env.step(&Action::Discrete([0, 2, 0, 0]));
@@ -139,6 +139,52 @@ fn signal_cut_gives_the_lost_state_whatever_the_camera_sees() {
     }
     // The detector's one-frame latency brings the vehicle back at 120 or 121.
     assert!(infos[121].detected);
+}
+
+/// Every frame of the cut [100, 120) delivers exactly [0, 0, z/z_max, 0, 0]; frame 120, the
+/// first after it, carries the detector's report of frame 119 (the detector keeps running
+/// through the cut and its one-frame latency slot fills before the cut's mask; only the link
+/// was down). Checked against the same episode without the cut, whose frame 120 is that report.
+#[test]
+fn the_cut_delivers_the_exact_lost_state_and_frame_120_carries_frame_119() {
+    let cut = scenario("robustness");
+    let mut open = cut.get().clone();
+    open.signal_cut = None;
+    let open = open.validate().unwrap();
+    for seed in 0..20 {
+        // The same camera path in both worlds: the ground truth tracks at 400x (no slew cap),
+        // then the camera holds from frame 100.
+        let frames = |cfg: &aerotrack_sim::ValidConfig| {
+            let mut env = Env::new(cfg);
+            let mut gt = GroundTruthController::new(cfg.get()).with_slew_margin(0.0);
+            let mut obs = env.reset(seed);
+            let mut out = vec![(obs, *env.info())];
+            for t in 0..125u32 {
+                let a = if t >= 100 {
+                    Action::HOLD
+                } else {
+                    aerotrack_sim::Controller::act(&mut gt, &obs, env.info())
+                };
+                let r = env.step(&a);
+                obs = r.observation;
+                out.push((obs, r.info));
+            }
+            out
+        };
+        let (with, without) = (frames(&cut), frames(&open));
+        for (t, (obs, info)) in with.iter().enumerate().take(120).skip(100) {
+            let z = info.camera.zoom / 400.0;
+            assert_eq!(obs.0, [0.0, 0.0, z, 0.0, 0.0], "seed {seed}, frame {t}");
+            assert_eq!(
+                obs.0.map(f64::to_bits),
+                Observation::lost(z).0.map(f64::to_bits)
+            );
+        }
+        assert!(!with[99].1.signal_cut && with[99].0 == without[99].0);
+        // Frame 120 is frame 119's detection (or the lost state if frame 119 had none).
+        assert_eq!(with[120].0, without[120].0, "seed {seed}: frame 120");
+        assert!(!with[120].1.signal_cut);
+    }
 }
 
 #[test]
@@ -233,4 +279,56 @@ fn default_config_round_trips_through_toml() {
     let text = toml::to_string(&cfg).unwrap();
     let back = SimConfig::from_toml_str(&text, "roundtrip.toml").unwrap();
     assert_eq!(back.get(), &cfg);
+}
+
+#[test]
+fn quantize_rounds_each_axis_to_the_nearest_discrete_level() {
+    let c = |p, y, r, z| Command {
+        pitch_deg: p,
+        yaw_deg: y,
+        roll_deg: r,
+        zoom: z,
+    };
+    // At 400× a level is 50/400 = 0.125°; at 50× it is 1°.
+    let q = |cmd, zoom| Action::quantize(&cmd, zoom, 50.0, 5.0);
+    assert_eq!(
+        q(c(0.06, -0.07, 0.2, 3.0), 400.0),
+        Action::Discrete([0, -1, 2, 1])
+    );
+    assert_eq!(
+        q(c(0.0625, -0.0625, 9.0, -7.4), 400.0),
+        Action::Discrete([1, -1, 2, -1])
+    );
+    assert_eq!(
+        q(c(1.49, -1.51, 0.0, 12.6), 50.0),
+        Action::Discrete([1, -2, 0, 2])
+    );
+    assert_eq!(q(c(f64::NAN, 0.0, 0.0, f64::NAN), 50.0), Action::HOLD);
+}
+
+#[test]
+fn quantized_truth_tracks_at_400_with_discrete_actions_only() {
+    use aerotrack_sim::{Controller, QuantizedTruthController};
+    let cfg = scenario("random");
+    let mut env = Env::new(&cfg);
+    let mut q = QuantizedTruthController::new(cfg.get());
+    for seed in 0..5 {
+        let mut obs = env.reset(seed);
+        let mut cle = Vec::new();
+        for t in 0..400 {
+            let a = q.act(&obs, env.info());
+            assert!(matches!(a, Action::Discrete(_)), "step {t}");
+            let r = env.step(&a);
+            obs = r.observation;
+            assert!(r.info.visible, "seed {seed}, step {t}");
+            if t >= 100 {
+                assert!(r.info.camera.zoom > 350.0, "seed {seed}, step {t}");
+                cle.push(r.info.cle_deg().unwrap());
+            }
+        }
+        // The rounding leaves up to half a level (0.0625°) per axis, and the vehicle moves
+        // between the rounded corrections.
+        let mean = cle.iter().sum::<f64>() / cle.len() as f64;
+        assert!(mean < 0.08, "seed {seed}: mean CLE {mean}°");
+    }
 }
