@@ -67,7 +67,7 @@ mod vibration;
 
 pub use angle::wrap_angle;
 pub use error::{DynamicsError, Result};
-pub use uav::{GUST_CLAMP_SIGMAS, Uav, UavConfig, UavState};
+pub use uav::{GUST_CLAMP_SIGMAS, Uav, UavConfig, UavMode, UavState};
 pub use vehicle::{
     Motion, Vehicle, VehicleConfig, VehicleDisturbance, VehicleLimits, VehicleState,
 };

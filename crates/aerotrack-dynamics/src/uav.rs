@@ -30,12 +30,28 @@ use crate::vehicle::VehicleState;
 /// 2-D Gaussian, so the clamp hardly alters the process, and it bounds the ground speed).
 pub const GUST_CLAMP_SIGMAS: f64 = 4.0;
 
+/// What the UAV does during an episode.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum UavMode {
+    /// Follows the vehicle on its standoff orbit (the default; docs/MODEL.md §3).
+    #[default]
+    Follow,
+    /// Holds the position where the episode starts (on the standoff, at rest), against the
+    /// gusts, with the same velocity loop and position gain; the vehicle drives away from it.
+    /// A point of the claims map (`cargo xtask sweep`): the paper does not say whether its
+    /// UAV moved.
+    Hover,
+}
+
 /// The UAV's flight: altitude, standoff and orbit ranges, autopilot and gusts.
 ///
 /// `validate()` reports field paths relative to this struct (`standoff_max_m`, …).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct UavConfig {
+    /// Follow the vehicle (default) or hover where the episode starts.
+    pub mode: UavMode,
     /// Altitude above the ground plane (m), in (0, 10000]. Default 300 (the paper §4.2).
     pub altitude_m: f64,
     /// Smallest horizontal standoff from the vehicle (m), in (0, 100000]. Default 200
@@ -70,6 +86,7 @@ pub struct UavConfig {
 impl Default for UavConfig {
     fn default() -> Self {
         Self {
+            mode: UavMode::Follow,
             altitude_m: 300.0,
             standoff_min_m: 200.0,
             standoff_max_m: 450.0,
@@ -179,6 +196,8 @@ pub struct Uav {
     bearing_dir: DVec2,
     gust_bound: f64,
     consts: StepConstants,
+    /// Where a hovering UAV holds (its start).
+    anchor: DVec2,
 }
 
 impl Uav {
@@ -212,8 +231,11 @@ impl Uav {
         };
         let bearing_dir = DVec2::from_angle(bearing);
         let offset = bearing_dir * standoff;
-        let velocity = (vehicle.velocity() + offset.perp() * orbit_rate)
-            .clamp_length_max(config.max_speed_mps);
+        let velocity = match config.mode {
+            UavMode::Follow => (vehicle.velocity() + offset.perp() * orbit_rate)
+                .clamp_length_max(config.max_speed_mps),
+            UavMode::Hover => DVec2::ZERO,
+        };
         let state = UavState {
             position: (vehicle.position + offset).extend(config.altitude_m),
             velocity: velocity.extend(0.0),
@@ -228,6 +250,7 @@ impl Uav {
             bearing_dir,
             gust_bound,
             consts: StepConstants::new(config, orbit_rate, 0.1),
+            anchor: vehicle.position + offset,
         }
     }
 
@@ -253,17 +276,25 @@ impl Uav {
         let c = self.consts;
         let s = &mut self.state;
 
-        // 1. Orbit.
-        self.bearing_dir = rotate_unit(self.bearing_dir, c.bearing_step.x, c.bearing_step.y);
-        s.bearing_rad = wrap_angle(s.bearing_rad + s.orbit_rate_rad_s * dt);
-
-        // 2. Velocity command: feed-forward of the vehicle and the orbit, plus position feedback.
-        let offset = self.bearing_dir * s.standoff_m;
-        let desired = vehicle_position + offset;
         let position = s.position.truncate();
-        let command = vehicle_velocity
-            + offset.perp() * s.orbit_rate_rad_s
-            + (desired - position) * self.config.position_gain;
+        let command = match self.config.mode {
+            UavMode::Follow => {
+                // 1. Orbit.
+                self.bearing_dir =
+                    rotate_unit(self.bearing_dir, c.bearing_step.x, c.bearing_step.y);
+                s.bearing_rad = wrap_angle(s.bearing_rad + s.orbit_rate_rad_s * dt);
+                // 2. Velocity command: feed-forward of the vehicle and the orbit, plus
+                // position feedback.
+                let offset = self.bearing_dir * s.standoff_m;
+                let desired = vehicle_position + offset;
+                vehicle_velocity
+                    + offset.perp() * s.orbit_rate_rad_s
+                    + (desired - position) * self.config.position_gain
+            }
+            // Station keeping: position feedback to the start only (bearing and standoff
+            // keep their start values).
+            UavMode::Hover => (self.anchor - position) * self.config.position_gain,
+        };
 
         // 3. First-order lag and speed limit.
         let mut velocity = s.velocity.truncate();

@@ -2,7 +2,7 @@
 //! they produce (printed for the calibration notes in `docs/MODEL.md` §3).
 
 use aerotrack_dynamics::{
-    Motion, UavConfig, Vehicle, VehicleConfig, VehicleDisturbance, wrap_angle,
+    Motion, UavConfig, UavMode, Vehicle, VehicleConfig, VehicleDisturbance, wrap_angle,
 };
 use glam::DVec3;
 
@@ -189,6 +189,50 @@ fn uav_keeps_its_standoff_and_orbits_at_its_rate() {
             );
         }
     }
+}
+
+#[test]
+fn a_hovering_uav_holds_its_start_while_the_vehicle_drives_away() {
+    let uav = UavConfig {
+        mode: UavMode::Hover,
+        ..UavConfig::default()
+    };
+    let follow = UavConfig::default();
+    let (_, vc) = &scenarios()[0];
+    let mut far = 0;
+    for seed in 0..20 {
+        let (vs, us) = episode(vc, &uav, 300 + seed, 400);
+        let (_, uf) = episode(vc, &follow, 300 + seed, 400);
+        // The same draws: both start at the same point on the standoff.
+        assert_eq!(us[0].position, uf[0].position, "seed {seed}");
+        let start = us[0].position;
+        let drift = us
+            .iter()
+            .map(|u| (u.position - start).length())
+            .fold(0.0, f64::max);
+        // Gusts of σ = 1 m/s against a position loop of gain 0.2/s: a few metres.
+        assert!(drift < 15.0, "seed {seed}: drifted {drift} m");
+        assert!(us.iter().all(|u| u.position.z == uav.altitude_m));
+        // The vehicle drives on: seen from the hovering UAV it moves as far as it drives.
+        let rel = |k: usize| vs[k].position - us[k].position.truncate();
+        let moved = (rel(400) - rel(0)).length();
+        let driven = (vs[400].position - vs[0].position).length();
+        assert!(
+            (moved - driven).abs() < 15.0,
+            "seed {seed}: {moved} {driven}"
+        );
+        far += usize::from(driven > 150.0);
+        // The follower keeps its standoff instead.
+        let standoff = |k: usize| (vs[k].position - uf[k].position.truncate()).length();
+        assert!(
+            (standoff(400) - uf[0].standoff_m).abs() < 60.0,
+            "seed {seed}"
+        );
+    }
+    assert!(
+        far >= 15,
+        "the vehicle drove > 150 m in only {far} of 20 episodes"
+    );
 }
 
 #[test]

@@ -2,7 +2,7 @@
 //! (valid) configuration.
 
 use aerotrack_dynamics::{
-    GUST_CLAMP_SIGMAS, Motion, Uav, UavConfig, Vehicle, VehicleConfig, VehicleDisturbance,
+    GUST_CLAMP_SIGMAS, Motion, Uav, UavConfig, UavMode, Vehicle, VehicleConfig, VehicleDisturbance,
     VehicleLimits, VehicleState, Vibration, VibrationConfig,
 };
 use glam::DVec2;
@@ -69,20 +69,27 @@ fn uav_config() -> impl Strategy<Value = UavConfig> {
         (50.0..3000.0f64, 10.0..1000.0f64, 0.0..1.0f64),
         (0.0..10.0f64, 0.0..1.0f64),
         (0.1..10.0f64, 0.0..2.0f64, 5.0..80.0f64),
-        (0.0..5.0f64, 0.1..20.0f64),
+        (0.0..5.0f64, 0.1..20.0f64, any::<bool>()),
     )
         .prop_map(
-            |((altitude_m, smin, sfrac), (rmin, rfrac), (tau_s, gain, vmax), (gs, gt))| UavConfig {
-                altitude_m,
-                standoff_min_m: smin,
-                standoff_max_m: smin + sfrac * 500.0,
-                orbit_rate_min_deg_s: rmin,
-                orbit_rate_max_deg_s: rmin + rfrac * 10.0,
-                tau_s,
-                position_gain: gain,
-                max_speed_mps: vmax,
-                gust_sigma_mps: gs,
-                gust_tau_s: gt,
+            |((altitude_m, smin, sfrac), (rmin, rfrac), (tau_s, gain, vmax), (gs, gt, hover))| {
+                UavConfig {
+                    mode: if hover {
+                        UavMode::Hover
+                    } else {
+                        UavMode::Follow
+                    },
+                    altitude_m,
+                    standoff_min_m: smin,
+                    standoff_max_m: smin + sfrac * 500.0,
+                    orbit_rate_min_deg_s: rmin,
+                    orbit_rate_max_deg_s: rmin + rfrac * 10.0,
+                    tau_s,
+                    position_gain: gain,
+                    max_speed_mps: vmax,
+                    gust_sigma_mps: gs,
+                    gust_tau_s: gt,
+                }
             },
         )
 }
