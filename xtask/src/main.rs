@@ -3,9 +3,13 @@
 //! protocols for PPO, PID and the ground-truth upper bound, runs the statistics, times the
 //! simulator, and writes `docs/results/` ([`aerotrack_repro::reproduce`]).
 //!
+//! `sweep` judges the claims over the paper's unknowns, the claims map
+//! ([`aerotrack_repro::sweep::sweep`]).
+//!
 //! ```text
 //! cargo xtask reproduce [--quick] [--check] [--fresh] [--episodes N] [--world FILE.toml]
-//!     [--out DIR] [--checkpoints DIR] [--seed S] [--threads N]
+//!     [--out DIR] [--checkpoints DIR] [--seed S] [--seeds N] [--threads N]
+//! cargo xtask sweep [--quick] [--fresh] [--out DIR] [--checkpoints DIR] [--threads N]
 //! ```
 
 use std::path::Path;
@@ -31,6 +35,9 @@ struct Cli {
 enum Command {
     /// Every table and figure of the paper, with ours beside it, into docs/results/.
     Reproduce(ReproduceArgs),
+    /// The claims map: each claim over K, the UAV's mode and the cut length, into
+    /// docs/results/SWEEP.md.
+    Sweep(aerotrack_repro::sweep::SweepArgs),
 }
 
 fn main() -> ExitCode {
@@ -43,6 +50,10 @@ fn main() -> ExitCode {
         Command::Reproduce(args) => match Plan::new(&args, root).and_then(|p| reproduce(&p)) {
             Ok(true) => ExitCode::SUCCESS,
             Ok(false) => ExitCode::FAILURE,
+            Err(e) => exit_with(&e),
+        },
+        Command::Sweep(args) => match aerotrack_repro::sweep::sweep(&args, root) {
+            Ok(()) => ExitCode::SUCCESS,
             Err(e) => exit_with(&e),
         },
     }

@@ -98,6 +98,9 @@ fn bad_options_exit_2_with_one_line() {
         vec!["reproduce", "--episodes", "0"],
         vec!["reproduce", "--quick", "--out", committed],
         vec!["reproduce", "--world", "/nonexistent/world.toml"],
+        vec!["reproduce", "--seeds", "0"],
+        vec!["sweep", "--threads", "0"],
+        vec!["sweep", "--quick", "--out", committed],
         vec!["replicate"],
         vec![],
     ] {

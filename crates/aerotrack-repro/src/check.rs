@@ -33,6 +33,7 @@ fn listing(dir: &Path) -> Result<BTreeSet<String>> {
             .is_file()
             && !name.starts_with('.')
             && name != RUN_PAGE
+            && name != crate::sweep::SWEEP_PAGE
         {
             names.insert(name);
         }

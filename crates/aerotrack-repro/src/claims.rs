@@ -1003,6 +1003,66 @@ mod tests {
         }
     }
 
+    fn small_runs() -> crate::pipeline::Runs {
+        use aerotrack_eval::{EvalConfig, run_robustness, run_stability};
+        let config = EvalConfig {
+            stability_episodes: 2,
+            robustness_runs: 4,
+            threads: Some(1),
+            ..EvalConfig::paper()
+        };
+        let names = ["ppo", "pid", "ground-truth", "predictive"];
+        let (mut stability, mut robust) = (Vec::new(), Vec::new());
+        for n in names {
+            // The quantized truth stands in for the agent: a discrete controller.
+            let by = if n == "ppo" { "quantized-truth" } else { n };
+            let f = crate::registry::controller_factory(by, &config.world, false).unwrap();
+            stability.push(std::sync::Arc::new(
+                run_stability(&config, f.as_ref(), &|| {}).unwrap(),
+            ));
+            robust.push(std::sync::Arc::new(
+                run_robustness(&config, f.as_ref(), &|| {}).unwrap(),
+            ));
+        }
+        crate::pipeline::Runs {
+            config,
+            names: names.map(String::from).to_vec(),
+            stability,
+            robustness: robust,
+        }
+    }
+
+    #[test]
+    fn aggregating_identical_seeds_changes_no_verdict_and_every_seed_agrees() {
+        let runs = small_runs();
+        let per_seed: Vec<Analysis> = (0..3).map(|_| Analysis::new(&runs).unwrap()).collect();
+        let agg = Analysis::aggregate(&per_seed).unwrap();
+        assert_eq!(agg.claims.len(), per_seed[0].claims.len());
+        for (a, b) in agg.claims.iter().zip(&per_seed[0].claims) {
+            assert_eq!((a.level, &a.ours), (b.level, &b.ours), "{}", a.claim);
+        }
+        assert_eq!(agg.seeds_agreeing(&per_seed), vec![3; agg.claims.len()]);
+        for (a, b) in agg.rows.iter().zip(&per_seed[0].rows) {
+            assert_eq!(a.ratio_deg, b.ratio_deg);
+            assert_eq!(a.mean_deg, b.mean_deg);
+        }
+        assert!(Analysis::aggregate(&[]).is_err());
+    }
+
+    #[test]
+    fn the_aggregate_is_the_interquartile_mean_of_the_seeds() {
+        let runs = small_runs();
+        let mut per_seed: Vec<Analysis> = (0..5).map(|_| Analysis::new(&runs).unwrap()).collect();
+        // Seed k's PPO ratio in the first scenario: 1, 2, 3, 4, 100 → IQM 3 (drops 1 and 100).
+        for (k, a) in per_seed.iter_mut().enumerate() {
+            a.rows[0].ratio_deg = Some([1.0, 2.0, 3.0, 4.0, 100.0][k]);
+            a.rows[0].ratio_px = Some([1.0, 2.0, 3.0, 4.0, 100.0][k]);
+        }
+        let agg = Analysis::aggregate(&per_seed).unwrap();
+        assert_eq!(agg.rows[0].ratio_deg, Some(3.0));
+        assert_eq!(agg.rows[0].fig4, Level::Reproduced);
+    }
+
     #[test]
     fn robustness_verdicts() {
         let ppo = robustness_of(&[(true, 2.0), (true, 3.0), (false, 0.0)]);

@@ -38,6 +38,7 @@ pub mod quickstart;
 pub mod registry;
 pub mod report;
 pub mod samples;
+pub mod sweep;
 pub mod train;
 
 pub use error::{ReproError, Result};

@@ -73,13 +73,14 @@ pub const QUICK_SEEDS: u32 = 2;
 /// Bootstrap replicates of the seed aggregates' intervals.
 pub const BOOTSTRAP_REPS: usize = 2000;
 /// The baselines evaluated beside the agents, in the pages' order after `ppo`.
-pub const BASELINES: [&str; 6] = [
+pub const BASELINES: [&str; 7] = [
     "pid",
     "ground-truth",
     "pid-reset",
     "pid-corner",
     "quantized-truth",
     "predictive",
+    "ground-truth-hold",
 ];
 
 /// Which settings a run uses.
@@ -210,7 +211,7 @@ pub struct Plan {
 }
 
 /// `path` made absolute against the current directory, with `.` and `..` removed.
-fn absolute(path: &Path) -> PathBuf {
+pub(crate) fn absolute(path: &Path) -> PathBuf {
     let joined = if path.is_absolute() {
         path.to_path_buf()
     } else {
@@ -777,6 +778,29 @@ fn measure_speed(world: &World, steps: u64, reps: usize) -> Result<Speed> {
         steps,
         ns_per_step: times,
     })
+}
+
+/// `base` moved into `world` (a trial of the same sizes there).
+pub(crate) fn plan_in_world(base: &Plan, world: World) -> Plan {
+    let mut p = base.clone();
+    if !world.is_paper() && p.kind == Kind::Full {
+        p.kind = Kind::Trial;
+    }
+    p.sizes.eval.world = world.clone();
+    p.world = world;
+    p.readme = false;
+    p
+}
+
+/// The SRM and one agent (training seed `plan.seed`) of `plan`'s world, trained or reused,
+/// every protocol for it and every baseline, and the analysis; with the agent's selected
+/// checkpoint. The claims map's per-world step.
+pub(crate) fn train_and_analyse(plan: &Plan) -> Result<(Analysis, PathBuf)> {
+    let (srm, _) = stage_srm(plan)?;
+    let (agent, detail) = stage_ppo(plan, &srm, plan.seed)?;
+    println!("  {detail}");
+    let (runs, _) = stage_eval(plan, std::slice::from_ref(&agent))?;
+    Ok((Analysis::new(&runs[0])?, agent.selected))
 }
 
 /// The selected agent of the default `cargo xtask reproduce` run (root seed 0) in `world`

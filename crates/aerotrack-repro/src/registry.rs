@@ -1,6 +1,6 @@
 //! What the tools know by name, each spelled one way everywhere: the world (`--world FILE`,
 //! `--sensor default|ideal`), the controllers (`--controller pid|pid-reset|pid-corner|
-//! pid-literal|predictive|quantized-truth|ground-truth|hold|ppo:DIR`) and the reward's recogniser (`--recognizer teacher|srm:DIR`). A trained
+//! pid-literal|predictive|quantized-truth|ground-truth|ground-truth-hold|hold|ppo:DIR`) and the reward's recogniser (`--recognizer teacher|srm:DIR`). A trained
 //! agent or SRM records the world it was trained in; using it in another world is refused
 //! unless the caller allows it (`--allow-other-world`).
 
@@ -17,7 +17,7 @@ use aerotrack_sim::{
 use crate::error::{ReproError, Result};
 
 /// The controllers every tool knows by name.
-pub const CONTROLLERS: &str = "pid, pid-reset, pid-corner, pid-literal, predictive, quantized-truth, ground-truth, hold, ppo:DIR";
+pub const CONTROLLERS: &str = "pid, pid-reset, pid-corner, pid-literal, predictive, quantized-truth, ground-truth, ground-truth-hold, hold, ppo:DIR";
 
 /// The recognisers every tool knows by name.
 pub const RECOGNIZERS: &str = "teacher, srm:DIR";
@@ -109,6 +109,7 @@ pub fn controller_factory(
         "predictive" => |c| Box::new(aerotrack_predictive::PredictiveController::new(c)),
         "hold" => |_| Box::new(HoldController),
         "ground-truth" => |c| Box::new(GroundTruthController::new(c)),
+        "ground-truth-hold" => |c| Box::new(GroundTruthController::new(c).holding_when_lost()),
         other => {
             return Err(ReproError::Usage(format!(
                 "unknown controller '{other}'; expected one of {CONTROLLERS}"

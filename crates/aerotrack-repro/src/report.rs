@@ -103,6 +103,30 @@ fn versions(root: &Path) -> Vec<(String, String)> {
     found
 }
 
+/// Where in the claims map (`cargo xtask sweep`, its summary in the results directory) each
+/// claim holds and fails, in sentences; a pointer to the command when the map is not there.
+fn claims_map(o: &Outcome) -> String {
+    use crate::sweep::{SUMMARY, SWEEP_DIR, SWEEP_PAGE, parse_summary, sentences};
+    let path = o.plan.out.join(SWEEP_DIR).join(SUMMARY);
+    let intro = format!(
+        "The verdicts above are for one world, the calibrated one. `cargo xtask sweep` judges \
+         the claims over the paper's unknowns — the field of view (K = 8, 6, 10, 20), the UAV \
+         following the vehicle or hovering, and the cut's length (5 to 160 steps at random \
+         start frames) — with the agent retrained in every world; its page, with a heat map \
+         per claim, is [{SWEEP_PAGE}]({SWEEP_PAGE}).\n\n"
+    );
+    match std::fs::read_to_string(&path) {
+        Err(_) => {
+            intro
+                + "The map has not been made for these results yet: run `cargo xtask sweep`, then this command again.\n"
+        }
+        Ok(text) => match parse_summary(&text) {
+            Ok(v) => intro + &sentences(&v),
+            Err(e) => intro + &format!("The map's summary does not read: {e}.\n"),
+        },
+    }
+}
+
 /// The verdicts over the seeds, with how many seeds reach each on their own.
 fn verdicts_table(o: &Outcome) -> String {
     let agree = o.analysis.seeds_agreeing(&o.per_seed);
@@ -601,9 +625,10 @@ fn reproduction_page(o: &Outcome) -> String {
          and actions, `predictive` (a Kalman filter on the observation alone, commands \
          rounded to the five action levels, zoom to 400× and a search after a loss) and \
          `quantized-truth` (the true aim rounded to the action levels: the best a discrete \
-         agent could do knowing the truth); and `ground-truth`, an upper bound that aims at \
-         the true centroid with continuous commands and zooms to 400× (`docs/MODEL.md` §1, \
-         §4, §4a). Protocols (`aerotrack-eval`, `docs/EVAL.md`): {} episodes per stability scenario, \
+         agent could do knowing the truth); `ground-truth`, an upper bound that aims at \
+         the true centroid with continuous commands and zooms to 400×; and \
+         `ground-truth-hold`, the same holding its pose while the observation is lost, the \
+         camera of calibration target C5 (`docs/MODEL.md` §1, §4, §4a). Protocols (`aerotrack-eval`, `docs/EVAL.md`): {} episodes per stability scenario, \
          {} robustness runs, {} steps each; every controller sees the same episodes. \
          World: {} (hash {}).\n\n",
         p.kind.describe(),
@@ -703,6 +728,8 @@ fn reproduction_page(o: &Outcome) -> String {
     }
     s += "\n## Seeds\n\n";
     s += &seeds_section(o);
+    s += "\n## The claims map\n\n";
+    s += &claims_map(o);
     s += "\n### The selected and the final checkpoint (the first seed)\n\n";
     s += &final_checkpoint(o);
     s += "\n### Training\n\n";
@@ -782,7 +809,7 @@ pub fn write_results(o: &Outcome) -> Result<Vec<String>> {
         "pid-reset",
         "pid-corner",
         "predictive",
-        "ground-truth",
+        "ground-truth-hold",
     ])
     .into_iter()
     .map(|i| a.ro[i].clone())

@@ -28,6 +28,7 @@ pub struct GroundTruthController {
     beta: f64,
     target_zoom: f64,
     slew_margin: f64,
+    hold_when_lost: bool,
 }
 
 impl GroundTruthController {
@@ -39,7 +40,17 @@ impl GroundTruthController {
             beta: config.gimbal.beta,
             target_zoom: config.camera.zoom_max(),
             slew_margin: SLEW_MARGIN,
+            hold_when_lost: false,
         }
+    }
+
+    /// The same controller holding its pose on every frame whose observation is lost
+    /// (f = 0), as during the signal cut: `ground-truth-hold`, the camera of calibration
+    /// target C5 in Table 3 (it aims from the truth, but knows of the cut only what the
+    /// observation says).
+    pub fn holding_when_lost(mut self) -> Self {
+        self.hold_when_lost = true;
+        self
     }
 
     /// The same controller with another zoom target (e.g. 50× to compare with PID).
@@ -58,12 +69,19 @@ impl GroundTruthController {
 
 impl Controller for GroundTruthController {
     fn name(&self) -> &str {
-        "ground-truth"
+        if self.hold_when_lost {
+            "ground-truth-hold"
+        } else {
+            "ground-truth"
+        }
     }
 
     fn reset(&mut self, _seed: u64) {}
 
-    fn act(&mut self, _observation: &Observation, truth: &StepInfo) -> Action {
+    fn act(&mut self, observation: &Observation, truth: &StepInfo) -> Action {
+        if self.hold_when_lost && !observation.found() {
+            return Action::HOLD;
+        }
         // Constant-velocity prediction of both bodies one step ahead.
         let dt = self.dt;
         let vehicle = truth.vehicle_position + truth.vehicle_velocity.extend(0.0) * dt;

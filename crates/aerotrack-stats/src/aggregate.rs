@@ -33,10 +33,13 @@ pub fn iqm(values: &[f64]) -> Result<f64> {
     Ok(trimmed(&v))
 }
 
+/// The mean of the middle values, taken about the first of them (so that identical values
+/// give exactly their value, and sums of nearby values lose no digits to their magnitude).
 fn trimmed(sorted: &[f64]) -> f64 {
     let cut = sorted.len() / 4;
     let kept = &sorted[cut..sorted.len() - cut];
-    kept.iter().sum::<f64>() / kept.len() as f64
+    let origin = kept[0];
+    origin + kept.iter().map(|v| v - origin).sum::<f64>() / kept.len() as f64
 }
 
 /// An aggregate with its confidence interval.
@@ -122,6 +125,9 @@ mod tests {
         assert_eq!(iqm(&[5.0, 1.0, 4.0, 2.0, 3.0]).unwrap(), 3.0);
         assert_eq!(iqm(&[0.0, 1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 1e9]).unwrap(), 3.5);
         assert!(iqm(&[]).is_err() && iqm(&[f64::NAN]).is_err());
+        // Identical values give exactly their value.
+        let x = 0.043_388_553_141_097_894;
+        assert_eq!(iqm(&[x, x, x]).unwrap().to_bits(), x.to_bits());
     }
 
     #[test]

@@ -234,3 +234,24 @@ fn the_wide_field_world_is_the_uncalibrated_one() {
     eprintln!("wide-fov C5: out of view at frame 120 in {out}/50 runs");
     assert!(out < 15, "wide-fov: {out}/50 out of view");
 }
+
+/// `ground-truth-hold` is C5's camera in the robustness protocol: it aims from the truth,
+/// holds while the observation is lost, and so finds the vehicle out of view at frame 120 in
+/// most runs.
+#[test]
+fn ground_truth_hold_holds_through_the_cut() {
+    let cfg = scenario("robustness");
+    let s = Scenario::builtin("robustness").unwrap();
+    let mut env = Env::new(&cfg);
+    let mut out = 0;
+    for ep in 0..50 {
+        let mut c = GroundTruthController::new(cfg.get()).holding_when_lost();
+        assert_eq!(c.name(), "ground-truth-hold");
+        let infos = run(&mut env, &mut c, s.episode_seed(5, ep), 120);
+        // No command from frame 100 (the first lost observation) to 119.
+        assert_eq!(infos[101].commanded, infos[119].commanded, "run {ep}");
+        out += usize::from(!infos[120].visible);
+    }
+    eprintln!("ground-truth-hold: out of view at frame 120 in {out}/50 runs");
+    assert!(out > 25, "{out}/50");
+}
