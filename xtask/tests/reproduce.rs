@@ -53,6 +53,24 @@ fn quick_run_is_reproducible_and_checked() {
     }
     let page = std::fs::read_to_string(out.join("REPRODUCTION.md")).unwrap();
     assert!(page.contains("## Verdicts") && page.contains("`--quick`"));
+    // Two agents (the quick default), every baseline, and the seeds' aggregate.
+    for s in [
+        "## Every controller",
+        "ppo, seed 0",
+        "ppo, seed 1",
+        "IQM of 2 seeds",
+        "| seeds agreeing |",
+        "## Seeds",
+        "## The claims map",
+        "`pid-reset`",
+        "`pid-corner`",
+        "`predictive`",
+        "`quantized-truth`",
+        "`ground-truth-hold`",
+        "PID CLE ° the paper's 2× in px needs",
+    ] {
+        assert!(page.contains(s), "the page has {s:?}");
+    }
     let verdicts = page
         .lines()
         .filter(|l| l.starts_with("| Fig. 4 |") || l.starts_with("| Table 3, Fig. 5 |"))

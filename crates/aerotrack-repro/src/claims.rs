@@ -341,7 +341,7 @@ fn cliff_level(delta: Option<f64>) -> Level {
     }
 }
 
-fn range(values: impl Iterator<Item = Option<f64>>) -> Option<(f64, f64)> {
+pub(crate) fn range(values: impl Iterator<Item = Option<f64>>) -> Option<(f64, f64)> {
     let v: Vec<f64> = values.flatten().collect();
     if v.is_empty() {
         return None;
@@ -351,7 +351,7 @@ fn range(values: impl Iterator<Item = Option<f64>>) -> Option<(f64, f64)> {
     Some((lo, hi))
 }
 
-fn range_text(r: Option<(f64, f64)>, digits: usize) -> String {
+pub(crate) fn range_text(r: Option<(f64, f64)>, digits: usize) -> String {
     match r {
         None => "—".into(),
         Some((lo, hi)) if format!("{lo:.digits$}") == format!("{hi:.digits$}") => {

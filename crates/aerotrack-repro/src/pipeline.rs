@@ -795,12 +795,12 @@ pub(crate) fn plan_in_world(base: &Plan, world: World) -> Plan {
 /// The SRM and one agent (training seed `plan.seed`) of `plan`'s world, trained or reused,
 /// every protocol for it and every baseline, and the analysis; with the agent's selected
 /// checkpoint. The claims map's per-world step.
-pub(crate) fn train_and_analyse(plan: &Plan) -> Result<(Analysis, PathBuf)> {
+pub(crate) fn train_and_analyse(plan: &Plan) -> Result<(Analysis, PathBuf, Provenance)> {
     let (srm, _) = stage_srm(plan)?;
     let (agent, detail) = stage_ppo(plan, &srm, plan.seed)?;
     println!("  {detail}");
     let (runs, _) = stage_eval(plan, std::slice::from_ref(&agent))?;
-    Ok((Analysis::new(&runs[0])?, agent.selected))
+    Ok((Analysis::new(&runs[0])?, agent.selected, agent.provenance))
 }
 
 /// The selected agent of the default `cargo xtask reproduce` run (root seed 0) in `world`

@@ -127,6 +127,63 @@ fn claims_map(o: &Outcome) -> String {
     }
 }
 
+/// Every controller at a glance: the agent per seed and as the IQM over the seeds (with its
+/// 95 % interval), and every baseline: mean CLE in degrees over the stability scenarios,
+/// p̄ over the last 100 frames, Table 3's outFoV runs and total Ro.
+fn controllers_table(o: &Outcome) -> String {
+    let runs = o.runs.config.robustness_runs;
+    let cle = |a: &Analysis, i: usize| -> Vec<f64> {
+        a.summaries[i]
+            .iter()
+            .filter_map(|s| s.cle_deg.map(|c| c.mean))
+            .collect()
+    };
+    let mean = |v: &[f64]| -> Option<f64> {
+        (!v.is_empty()).then(|| v.iter().sum::<f64>() / v.len() as f64)
+    };
+    let row = |name: String, a: &Analysis, i: usize| -> Vec<String> {
+        vec![
+            name,
+            opt(mean(&cle(a, i)), 4),
+            format!("{:.4}", a.iq[i].tail_mean),
+            format!("{} of {runs}", a.ro[i].out_fov.runs),
+            opt(a.ro[i].total.ro_pct, 2),
+        ]
+    };
+    let mut rows = Vec::new();
+    let seeds: Vec<&Analysis> = o.per_seed.iter().collect();
+    let one = |f: &dyn Fn(&Analysis) -> Option<f64>| -> Vec<Vec<f64>> {
+        vec![seeds.iter().filter_map(|a| f(a)).collect()]
+    };
+    rows.push(vec![
+        format!("**ppo**, IQM of {} seeds [95 % CI]", seeds.len()),
+        interval_text(interval(&one(&|a| mean(&cle(a, 0))), 101), 4),
+        interval_text(interval(&one(&|a| Some(a.iq[0].tail_mean)), 102), 4),
+        interval_text(
+            interval(&one(&|a| Some(a.ro[0].out_fov.runs as f64)), 103),
+            1,
+        ),
+        interval_text(interval(&one(&|a| a.ro[0].total.ro_pct), 104), 2),
+    ]);
+    for (a, g) in o.per_seed.iter().zip(&o.agents) {
+        rows.push(row(format!("ppo, seed {}", g.seed), a, 0));
+    }
+    let a = &o.per_seed[0];
+    for (i, name) in a.names.iter().enumerate().skip(1) {
+        rows.push(row(format!("`{name}`"), a, i));
+    }
+    text_table(
+        &[
+            "controller",
+            "CLE ° (mean over the 7 scenarios)",
+            "p̄ last 100 frames",
+            "Table 3: outFoV at frame 120",
+            "Ro total %",
+        ],
+        &rows,
+    )
+}
+
 /// The verdicts over the seeds, with how many seeds reach each on their own.
 fn verdicts_table(o: &Outcome) -> String {
     let agree = o.analysis.seeds_agreeing(&o.per_seed);
@@ -246,11 +303,10 @@ fn seeds_section(o: &Outcome) -> String {
             .collect();
         let mut r = vec![label];
         for s in &per {
+            // The seed's own figure: over several scenarios, the same statistic (the IQM
+            // over its scenarios) as the aggregate takes over all of them.
             let v: Vec<f64> = s.iter().flatten().copied().collect();
-            r.push(opt(
-                (!v.is_empty()).then(|| v.iter().sum::<f64>() / v.len() as f64),
-                digits,
-            ));
+            r.push(opt(aerotrack_stats::iqm(&v).ok(), digits));
         }
         r.push(interval_text(interval(&scores, rows.len() as u64), digits));
         rows.push(r);
@@ -292,7 +348,7 @@ fn seeds_section(o: &Outcome) -> String {
     let refs: Vec<&str> = headers.iter().map(String::as_str).collect();
     let mut s = format!(
         "{} agents, trained with the seeds {}; each is evaluated on the same episodes as the \
-         baselines. A figure per seed (for \"all scenarios\" the mean over the scenarios), and \
+         baselines. A figure per seed (for \"all scenarios\" the IQM over its scenarios), and \
          the interquartile mean (IQM) over the seeds with a 95 % percentile interval from a \
          stratified bootstrap ({} replicates; for \"all scenarios\" the seeds are resampled \
          within each scenario and the IQM taken over all of them; Agarwal et al., NeurIPS \
@@ -654,7 +710,9 @@ fn reproduction_page(o: &Outcome) -> String {
         }
         Kind::Full => {}
     }
-    s += "## Verdicts\n\n";
+    s += "## Every controller\n\n";
+    s += &controllers_table(o);
+    s += "\n## Verdicts\n\n";
     s += &verdicts_table(o);
     s += "\n";
     s += &rules();
@@ -1009,34 +1067,54 @@ pub fn write_run_page(o: &Outcome, stages: &[StageTime], total: f64) -> Result<(
 
 /// The README's results block (the summary table and Fig. 4), markers included.
 pub fn readme_block(o: &Outcome) -> String {
+    let agree = o.analysis.seeds_agreeing(&o.per_seed);
+    let n = o.per_seed.len();
     let claims: Vec<Vec<String>> = o
         .analysis
         .claims
         .iter()
-        .map(|c| {
+        .zip(&agree)
+        .map(|(c, k)| {
             vec![
                 c.source.to_string(),
                 c.claim.clone(),
                 c.paper.clone(),
                 c.ours.clone(),
                 verdict(c.level),
+                format!("{k} of {n}"),
             ]
         })
         .collect();
     format!(
         "{README_BEGIN}\n\
-         Every claim of the paper beside ours, from `cargo xtask reproduce` (seed {}; PPO \
-         trained {} episodes, {} episodes per stability scenario, {} robustness runs). Why \
-         each verdict, the rules, every table and figure: \
-         [docs/results/{PAGE}](docs/results/{PAGE}); run time and the simulator's speed: \
-         [docs/results/{RUN_PAGE}](docs/results/{RUN_PAGE}).\n\n{}\n\
-         ![Fig. 4: CLE in pixels per scenario, PPO, PID and ground truth](docs/results/fig4_cle_px.svg)\n\
+         Every claim of the paper beside ours, from `cargo xtask reproduce` (root seed {}; {} \
+         PPO agents of {} episodes, training seeds {}–{}, each PPO figure the interquartile \
+         mean over them; {} episodes per stability scenario, {} robustness runs). Why each \
+         verdict, the rules, every table and figure, per seed and for every baseline: \
+         [docs/results/{PAGE}](docs/results/{PAGE}); where each claim holds over the \
+         paper's unknowns: [docs/results/SWEEP.md](docs/results/SWEEP.md); run time and the \
+         simulator's speed: [docs/results/{RUN_PAGE}](docs/results/{RUN_PAGE}).\n\n{}\n\
+         ![Fig. 4 in degrees: CLE per scenario of PPO, PID, the predictive and quantized-truth baselines and the ground truth](docs/results/fig4_cle_deg.svg)\n\
          {README_END}",
         o.plan.seed,
+        o.agents.len(),
         o.ppo.episodes,
+        o.agents.first().map_or(0, |a| a.seed),
+        o.agents.last().map_or(0, |a| a.seed),
         o.runs.config.stability_episodes,
         o.runs.config.robustness_runs,
-        text_table(&["source", "claim", "paper", "ours", "verdict"], &claims)
+        text_table(
+            &[
+                "source",
+                "claim",
+                "paper",
+                "ours (IQM over seeds)",
+                "verdict",
+                "seeds agreeing"
+            ],
+            &claims
+        ) + "\n"
+            + &controllers_table(o)
     )
 }
 

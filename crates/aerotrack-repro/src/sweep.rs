@@ -19,7 +19,8 @@ use aerotrack_sim::{Env, SignalCut, SimConfig, World};
 use rayon::prelude::*;
 
 use crate::claims::{
-    Analysis, COUNT_TOL_PCT, FIG4_RATIO, Level, P_REL_TOL, PAPER_P_PID_END, RO_EQUAL, zoom_level,
+    Analysis, COUNT_TOL_PCT, FIG4_RATIO, Level, P_REL_TOL, PAPER_P_PID_END, RO_EQUAL, range_text,
+    zoom_level,
 };
 use crate::error::{ReproError, Result, io, write_atomic};
 use crate::pipeline::{self, Plan, ReproduceArgs};
@@ -131,6 +132,8 @@ pub struct CellResult {
     pub analysis: Analysis,
     /// Per cut length, per controller (ppo, then [`RIVALS`]).
     pub cuts: Vec<(u32, Vec<(String, CutStats)>)>,
+    /// Whether the agent was trained in this run or reused.
+    pub provenance: pipeline::Provenance,
 }
 
 /// One line of the map's summary: a claim's verdict in one cell (and cut length).
@@ -273,7 +276,12 @@ pub fn sweep(args: &SweepArgs, root: &Path) -> Result<()> {
             KS.len() * MODES.len(),
             result.cell.label()
         );
-        timings.push((result.cell.label(), secs));
+        let how = match result.provenance {
+            pipeline::Provenance::Trained => "trained".to_string(),
+            pipeline::Provenance::Resumed(n) => format!("resumed after {n} episodes"),
+            pipeline::Provenance::Reused => "reused".to_string(),
+        };
+        timings.push((result.cell.label(), secs, how));
         results.push(result);
     }
     let verdicts = verdicts(&results);
@@ -296,7 +304,7 @@ pub fn sweep(args: &SweepArgs, root: &Path) -> Result<()> {
 }
 
 fn run_cell(plan: &Plan, cell: Cell) -> Result<CellResult> {
-    let (analysis, agent) = pipeline::train_and_analyse(plan)?;
+    let (analysis, agent, provenance) = pipeline::train_and_analyse(plan)?;
     let mut factories: Vec<(String, Box<ControllerFactory<'static>>)> = Vec::new();
     let a = registry::load_agent(&agent, &plan.world, false)?.with_name("ppo");
     factories.push((
@@ -361,6 +369,7 @@ fn run_cell(plan: &Plan, cell: Cell) -> Result<CellResult> {
         cell,
         analysis,
         cuts,
+        provenance,
     })
 }
 
@@ -594,24 +603,9 @@ fn cell_name(v: &Verdict) -> String {
     format!("K {}, {}", v.k, v.mode)
 }
 
+/// The smallest and largest finite value.
 fn range(v: impl Iterator<Item = f64>) -> Option<(f64, f64)> {
-    let v: Vec<f64> = v.filter(|x| x.is_finite()).collect();
-    (!v.is_empty()).then(|| {
-        (
-            v.iter().copied().fold(f64::INFINITY, f64::min),
-            v.iter().copied().fold(f64::NEG_INFINITY, f64::max),
-        )
-    })
-}
-
-fn range_text(r: Option<(f64, f64)>, digits: usize) -> String {
-    match r {
-        None => "—".into(),
-        Some((a, b)) if format!("{a:.digits$}") == format!("{b:.digits$}") => {
-            format!("{a:.digits$}")
-        }
-        Some((a, b)) => format!("{a:.digits$}–{b:.digits$}"),
-    }
+    crate::claims::range(v.map(|x| Some(x).filter(|x| x.is_finite())))
 }
 
 /// For each claim, plain sentences on where in the map it holds, where it fails, and the
@@ -680,7 +674,7 @@ pub fn sentences(verdicts: &[Verdict]) -> String {
                 (Level::Reproduced, "where it holds"),
             ]
             .iter()
-            .filter_map(|(l, w)| f(*l).map(|t| format!("{w} {t}")))
+            .filter_map(|(l, w)| f(*l).map(|t| format!("{t} {w}")))
             .collect();
             parts.join("; ")
         };
@@ -691,12 +685,12 @@ pub fn sentences(verdicts: &[Verdict]) -> String {
                 range_text(all(&|v| v.other), 3)
             ),
             "table3_outfov" => format!(
-                " Why: PPO's outFoV share is {} (%); pid's is {} % over the map.",
+                " Why: PPO's outFoV share (%) is {}; pid's is {} % over the map.",
                 sides(&|l| value(l).map(|r| range_text(Some(r), 0))),
                 range_text(all(&|v| v.other), 0)
             ),
             k if k.starts_with("ro_vs_") => format!(
-                " Why: PPO's Ro against the rival's (%): {}.",
+                " Why: PPO's Ro against the rival's (%) is {}.",
                 sides(&|l| value(l).map(|r| {
                     format!(
                         "{} against {}",
@@ -798,7 +792,7 @@ fn write_map(
     base: &Plan,
     results: &[CellResult],
     verdicts: &[Verdict],
-    timings: &[(String, f64)],
+    timings: &[(String, f64, String)],
     total: f64,
 ) -> Result<()> {
     let dir = out.join(SWEEP_DIR);
@@ -907,11 +901,11 @@ fn write_map(
                 .map_or("—".into(), |v| format!("{v:.1}")))
         );
     }
-    page += "\n## Cost\n\nWall time per world (training, or reuse of a matching checkpoint, and the evaluation), on the machine that wrote this page:\n\n| world | seconds |\n|---|---|\n";
-    for (w, t) in timings {
-        let _ = writeln!(page, "| {w} | {t:.0} |");
+    page += "\n## Cost\n\nWall time per world (the SRM and the agent, trained or reused from a matching checkpoint, and every evaluation), on the machine that wrote this page (the only part of it that depends on the machine):\n\n| world | agent | seconds |\n|---|---|---|\n";
+    for (w, t, how) in timings {
+        let _ = writeln!(page, "| {w} | {how} | {t:.0} |");
     }
-    let _ = writeln!(page, "| total | {total:.0} |");
+    let _ = writeln!(page, "| total | | {total:.0} |");
     write_atomic(&out.join(SWEEP_PAGE), page.as_bytes())?;
     Ok(())
 }
