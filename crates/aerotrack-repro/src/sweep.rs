@@ -530,8 +530,56 @@ pub fn verdicts(results: &[CellResult]) -> Vec<Verdict> {
             worst,
             ppo_deg,
         ));
+        // Facts behind the sentences (no verdict of their own; `Level::Partly` as a
+        // placeholder, never counted): the CLE floors and what a held camera does.
+        let idx = |n: &str| a.names.iter().position(|x| x == n);
+        for (fact, name) in [
+            ("fact_cle_pid", "pid"),
+            ("fact_cle_quantized", "quantized-truth"),
+            ("fact_cle_predictive", "predictive"),
+        ] {
+            out.push(v(
+                fact,
+                None,
+                Level::Partly,
+                mean(&mean_deg(a, name)),
+                ppo_deg,
+            ));
+        }
+        if let Some(i) = idx("ground-truth-hold") {
+            let r = &a.ro[i];
+            out.push(v(
+                "fact_hold_outfov",
+                None,
+                Level::Partly,
+                100.0 * r.out_fov.runs as f64 / r.total.runs.max(1) as f64,
+                100.0 * a.ro[0].out_fov.runs as f64 / a.ro[0].total.runs.max(1) as f64,
+            ));
+        }
     }
     out
+}
+
+/// The value of fact `key` over the map (its range).
+fn fact(verdicts: &[Verdict], key: &str, of: fn(&Verdict) -> f64) -> Option<(f64, f64)> {
+    range(verdicts.iter().filter(|v| v.claim == key).map(of))
+}
+
+/// A fact's values by world kind (follow, hover): `a–b (follow), c–d (hover)`.
+fn fact_by_mode(verdicts: &[Verdict], key: &str, digits: usize) -> String {
+    ["follow", "hover"]
+        .iter()
+        .filter_map(|m| {
+            let r = range(
+                verdicts
+                    .iter()
+                    .filter(|v| v.claim == key && v.mode == *m)
+                    .map(|v| v.value),
+            )?;
+            Some(format!("{} ({m})", range_text(Some(r), digits)))
+        })
+        .collect::<Vec<_>>()
+        .join(", ")
 }
 
 fn level_key(l: Level) -> &'static str {
@@ -680,24 +728,42 @@ pub fn sentences(verdicts: &[Verdict]) -> String {
         };
         let why = match key {
             "fig4_deg" => format!(
-                " Why: the smallest PID/PPO CLE ratio in degrees is {}; PPO's mean CLE is {}°.",
+                " Why: the smallest PID/PPO CLE ratio in degrees is {}; PPO's mean CLE is {}°, while PID at 50× with continuous commands reaches {}° and the true aim rounded to the agent's five action levels (quantized-truth, the floor of any controller that acts as the agent does) {}°: PID sits near that floor and the agent {}× above it.",
                 sides(&|l| value(l).map(|r| range_text(Some(r), 2))),
-                range_text(all(&|v| v.other), 3)
+                range_text(all(&|v| v.other), 3),
+                range_text(fact(verdicts, "fact_cle_pid", |v| v.value), 3),
+                range_text(fact(verdicts, "fact_cle_quantized", |v| v.value), 3),
+                range_text(
+                    range(
+                        verdicts
+                            .iter()
+                            .filter(|v| v.claim == "fact_cle_quantized")
+                            .map(|v| v.other / v.value)
+                    ),
+                    1
+                )
             ),
             "table3_outfov" => format!(
-                " Why: PPO's outFoV share (%) is {}; pid's is {} % over the map.",
+                " Why: PPO's outFoV share (%) is {}; pid's is {} % over the map. A camera that tracks at 400× and holds through the paper's 20-step cut (ground-truth-hold) is out of view at the return in {} % of runs, PPO in {} %: where PPO is mostly in view it did not hold but turned or zoomed out during the cut, and a 50× view (pid) is wide enough to keep the vehicle through all but long cuts.",
                 sides(&|l| value(l).map(|r| range_text(Some(r), 0))),
-                range_text(all(&|v| v.other), 0)
+                range_text(all(&|v| v.other), 0),
+                fact_by_mode(verdicts, "fact_hold_outfov", 0),
+                range_text(fact(verdicts, "fact_hold_outfov", |v| v.other), 0)
             ),
             k if k.starts_with("ro_vs_") => format!(
-                " Why: PPO's Ro against the rival's (%) is {}.",
+                " Why: PPO's Ro against the rival's (%) is {}.{}",
                 sides(&|l| value(l).map(|r| {
                     format!(
                         "{} against {}",
                         range_text(Some(r), 1),
                         range_text(other(l), 1)
                     )
-                }))
+                })),
+                if k == "ro_vs_pid-corner" {
+                    " A PID that reads the lost state as the image's corner drives the camera away in every run, so any agent that does not is more robust."
+                } else {
+                    " Where it holds, the cut is long and the rival loses the vehicle too; where it fails, the rival's Ro is lower (often 0: it keeps the vehicle in view or finds it again) while the agent, in some runs, does not find it again after the cut."
+                }
             ),
             "iq_ppo" => format!(
                 " Why: PPO's p̄ over the last 100 frames is {}.",
