@@ -475,19 +475,23 @@ impl Analysis {
     /// of the seeds' values (the baselines' values are the same in every seed, so they are
     /// unchanged), the PPO ranks by the grouping most seeds give, and the claims judged
     /// again on these numbers by the same rules. The per-episode tables (`summaries`,
-    /// `comparisons`) and the runs behind the figures stay the first seed's.
+    /// `comparisons`) and the runs behind the figures stay the first seed's, and so do the
+    /// controllers only the first seed has (its `ppo-final`).
     ///
     /// # Errors
-    /// No seeds, or seeds whose analyses do not line up (other scenarios or controllers).
+    /// No seeds, or seeds whose analyses do not line up (other scenarios, or controllers
+    /// that differ where the seeds share them).
     pub fn aggregate(per_seed: &[Analysis]) -> Result<Analysis> {
         let Some(first) = per_seed.first() else {
             return Err(ReproError::Inconsistent("no seeds to aggregate".into()));
         };
+        // The controllers every seed has (the first seed may add its final checkpoint).
+        let common = per_seed.iter().map(|a| a.names.len()).min().unwrap_or(0);
         let lined_up = per_seed.iter().all(|a| {
-            a.names == first.names
+            a.names[..common] == first.names[..common]
+                && a.iq.len() == a.names.len()
+                && a.ro.len() == a.names.len()
                 && a.rows.len() == first.rows.len()
-                && a.iq.len() == first.iq.len()
-                && a.ro.len() == first.ro.len()
                 && a.table3.len() == first.table3.len()
                 && a.claims.len() == first.claims.len()
         });
@@ -530,7 +534,7 @@ impl Analysis {
             r.delta = of(&|x| x.rows[k].delta);
             r.cliff = cliff_level(r.delta);
         }
-        for (i, q) in a.iq.iter_mut().enumerate() {
+        for (i, q) in a.iq.iter_mut().enumerate().take(common) {
             q.at_start = of(&|x| Some(x.iq[i].at_start)).unwrap_or(f64::NAN);
             q.tail_mean = of(&|x| Some(x.iq[i].tail_mean)).unwrap_or(f64::NAN);
             for (t, v) in q.curve.iter_mut().enumerate() {
@@ -542,7 +546,7 @@ impl Analysis {
                 .filter(|s| *s < never)
                 .map(|s| s.round() as u32);
         }
-        for (i, r) in a.ro.iter_mut().enumerate() {
+        for (i, r) in a.ro.iter_mut().enumerate().take(common) {
             for (class, c) in [(0, &mut r.in_fov), (1, &mut r.out_fov), (2, &mut r.total)] {
                 fn pick(x: &Analysis, i: usize, class: usize) -> &ClassSummary {
                     match class {
@@ -582,6 +586,21 @@ impl Analysis {
         a.ranks[0] = per_seed[modal].ranks[0].clone();
         a.claims = a.make_claims();
         Ok(a)
+    }
+
+    /// Controller `name`'s mean CLE in degrees in each stability scenario (on the frames where
+    /// it sees the vehicle), in the order of [`Analysis::rows`]; empty for an unknown name.
+    pub fn cle_deg_means(&self, name: &str) -> Vec<Option<f64>> {
+        self.names
+            .iter()
+            .position(|n| n == name)
+            .map(|i| {
+                self.summaries[i]
+                    .iter()
+                    .map(|s| s.cle_deg.map(|c| c.mean))
+                    .collect()
+            })
+            .unwrap_or_default()
     }
 
     /// For each claim of `self`, how many of `per_seed` reach the same verdict on their own.
@@ -1047,6 +1066,35 @@ mod tests {
             assert_eq!(a.mean_deg, b.mean_deg);
         }
         assert!(Analysis::aggregate(&[]).is_err());
+    }
+
+    #[test]
+    fn a_final_checkpoint_only_the_first_seed_has_is_kept_as_it_is() {
+        let runs = small_runs();
+        // The first seed also evaluates its final checkpoint (here: pid under that name).
+        let mut first = runs.clone();
+        first.names.push("ppo-final".into());
+        first.stability.push(runs.stability[1].clone());
+        first.robustness.push(runs.robustness[1].clone());
+        let per_seed = vec![
+            Analysis::new(&first).unwrap(),
+            Analysis::new(&runs).unwrap(),
+            Analysis::new(&runs).unwrap(),
+        ];
+        let agg = Analysis::aggregate(&per_seed).unwrap();
+        assert_eq!(agg.names, per_seed[0].names);
+        let k = agg.names.len() - 1;
+        assert_eq!(agg.iq[k].tail_mean, per_seed[0].iq[k].tail_mean);
+        assert_eq!(agg.ro[k].total.ro_pct, per_seed[0].ro[k].total.ro_pct);
+        assert_eq!(agg.seeds_agreeing(&per_seed), vec![3; agg.claims.len()]);
+        // Seeds that disagree on a shared controller do not line up.
+        let mut other = runs.clone();
+        other.names[3] = "quantized-truth".into();
+        let bad = vec![
+            Analysis::new(&runs).unwrap(),
+            Analysis::new(&other).unwrap(),
+        ];
+        assert!(Analysis::aggregate(&bad).is_err());
     }
 
     #[test]

@@ -472,13 +472,11 @@ pub struct Outcome<'a> {
     pub plan: &'a Plan,
     /// The SRM.
     pub srm: SrmOutcome,
-    /// The first seed's agent (its training is what the pages describe in full).
-    pub ppo: PpoOutcome,
-    /// Every seed's agent, the first one first.
+    /// Every seed's agent, the first one first (its training is what the pages describe in
+    /// full: [`Outcome::ppo`]).
     pub agents: Vec<PpoOutcome>,
-    /// The first seed's records beside the baselines'.
-    pub runs: Runs,
-    /// Every seed's records (the first one is `runs`).
+    /// Every seed's records beside the baselines', the first seed's first
+    /// ([`Outcome::runs`]).
     pub seed_runs: Vec<Runs>,
     /// The statistics over the seeds: every PPO figure the interquartile mean of the
     /// seeds' ([`Analysis::aggregate`]); the verdicts are judged on these.
@@ -487,6 +485,18 @@ pub struct Outcome<'a> {
     pub per_seed: Vec<Analysis>,
     /// The simulator's speed.
     pub speed: Speed,
+}
+
+impl Outcome<'_> {
+    /// The first seed's agent.
+    pub fn ppo(&self) -> &PpoOutcome {
+        &self.agents[0]
+    }
+
+    /// The first seed's records beside the baselines' (the figures and CSV files).
+    pub fn runs(&self) -> &Runs {
+        &self.seed_runs[0]
+    }
 }
 
 /// The fingerprint of the code that trains the networks (see `build.rs`): recorded in
@@ -579,11 +589,7 @@ fn stage_agents(plan: &Plan, srm: &SrmOutcome) -> Result<(Vec<PpoOutcome>, Strin
         details.push(format!(
             "seed {}: {}",
             agent.seed,
-            match agent.provenance {
-                Provenance::Trained => "trained".to_string(),
-                Provenance::Resumed(n) => format!("resumed after {n}"),
-                Provenance::Reused => "reused".to_string(),
-            }
+            provenance_text(&agent.provenance)
         ));
         agents.push(agent);
     }
@@ -595,6 +601,15 @@ fn stage_agents(plan: &Plan, srm: &SrmOutcome) -> Result<(Vec<PpoOutcome>, Strin
         plan.show(&agents[0].dir)
     );
     Ok((agents, detail))
+}
+
+/// `trained`, `resumed after N episodes` or `reused`.
+pub(crate) fn provenance_text(p: &Provenance) -> String {
+    match p {
+        Provenance::Trained => "trained".to_string(),
+        Provenance::Resumed(n) => format!("resumed after {n} episodes"),
+        Provenance::Reused => "reused".to_string(),
+    }
 }
 
 /// One agent with training seed `seed`, trained, resumed or reused
@@ -661,12 +676,7 @@ type Factory<'a> = Box<ControllerFactory<'a>>;
 /// Stage 3: every protocol for every baseline once and for every agent.
 fn stage_eval(plan: &Plan, agents: &[PpoOutcome]) -> Result<(Vec<Runs>, String)> {
     let config = plan.sizes.eval.clone();
-    let agent = |dir: &Path, name: &str| -> Result<Factory<'static>> {
-        let a = registry::load_agent(dir, &plan.world, false)?.with_name(name);
-        Ok(Box::new(move |_: &aerotrack_sim::SimConfig| {
-            Ok(Box::new(a.clone()) as Box<dyn Controller>)
-        }))
-    };
+    let agent = |dir: &Path, name: &str| registry::agent_factory(dir, &plan.world, false, name);
     let mut baselines: Vec<(String, Factory)> = Vec::new();
     for name in BASELINES {
         baselines.push((
@@ -872,9 +882,7 @@ pub fn reproduce(plan: &Plan) -> Result<bool> {
     let outcome = Outcome {
         plan,
         srm,
-        ppo: agents[0].clone(),
         agents,
-        runs: seed_runs[0].clone(),
         seed_runs,
         analysis,
         per_seed,

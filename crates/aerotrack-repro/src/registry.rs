@@ -77,6 +77,23 @@ pub fn load_agent(dir: &Path, world: &World, allow_other: bool) -> Result<PpoCon
     Ok(PpoController::load(dir)?)
 }
 
+/// A factory of the trained agent in `dir` (loaded and checked against `world` once, cloned
+/// per episode), its controllers named `name`.
+///
+/// # Errors
+/// As [`load_agent`].
+pub fn agent_factory(
+    dir: &Path,
+    world: &World,
+    allow_other_world: bool,
+    name: &str,
+) -> Result<Box<ControllerFactory<'static>>> {
+    let agent = load_agent(dir, world, allow_other_world)?.with_name(name);
+    Ok(Box::new(move |_: &SimConfig| {
+        Ok(Box::new(agent.clone()) as Box<dyn Controller>)
+    }))
+}
+
 /// A controller factory by name for episodes of `world`: a `ppo:DIR` checkpoint is loaded
 /// (and checked) once and cloned per call; the others are built per call.
 ///
@@ -89,10 +106,7 @@ pub fn controller_factory(
     allow_other_world: bool,
 ) -> Result<Box<ControllerFactory<'static>>> {
     if let Some(dir) = name.strip_prefix("ppo:") {
-        let agent = load_agent(Path::new(dir), world, allow_other_world)?;
-        return Ok(Box::new(move |_: &SimConfig| {
-            Ok(Box::new(agent.clone()) as Box<dyn Controller>)
-        }));
+        return agent_factory(Path::new(dir), world, allow_other_world, "ppo");
     }
     let build: fn(&SimConfig) -> Box<dyn Controller> = match name {
         "pid" => |c| Box::new(PidController::new(PidGains::paper(), c)),

@@ -131,12 +131,9 @@ fn claims_map(o: &Outcome) -> String {
 /// 95 % interval), and every baseline: mean CLE in degrees over the stability scenarios,
 /// p̄ over the last 100 frames, Table 3's outFoV runs and total Ro.
 fn controllers_table(o: &Outcome) -> String {
-    let runs = o.runs.config.robustness_runs;
+    let runs = o.runs().config.robustness_runs;
     let cle = |a: &Analysis, i: usize| -> Vec<f64> {
-        a.summaries[i]
-            .iter()
-            .filter_map(|s| s.cle_deg.map(|c| c.mean))
-            .collect()
+        a.cle_deg_means(&a.names[i]).into_iter().flatten().collect()
     };
     let mean = |v: &[f64]| -> Option<f64> {
         (!v.is_empty()).then(|| v.iter().sum::<f64>() / v.len() as f64)
@@ -225,8 +222,7 @@ fn verdicts_table(o: &Outcome) -> String {
 /// The mean CLE in degrees of controller `name` in scenario row `k` (the first seed's
 /// summary; every baseline is the same in every seed).
 fn mean_deg(a: &Analysis, name: &str, k: usize) -> Option<f64> {
-    let i = a.names.iter().position(|n| n == name)?;
-    a.summaries[i].get(k)?.cle_deg.map(|c| c.mean)
+    a.cle_deg_means(name).get(k).copied().flatten()
 }
 
 /// An IQM with its interval, `0.1234 [0.1100, 0.1300]`.
@@ -545,9 +541,10 @@ fn metrics_table(o: &Outcome) -> String {
 }
 
 fn final_checkpoint(o: &Outcome) -> String {
-    let a = &o.analysis;
+    // Both checkpoints are the first seed's.
+    let a = &o.per_seed[0];
     let Some(k) = a.names.iter().position(|n| n == "ppo-final") else {
-        return match o.ppo.best {
+        return match o.ppo().best {
             Some(b) => format!(
                 "The selected checkpoint is the final one (episode {}).\n",
                 b.episode
@@ -573,8 +570,8 @@ fn final_checkpoint(o: &Outcome) -> String {
         "`ppo` is the checkpoint at episode {} of {}, the segment end that scored best on \
          held-out validation episodes (`aerotrack_ppo::run`, as `train_ppo` writes to \
          `OUT/best`); `ppo-final` is the last one. Means over the seven stability scenarios:\n\n",
-        o.ppo.best.map_or(0, |b| b.episode),
-        o.ppo.episodes
+        o.ppo().best.map_or(0, |b| b.episode),
+        o.ppo().episodes
     );
     s += &text_table(
         &[
@@ -592,7 +589,7 @@ fn final_checkpoint(o: &Outcome) -> String {
 
 fn seeds(o: &Outcome) -> String {
     let p = o.plan;
-    let t = &o.ppo.config;
+    let t = &o.ppo().config;
     format!(
         "| what | seed |\n|---|---|\n\
          | root (`--seed`) | {} |\n\
@@ -604,12 +601,12 @@ fn seeds(o: &Outcome) -> String {
         p.seed,
         t.seed,
         aerotrack_ppo::quick_eval::VALIDATION_ROOT,
-        o.runs.config.root_seed
+        o.runs().config.root_seed
     )
 }
 
 fn training(o: &Outcome) -> String {
-    let (s, t) = (&o.srm, &o.ppo);
+    let (s, t) = (&o.srm, &o.ppo());
     let c = &t.config;
     let mut out = String::new();
     let _ = writeln!(
@@ -661,7 +658,7 @@ fn training(o: &Outcome) -> String {
 fn reproduction_page(o: &Outcome) -> String {
     let p = o.plan;
     let a = &o.analysis;
-    let cfg = &o.runs.config;
+    let cfg = &o.runs().config;
     let mut s = String::new();
     let _ = write!(
         s,
@@ -690,7 +687,7 @@ fn reproduction_page(o: &Outcome) -> String {
         p.kind.describe(),
         p.seed,
         o.agents.len(),
-        o.ppo.episodes,
+        o.ppo().episodes,
         cfg.stability_episodes,
         cfg.robustness_runs,
         cfg.steps,
@@ -838,7 +835,7 @@ pub fn write_results(o: &Outcome) -> Result<Vec<String>> {
     prepare_output_dir(dir)?;
     let a = &o.analysis;
     let st: Vec<&[EpisodeRecord]> = o
-        .runs
+        .runs()
         .stability
         .iter()
         .take(3)
@@ -859,7 +856,7 @@ pub fn write_results(o: &Outcome) -> Result<Vec<String>> {
         "ground-truth",
     ])
     .into_iter()
-    .map(|i| o.runs.stability[i].as_slice())
+    .map(|i| o.runs().stability[i].as_slice())
     .collect();
     let robust: Vec<aerotrack_eval::Robustness> = pick(&[
         "ppo",
@@ -890,17 +887,17 @@ pub fn write_results(o: &Outcome) -> Result<Vec<String>> {
     ground_track(
         &file("ground_track.svg"),
         &track,
-        &o.runs.config.world.base().camera,
+        &o.runs().config.world.base().camera,
         TRACK_EVERY,
     )?;
     image_quality_curves(&file("image_quality.svg"), &a.iq[..3])?;
     ro_violins(&file("fig5_ro.svg"), &robust)?;
     copy(
-        &o.ppo.dir.join(aerotrack_ppo::checkpoint::CURVE),
+        &o.ppo().dir.join(aerotrack_ppo::checkpoint::CURVE),
         &file("ppo_learning_curve.svg"),
     )?;
     copy(
-        &o.ppo.dir.join(aerotrack_ppo::checkpoint::CSV),
+        &o.ppo().dir.join(aerotrack_ppo::checkpoint::CSV),
         &file("ppo_episodes.csv"),
     )?;
     copy(
@@ -912,7 +909,7 @@ pub fn write_results(o: &Outcome) -> Result<Vec<String>> {
     let samples = crate::samples::cle_samples_csv(&names3, &st)?;
     write_atomic(&file("cle_samples.csv"), samples.as_bytes())?;
     let all: Vec<EpisodeRecord> = o
-        .runs
+        .runs()
         .stability
         .iter()
         .flat_map(|v| v.iter())
@@ -992,7 +989,7 @@ pub fn write_run_page(o: &Outcome, stages: &[StageTime], total: f64) -> Result<(
             .unwrap_or_default(),
         crate::RUSTC_VERSION,
         p.threads,
-        o.ppo.config.threads,
+        o.ppo().config.threads,
         commit.unwrap_or_else(|| "unknown".into()),
         if dirty == Some(true) {
             " (with uncommitted changes)"
@@ -1011,8 +1008,8 @@ pub fn write_run_page(o: &Outcome, stages: &[StageTime], total: f64) -> Result<(
         "\nSRM: {} ({}). PPO: {} ({}).\n",
         how(&o.srm.provenance),
         p.show(&o.srm.dir),
-        how(&o.ppo.provenance),
-        p.show(&o.ppo.dir)
+        how(&o.ppo().provenance),
+        p.show(&o.ppo().dir)
     );
     let sp = &o.speed;
     let median = sp.median();
@@ -1050,15 +1047,15 @@ pub fn write_run_page(o: &Outcome, stages: &[StageTime], total: f64) -> Result<(
         }
     );
     if let Some(t) = stages.iter().find(|t| t.name == "PPO agent")
-        && o.ppo.provenance != Provenance::Reused
+        && o.ppo().provenance != Provenance::Reused
     {
         let _ = write!(
             s,
             "\nTraining took {:.0} s for {} simulator steps; at {UE_FPS} frames/s the steps \
              alone would take {:.0} s.\n",
             t.seconds,
-            o.ppo.steps,
-            o.ppo.steps as f64 / UE_FPS
+            o.ppo().steps,
+            o.ppo().steps as f64 / UE_FPS
         );
     }
     write_atomic(&p.write_dir.join(RUN_PAGE), s.as_bytes())?;
@@ -1098,11 +1095,11 @@ pub fn readme_block(o: &Outcome) -> String {
          {README_END}",
         o.plan.seed,
         o.agents.len(),
-        o.ppo.episodes,
+        o.ppo().episodes,
         o.agents.first().map_or(0, |a| a.seed),
         o.agents.last().map_or(0, |a| a.seed),
-        o.runs.config.stability_episodes,
-        o.runs.config.robustness_runs,
+        o.runs().config.stability_episodes,
+        o.runs().config.robustness_runs,
         text_table(
             &[
                 "source",

@@ -276,11 +276,7 @@ pub fn sweep(args: &SweepArgs, root: &Path) -> Result<()> {
             KS.len() * MODES.len(),
             result.cell.label()
         );
-        let how = match result.provenance {
-            pipeline::Provenance::Trained => "trained".to_string(),
-            pipeline::Provenance::Resumed(n) => format!("resumed after {n} episodes"),
-            pipeline::Provenance::Reused => "reused".to_string(),
-        };
+        let how = pipeline::provenance_text(&result.provenance);
         timings.push((result.cell.label(), secs, how));
         results.push(result);
     }
@@ -306,12 +302,9 @@ pub fn sweep(args: &SweepArgs, root: &Path) -> Result<()> {
 fn run_cell(plan: &Plan, cell: Cell) -> Result<CellResult> {
     let (analysis, agent, provenance) = pipeline::train_and_analyse(plan)?;
     let mut factories: Vec<(String, Box<ControllerFactory<'static>>)> = Vec::new();
-    let a = registry::load_agent(&agent, &plan.world, false)?.with_name("ppo");
     factories.push((
         "ppo".into(),
-        Box::new(
-            move |_: &SimConfig| Ok(Box::new(a.clone()) as Box<dyn aerotrack_sim::Controller>),
-        ),
+        registry::agent_factory(&agent, &plan.world, false, "ppo")?,
     ));
     for name in RIVALS {
         factories.push((
@@ -374,13 +367,12 @@ fn run_cell(plan: &Plan, cell: Cell) -> Result<CellResult> {
 }
 
 /// The first frame of run `r`'s cut of `length` steps: uniform in [`CUT_FIRST`,
-/// steps − length − [`CUT_TAIL`]], from a SplitMix64 draw of the seed, the length and the run.
+/// steps − length − [`CUT_TAIL`]], from the seed's sub-stream `signal-cut`, then the length,
+/// then the run ([`aerotrack_sim::seed::derive_seed`], as every other stream of a run).
 pub fn cut_start(seed: u64, length: u32, run: u32, steps: u32) -> u32 {
-    let mut z = seed ^ (u64::from(length) << 32) ^ u64::from(run) ^ 0x5eed_c075_0000_0000;
-    z = z.wrapping_add(0x9e37_79b9_7f4a_7c15);
-    z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-    z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-    z ^= z >> 31;
+    use aerotrack_sim::seed::{derive_seed, name_hash};
+    let stream = derive_seed(seed, name_hash("signal-cut"));
+    let z = derive_seed(derive_seed(stream, u64::from(length)), u64::from(run));
     let last = steps.saturating_sub(length + CUT_TAIL).max(CUT_FIRST);
     let span = u64::from(last - CUT_FIRST + 1);
     CUT_FIRST + ((u128::from(z) * u128::from(span)) >> 64) as u32
@@ -408,16 +400,7 @@ fn level_of_ro(ppo: f64, rival: f64) -> Level {
 }
 
 fn mean_deg(a: &Analysis, name: &str) -> Vec<f64> {
-    a.names
-        .iter()
-        .position(|n| n == name)
-        .map(|i| {
-            a.summaries[i]
-                .iter()
-                .filter_map(|s| s.cle_deg.map(|c| c.mean))
-                .collect()
-        })
-        .unwrap_or_default()
+    a.cle_deg_means(name).into_iter().flatten().collect()
 }
 
 fn mean(v: &[f64]) -> f64 {
