@@ -4,12 +4,15 @@
 //! simulator, and writes `docs/results/` ([`aerotrack_repro::reproduce`]).
 //!
 //! `sweep` judges the claims over the paper's unknowns, the claims map
-//! ([`aerotrack_repro::sweep::sweep`]).
+//! ([`aerotrack_repro::sweep::sweep`]); `ablations` trains every recipe of the method with
+//! one part taken away ([`aerotrack_repro::ablations::ablations`]).
 //!
 //! ```text
 //! cargo xtask reproduce [--quick] [--check] [--fresh] [--episodes N] [--world FILE.toml]
 //!     [--out DIR] [--checkpoints DIR] [--seed S] [--seeds N] [--threads N]
 //! cargo xtask sweep [--quick] [--fresh] [--out DIR] [--checkpoints DIR] [--threads N]
+//! cargo xtask ablations [--quick] [--fresh] [--seeds N] [--out DIR] [--checkpoints DIR]
+//!     [--threads N]
 //! ```
 
 use std::path::Path;
@@ -38,6 +41,9 @@ enum Command {
     /// The claims map: each claim over K, the UAV's mode and the cut length, into
     /// docs/results/SWEEP.md.
     Sweep(aerotrack_repro::sweep::SweepArgs),
+    /// Which parts of the method matter: every recipe over the seeds, into
+    /// docs/results/ABLATIONS.md.
+    Ablations(aerotrack_repro::ablations::AblationArgs),
 }
 
 fn main() -> ExitCode {
@@ -53,6 +59,10 @@ fn main() -> ExitCode {
             Err(e) => exit_with(&e),
         },
         Command::Sweep(args) => match aerotrack_repro::sweep::sweep(&args, root) {
+            Ok(()) => ExitCode::SUCCESS,
+            Err(e) => exit_with(&e),
+        },
+        Command::Ablations(args) => match aerotrack_repro::ablations::ablations(&args, root) {
             Ok(()) => ExitCode::SUCCESS,
             Err(e) => exit_with(&e),
         },

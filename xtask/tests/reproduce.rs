@@ -1,7 +1,8 @@
 //! `cargo xtask reproduce --quick` end to end: the whole pipeline at small sizes, `--check`
 //! against its own output (after retraining from scratch on another thread count, so the
-//! files are bitwise reproducible), a changed file caught by `--check`, and the command
-//! line's errors. Everything is written under the target directory.
+//! files are bitwise reproducible), a changed file caught by `--check`, `cargo xtask
+//! ablations --quick` on the same checkpoints, and the command line's errors. Everything is
+//! written under the target directory.
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
@@ -58,7 +59,11 @@ fn quick_run_is_reproducible_and_checked() {
         "## Every controller",
         "ppo, seed 0",
         "ppo, seed 1",
+        "ppo-paper, seed 1",
         "IQM of 2 seeds",
+        "## The agent's targets",
+        "the paper's training: verdict (seeds agreeing)",
+        "axis turned (°)",
         "| seeds agreeing |",
         "## Seeds",
         "## The claims map",
@@ -102,6 +107,39 @@ fn quick_run_is_reproducible_and_checked() {
     assert_eq!(changed.status.code(), Some(1), "{stdout}");
     assert!(stdout.contains("reused"), "{stdout}");
     assert!(stdout.contains("robustness_runs.csv: 1 of"), "{stdout}");
+
+    // the ablations reuse the reproduction's agents and train the other recipes
+    let abl = tmp.join("ablations");
+    let o = xtask(&[
+        "ablations",
+        "--quick",
+        "--seeds",
+        "1",
+        "--checkpoints",
+        ck.to_str().unwrap(),
+        "--out",
+        abl.to_str().unwrap(),
+    ]);
+    let stdout = text(&o.stdout);
+    assert!(o.status.success(), "{stdout}\n{}", text(&o.stderr));
+    assert!(
+        stdout.contains("ours: 1 agents of 300 episodes (seed 0: reused)"),
+        "{stdout}"
+    );
+    let page = std::fs::read_to_string(abl.join("ABLATIONS.md")).unwrap();
+    for r in aerotrack_repro::recipes::RECIPES {
+        assert!(
+            page.contains(&format!("`{}`", r.name)),
+            "the ablation page has {}",
+            r.name
+        );
+    }
+    for f in ["cle.svg", "ro.svg", "learning_curves.svg", "ablations.csv"] {
+        assert!(abl.join("ablations").join(f).is_file(), "{f} written");
+    }
+    let csv = std::fs::read_to_string(abl.join("ablations/ablations.csv")).unwrap();
+    let recipes = aerotrack_repro::recipes::RECIPES.len();
+    assert_eq!(csv.lines().count(), 1 + recipes, "{csv}");
     let _ = std::fs::remove_dir_all(&tmp);
 }
 
@@ -119,6 +157,8 @@ fn bad_options_exit_2_with_one_line() {
         vec!["reproduce", "--seeds", "0"],
         vec!["sweep", "--threads", "0"],
         vec!["sweep", "--quick", "--out", committed],
+        vec!["ablations", "--quick", "--out", committed],
+        vec!["ablations", "--threads", "0"],
         vec!["replicate"],
         vec![],
     ] {

@@ -302,14 +302,28 @@ impl FrozenNet {
         s: &mut Scratch,
         out: &mut [f32],
     ) {
+        assert_eq!(N, self.shape.input, "observation width");
+        self.step_rows(obs.as_flattened(), h, s, out)
+    }
+
+    /// [`FrozenNet::step_batch`] on inputs laid out row by row in one slice (`x.len()` a
+    /// multiple of the input width, one row per sample), for callers whose input width is
+    /// chosen at run time. The same bits as `step_batch` on the same rows.
+    pub fn step_rows(&self, x: &[f32], h: &mut [f32], s: &mut Scratch, out: &mut [f32]) {
+        let ni = self.shape.input;
+        assert!(
+            ni > 0 && x.len().is_multiple_of(ni),
+            "input of {} values is not rows of {ni}",
+            x.len()
+        );
         #[cfg(target_arch = "x86_64")]
         match self.simd {
             SimdLevel::Avx512 => {
                 // SAFETY: `Avx512` is set only when the CPU reported AVX-512F, AVX2 and FMA
-                // at construction (`SimdLevel::detect`), all `step_batch_avx512` requires.
+                // at construction (`SimdLevel::detect`), all `step_rows_avx512` requires.
                 #[allow(unsafe_code)]
                 unsafe {
-                    self.step_batch_avx512(obs, h, s, out)
+                    self.step_rows_avx512(x, h, s, out)
                 };
                 return;
             }
@@ -317,58 +331,45 @@ impl FrozenNet {
                 // SAFETY: `Avx2` is set only when the CPU reported AVX2 and FMA.
                 #[allow(unsafe_code)]
                 unsafe {
-                    self.step_batch_avx2(obs, h, s, out)
+                    self.step_rows_avx2(x, h, s, out)
                 };
                 return;
             }
             SimdLevel::Baseline => {}
         }
-        self.step_batch_body::<false, N>(obs, h, s, out)
+        self.step_rows_body::<false>(x, h, s, out)
     }
 
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2,fma")]
-    fn step_batch_avx2<const N: usize>(
-        &self,
-        obs: &[[f32; N]],
-        h: &mut [f32],
-        s: &mut Scratch,
-        out: &mut [f32],
-    ) {
-        self.step_batch_body::<false, N>(obs, h, s, out)
+    fn step_rows_avx2(&self, x: &[f32], h: &mut [f32], s: &mut Scratch, out: &mut [f32]) {
+        self.step_rows_body::<false>(x, h, s, out)
     }
 
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx512f,avx2,fma")]
-    fn step_batch_avx512<const N: usize>(
-        &self,
-        obs: &[[f32; N]],
-        h: &mut [f32],
-        s: &mut Scratch,
-        out: &mut [f32],
-    ) {
-        self.step_batch_body::<true, N>(obs, h, s, out)
+    fn step_rows_avx512(&self, x: &[f32], h: &mut [f32], s: &mut Scratch, out: &mut [f32]) {
+        self.step_rows_body::<true>(x, h, s, out)
     }
 
     #[allow(clippy::needless_range_loop)]
     #[inline(always)]
-    fn step_batch_body<const WIDE: bool, const N: usize>(
+    fn step_rows_body<const WIDE: bool>(
         &self,
-        obs: &[[f32; N]],
+        x: &[f32],
         h: &mut [f32],
         s: &mut Scratch,
         out: &mut [f32],
     ) {
+        let ni = self.shape.input;
         let n = self.shape.hidden;
-        let bsz = obs.len();
+        let bsz = x.len() / ni;
         assert!(
             bsz <= s.batch,
             "batch {bsz} exceeds the scratch's {}",
             s.batch
         );
-        assert_eq!(N, self.shape.input, "observation width");
-        let x = obs.as_flattened();
-        affine_batch::<WIDE>(x, N, &self.w1t, &self.b1, &mut s.a1, n, bsz);
+        affine_batch::<WIDE>(x, ni, &self.w1t, &self.b1, &mut s.a1, n, bsz);
         affine_batch::<WIDE>(&s.a1, n, &self.w2t, &self.b2, &mut s.a2, n, bsz);
         for v in s.a2[..bsz * n].iter_mut() {
             *v = mish_f32(*v);

@@ -34,7 +34,9 @@ fn trajectory(rng: &mut Pcg64Mcg, len: usize, seq: usize, h: usize) -> Trajector
         if i % seq == 0 {
             t.chunk_hidden.push((vec![0.1; h], vec![-0.1; h]));
         }
-        t.obs.push(obs(rng));
+        let mut row = [0.0f32; aerotrack_ppo::config::Inputs::MAX];
+        row[..OBS_DIM].copy_from_slice(&obs(rng));
+        t.obs.push(row);
         t.actions.push([
             rng.random_range(0..5),
             rng.random_range(0..5),
@@ -210,7 +212,15 @@ fn benches(c: &mut Criterion) {
     };
     let mut outs = vec![zero; 64];
     g.bench_function("forward_frozen_batch64", |b| {
-        b.iter(|| frozen.step_batch(&batch, &mut ha64, &mut hc64, &mut s64, &mut outs))
+        b.iter(|| {
+            frozen.step_batch(
+                batch.as_flattened(),
+                &mut ha64,
+                &mut hc64,
+                &mut s64,
+                &mut outs,
+            )
+        })
     });
     let x = Tensor::from_vec(batch.concat(), (64, 1, OBS_DIM), &Device::Cpu).unwrap();
     let h0 = Tensor::zeros((64, h), candle_core::DType::F32, &Device::Cpu).unwrap();

@@ -15,7 +15,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::config::TrainConfig;
 use crate::error::{PpoError, Result, io, write_atomic};
-use crate::net::{ActorCritic, Net, Role, parameter_specs};
+use crate::net::{ActorCritic, Net, Role, parameter_specs_for};
 use crate::train::{RewardModel, TrainState, Trainer};
 use aerotrack_kernels::Adam;
 
@@ -75,7 +75,7 @@ fn tensors_bytes(tensors: &HashMap<String, Tensor>, dir: &Path, name: &str) -> R
 }
 
 fn net_tensors(prefix: &str, net: &Net, out: &mut HashMap<String, Tensor>) {
-    let specs = parameter_specs(net.hidden(), net.role().out());
+    let specs = parameter_specs_for(net.input(), net.hidden(), net.role().out());
     for ((name, _), var) in specs.iter().zip(net.vars()) {
         out.insert(format!("{prefix}.{name}"), var.as_tensor().clone());
     }
@@ -87,7 +87,7 @@ fn adam_tensors(
     adam: &Adam,
     out: &mut HashMap<String, Tensor>,
 ) -> Result<()> {
-    let specs = parameter_specs(net.hidden(), net.role().out());
+    let specs = parameter_specs_for(net.input(), net.hidden(), net.role().out());
     for (k, (name, shape)) in specs.iter().enumerate() {
         out.insert(
             format!("{prefix}.m.{name}"),
@@ -164,10 +164,11 @@ fn take_values(
     map: &HashMap<String, Tensor>,
     prefix: &str,
     role: Role,
+    input: usize,
     hidden: usize,
 ) -> Result<Vec<Vec<f32>>> {
     let mut values = Vec::new();
-    for (name, shape) in parameter_specs(hidden, role.out()) {
+    for (name, shape) in parameter_specs_for(input, hidden, role.out()) {
         let key = format!("{prefix}.{name}");
         let t = map
             .get(&key)
@@ -251,11 +252,12 @@ pub fn load_networks(dir: &Path) -> Result<(TrainConfig, ActorCritic)> {
     };
     let path = dir.join(WEIGHTS);
     let map = load_tensors(&path, state.as_ref().map(|s| s.weights_hash.as_str()))?;
-    let a = take_values(&path, &map, "actor", Role::Actor, cfg.hidden)?;
-    let c = take_values(&path, &map, "critic", Role::Critic, cfg.hidden)?;
+    let input = cfg.inputs.width();
+    let a = take_values(&path, &map, "actor", Role::Actor, input, cfg.hidden)?;
+    let c = take_values(&path, &map, "critic", Role::Critic, input, cfg.hidden)?;
     let ac = ActorCritic {
-        actor: Net::from_values(Role::Actor, cfg.hidden, a)?,
-        critic: Net::from_values(Role::Critic, cfg.hidden, c)?,
+        actor: Net::from_values(Role::Actor, input, cfg.hidden, a)?,
+        critic: Net::from_values(Role::Critic, input, cfg.hidden, c)?,
     };
     Ok((cfg, ac))
 }
@@ -283,8 +285,22 @@ pub fn resume(dir: &Path, reward: RewardModel) -> Result<Trainer> {
         ("adam_critic", &ac.critic, cfg.lr_critic, st.adam_steps.1),
     ] {
         let mut adam = Adam::new(net.vars(), lr, cfg.adam_beta1, cfg.adam_beta2, cfg.adam_eps);
-        adam.m = take_values(&path, &map, &format!("{prefix}.m"), net.role(), cfg.hidden)?;
-        adam.v = take_values(&path, &map, &format!("{prefix}.v"), net.role(), cfg.hidden)?;
+        adam.m = take_values(
+            &path,
+            &map,
+            &format!("{prefix}.m"),
+            net.role(),
+            net.input(),
+            cfg.hidden,
+        )?;
+        adam.v = take_values(
+            &path,
+            &map,
+            &format!("{prefix}.v"),
+            net.role(),
+            net.input(),
+            cfg.hidden,
+        )?;
         adam.t = t;
         adams.push(adam);
     }

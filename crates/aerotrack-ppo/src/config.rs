@@ -74,6 +74,66 @@ pub struct TrainConfig {
     /// once on two threads. Each network's arithmetic is single-threaded either way, so
     /// the results are the same bits.
     pub threads: usize,
+    /// What the networks read each step: the paper's observation alone, or (ours) the
+    /// observation and the action the agent took last (`docs/MODEL.md` §6).
+    pub inputs: Inputs,
+    /// The reward the agent is trained on: the simulator's (the paper's), or ours with the
+    /// centring term in degrees (`docs/MODEL.md` §6). Evaluation always scores the paper's.
+    pub reward: TrainReward,
+    /// Weight of the centring term of [`TrainReward::Degrees`] (the paper's n is 0.1).
+    pub centring_weight: f64,
+    /// Scale θ of [`TrainReward::Degrees`]: the term is −w·e/(e + θ) for an observed centre
+    /// e degrees off the optical axis, −w when the vehicle is not reported.
+    pub centring_scale_deg: f64,
+    /// Whether the reward keeps its recognition term m·p_t (false: the ablation without it).
+    pub p_term: bool,
+    /// Whether the recurrent state carries over between steps (false: the ablation without
+    /// memory; the GRU block then sees a zero state at every step, a gated dense block of
+    /// the same width).
+    pub memory: bool,
+    /// Ours: each training episode of a scenario with a signal cut has its cut drawn anew,
+    /// its first step from 40, 60, …, 300 and its length from 5, 10, …, 40 steps
+    /// (`train::CUT_STARTS`, `train::CUT_LENGTHS`); false keeps the scenario's own cut.
+    pub random_cuts: bool,
+}
+
+/// What the networks read each step.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Inputs {
+    /// The paper's s_t: the five observation entries, scaled by `obs_scale`.
+    #[default]
+    Observation,
+    /// Ours: s_t and the four action values of the previous step, each divided by 2 (0 at
+    /// an episode's start).
+    ObservationAction,
+}
+
+impl Inputs {
+    /// The widest input of any choice.
+    pub const MAX: usize = 9;
+
+    /// The input width.
+    pub fn width(self) -> usize {
+        match self {
+            Inputs::Observation => aerotrack_sim::Observation::DIM,
+            Inputs::ObservationAction => {
+                aerotrack_sim::Observation::DIM + aerotrack_sim::Action::AXES
+            }
+        }
+    }
+}
+
+/// The training reward.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum TrainReward {
+    /// The simulator's reward (§3.3): m·p_t − n·√((x/w)² + (y/h)²), −n when lost.
+    #[default]
+    Paper,
+    /// Ours: m·p_t − w·e/(e + θ) with e the observed centre's angle off the optical axis
+    /// in degrees, −w when lost.
+    Degrees,
 }
 
 impl Default for TrainConfig {
@@ -111,6 +171,13 @@ impl Default for TrainConfig {
             scenarios: default_scenarios(),
             checkpoint_every: 500,
             threads: 2,
+            inputs: Inputs::Observation,
+            reward: TrainReward::Paper,
+            centring_weight: 0.1,
+            centring_scale_deg: 0.25,
+            p_term: true,
+            memory: true,
+            random_cuts: false,
         }
     }
 }
@@ -127,6 +194,22 @@ impl TrainConfig {
             entropy_coef: 0.0,
             anneal_lr: false,
             obs_scale: [1.0; 5],
+            ..Self::default()
+        }
+    }
+}
+
+impl TrainConfig {
+    /// Ours (`docs/MODEL.md` §6, "Ours"): the default run with the previous action among
+    /// the inputs, the centring term of the reward in degrees, a third of the entropy
+    /// bonus (0.001) and every robustness episode's signal cut drawn at random. Everything
+    /// else is [`TrainConfig::default`], the paper's method in its lock-step form.
+    pub fn ours() -> Self {
+        Self {
+            inputs: Inputs::ObservationAction,
+            reward: TrainReward::Degrees,
+            entropy_coef: 0.001,
+            random_cuts: true,
             ..Self::default()
         }
     }
@@ -225,6 +308,21 @@ impl TrainConfig {
         }
         check_u("checkpoint_every", self.checkpoint_every, 1, 100_000_000)?;
         check_u("threads", self.threads as u64, 1, 256)?;
+        check_f("centring_weight", self.centring_weight, 0.0, 1e3, false)?;
+        check_f(
+            "centring_scale_deg",
+            self.centring_scale_deg,
+            0.0,
+            180.0,
+            true,
+        )?;
+        if !self.memory && self.seq_len != 1 {
+            return Err(invalid(
+                "seq_len",
+                "1 when memory = false (no state to replay)",
+                self.seq_len,
+            ));
+        }
         Ok(())
     }
 }

@@ -7,7 +7,9 @@ use aerotrack_sim::{Action, Controller, Observation, StepInfo};
 use rand::{Rng, SeedableRng};
 use rand_pcg::Pcg64Mcg;
 
+use crate::config::Inputs;
 use crate::error::Result;
+use crate::inputs::{NO_ACTION, input_row};
 use crate::net::HEADS;
 use crate::policy::{FrozenPolicy, PolicyScratch, choose};
 
@@ -20,6 +22,9 @@ pub struct PpoController {
     scratch: PolicyScratch,
     sampling: Option<(u64, Pcg64Mcg)>,
     obs_scale: [f32; 5],
+    inputs: Inputs,
+    memory: bool,
+    last: [u8; HEADS],
 }
 
 impl PpoController {
@@ -33,18 +38,29 @@ impl PpoController {
             scratch: PolicyScratch::new(h),
             sampling: None,
             obs_scale: [1.0; 5],
+            inputs: Inputs::Observation,
+            memory: true,
+            last: NO_ACTION,
         }
     }
 
     /// The greedy controller of the checkpoint in `dir`.
     pub fn load(dir: &Path) -> Result<Self> {
         let (cfg, ac) = crate::checkpoint::load_networks(dir)?;
-        Ok(Self::new(FrozenPolicy::from_nets(&ac)?).with_obs_scale(cfg.obs_scale))
+        Ok(Self::new(FrozenPolicy::from_nets(&ac)?).configured(&cfg))
     }
 
     /// The greedy controller of a trainer's current policy.
     pub fn from_trainer(trainer: &crate::Trainer) -> Self {
-        Self::new(trainer.frozen().clone()).with_obs_scale(trainer.config().obs_scale)
+        Self::new(trainer.frozen().clone()).configured(trainer.config())
+    }
+
+    /// Reads its inputs as the run of `cfg` trained it to: the observation scale, the
+    /// inputs and whether the state carries over between steps.
+    pub fn configured(mut self, cfg: &crate::TrainConfig) -> Self {
+        self.inputs = cfg.inputs;
+        self.memory = cfg.memory;
+        self.with_obs_scale(cfg.obs_scale)
     }
 
     /// Scales the observation as in training (`TrainConfig::obs_scale`).
@@ -70,17 +86,21 @@ impl PpoController {
     /// The action indices (see [`Action::from_indices`]) for one observation; advances the
     /// memory.
     pub fn policy_step(&mut self, obs: &Observation) -> [u8; HEADS] {
+        if !self.memory {
+            self.ha.fill(0.0);
+        }
+        let row = input_row(self.inputs, obs, &self.obs_scale, self.last);
         // the actor alone: a controller needs no value
-        let log_probs = self.policy.act(
-            &obs.scaled(&self.obs_scale),
-            &mut self.ha,
-            &mut self.scratch,
-        );
+        let log_probs =
+            self.policy
+                .act(&row[..self.inputs.width()], &mut self.ha, &mut self.scratch);
         let u = self
             .sampling
             .as_mut()
             .map(|(_, rng)| std::array::from_fn(|_| rng.random::<f64>()));
-        choose(&log_probs, u)
+        let a = choose(&log_probs, u);
+        self.last = a;
+        a
     }
 }
 
@@ -91,6 +111,7 @@ impl Controller for PpoController {
 
     fn reset(&mut self, seed: u64) {
         self.ha.fill(0.0);
+        self.last = NO_ACTION;
         if let Some((root, rng)) = self.sampling.as_mut() {
             *rng = Pcg64Mcg::seed_from_u64(aerotrack_sim::seed::derive_seed(*root, seed));
         }

@@ -50,6 +50,7 @@ pub mod checkpoint;
 pub mod config;
 pub mod controller;
 pub mod error;
+pub mod inputs;
 pub mod net;
 pub mod plot;
 pub mod policy;

@@ -17,7 +17,8 @@ use aerotrack_sim::{Action, Observation};
 
 use crate::error::Result;
 
-/// Observation size ([`Observation::DIM`]: the paper's s_t has five entries).
+/// Observation size ([`Observation::DIM`]: the paper's s_t has five entries), the paper's
+/// input width.
 pub const OBS_DIM: usize = Observation::DIM;
 /// Action heads ([`Action::AXES`]): pitch, yaw, roll, zoom.
 pub const HEADS: usize = Action::AXES;
@@ -28,12 +29,16 @@ pub const CHOICES: usize = Action::LEVELS;
 /// (20 for the actor, 1 for the critic), in the fixed order that initialisation,
 /// checkpoints and frozen copies follow ([`NetShape::parameter_specs`]).
 pub fn parameter_specs(hidden: usize, out: usize) -> Vec<(&'static str, Vec<usize>)> {
-    NetShape {
-        input: OBS_DIM,
-        hidden,
-        out,
-    }
-    .parameter_specs()
+    parameter_specs_for(OBS_DIM, hidden, out)
+}
+
+/// [`parameter_specs`] for an input of `input` values (see [`crate::config::Inputs`]).
+pub fn parameter_specs_for(
+    input: usize,
+    hidden: usize,
+    out: usize,
+) -> Vec<(&'static str, Vec<usize>)> {
+    NetShape { input, hidden, out }.parameter_specs()
 }
 
 /// Mish in plain candle operations (the reference for [`aerotrack_kernels::ops::mish`]),
@@ -63,10 +68,10 @@ impl Role {
         }
     }
 
-    /// The network's widths at hidden width `hidden`.
-    pub fn shape(self, hidden: usize) -> NetShape {
+    /// The network's widths at input width `input` and hidden width `hidden`.
+    pub fn shape(self, input: usize, hidden: usize) -> NetShape {
         NetShape {
-            input: OBS_DIM,
+            input,
             hidden,
             out: self.out(),
         }
@@ -76,6 +81,7 @@ impl Role {
 /// One network (actor or critic): its variables in a [`VarMap`] and handles to them.
 pub struct Net {
     role: Role,
+    input: usize,
     hidden: usize,
     varmap: VarMap,
     vars: Vec<Var>,
@@ -85,6 +91,7 @@ impl std::fmt::Debug for Net {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("Net")
             .field("role", &self.role)
+            .field("input", &self.input)
             .field("hidden", &self.hidden)
             .finish_non_exhaustive()
     }
@@ -93,16 +100,17 @@ impl std::fmt::Debug for Net {
 impl Net {
     /// A freshly initialised network: every weight and bias uniform in ±1/√fan_in (PyTorch's
     /// `nn.Linear` and `nn.GRU` defaults; for the GRU fan_in is h), drawn from `seed`.
-    pub fn init(role: Role, hidden: usize, seed: u64) -> Result<Self> {
+    /// `input` is the input width (the paper's is [`OBS_DIM`]).
+    pub fn init(role: Role, input: usize, hidden: usize, seed: u64) -> Result<Self> {
         let mut rng = Pcg64Mcg::seed_from_u64(seed);
         let mut values = Vec::new();
-        for (name, shape) in parameter_specs(hidden, role.out()) {
+        for (name, shape) in parameter_specs_for(input, hidden, role.out()) {
             let fan_in = if name.starts_with("gru") {
                 hidden
             } else if name.ends_with("bias") {
                 // the bias of a Linear uses its weight's fan_in
                 match name {
-                    "fc1.bias" => OBS_DIM,
+                    "fc1.bias" => input,
                     _ => hidden,
                 }
             } else {
@@ -113,12 +121,17 @@ impl Net {
             let v: Vec<f32> = (0..n).map(|_| rng.random_range(-bound..bound)).collect();
             values.push(v);
         }
-        Self::from_values(role, hidden, values)
+        Self::from_values(role, input, hidden, values)
     }
 
-    /// A network from flat row-major values in [`parameter_specs`] order.
-    pub fn from_values(role: Role, hidden: usize, values: Vec<Vec<f32>>) -> Result<Self> {
-        let specs = parameter_specs(hidden, role.out());
+    /// A network from flat row-major values in [`parameter_specs_for`] order.
+    pub fn from_values(
+        role: Role,
+        input: usize,
+        hidden: usize,
+        values: Vec<Vec<f32>>,
+    ) -> Result<Self> {
+        let specs = parameter_specs_for(input, hidden, role.out());
         if values.len() != specs.len() {
             return Err(crate::error::invalid(
                 "weights",
@@ -150,6 +163,7 @@ impl Net {
         }
         Ok(Self {
             role,
+            input,
             hidden,
             varmap,
             vars,
@@ -166,6 +180,11 @@ impl Net {
         self.hidden
     }
 
+    /// The input width.
+    pub fn input(&self) -> usize {
+        self.input
+    }
+
     /// The variables in [`parameter_specs`] order.
     pub fn vars(&self) -> &[Var] {
         &self.vars
@@ -179,7 +198,7 @@ impl Net {
     /// A frozen copy of the current weights (the candle-free forward).
     pub fn frozen(&self) -> Result<FrozenNet> {
         Ok(FrozenNet::from_values(
-            self.role.shape(self.hidden),
+            self.role.shape(self.input, self.hidden),
             &self.values()?,
         )?)
     }
@@ -209,7 +228,7 @@ impl Net {
         Ok(())
     }
 
-    /// The forward pass over `B` sequences of `L` steps: `obs` is `(B, L, 5)`, `h0` is
+    /// The forward pass over `B` sequences of `L` steps: `obs` is `(B, L, input)`, `h0` is
     /// `(B, h)` (each sequence's stored initial hidden state). Returns the head's output
     /// `(B·L, out)` in sequence-major order (sample `b·L + t`) and the last hidden `(B, h)`.
     /// Built from the fused ops of [`aerotrack_kernels::ops`]: six fused nodes for the whole
@@ -218,7 +237,7 @@ impl Net {
         let (b, l, _) = obs.dims3()?;
         let h = self.hidden;
         let w = |i: usize| self.vars[i].as_tensor();
-        let x = obs.reshape((b * l, OBS_DIM))?;
+        let x = obs.reshape((b * l, self.input))?;
         let a1 = ops::linear(&x, w(0), w(1))?;
         let a2 = ops::mish(&ops::linear(&a1, w(2), w(3))?)?;
         let hs = ops::gru(&a2.reshape((b, l, h))?, h0, (w(4), w(6), w(5), w(7)))?;
@@ -233,7 +252,7 @@ impl Net {
         let (b, l, _) = obs.dims3()?;
         let h = self.hidden;
         let w = |i: usize| self.vars[i].as_tensor();
-        let x = obs.reshape((b * l, OBS_DIM))?;
+        let x = obs.reshape((b * l, self.input))?;
         let a1 = x.matmul(&w(0).t()?)?.broadcast_add(w(1))?;
         let a2 = mish(&a1.matmul(&w(2).t()?)?.broadcast_add(w(3))?)?;
         let gi = a2
@@ -280,20 +299,33 @@ pub struct ActorCritic {
 }
 
 impl ActorCritic {
-    /// Both networks initialised from `seed` (two derived sub-streams).
+    /// Both networks with the paper's input ([`OBS_DIM`]) initialised from `seed` (two
+    /// derived sub-streams).
     pub fn init(hidden: usize, seed: u64) -> Result<Self> {
+        Self::init_with(OBS_DIM, hidden, seed)
+    }
+
+    /// Both networks for an input of `input` values.
+    pub fn init_with(input: usize, hidden: usize, seed: u64) -> Result<Self> {
         Ok(Self {
             actor: Net::init(
                 Role::Actor,
+                input,
                 hidden,
                 aerotrack_sim::seed::derive_seed(seed, 1),
             )?,
             critic: Net::init(
                 Role::Critic,
+                input,
                 hidden,
                 aerotrack_sim::seed::derive_seed(seed, 2),
             )?,
         })
+    }
+
+    /// The input width.
+    pub fn input(&self) -> usize {
+        self.actor.input()
     }
 
     /// The hidden width.

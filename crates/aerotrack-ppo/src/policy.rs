@@ -6,7 +6,7 @@
 use aerotrack_kernels::frozen::{FrozenNet, Scratch};
 
 use crate::error::Result;
-use crate::net::{CHOICES, HEADS, OBS_DIM};
+use crate::net::{CHOICES, HEADS};
 
 /// Working memory for [`FrozenPolicy`]'s steps (up to its batch size), allocated once.
 #[derive(Clone, Debug)]
@@ -78,19 +78,25 @@ impl FrozenPolicy {
         self.actor.hidden()
     }
 
-    /// Actor and critic on one observation; `ha`, `hc` are their hidden states (updated).
+    /// The input width (see [`crate::config::Inputs`]).
+    pub fn input(&self) -> usize {
+        self.actor.shape().input
+    }
+
+    /// Actor and critic on one input row (`self.input()` values); `ha`, `hc` are their
+    /// hidden states (updated).
     pub fn step(
         &self,
-        obs: &[f32; OBS_DIM],
+        obs: &[f32],
         ha: &mut [f32],
         hc: &mut [f32],
         s: &mut PolicyScratch,
     ) -> PolicyOut {
         let mut log_probs = [0.0; HEADS * CHOICES];
-        self.actor.step(obs, ha, &mut s.net, &mut log_probs);
+        self.actor.step_rows(obs, ha, &mut s.net, &mut log_probs);
         log_softmax_heads(&mut log_probs);
         let mut v = [0.0];
-        self.critic.step(obs, hc, &mut s.net, &mut v);
+        self.critic.step_rows(obs, hc, &mut s.net, &mut v);
         PolicyOut {
             log_probs,
             value: v[0],
@@ -101,32 +107,33 @@ impl FrozenPolicy {
     /// bitwise those of [`FrozenPolicy::step`], at half its cost.
     pub fn act(
         &self,
-        obs: &[f32; OBS_DIM],
+        obs: &[f32],
         ha: &mut [f32],
         s: &mut PolicyScratch,
     ) -> [f32; HEADS * CHOICES] {
         let mut log_probs = [0.0; HEADS * CHOICES];
-        self.actor.step(obs, ha, &mut s.net, &mut log_probs);
+        self.actor.step_rows(obs, ha, &mut s.net, &mut log_probs);
         log_softmax_heads(&mut log_probs);
         log_probs
     }
 
-    /// Actor and critic on a batch of observations (≤ the scratch's batch): `ha`, `hc` hold
-    /// the hidden states row by row (updated), `out[i]` receives sample i's result. Bitwise
-    /// the same as [`FrozenPolicy::step`] per sample.
+    /// Actor and critic on a batch of input rows laid out in one slice (≤ the scratch's
+    /// batch, `self.input()` values a row): `ha`, `hc` hold the hidden states row by row
+    /// (updated), `out[i]` receives sample i's result. Bitwise the same as
+    /// [`FrozenPolicy::step`] per sample.
     pub fn step_batch(
         &self,
-        obs: &[[f32; OBS_DIM]],
+        obs: &[f32],
         ha: &mut [f32],
         hc: &mut [f32],
         s: &mut PolicyScratch,
         out: &mut [PolicyOut],
     ) {
-        let b = obs.len();
+        let b = obs.len() / self.input();
         let mut head_a = std::mem::take(&mut s.head_a);
         let mut head_c = std::mem::take(&mut s.head_c);
-        self.actor.step_batch(obs, ha, &mut s.net, &mut head_a);
-        self.critic.step_batch(obs, hc, &mut s.net, &mut head_c);
+        self.actor.step_rows(obs, ha, &mut s.net, &mut head_a);
+        self.critic.step_rows(obs, hc, &mut s.net, &mut head_c);
         for (i, o) in out.iter_mut().take(b).enumerate() {
             let mut lp = [0.0; HEADS * CHOICES];
             lp.copy_from_slice(&head_a[i * HEADS * CHOICES..(i + 1) * HEADS * CHOICES]);
@@ -141,11 +148,11 @@ impl FrozenPolicy {
     }
 
     /// The critic alone on one observation, leaving `hc` untouched (a bootstrap value).
-    pub fn peek_value(&self, obs: &[f32; OBS_DIM], hc: &[f32], s: &mut PolicyScratch) -> f32 {
+    pub fn peek_value(&self, obs: &[f32], hc: &[f32], s: &mut PolicyScratch) -> f32 {
         let mut h = std::mem::take(&mut s.hp);
         h.copy_from_slice(hc);
         let mut v = [0.0];
-        self.critic.step(obs, &mut h, &mut s.net, &mut v);
+        self.critic.step_rows(obs, &mut h, &mut s.net, &mut v);
         s.hp = h;
         v[0]
     }

@@ -15,6 +15,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::config::TrainConfig;
 use crate::error::{PpoError, Result, invalid};
+use crate::inputs::{NO_ACTION, TrainingReward, input_row};
 use crate::net::{ActorCritic, HEADS};
 use crate::policy::{FrozenPolicy, PolicyOut, PolicyScratch, choose};
 use crate::ppo::{rsum_stops, rsum_update};
@@ -33,7 +34,17 @@ pub(crate) mod stream {
     pub const ACTION: u64 = 0xAC71;
     /// The minibatch draws of each update point.
     pub const UPDATE: u64 = 0x0BDA;
+    /// The signal cut of each training episode with `random_cuts`.
+    pub const CUT: u64 = 0xC07;
 }
+
+/// The first steps of a training episode's random signal cut (`random_cuts`): 40, 60, …,
+/// 300.
+pub const CUT_STARTS: [u32; 14] = [
+    40, 60, 80, 100, 120, 140, 160, 180, 200, 220, 240, 260, 280, 300,
+];
+/// The lengths in steps of a training episode's random signal cut: 5, 10, …, 40.
+pub const CUT_LENGTHS: [u32; 8] = [5, 10, 15, 20, 25, 30, 35, 40];
 
 /// Where the reward's p_t comes from: the teacher, or a trained recogniser with a hash of
 /// its checkpoint (stored in every checkpoint and checked on resume).
@@ -169,6 +180,7 @@ struct Slot {
     pre_ha: Vec<f32>,
     pre_hc: Vec<f32>,
     obs: Observation,
+    last: [u8; HEADS],
     rsum: f64,
     ret: f64,
     psum: f64,
@@ -195,6 +207,9 @@ pub struct Trainer {
     world: World,
     code: String,
     protos: Vec<Env>,
+    /// Per scenario of `cfg.scenarios`, the indices into `protos` of its worlds: one, or
+    /// one per random signal cut.
+    variants: Vec<Vec<usize>>,
     log: Vec<EpisodeRecord>,
 }
 
@@ -224,7 +239,11 @@ impl Trainer {
     /// A fresh run in `world` (its scenarios named by `cfg.scenarios`).
     pub fn new(cfg: TrainConfig, reward: RewardModel, world: &World) -> Result<Self> {
         cfg.validate()?;
-        let ac = ActorCritic::init(cfg.hidden, derive_seed(cfg.seed, stream::INIT))?;
+        let ac = ActorCritic::init_with(
+            cfg.inputs.width(),
+            cfg.hidden,
+            derive_seed(cfg.seed, stream::INIT),
+        )?;
         let adam_actor = Adam::new(
             ac.actor.vars(),
             cfg.lr_actor,
@@ -264,7 +283,15 @@ impl Trainer {
         world: &World,
         state: TrainState,
     ) -> Result<Self> {
+        if ac.input() != cfg.inputs.width() {
+            return Err(invalid(
+                "inputs",
+                format!("networks of input width {}", ac.input()),
+                cfg.inputs.width(),
+            ));
+        }
         let mut protos = Vec::with_capacity(cfg.scenarios.len());
+        let mut variants = Vec::with_capacity(cfg.scenarios.len());
         for name in &cfg.scenarios {
             let valid = world.config(name).map_err(|_| {
                 invalid(
@@ -276,7 +303,24 @@ impl Trainer {
                     name,
                 )
             })?;
-            protos.push(reward.env(&valid));
+            if cfg.random_cuts && valid.get().signal_cut.is_some() {
+                let mut ids = Vec::new();
+                for start in CUT_STARTS {
+                    for len in CUT_LENGTHS {
+                        let mut c = valid.get().clone();
+                        c.signal_cut = Some(aerotrack_sim::SignalCut {
+                            start_step: start,
+                            end_step: start + len,
+                        });
+                        ids.push(protos.len());
+                        protos.push(reward.env(&c.validate()?));
+                    }
+                }
+                variants.push(ids);
+            } else {
+                variants.push(vec![protos.len()]);
+                protos.push(reward.env(&valid));
+            }
         }
         let frozen = FrozenPolicy::from_nets(&ac)?;
         Ok(Self {
@@ -293,6 +337,7 @@ impl Trainer {
             world: world.clone(),
             code: String::new(),
             protos,
+            variants,
             log: state.log,
         })
     }
@@ -361,10 +406,16 @@ impl Trainer {
     fn start(&self, slot: &mut Slot, k: usize, venv: &mut VecEnv, episode: u64) -> Result<()> {
         let seed = self.cfg.seed;
         let s = (derive_seed(derive_seed(seed, stream::SCENARIO), episode)
-            % self.protos.len() as u64) as usize;
+            % self.variants.len() as u64) as usize;
+        let ids = &self.variants[s];
+        let world = if ids.len() == 1 {
+            ids[0]
+        } else {
+            ids[(derive_seed(derive_seed(seed, stream::CUT), episode) % ids.len() as u64) as usize]
+        };
         slot.obs = venv.reset_env(
             k,
-            s,
+            world,
             derive_seed(derive_seed(seed, stream::EPISODE), episode),
         )?;
         slot.episode = episode;
@@ -372,6 +423,7 @@ impl Trainer {
         slot.traj = Trajectory::default();
         slot.ha.fill(0.0);
         slot.hc.fill(0.0);
+        slot.last = NO_ACTION;
         slot.rsum = 0.0;
         slot.ret = 0.0;
         slot.psum = 0.0;
@@ -419,6 +471,7 @@ impl Trainer {
                 pre_ha: vec![0.0; h],
                 pre_hc: vec![0.0; h],
                 obs: Observation::lost(0.0),
+                last: NO_ACTION,
                 rsum: 0.0,
                 ret: 0.0,
                 psum: 0.0,
@@ -435,11 +488,14 @@ impl Trainer {
             next += 1;
         }
         let scale = cfg.obs_scale.map(|v| v as f32);
+        let width = cfg.inputs.width();
+        let train_reward = TrainingReward::new(&cfg, self.world.base());
         let mut waiting: Vec<Trajectory> = Vec::new();
         let mut scratch = PolicyScratch::with_batch(h, n);
         // the batched frozen forward's inputs and outputs, one row per active slot
         let mut active: Vec<usize> = Vec::with_capacity(n);
-        let mut obs_b = vec![[0.0f32; 5]; n];
+        let mut rows = vec![[0.0f32; crate::config::Inputs::MAX]; n];
+        let mut obs_b = vec![0.0f32; n * width];
         let (mut ha_b, mut hc_b) = (vec![0.0f32; n * h], vec![0.0f32; n * h]);
         let mut outs = vec![
             PolicyOut {
@@ -454,23 +510,30 @@ impl Trainer {
         let (mut obs_out, mut rewards, mut truncated) =
             (vec![[0.0f64; 5]; n], vec![0.0f64; n], vec![false; n]);
         let mut clock: u64 = 0;
+        let zero_h = vec![0.0f32; h];
         while slots.iter().any(|s| s.active) {
             let mut stopped_now = false;
             active.clear();
             active.extend((0..n).filter(|&k| slots[k].active));
             for (r, &k) in active.iter().enumerate() {
                 let slot = &mut slots[k];
+                if !cfg.memory {
+                    // the ablation without memory: every step starts from a zero state
+                    slot.ha.fill(0.0);
+                    slot.hc.fill(0.0);
+                }
                 if slot.traj.len().is_multiple_of(l) {
                     slot.pre_ha.copy_from_slice(&slot.ha);
                     slot.pre_hc.copy_from_slice(&slot.hc);
                 }
-                obs_b[r] = slot.obs.scaled(&scale);
+                rows[r] = input_row(cfg.inputs, &slot.obs, &scale, slot.last);
+                obs_b[r * width..(r + 1) * width].copy_from_slice(&rows[r][..width]);
                 ha_b[r * h..(r + 1) * h].copy_from_slice(&slot.ha);
                 hc_b[r * h..(r + 1) * h].copy_from_slice(&slot.hc);
             }
             let na = active.len();
             self.frozen.step_batch(
-                &obs_b[..na],
+                &obs_b[..na * width],
                 &mut ha_b[..na * h],
                 &mut hc_b[..na * h],
                 &mut scratch,
@@ -500,12 +563,12 @@ impl Trainer {
             )?;
             for (r, &k) in active.iter().enumerate() {
                 let slot = &mut slots[k];
-                let (obs, out, a) = (obs_b[r], outs[r], chosen[k]);
+                let (row, out, a) = (rows[r], outs[r], chosen[k]);
                 let t = slot.traj.len();
                 let info = venv.info(k);
                 let observation = Observation(obs_out[k]);
                 slot.steps += 1;
-                let r = rewards[k];
+                let r = train_reward.reward(rewards[k], info.reward_p, &observation);
                 slot.ret += r;
                 slot.psum += info.teacher_p;
                 slot.visible += u32::from(info.visible);
@@ -523,19 +586,25 @@ impl Trainer {
                             .chunk_hidden
                             .push((slot.pre_ha.clone(), slot.pre_hc.clone()));
                     }
-                    slot.traj.obs.push(obs);
+                    slot.traj.obs.push(row);
                     slot.traj.actions.push(a);
                     slot.traj.rewards.push(r as f32);
                     slot.traj.values.push(out.value);
                     if truncated[k] || slot.steps >= cfg.max_steps {
-                        let next_obs = observation.scaled(&scale);
+                        let next = input_row(cfg.inputs, &observation, &scale, a);
+                        let hc = if cfg.memory {
+                            &slot.hc[..]
+                        } else {
+                            &zero_h[..]
+                        };
                         slot.traj.bootstrap =
-                            self.frozen.peek_value(&next_obs, &slot.hc, &mut scratch);
+                            self.frozen.peek_value(&next[..width], hc, &mut scratch);
                         slot.traj.finished = true;
                         slot.done = true;
                     }
                 }
                 slot.obs = observation;
+                slot.last = a;
             }
             clock = if cfg.envs == 1 {
                 u64::from(slots[0].steps)
@@ -552,8 +621,13 @@ impl Trainer {
                         .sum::<usize>();
                 if size >= cfg.minibatch {
                     for slot in slots.iter_mut().filter(|s| s.active && !s.done) {
-                        let o = slot.obs.scaled(&scale);
-                        slot.traj.bootstrap = self.frozen.peek_value(&o, &slot.hc, &mut scratch);
+                        let o = input_row(cfg.inputs, &slot.obs, &scale, slot.last);
+                        let hc = if cfg.memory {
+                            &slot.hc[..]
+                        } else {
+                            &zero_h[..]
+                        };
+                        slot.traj.bootstrap = self.frozen.peek_value(&o[..width], hc, &mut scratch);
                     }
                     self.run_update(&slots, &waiting)?;
                 }

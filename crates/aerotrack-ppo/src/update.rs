@@ -8,14 +8,15 @@ use rand::Rng;
 
 use crate::config::TrainConfig;
 use crate::error::{PpoError, Result};
-use crate::net::{ActorCritic, CHOICES, HEADS, OBS_DIM};
+use crate::inputs::InputRow;
+use crate::net::{ActorCritic, CHOICES, HEADS};
 use aerotrack_kernels::Adam;
 
 /// One episode's trajectory D (Algorithm 1), with the hidden states at each chunk start.
 #[derive(Clone, Debug, Default)]
 pub struct Trajectory {
-    /// s_t.
-    pub obs: Vec<[f32; OBS_DIM]>,
+    /// The input rows (s_t, and the previous action for `Inputs::ObservationAction`).
+    pub obs: Vec<InputRow>,
     /// Action indices 0..5 per head.
     pub actions: Vec<[u8; HEADS]>,
     /// r_t.
@@ -85,8 +86,8 @@ fn build_batch(
     cfg: &TrainConfig,
     hidden: usize,
 ) -> Result<Batch> {
-    let (b, l) = (chunks.len(), cfg.seq_len);
-    let mut obs = vec![0.0f32; b * l * OBS_DIM];
+    let (b, l, w) = (chunks.len(), cfg.seq_len, cfg.inputs.width());
+    let mut obs = vec![0.0f32; b * l * w];
     let mut acts = vec![0u32; b * l * HEADS];
     let mut mask = vec![0.0f32; b * l];
     let mut a = vec![0.0f32; b * l];
@@ -99,7 +100,7 @@ fn build_batch(
         let end = (start + l).min(tr.len());
         for (k, t) in (start..end).enumerate() {
             let s = i * l + k;
-            obs[s * OBS_DIM..(s + 1) * OBS_DIM].copy_from_slice(&tr.obs[t]);
+            obs[s * w..(s + 1) * w].copy_from_slice(&tr.obs[t][..w]);
             for h in 0..HEADS {
                 acts[s * HEADS + h] = u32::from(tr.actions[t][h]);
             }
@@ -126,7 +127,7 @@ fn build_batch(
     }
     let dev = Device::Cpu;
     Ok(Batch {
-        obs: Tensor::from_vec(obs, (b, l, OBS_DIM), &dev)?,
+        obs: Tensor::from_vec(obs, (b, l, w), &dev)?,
         ha: Tensor::from_vec(ha, (b, hidden), &dev)?,
         hc: Tensor::from_vec(hc, (b, hidden), &dev)?,
         actions: Tensor::from_vec(acts, (b * l, HEADS), &dev)?,

@@ -28,6 +28,7 @@
 //! - The paper's §4 (protocols, Fig. 4, Tables 1–3, Fig. 5) as `docs/results/REPRODUCTION.md`
 //!   lays them out; the rules of each verdict are printed on that page.
 
+pub mod ablations;
 pub mod check;
 pub mod claims;
 pub mod cli;
@@ -35,10 +36,12 @@ pub mod error;
 pub mod pipeline;
 pub mod progress;
 pub mod quickstart;
+pub mod recipes;
 pub mod registry;
 pub mod report;
 pub mod samples;
 pub mod sweep;
+pub mod targets;
 pub mod train;
 
 pub use error::{ReproError, Result};

@@ -18,7 +18,9 @@ use aerotrack_sim::{Action, Controller, Env, Observation, StepInfo, World};
 use crate::claims::Analysis;
 use crate::error::{ReproError, Result, io};
 use crate::progress::Progress;
+use crate::recipes::Recipe;
 use crate::registry;
+use crate::targets::{SeedTargets, seed_targets};
 
 /// The options of `cargo xtask reproduce` (and of any front end of [`reproduce`]).
 #[derive(clap::Args, Clone, Debug, Default)]
@@ -400,6 +402,8 @@ pub struct SrmOutcome {
 /// One trained agent.
 #[derive(Clone, Debug)]
 pub struct PpoOutcome {
+    /// Its recipe ([`crate::recipes::RECIPES`]).
+    pub recipe: &'static str,
     /// Its training seed (`TrainConfig::seed`).
     pub seed: u64,
     /// The run's checkpoint directory (the final weights).
@@ -483,8 +487,58 @@ pub struct Outcome<'a> {
     pub analysis: Analysis,
     /// Every seed's statistics and verdicts.
     pub per_seed: Vec<Analysis>,
+    /// Every seed's targets ([`crate::targets`]).
+    pub targets: Vec<SeedTargets>,
+    /// The paper's training over the same seeds, evaluated on the same episodes, beside
+    /// ours (whose agents are `agents`).
+    pub paper: Family,
     /// The simulator's speed.
     pub speed: Speed,
+}
+
+/// One recipe's agents over the seeds, their records beside the baselines' (each agent
+/// as `ppo`), and their statistics.
+pub struct Family {
+    /// The recipe's name.
+    pub recipe: &'static str,
+    /// Its agents, one per training seed.
+    pub agents: Vec<PpoOutcome>,
+    /// Per seed, the agent's records beside the baselines'.
+    pub seed_runs: Vec<Runs>,
+    /// Per seed, the statistics and verdicts.
+    pub per_seed: Vec<Analysis>,
+    /// The interquartile means over the seeds, with the verdicts judged on them.
+    pub analysis: Analysis,
+    /// Per seed, the agent's targets ([`crate::targets`]).
+    pub targets: Vec<SeedTargets>,
+}
+
+impl Family {
+    /// The statistics of `seed_runs`, per seed and aggregated.
+    pub(crate) fn new(
+        recipe: &'static str,
+        agents: Vec<PpoOutcome>,
+        seed_runs: Vec<Runs>,
+    ) -> Result<Self> {
+        let per_seed = seed_runs
+            .iter()
+            .map(Analysis::new)
+            .collect::<Result<Vec<_>>>()?;
+        let analysis = Analysis::aggregate(&per_seed)?;
+        let targets = seed_runs
+            .iter()
+            .zip(&per_seed)
+            .map(|(r, a)| seed_targets(r, a))
+            .collect::<Result<Vec<_>>>()?;
+        Ok(Self {
+            recipe,
+            agents,
+            seed_runs,
+            per_seed,
+            analysis,
+            targets,
+        })
+    }
 }
 
 impl Outcome<'_> {
@@ -538,7 +592,7 @@ fn srm_config(plan: &Plan) -> Result<PipelineConfig> {
 }
 
 /// Stage 1: the SRM, trained or reused ([`aerotrack_recognition::pipeline::ensure`]).
-fn stage_srm(plan: &Plan) -> Result<(SrmOutcome, String)> {
+pub(crate) fn stage_srm(plan: &Plan) -> Result<(SrmOutcome, String)> {
     let s = &plan.sizes;
     let cfg = srm_config(plan)?;
     let dir = cfg.out.clone();
@@ -579,28 +633,72 @@ fn stage_srm(plan: &Plan) -> Result<(SrmOutcome, String)> {
     ))
 }
 
-/// Stage 2: the agents, one per seed, each trained, resumed or reused.
-fn stage_agents(plan: &Plan, srm: &SrmOutcome) -> Result<(Vec<PpoOutcome>, String)> {
-    let mut agents = Vec::new();
-    let mut details = Vec::new();
-    for k in 0..plan.sizes.seeds {
-        let (agent, detail) = stage_ppo(plan, srm, plan.seed + u64::from(k))?;
-        println!("  seed {}: {detail}", agent.seed);
-        details.push(format!(
-            "seed {}: {}",
-            agent.seed,
-            provenance_text(&agent.provenance)
-        ));
-        agents.push(agent);
+/// Stage 2 for several recipes: every (recipe, seed) run of `recipes`, trained side by side
+/// on up to `plan.threads` workers (each run's weights do not depend on what runs beside
+/// it: its arithmetic is its own and single-threaded per network), returned per recipe in
+/// seed order with a detail line each.
+pub(crate) fn stage_families(
+    plan: &Plan,
+    srm: &SrmOutcome,
+    recipes: &[Recipe],
+) -> Result<Vec<(Vec<PpoOutcome>, String)>> {
+    let seeds = plan.sizes.seeds as usize;
+    let jobs: Vec<(usize, u64)> = (0..recipes.len())
+        .flat_map(|r| (0..seeds).map(move |k| (r, k as u64)))
+        .collect();
+    let next = std::sync::atomic::AtomicUsize::new(0);
+    type Slot = Option<Result<(PpoOutcome, String)>>;
+    let done: std::sync::Mutex<Vec<Slot>> =
+        std::sync::Mutex::new((0..jobs.len()).map(|_| None).collect());
+    let workers = plan.threads.clamp(1, jobs.len().max(1));
+    std::thread::scope(|scope| {
+        for _ in 0..workers {
+            scope.spawn(|| {
+                loop {
+                    let j = next.fetch_add(1, std::sync::atomic::Ordering::SeqCst);
+                    let Some(&(r, k)) = jobs.get(j) else { break };
+                    let out = stage_ppo(plan, srm, &recipes[r], plan.seed + k);
+                    if let Ok((agent, detail)) = &out {
+                        println!("  {} seed {}: {detail}", recipes[r].name, agent.seed);
+                    }
+                    if let Ok(mut d) = done.lock() {
+                        d[j] = Some(out);
+                    }
+                }
+            });
+        }
+    });
+    let done = done
+        .into_inner()
+        .map_err(|_| ReproError::Inconsistent("a training worker panicked".into()))?;
+    let mut results = done.into_iter();
+    let mut families = Vec::new();
+    for recipe in recipes {
+        let mut agents = Vec::new();
+        let mut details = Vec::new();
+        for _ in 0..seeds {
+            let (agent, _) = results
+                .next()
+                .flatten()
+                .ok_or_else(|| ReproError::Inconsistent("a training did not finish".into()))??;
+            details.push(format!(
+                "seed {}: {}",
+                agent.seed,
+                provenance_text(&agent.provenance)
+            ));
+            agents.push(agent);
+        }
+        let detail = format!(
+            "{}: {} agents of {} episodes ({}); the first: {}",
+            recipe.name,
+            agents.len(),
+            plan.sizes.train.episodes,
+            details.join(", "),
+            agents.first().map_or("—".into(), |a| plan.show(&a.dir))
+        );
+        families.push((agents, detail));
     }
-    let detail = format!(
-        "{} agents of {} episodes ({}); the first: {}",
-        agents.len(),
-        plan.sizes.train.episodes,
-        details.join(", "),
-        plan.show(&agents[0].dir)
-    );
-    Ok((agents, detail))
+    Ok(families)
 }
 
 /// `trained`, `resumed after N episodes` or `reused`.
@@ -612,28 +710,50 @@ pub(crate) fn provenance_text(p: &Provenance) -> String {
     }
 }
 
-/// One agent with training seed `seed`, trained, resumed or reused
-/// ([`aerotrack_ppo::run::ensure`]).
-fn stage_ppo(plan: &Plan, srm: &SrmOutcome, seed: u64) -> Result<(PpoOutcome, String)> {
+/// The run of `recipe` with training seed `seed` in `plan`, and its reward model.
+fn agent_spec(
+    plan: &Plan,
+    srm_dir: &Path,
+    recipe: &Recipe,
+    seed: u64,
+) -> Result<(RunSpec, RewardModel)> {
     let s = &plan.sizes;
-    let reward = RewardModel::srm(&srm.dir)?;
+    let reward = if recipe.teacher_p {
+        RewardModel::teacher()
+    } else {
+        RewardModel::srm(srm_dir)?
+    };
     let spec = RunSpec {
-        config: TrainConfig {
+        config: recipe.config(&TrainConfig {
             seed,
             ..s.train.clone()
-        },
+        }),
         world: plan.world.clone(),
         validation_episodes: s.validation_episodes,
     };
+    Ok((spec, reward))
+}
+
+/// One agent of `recipe` with training seed `seed`, trained, resumed or reused
+/// ([`aerotrack_ppo::run::ensure`]).
+fn stage_ppo(
+    plan: &Plan,
+    srm: &SrmOutcome,
+    recipe: &Recipe,
+    seed: u64,
+) -> Result<(PpoOutcome, String)> {
+    let s = &plan.sizes;
+    let (spec, reward) = agent_spec(plan, &srm.dir, recipe, seed)?;
     let hash = spec.hash(&reward)?;
     let dir = checkpoint_dir(plan, "ppo", &hash);
-    let label = format!("PPO seed {seed}");
+    let label = format!("PPO {} seed {seed}", recipe.name);
     let outcome = crate::train::ensure_with_progress(&spec, reward, &dir, reuse(plan), &label)?;
     let validate = s.validation_episodes > 0;
     let log = &outcome.state.train.log;
     let tail = &log[log.len().saturating_sub(100)..];
     let n = tail.len().max(1) as f64;
     let outcome = PpoOutcome {
+        recipe: recipe.name,
         seed,
         selected: if validate {
             dir.join(run::BEST_DIR)
@@ -673,8 +793,13 @@ fn stage_ppo(plan: &Plan, srm: &SrmOutcome, seed: u64) -> Result<(PpoOutcome, St
 
 type Factory<'a> = Box<ControllerFactory<'a>>;
 
-/// Stage 3: every protocol for every baseline once and for every agent.
-fn stage_eval(plan: &Plan, agents: &[PpoOutcome]) -> Result<(Vec<Runs>, String)> {
+/// Stage 3: every protocol for every baseline once and for every agent of every family
+/// (a recipe's agents over the seeds); each agent's records go first in its [`Runs`], as
+/// `ppo`, with the baselines' after them.
+pub(crate) fn stage_eval(
+    plan: &Plan,
+    families: &[&[PpoOutcome]],
+) -> Result<(Vec<Vec<Runs>>, String)> {
     let config = plan.sizes.eval.clone();
     let agent = |dir: &Path, name: &str| registry::agent_factory(dir, &plan.world, false, name);
     let mut baselines: Vec<(String, Factory)> = Vec::new();
@@ -684,10 +809,11 @@ fn stage_eval(plan: &Plan, agents: &[PpoOutcome]) -> Result<(Vec<Runs>, String)>
             registry::controller_factory(name, &plan.world, false)?,
         ));
     }
-    let first = &agents[0];
+    let first = &families[0][0];
     let final_too = first.best.is_some_and(|b| b.episode != first.episodes);
     let per = Protocol::All.episodes(&config);
-    let total = baselines.len() + agents.len() + usize::from(final_too);
+    let agents_n: usize = families.iter().map(|f| f.len()).sum();
+    let total = baselines.len() + agents_n + usize::from(final_too);
     let bar = Progress::new(per * total as u64, "evaluation", "episodes");
     type Records = (Arc<Vec<EpisodeRecord>>, Arc<Vec<EpisodeRecord>>);
     let run = |name: &str, factory: &Factory| -> Result<Records> {
@@ -700,40 +826,49 @@ fn stage_eval(plan: &Plan, agents: &[PpoOutcome]) -> Result<(Vec<Runs>, String)>
     for (name, factory) in &baselines {
         shared.push((name.clone(), run(name, factory)?));
     }
-    let mut all = Vec::new();
-    for (k, a) in agents.iter().enumerate() {
-        let mut names = vec!["ppo".to_string()];
-        let (st, ro) = run("ppo", &agent(&a.selected, "ppo")?)?;
-        let (mut stability, mut robustness) = (vec![st], vec![ro]);
-        for (name, (st, ro)) in &shared {
-            names.push(name.clone());
-            stability.push(st.clone());
-            robustness.push(ro.clone());
+    let mut every = Vec::new();
+    for (f, agents) in families.iter().enumerate() {
+        let mut all = Vec::new();
+        for (k, a) in agents.iter().enumerate() {
+            let mut names = vec!["ppo".to_string()];
+            let (st, ro) = run("ppo", &agent(&a.selected, "ppo")?)?;
+            let (mut stability, mut robustness) = (vec![st], vec![ro]);
+            for (name, (st, ro)) in &shared {
+                names.push(name.clone());
+                stability.push(st.clone());
+                robustness.push(ro.clone());
+            }
+            if f == 0 && k == 0 && final_too {
+                let (st, ro) = run("ppo-final", &agent(&a.dir, "ppo-final")?)?;
+                names.push("ppo-final".into());
+                stability.push(st);
+                robustness.push(ro);
+            }
+            all.push(Runs {
+                config: config.clone(),
+                names,
+                stability,
+                robustness,
+            });
         }
-        if k == 0 && final_too {
-            let (st, ro) = run("ppo-final", &agent(&a.dir, "ppo-final")?)?;
-            names.push("ppo-final".into());
-            stability.push(st);
-            robustness.push(ro);
-        }
-        all.push(Runs {
-            config: config.clone(),
-            names,
-            stability,
-            robustness,
-        });
+        every.push(all);
     }
     bar.finish();
     let detail = format!(
-        "{} agents; {} ({} episodes per stability scenario, {} robustness runs, {} steps, {} threads)",
-        agents.len(),
-        all[0].names.join(", "),
+        "{} agents ({}); {} ({} episodes per stability scenario, {} robustness runs, {} steps, {} threads)",
+        agents_n,
+        families
+            .iter()
+            .map(|f| format!("{} × {}", f.len(), f[0].recipe))
+            .collect::<Vec<_>>()
+            .join(", "),
+        every[0][0].names.join(", "),
         config.stability_episodes,
         config.robustness_runs,
         config.steps,
         plan.threads
     );
-    Ok((all, detail))
+    Ok((every, detail))
 }
 
 /// A controller that cycles through a fixed list of discrete actions (the simulator
@@ -802,15 +937,24 @@ pub(crate) fn plan_in_world(base: &Plan, world: World) -> Plan {
     p
 }
 
-/// The SRM and one agent (training seed `plan.seed`) of `plan`'s world, trained or reused,
-/// every protocol for it and every baseline, and the analysis; with the agent's selected
-/// checkpoint. The claims map's per-world step.
-pub(crate) fn train_and_analyse(plan: &Plan) -> Result<(Analysis, PathBuf, Provenance)> {
+/// The SRM and one agent of `recipe` (training seed `plan.seed`) of `plan`'s world,
+/// trained or reused, every protocol for it and every baseline, and the analysis; with the
+/// agent's selected checkpoint. The claims map's per-world step (with the paper's
+/// training).
+pub(crate) fn train_and_analyse(
+    plan: &Plan,
+    recipe: &str,
+) -> Result<(Analysis, PathBuf, Provenance)> {
+    let recipe = recipe_or_err(recipe)?;
     let (srm, _) = stage_srm(plan)?;
-    let (agent, detail) = stage_ppo(plan, &srm, plan.seed)?;
+    let (agent, detail) = stage_ppo(plan, &srm, &recipe, plan.seed)?;
     println!("  {detail}");
-    let (runs, _) = stage_eval(plan, std::slice::from_ref(&agent))?;
-    Ok((Analysis::new(&runs[0])?, agent.selected, agent.provenance))
+    let (mut runs, _) = stage_eval(plan, &[std::slice::from_ref(&agent)])?;
+    let runs = runs
+        .pop()
+        .and_then(|mut r| r.pop())
+        .ok_or_else(|| ReproError::Inconsistent("the evaluation returned no records".into()))?;
+    Ok((Analysis::new(&runs)?, agent.selected, agent.provenance))
 }
 
 /// The selected agent of the default `cargo xtask reproduce` run (root seed 0) in `world`
@@ -821,17 +965,48 @@ pub fn reproduction_agent(root: &Path, world: &World) -> Option<PathBuf> {
         world: world.clone(),
         ..plan
     };
-    let s = &plan.sizes;
-    let reward = RewardModel::srm(&srm_config(&plan).ok()?.out).ok()?;
-    let spec = RunSpec {
-        config: s.train.clone(),
-        world: plan.world.clone(),
-        validation_episodes: s.validation_episodes,
-    };
+    let ours = crate::recipes::recipe(crate::recipes::OURS)?;
+    let (spec, reward) = agent_spec(&plan, &srm_config(&plan).ok()?.out, &ours, plan.seed).ok()?;
     let dir = checkpoint_dir(&plan, "ppo", &spec.hash(&reward).ok()?);
     let state = aerotrack_ppo::checkpoint::load_state(&dir).ok()?;
     let best = dir.join(run::BEST_DIR);
     (state.train.episodes_done >= spec.config.episodes && best.is_dir()).then_some(best)
+}
+
+/// The results directory of a tool beside the reproduction (the sweep, the ablations):
+/// `out` when given, else `target/aerotrack/{quick_dir}` for a small run (`committed` false)
+/// or `docs/results`; a small run may not write `docs/results`, which holds the committed
+/// `what`, and a file is not a directory.
+pub(crate) fn tool_out_dir(
+    root: &Path,
+    out: Option<&Path>,
+    committed: bool,
+    quick_dir: &str,
+    what: &str,
+) -> Result<PathBuf> {
+    let results = root.join("docs/results");
+    let dir = match (out, committed) {
+        (Some(p), _) => absolute(p),
+        (None, false) => root.join("target/aerotrack").join(quick_dir),
+        (None, true) => results.clone(),
+    };
+    if !committed && dir == results {
+        return Err(ReproError::Usage(format!(
+            "--out docs/results holds the committed {what}, which only the default run writes"
+        )));
+    }
+    if dir.is_file() {
+        return Err(ReproError::Usage(format!(
+            "--out {} is a file, expected a directory",
+            dir.display()
+        )));
+    }
+    Ok(dir)
+}
+
+fn recipe_or_err(name: &str) -> Result<Recipe> {
+    crate::recipes::recipe(name)
+        .ok_or_else(|| ReproError::Inconsistent(format!("no recipe named {name}")))
 }
 
 /// Runs the plan. `Ok(false)`: `--check` found differences.
@@ -852,23 +1027,38 @@ pub fn reproduce(plan: &Plan) -> Result<bool> {
         done: Vec::new(),
     };
     let srm = stages.run("state recognition model", || stage_srm(plan))?;
-    let agents = stages.run("PPO agent", || stage_agents(plan, &srm))?;
-    let seed_runs = stages.run("evaluation", || stage_eval(plan, &agents))?;
-    let (analysis, per_seed) = stages.run("statistics", || {
-        let per_seed = seed_runs
-            .iter()
-            .map(Analysis::new)
-            .collect::<Result<Vec<_>>>()?;
-        let a = Analysis::aggregate(&per_seed)?;
+    let ours = recipe_or_err(crate::recipes::OURS)?;
+    let paper = recipe_or_err(crate::recipes::PAPER)?;
+    let (agents, paper_agents) = stages.run("PPO agents", || {
+        let mut f = stage_families(plan, &srm, &[ours, paper])?;
+        let (b, db) = f.pop().unwrap_or_default();
+        let (a, da) = f.pop().unwrap_or_default();
+        Ok(((a, b), format!("{da}; {db}")))
+    })?;
+    let mut families = stages.run("evaluation", || stage_eval(plan, &[&agents, &paper_agents]))?;
+    let paper_runs = families.pop().unwrap_or_default();
+    let seed_runs = families.pop().unwrap_or_default();
+    let (ours, paper) = stages.run("statistics", || {
+        let ours = Family::new(ours.name, agents, seed_runs)?;
+        let paper = Family::new(paper.name, paper_agents, paper_runs)?;
+        let a = &ours.analysis;
         let detail = format!(
-            "{} seeds; per seed {} comparisons, Scott-Knott ESD for {} controllers, {} claims",
-            per_seed.len(),
+            "{} seeds of ours and of the paper's training; per seed {} comparisons, Scott-Knott ESD for {} controllers, {} claims",
+            ours.per_seed.len(),
             a.comparisons.len(),
             a.ranks.len(),
             a.claims.len()
         );
-        Ok(((a, per_seed), detail))
+        Ok(((ours, paper), detail))
     })?;
+    let Family {
+        agents,
+        seed_runs,
+        per_seed,
+        analysis,
+        targets,
+        ..
+    } = ours;
     let speed = stages.run("simulator speed", || {
         let s = measure_speed(&plan.world, plan.sizes.speed_steps, plan.sizes.speed_reps)?;
         let detail = format!(
@@ -886,6 +1076,8 @@ pub fn reproduce(plan: &Plan) -> Result<bool> {
         seed_runs,
         analysis,
         per_seed,
+        targets,
+        paper,
         speed,
     };
     let files = stages.run("writing results", || {

@@ -39,7 +39,7 @@ pub const UE_FPS: f64 = 100.0;
 pub const PAPER_SPEEDUP: f64 = 9.0;
 
 /// A table with left-aligned, unpadded cells (for text; numbers use eval's padded tables).
-fn text_table(headers: &[&str], rows: &[Vec<String>]) -> String {
+pub(crate) fn text_table(headers: &[&str], rows: &[Vec<String>]) -> String {
     let mut s = format!(
         "| {} |\n|{}\n",
         headers.join(" | "),
@@ -52,7 +52,7 @@ fn text_table(headers: &[&str], rows: &[Vec<String>]) -> String {
     s
 }
 
-fn opt(v: Option<f64>, digits: usize) -> String {
+pub(crate) fn opt(v: Option<f64>, digits: usize) -> String {
     v.map_or_else(|| "—".into(), |v| format!("{v:.digits$}"))
 }
 
@@ -112,8 +112,8 @@ fn claims_map(o: &Outcome) -> String {
         "The verdicts above are for one world, the calibrated one. `cargo xtask sweep` judges \
          the claims over the paper's unknowns — the field of view (K = 8, 6, 10, 20), the UAV \
          following the vehicle or hovering, and the cut's length (5 to 160 steps at random \
-         start frames) — with the agent retrained in every world; its page, with a heat map \
-         per claim, is [{SWEEP_PAGE}]({SWEEP_PAGE}).\n\n"
+         start frames) — with an agent of the paper's training (`paper`, one seed) retrained in \
+         every world; its page, with a heat map per claim, is [{SWEEP_PAGE}]({SWEEP_PAGE}).\n\n"
     );
     match std::fs::read_to_string(&path) {
         Err(_) => {
@@ -148,22 +148,27 @@ fn controllers_table(o: &Outcome) -> String {
         ]
     };
     let mut rows = Vec::new();
-    let seeds: Vec<&Analysis> = o.per_seed.iter().collect();
-    let one = |f: &dyn Fn(&Analysis) -> Option<f64>| -> Vec<Vec<f64>> {
-        vec![seeds.iter().filter_map(|a| f(a)).collect()]
-    };
-    rows.push(vec![
-        format!("**ppo**, IQM of {} seeds [95 % CI]", seeds.len()),
-        interval_text(interval(&one(&|a| mean(&cle(a, 0))), 101), 4),
-        interval_text(interval(&one(&|a| Some(a.iq[0].tail_mean)), 102), 4),
-        interval_text(
-            interval(&one(&|a| Some(a.ro[0].out_fov.runs as f64)), 103),
-            1,
-        ),
-        interval_text(interval(&one(&|a| a.ro[0].total.ro_pct), 104), 2),
-    ]);
-    for (a, g) in o.per_seed.iter().zip(&o.agents) {
-        rows.push(row(format!("ppo, seed {}", g.seed), a, 0));
+    for (name, per_seed, agents) in [
+        ("ppo", &o.per_seed, &o.agents),
+        ("ppo-paper", &o.paper.per_seed, &o.paper.agents),
+    ] {
+        let seeds: Vec<&Analysis> = per_seed.iter().collect();
+        let one = |f: &dyn Fn(&Analysis) -> Option<f64>| -> Vec<Vec<f64>> {
+            vec![seeds.iter().filter_map(|a| f(a)).collect()]
+        };
+        rows.push(vec![
+            format!("**{name}**, IQM of {} seeds [95 % CI]", seeds.len()),
+            interval_text(interval(&one(&|a| mean(&cle(a, 0))), 101), 4),
+            interval_text(interval(&one(&|a| Some(a.iq[0].tail_mean)), 102), 4),
+            interval_text(
+                interval(&one(&|a| Some(a.ro[0].out_fov.runs as f64)), 103),
+                1,
+            ),
+            interval_text(interval(&one(&|a| a.ro[0].total.ro_pct), 104), 2),
+        ]);
+        for (a, g) in per_seed.iter().zip(agents) {
+            rows.push(row(format!("{name}, seed {}", g.seed), a, 0));
+        }
     }
     let a = &o.per_seed[0];
     for (i, name) in a.names.iter().enumerate().skip(1) {
@@ -181,16 +186,20 @@ fn controllers_table(o: &Outcome) -> String {
     )
 }
 
-/// The verdicts over the seeds, with how many seeds reach each on their own.
+/// The verdicts over the seeds, with how many seeds reach each on their own, for ours and
+/// for the paper's training.
 fn verdicts_table(o: &Outcome) -> String {
     let agree = o.analysis.seeds_agreeing(&o.per_seed);
-    let n = o.per_seed.len();
+    let p = &o.paper;
+    let paper_agree = p.analysis.seeds_agreeing(&p.per_seed);
+    let (n, np) = (o.per_seed.len(), p.per_seed.len());
     let mut rows: Vec<Vec<String>> = o
         .analysis
         .claims
         .iter()
         .zip(&agree)
-        .map(|(c, k)| {
+        .zip(p.analysis.claims.iter().zip(&paper_agree))
+        .map(|((c, k), (pc, pk))| {
             vec![
                 c.source.to_string(),
                 c.claim.clone(),
@@ -198,12 +207,14 @@ fn verdicts_table(o: &Outcome) -> String {
                 c.ours.clone(),
                 verdict(c.level),
                 format!("{k} of {n}"),
+                format!("{} ({pk} of {np})", verdict(pc.level)),
                 c.why.clone(),
             ]
         })
         .collect();
     let mut speed = speed_row();
     speed.insert(5, "—".into());
+    speed.insert(6, "—".into());
     rows.push(speed);
     text_table(
         &[
@@ -213,10 +224,35 @@ fn verdicts_table(o: &Outcome) -> String {
             "ours (IQM over seeds)",
             "verdict",
             "seeds agreeing",
+            "the paper's training: verdict (seeds agreeing)",
             "why",
         ],
         &rows,
     )
+}
+
+/// [`crate::targets::section`] for ours and the paper's training, with the cut behaviour of
+/// the baselines that see the observation (`predictive`, `pid`) and of the held camera.
+fn targets_section(o: &Outcome) -> String {
+    let runs = o.runs();
+    let cut = aerotrack_sim::SignalCut::PAPER;
+    let baselines: Vec<(String, crate::targets::CutBehaviour)> =
+        ["predictive", "pid", "ground-truth-hold"]
+            .iter()
+            .filter_map(|n| {
+                let i = runs.names.iter().position(|x| x == n)?;
+                Some((
+                    (*n).to_string(),
+                    crate::targets::cut_behaviour(
+                        &runs.robustness[i],
+                        cut.start_step,
+                        cut.end_step,
+                    ),
+                ))
+            })
+            .collect();
+    let seeds: Vec<u64> = o.agents.iter().map(|g| g.seed).collect();
+    crate::targets::section(&o.targets, &o.paper.targets, &seeds, &baselines)
 }
 
 /// The mean CLE in degrees of controller `name` in scenario row `k` (the first seed's
@@ -226,7 +262,7 @@ fn mean_deg(a: &Analysis, name: &str, k: usize) -> Option<f64> {
 }
 
 /// An IQM with its interval, `0.1234 [0.1100, 0.1300]`.
-fn interval_text(i: Option<aerotrack_stats::Interval>, digits: usize) -> String {
+pub(crate) fn interval_text(i: Option<aerotrack_stats::Interval>, digits: usize) -> String {
     i.map_or("—".into(), |i| {
         format!(
             "{:.digits$} [{:.digits$}, {:.digits$}]",
@@ -236,7 +272,7 @@ fn interval_text(i: Option<aerotrack_stats::Interval>, digits: usize) -> String 
 }
 
 /// The IQM and 95 % stratified-bootstrap interval of `scores` (tasks × seeds).
-fn interval(scores: &[Vec<f64>], salt: u64) -> Option<aerotrack_stats::Interval> {
+pub(crate) fn interval(scores: &[Vec<f64>], salt: u64) -> Option<aerotrack_stats::Interval> {
     aerotrack_stats::stratified_bootstrap_iqm(scores, crate::pipeline::BOOTSTRAP_REPS, salt).ok()
 }
 
@@ -667,10 +703,14 @@ fn reproduction_page(o: &Outcome) -> String {
          `cargo xtask reproduce --check` regenerates every file in this directory and fails \
          if one would change; [{RUN_PAGE}]({RUN_PAGE}) (run time, machine, the simulator's \
          measured speed) is not compared.\n\n\
-         Controllers: `ppo` is the paper's agent trained here, {} agents with different \
-         training seeds ({} episodes each; the checkpoint chosen on held-out validation \
-         episodes, see Additions), every PPO figure the interquartile mean over the seeds \
-         (per seed: Seeds); `pid` the paper's PID baseline (`PidGains::paper()`: the printed \
+         Controllers: `ppo` is the paper's agent trained here our way (recipe `ours`: the \
+         paper's networks and Algorithm 1 with the previous action among the inputs, the \
+         reward's centring term in degrees, a smaller entropy bonus and random signal cuts \
+         in training, `docs/MODEL.md` §6, \"Ours\"), {} agents with \
+         different training seeds ({} episodes each; the checkpoint chosen on held-out \
+         validation episodes, see Additions), every PPO figure the interquartile mean over \
+         the seeds (per seed: Seeds); `ppo-paper` the same agents trained the paper's way \
+         (its inputs and reward, recipe `paper`), on the same seeds, reported beside; `pid` the paper's PID baseline (`PidGains::paper()`: the printed \
          magnitudes, zoom held at 50×; the error reads 0 while the signal is lost), with two \
          other readings of the lost state, `pid-reset` (the loop restarts and the camera \
          holds) and `pid-corner` (the lost state read as the image's top-left corner), since \
@@ -713,6 +753,8 @@ fn reproduction_page(o: &Outcome) -> String {
     s += &verdicts_table(o);
     s += "\n";
     s += &rules();
+    s += "\n## The agent's targets\n\n";
+    s += &targets_section(o);
     let _ = write!(
         s,
         "\n## Stability: Fig. 4, Wilcoxon and Cliff's δ\n\n\
@@ -1085,12 +1127,14 @@ pub fn readme_block(o: &Outcome) -> String {
     format!(
         "{README_BEGIN}\n\
          Every claim of the paper beside ours, from `cargo xtask reproduce` (root seed {}; {} \
-         PPO agents of {} episodes, training seeds {}–{}, each PPO figure the interquartile \
+         PPO agents of {} episodes trained our way (`ppo`, recipe `ours`) and as many the \
+         paper's way (`ppo-paper`), training seeds {}–{}, each PPO figure the interquartile \
          mean over them; {} episodes per stability scenario, {} robustness runs). Why each \
-         verdict, the rules, every table and figure, per seed and for every baseline: \
-         [docs/results/{PAGE}](docs/results/{PAGE}); where each claim holds over the \
-         paper's unknowns: [docs/results/SWEEP.md](docs/results/SWEEP.md); run time and the \
-         simulator's speed: [docs/results/{RUN_PAGE}](docs/results/{RUN_PAGE}).\n\n{}\n\
+         verdict, the rules, the agent's own targets, every table and figure, per seed and for \
+         every baseline: [docs/results/{PAGE}](docs/results/{PAGE}); where each claim holds \
+         over the paper's unknowns: [docs/results/SWEEP.md](docs/results/SWEEP.md); which \
+         parts of the method matter: [docs/results/ABLATIONS.md](docs/results/ABLATIONS.md); \
+         run time and the simulator's speed: [docs/results/{RUN_PAGE}](docs/results/{RUN_PAGE}).\n\n{}\n\
          ![Fig. 4 in degrees: CLE per scenario of PPO, PID, the predictive and quantized-truth baselines and the ground truth](docs/results/fig4_cle_deg.svg)\n\
          {README_END}",
         o.plan.seed,

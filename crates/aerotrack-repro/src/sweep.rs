@@ -229,23 +229,13 @@ pub fn sweep(args: &SweepArgs, root: &Path) -> Result<()> {
         ..ReproduceArgs::default()
     };
     let base = Plan::new(&base_args, root)?;
-    let out = match (&args.out, args.quick) {
-        (Some(p), _) => pipeline::absolute(p),
-        (None, true) => base.root.join("target/aerotrack/sweep-quick"),
-        (None, false) => base.root.join("docs/results"),
-    };
-    if args.quick && out == base.root.join("docs/results") {
-        return Err(ReproError::Usage(
-            "--out docs/results holds the committed map, which only the default sweep writes"
-                .into(),
-        ));
-    }
-    if out.is_file() {
-        return Err(ReproError::Usage(format!(
-            "--out {} is a file, expected a directory",
-            out.display()
-        )));
-    }
+    let out = pipeline::tool_out_dir(
+        &base.root,
+        args.out.as_deref(),
+        !args.quick,
+        "sweep-quick",
+        "map",
+    )?;
     let mut results = Vec::new();
     let cells: Vec<Cell> = MODES
         .iter()
@@ -300,7 +290,7 @@ pub fn sweep(args: &SweepArgs, root: &Path) -> Result<()> {
 }
 
 fn run_cell(plan: &Plan, cell: Cell) -> Result<CellResult> {
-    let (analysis, agent, provenance) = pipeline::train_and_analyse(plan)?;
+    let (analysis, agent, provenance) = pipeline::train_and_analyse(plan, crate::recipes::PAPER)?;
     let mut factories: Vec<(String, Box<ControllerFactory<'static>>)> = Vec::new();
     factories.push((
         "ppo".into(),

@@ -160,7 +160,7 @@ fn the_batched_frozen_step_gives_bitwise_the_single_steps() {
             })
             .collect();
         let mut outs = vec![zero; b];
-        frozen.step_batch(&obs, &mut ha, &mut hc, &mut batch, &mut outs);
+        frozen.step_batch(obs.as_flattened(), &mut ha, &mut hc, &mut batch, &mut outs);
         for i in 0..b {
             let one = frozen.step(
                 &obs[i],

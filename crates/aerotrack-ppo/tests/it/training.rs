@@ -83,7 +83,8 @@ fn recurrent_replay_reproduces_theta_old_so_the_first_ratio_is_exactly_one() {
                 ));
             }
             let x = (i as f32 * 0.3 + e as f32).sin();
-            t.obs.push([x * 0.4, -x * 0.2, 0.125, 1e-4, 1.0]);
+            t.obs
+                .push([x * 0.4, -x * 0.2, 0.125, 1e-4, 1.0, 0.0, 0.0, 0.0, 0.0]);
             t.actions.push([(i % 5) as u8, ((i + e) % 5) as u8, 2, 4]);
             t.rewards.push(0.05 * x);
             t.values.push(0.0);
@@ -184,4 +185,66 @@ fn the_controller_is_greedy_by_default_resets_its_memory_and_samples_on_request(
     let b = episode(&mut s1);
     assert_eq!(b, episode(&mut s2));
     assert_ne!(a, b);
+}
+
+#[test]
+fn our_options_train_deterministically_and_the_controller_reads_them_back() {
+    use aerotrack_ppo::config::{Inputs, TrainReward};
+    let dir = std::env::temp_dir().join(format!("aerotrack-ppo-ours-{}", std::process::id()));
+    for (inputs, reward, memory) in [
+        (Inputs::ObservationAction, TrainReward::Degrees, true),
+        (Inputs::Observation, TrainReward::Paper, false),
+    ] {
+        let cfg = TrainConfig {
+            inputs,
+            reward,
+            memory,
+            seq_len: if memory { 8 } else { 1 },
+            ..tiny()
+        };
+        let run = || {
+            let mut t = Trainer::new(
+                cfg.clone(),
+                RewardModel::teacher(),
+                &aerotrack_sim::World::paper(),
+            )
+            .unwrap();
+            t.train(&mut |_| {}, &mut |_| Ok(())).unwrap();
+            t
+        };
+        let t = run();
+        assert_eq!(weight_bits(&t), weight_bits(&run()));
+        assert_eq!(t.networks().input(), inputs.width());
+        assert!(t.state().updates > 0);
+        // the checkpoint holds the input width, and the controller reads as training did
+        aerotrack_ppo::checkpoint::save(&t, &dir).unwrap();
+        let mut loaded = PpoController::load(&dir).unwrap();
+        let mut live = PpoController::from_trainer(&t);
+        let env_cfg = Scenario::builtin("s-curve")
+            .unwrap()
+            .apply(&SimConfig::default())
+            .unwrap();
+        let mut env = Env::new(&env_cfg);
+        let mut obs = env.reset(5);
+        loaded.reset(5);
+        live.reset(5);
+        for _ in 0..40 {
+            let a = live.act(&obs, env.info());
+            assert_eq!(a, loaded.act(&obs, env.info()));
+            obs = env.step(&a).observation;
+        }
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+    // a memoryless run replays one step at a time
+    let err = Trainer::new(
+        TrainConfig {
+            memory: false,
+            ..tiny()
+        },
+        RewardModel::teacher(),
+        &aerotrack_sim::World::paper(),
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(err.contains("seq_len"), "{err}");
 }

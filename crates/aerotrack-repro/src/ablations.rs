@@ -1,0 +1,434 @@
+//! `cargo xtask ablations`: which parts of the method matter (a question the paper leaves
+//! open). Every recipe of [`crate::recipes::RECIPES`] — ours, the paper's training, and ours
+//! without memory, with the teacher's p, without a p term, without the r_sum stop, with the
+//! paper's reward, without the previous action, with the default entropy bonus and with the
+//! fixed cut — is trained over the reproduction's seeds through the pipeline's own
+//! stages (so ours and the paper's agents are the reproduction's checkpoints, reused), run
+//! through the paper's protocols on the same episodes, and summarised per recipe by the
+//! interquartile mean over the seeds with its 95 % stratified-bootstrap interval: the
+//! accumulated reward, the CLE in degrees, the frames to p̄ ≥ 0.9 and Ro. Writes
+//! `docs/results/ABLATIONS.md`, its figure and CSV, and the learning curves of ours and the
+//! paper's training.
+
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use crate::claims::Analysis;
+use crate::error::{Result, write_atomic};
+use crate::pipeline::{self, Plan, PpoOutcome, ReproduceArgs};
+use crate::recipes::{OURS, PAPER, RECIPES, Recipe};
+use crate::report::{interval, interval_text, text_table};
+
+/// The page.
+pub const PAGE: &str = "ABLATIONS.md";
+/// The folder of its figures and CSV, beside it.
+pub const DIR: &str = "ablations";
+/// The frame counted for "never reaches p̄ ≥ 0.9" (the episode's length).
+pub const NEVER: f64 = 400.0;
+
+/// The options of `cargo xtask ablations`.
+#[derive(clap::Args, Clone, Debug, Default)]
+pub struct AblationArgs {
+    /// The reproduction's `--quick` sizes (2 seeds, 300 episodes), written under target/,
+    /// never docs/results.
+    #[arg(long)]
+    pub quick: bool,
+    /// Train again even when matching checkpoints exist.
+    #[arg(long)]
+    pub fresh: bool,
+    /// Agents per recipe (default 5, 2 with --quick).
+    #[arg(long, value_name = "N")]
+    pub seeds: Option<u32>,
+    /// Results directory (default docs/results; target/aerotrack/ablations-quick with
+    /// --quick).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Where checkpoints are kept and looked for (default target/aerotrack).
+    #[arg(long)]
+    pub checkpoints: Option<PathBuf>,
+    /// Worker threads of the evaluation (default: all cores).
+    #[arg(long)]
+    pub threads: Option<usize>,
+}
+
+/// One agent's four figures.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Figures {
+    /// Mean accumulated reward (the paper's reward) over the stability scenarios.
+    pub ar: f64,
+    /// Mean CLE in degrees over the stability scenarios.
+    pub cle_deg: f64,
+    /// The first frame with the mean p̄ ≥ 0.9 ([`NEVER`] when it never does).
+    pub frames_to_target: f64,
+    /// Total Ro (%).
+    pub ro: f64,
+}
+
+impl Figures {
+    /// The figures of an agent's analysis (the agent first, as `ppo`).
+    pub fn of(a: &Analysis) -> Self {
+        let mean = |v: Vec<f64>| v.iter().sum::<f64>() / v.len().max(1) as f64;
+        Self {
+            ar: mean(
+                a.summaries[0]
+                    .iter()
+                    .map(|s| s.accumulated_reward)
+                    .collect(),
+            ),
+            cle_deg: mean(a.cle_deg_means("ppo").into_iter().flatten().collect()),
+            frames_to_target: a.iq[0].step_to_target.map_or(NEVER, f64::from),
+            ro: a.ro[0].total.ro_pct.unwrap_or(f64::NAN),
+        }
+    }
+
+    fn get(&self, k: usize) -> f64 {
+        [self.ar, self.cle_deg, self.frames_to_target, self.ro][k]
+    }
+}
+
+/// The figures' names and digits, in [`Figures::get`] order.
+const COLUMNS: [(&str, usize); 4] = [
+    ("AR (paper's reward)", 2),
+    ("CLE °", 4),
+    ("frames to p̄ ≥ 0.9", 1),
+    ("Ro total %", 2),
+];
+
+/// One recipe's agents and their figures.
+pub struct Row {
+    /// The recipe.
+    pub recipe: Recipe,
+    /// Its agents.
+    pub agents: Vec<PpoOutcome>,
+    /// Their figures, per seed.
+    pub figures: Vec<Figures>,
+}
+
+/// Runs the ablations for the workspace at `root`.
+///
+/// # Errors
+/// Usage errors name the option; training, evaluation and writing errors as the
+/// reproduction's.
+pub fn ablations(args: &AblationArgs, root: &Path) -> Result<()> {
+    let start = Instant::now();
+    let base = Plan::new(
+        &ReproduceArgs {
+            quick: args.quick,
+            fresh: args.fresh,
+            checkpoints: args.checkpoints.clone(),
+            threads: args.threads,
+            seeds: args.seeds,
+            ..ReproduceArgs::default()
+        },
+        root,
+    )?;
+    let out = pipeline::tool_out_dir(
+        &base.root,
+        args.out.as_deref(),
+        base.kind == pipeline::Kind::Full,
+        "ablations-quick",
+        "ablations",
+    )?;
+    println!(
+        "cargo xtask ablations: {} recipes × {} seeds ({}) → {}",
+        RECIPES.len(),
+        base.sizes.seeds,
+        base.kind.describe(),
+        base.show(&out.join(PAGE))
+    );
+    let (srm, _) = pipeline::stage_srm(&base)?;
+    let train_start = Instant::now();
+    let mut families = Vec::new();
+    for (recipe, (agents, detail)) in RECIPES
+        .into_iter()
+        .zip(pipeline::stage_families(&base, &srm, &RECIPES)?)
+    {
+        println!("{detail}");
+        families.push((recipe, agents));
+    }
+    let train_secs = train_start.elapsed().as_secs_f64();
+    let refs: Vec<&[PpoOutcome]> = families.iter().map(|(_, a)| a.as_slice()).collect();
+    let (runs, _) = pipeline::stage_eval(&base, &refs)?;
+    let mut rows = Vec::new();
+    for ((recipe, agents), runs) in families.into_iter().zip(runs) {
+        let figures = runs
+            .iter()
+            .map(|r| Analysis::new(r).map(|a| Figures::of(&a)))
+            .collect::<Result<Vec<_>>>()?;
+        rows.push(Row {
+            recipe,
+            agents,
+            figures,
+        });
+    }
+    let total = start.elapsed().as_secs_f64();
+    write_page(&out, &base, &rows, train_secs, total)?;
+    println!(
+        "ablations: {} → {} (total {total:.1} s)",
+        rows.len(),
+        base.show(&out.join(PAGE))
+    );
+    Ok(())
+}
+
+/// The IQM and 95 % interval of figure `k` over a row's seeds (`salt` seeds the bootstrap).
+fn estimate(row: &Row, k: usize, salt: u64) -> Option<aerotrack_stats::Interval> {
+    let v: Vec<f64> = row
+        .figures
+        .iter()
+        .map(|f| f.get(k))
+        .filter(|x| x.is_finite())
+        .collect();
+    interval(&[v], salt)
+}
+
+/// The IQM [95 % CI] of figure `k` over a row's seeds.
+fn cell(row: &Row, k: usize, salt: u64) -> String {
+    interval_text(estimate(row, k, salt), COLUMNS[k].1)
+}
+
+/// A dot-and-whisker chart of figure `k` (IQM and interval) per recipe, as SVG.
+fn chart(rows: &[Row], k: usize, title: &str) -> String {
+    let (w, row_h, left, right) = (640.0, 26.0, 150.0, 30.0);
+    let h = 50.0 + row_h * rows.len() as f64 + 30.0;
+    let est: Vec<Option<aerotrack_stats::Interval>> = rows
+        .iter()
+        .map(|r| estimate(r, k, 500 + k as u64))
+        .collect();
+    let hi = est
+        .iter()
+        .flatten()
+        .map(|i| i.hi)
+        .fold(0.0f64, f64::max)
+        .max(1e-9)
+        * 1.1;
+    let x = |v: f64| left + (w - left - right) * (v / hi).clamp(0.0, 1.0);
+    let mut s = format!(
+        "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{w}\" height=\"{h}\" viewBox=\"0 0 {w} {h}\" font-family=\"sans-serif\">\n\
+         <rect width=\"{w}\" height=\"{h}\" fill=\"white\"/>\n\
+         <text x=\"10\" y=\"22\" font-size=\"14\">{title}: IQM over seeds and 95 % interval</text>\n"
+    );
+    let base_y = 50.0 + row_h * rows.len() as f64;
+    let _ = writeln!(
+        s,
+        "<line x1=\"{left}\" y1=\"{base_y}\" x2=\"{}\" y2=\"{base_y}\" stroke=\"black\"/>",
+        w - right
+    );
+    for t in 0..=4 {
+        let v = hi * f64::from(t) / 4.0;
+        let _ = writeln!(
+            s,
+            "<text x=\"{:.1}\" y=\"{:.1}\" font-size=\"10\" text-anchor=\"middle\">{v:.3}</text>",
+            x(v),
+            base_y + 14.0
+        );
+    }
+    for (i, (r, e)) in rows.iter().zip(&est).enumerate() {
+        let y = 50.0 + row_h * (i as f64 + 0.5);
+        let _ = writeln!(
+            s,
+            "<text x=\"{:.1}\" y=\"{:.1}\" font-size=\"12\" text-anchor=\"end\">{}</text>",
+            left - 8.0,
+            y + 4.0,
+            r.recipe.name
+        );
+        if let Some(e) = e {
+            let colour = match r.recipe.name {
+                OURS => "#1b7837",
+                PAPER => "#762a83",
+                _ => "#444444",
+            };
+            let _ = writeln!(
+                s,
+                "<line x1=\"{:.1}\" y1=\"{y:.1}\" x2=\"{:.1}\" y2=\"{y:.1}\" stroke=\"{colour}\" stroke-width=\"2\"/>\n\
+                 <circle cx=\"{:.1}\" cy=\"{y:.1}\" r=\"4\" fill=\"{colour}\"/>",
+                x(e.lo),
+                x(e.hi),
+                x(e.estimate)
+            );
+        }
+    }
+    s += "</svg>\n";
+    s
+}
+
+/// The training return per window of `window` episodes, averaged over the seeds' logs.
+fn mean_curve(logs: &[Vec<f64>], window: usize) -> Vec<f64> {
+    let n = logs.iter().map(Vec::len).min().unwrap_or(0) / window.max(1);
+    (0..n)
+        .map(|b| {
+            let per: Vec<f64> = logs
+                .iter()
+                .map(|l| l[b * window..(b + 1) * window].iter().sum::<f64>() / window as f64)
+                .collect();
+            per.iter().sum::<f64>() / per.len().max(1) as f64
+        })
+        .collect()
+}
+
+/// The learning curves (mean training return per 200 episodes, averaged over the seeds) of
+/// ours and the paper's training, as SVG.
+fn curves(rows: &[Row]) -> Result<String> {
+    let (w, h, left, bottom) = (640.0, 320.0, 50.0, 40.0);
+    let mut series = Vec::new();
+    for r in rows
+        .iter()
+        .filter(|r| [OURS, PAPER].contains(&r.recipe.name))
+    {
+        let mut logs = Vec::new();
+        for a in &r.agents {
+            let st = aerotrack_ppo::checkpoint::load_state(&a.dir)?;
+            logs.push(st.train.log.iter().map(|e| e.ret).collect::<Vec<f64>>());
+        }
+        series.push((r.recipe.name, mean_curve(&logs, 200)));
+    }
+    let len = series
+        .iter()
+        .map(|(_, c)| c.len())
+        .max()
+        .unwrap_or(0)
+        .max(2);
+    let lo = series
+        .iter()
+        .flat_map(|(_, c)| c.iter().copied())
+        .fold(0.0f64, f64::min);
+    let hi = series
+        .iter()
+        .flat_map(|(_, c)| c.iter().copied())
+        .fold(1.0f64, f64::max);
+    let x = |i: usize| left + (w - left - 20.0) * i as f64 / (len - 1) as f64;
+    let y = |v: f64| (h - bottom) - (h - bottom - 30.0) * (v - lo) / (hi - lo).max(1e-9);
+    let mut s = format!(
+        "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{w}\" height=\"{h}\" viewBox=\"0 0 {w} {h}\" font-family=\"sans-serif\">\n\
+         <rect width=\"{w}\" height=\"{h}\" fill=\"white\"/>\n\
+         <text x=\"10\" y=\"20\" font-size=\"14\">Training return per episode (mean of 200 episodes, mean over the seeds)</text>\n\
+         <line x1=\"{left}\" y1=\"{:.1}\" x2=\"{:.1}\" y2=\"{:.1}\" stroke=\"black\"/>\n\
+         <text x=\"{:.1}\" y=\"{:.1}\" font-size=\"10\" text-anchor=\"end\">episodes: {}</text>\n\
+         <text x=\"{left}\" y=\"{:.1}\" font-size=\"10\">{lo:.1} to {hi:.1}</text>\n",
+        h - bottom,
+        w - 20.0,
+        h - bottom,
+        w - 20.0,
+        h - bottom + 16.0,
+        len * 200,
+        h - bottom + 16.0
+    );
+    for (j, (name, c)) in series.iter().enumerate() {
+        let colour = if *name == OURS { "#1b7837" } else { "#762a83" };
+        let pts: Vec<String> = c
+            .iter()
+            .enumerate()
+            .map(|(i, v)| format!("{:.1},{:.1}", x(i), y(*v)))
+            .collect();
+        let _ = writeln!(
+            s,
+            "<polyline fill=\"none\" stroke=\"{colour}\" stroke-width=\"2\" points=\"{}\"/>\n\
+             <text x=\"{:.1}\" y=\"{:.1}\" font-size=\"12\" fill=\"{colour}\">{name}</text>",
+            pts.join(" "),
+            left + 10.0,
+            45.0 + 16.0 * j as f64
+        );
+    }
+    s += "</svg>\n";
+    Ok(s)
+}
+
+fn write_page(out: &Path, base: &Plan, rows: &[Row], train_secs: f64, total: f64) -> Result<()> {
+    let dir = out.join(DIR);
+    std::fs::create_dir_all(&dir).map_err(|e| crate::error::io(&dir, e))?;
+    let n = base.sizes.seeds;
+    let mut page = format!(
+        "# Ablations: which parts of the method matter\n\n\
+         Written by `cargo xtask ablations` ({}, root seed {}): {} recipes × {n} training \
+         seeds of {} episodes, each agent's checkpoint chosen on held-out validation episodes \
+         as in the reproduction, every agent run through the paper's protocols on the same \
+         episodes ({} per stability scenario, {} robustness runs). Each figure is the \
+         interquartile mean over the seeds with its 95 % stratified-bootstrap interval \
+         ({} resamples). `ours` and `paper` are the reproduction's agents \
+         ([REPRODUCTION.md](REPRODUCTION.md)); every other recipe is ours with one part \
+         taken away or changed back (`docs/MODEL.md` §6, \"Ablations\").\n\n\
+         AR is the paper's accumulated reward per episode (whatever the recipe trained on), \
+         averaged over the seven stability scenarios; CLE the mean CLE in degrees over the \
+         same scenarios; \"frames to p̄ ≥ 0.9\" the first frame at which the mean p̄ of the \
+         stability episodes reaches 0.9 ({NEVER} when it never does); Ro the robustness \
+         protocol's total Ro.\n\n",
+        base.kind.describe(),
+        base.seed,
+        rows.len(),
+        base.sizes.train.episodes,
+        base.sizes.eval.stability_episodes,
+        base.sizes.eval.robustness_runs,
+        pipeline::BOOTSTRAP_REPS,
+    );
+    let mut headers = vec!["recipe", "what"];
+    headers.extend(COLUMNS.iter().map(|c| c.0));
+    let table: Vec<Vec<String>> = rows
+        .iter()
+        .enumerate()
+        .map(|(i, r)| {
+            let mut v = vec![format!("`{}`", r.recipe.name), r.recipe.what.to_string()];
+            v.extend((0..COLUMNS.len()).map(|k| cell(r, k, (i * 10 + k) as u64)));
+            v
+        })
+        .collect();
+    page += &text_table(&headers, &table);
+    page += "\n![CLE per recipe](ablations/cle.svg)\n\n![Ro per recipe](ablations/ro.svg)\n\n";
+    page += "## Per seed\n\nCLE in degrees and total Ro (%) of each agent (every figure of every agent: [ablations/ablations.csv](ablations/ablations.csv)).\n\n";
+    let mut headers: Vec<String> = vec!["recipe".into()];
+    if let Some(r) = rows.first() {
+        for name in ["CLE °", "Ro %"] {
+            headers.extend(r.agents.iter().map(|a| format!("{name}, seed {}", a.seed)));
+        }
+    }
+    let mut table = Vec::new();
+    let mut csv = String::from("recipe,seed,ar,cle_deg,frames_to_target,ro_pct\n");
+    for r in rows {
+        let mut v = vec![format!("`{}`", r.recipe.name)];
+        v.extend(r.figures.iter().map(|f| format!("{:.4}", f.cle_deg)));
+        v.extend(r.figures.iter().map(|f| format!("{:.2}", f.ro)));
+        table.push(v);
+        for (a, f) in r.agents.iter().zip(&r.figures) {
+            let _ = writeln!(
+                csv,
+                "{},{},{:.6},{:.6},{},{:.6}",
+                r.recipe.name, a.seed, f.ar, f.cle_deg, f.frames_to_target, f.ro
+            );
+        }
+    }
+    let refs: Vec<&str> = headers.iter().map(String::as_str).collect();
+    page += &text_table(&refs, &table);
+    page += "\n## Learning curves\n\n![Learning curves of ours and the paper's training](ablations/learning_curves.svg)\n\n";
+    let _ = write!(
+        page,
+        "## Cost\n\nOn the machine that wrote this page (the only part of it that depends on \
+         the machine): the agents took {train_secs:.0} s to train or load (ours' and the \
+         paper's agents are reused from the reproduction when it ran first), the whole run \
+         {total:.0} s. Training one recipe's {n} agents from scratch costs about what the \
+         reproduction's training of one recipe costs ([RUN.md](RUN.md)).\n"
+    );
+    write_atomic(
+        &dir.join("cle.svg"),
+        chart(rows, 1, "CLE in degrees").as_bytes(),
+    )?;
+    write_atomic(
+        &dir.join("ro.svg"),
+        chart(rows, 3, "Ro total (%)").as_bytes(),
+    )?;
+    write_atomic(&dir.join("learning_curves.svg"), curves(rows)?.as_bytes())?;
+    write_atomic(&dir.join("ablations.csv"), csv.as_bytes())?;
+    write_atomic(&out.join(PAGE), page.as_bytes())?;
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_mean_curve_averages_windows_then_seeds() {
+        let logs = vec![vec![1.0, 3.0, 5.0, 7.0, 9.0], vec![3.0, 5.0, 7.0, 9.0]];
+        assert_eq!(mean_curve(&logs, 2), vec![3.0, 7.0]);
+        assert!(mean_curve(&[], 2).is_empty());
+    }
+}

@@ -1,0 +1,226 @@
+//! The training recipes of the reproduction and of the ablations: `paper` (the paper's
+//! networks, inputs and reward, Algorithm 1 in its lock-step form, `TrainConfig::default`),
+//! `ours` (`TrainConfig::ours`, the agent the reproduction judges), and `ours` with one of
+//! its parts taken away or changed back (`docs/MODEL.md` §6, "Ablations"): the paper's
+//! parts (memory, the SRM, the p term, the r_sum stop) and each of ours (the reward, the
+//! previous action, the entropy bonus, the random cuts).
+
+use aerotrack_ppo::TrainConfig;
+use aerotrack_ppo::config::TrainReward;
+
+/// The paper's training.
+pub const PAPER: &str = "paper";
+/// Ours.
+pub const OURS: &str = "ours";
+
+/// One way of training the agent.
+#[derive(Clone, Copy, Debug)]
+pub struct Recipe {
+    /// Its name in tables and checkpoint directories.
+    pub name: &'static str,
+    /// What it is, in a few words (the ablation table's second column).
+    pub what: &'static str,
+    /// Whether the reward's p_t is the teacher's p̄ instead of the trained SRM's.
+    pub teacher_p: bool,
+    make: fn() -> TrainConfig,
+}
+
+fn ours_without_memory() -> TrainConfig {
+    TrainConfig {
+        memory: false,
+        seq_len: 1,
+        ..TrainConfig::ours()
+    }
+}
+
+fn ours_without_p() -> TrainConfig {
+    TrainConfig {
+        p_term: false,
+        ..TrainConfig::ours()
+    }
+}
+
+fn ours_without_rsum_stop() -> TrainConfig {
+    TrainConfig {
+        // the lowest value the config accepts: r_sum never gets there in 400 steps
+        rsum_stop: -1e9,
+        ..TrainConfig::ours()
+    }
+}
+
+fn ours_with_paper_reward() -> TrainConfig {
+    TrainConfig {
+        reward: TrainReward::Paper,
+        ..TrainConfig::ours()
+    }
+}
+
+fn ours_without_previous_action() -> TrainConfig {
+    TrainConfig {
+        inputs: aerotrack_ppo::config::Inputs::Observation,
+        ..TrainConfig::ours()
+    }
+}
+
+fn ours_with_default_entropy() -> TrainConfig {
+    TrainConfig {
+        entropy_coef: TrainConfig::default().entropy_coef,
+        ..TrainConfig::ours()
+    }
+}
+
+fn ours_with_fixed_cut() -> TrainConfig {
+    TrainConfig {
+        random_cuts: false,
+        ..TrainConfig::ours()
+    }
+}
+
+/// Every recipe: the two of the reproduction, then the ablations of ours.
+pub const RECIPES: [Recipe; 10] = [
+    Recipe {
+        name: OURS,
+        what: "ours: the previous action as input, the centring term in degrees, entropy bonus 0.001, random cuts",
+        teacher_p: false,
+        make: TrainConfig::ours,
+    },
+    Recipe {
+        name: PAPER,
+        what: "the paper's inputs and reward",
+        teacher_p: false,
+        make: TrainConfig::default,
+    },
+    Recipe {
+        name: "no-memory",
+        what: "ours, the GRU's state zeroed at every step (a gated dense block of the same width)",
+        teacher_p: false,
+        make: ours_without_memory,
+    },
+    Recipe {
+        name: "teacher-p",
+        what: "ours, the reward's p from the teacher p̄ instead of the SRM",
+        teacher_p: true,
+        make: TrainConfig::ours,
+    },
+    Recipe {
+        name: "no-p",
+        what: "ours, no recognition term m·p in the reward",
+        teacher_p: false,
+        make: ours_without_p,
+    },
+    Recipe {
+        name: "no-rsum-stop",
+        what: "ours, without Algorithm 1's r_sum early stop",
+        teacher_p: false,
+        make: ours_without_rsum_stop,
+    },
+    Recipe {
+        name: "paper-reward",
+        what: "ours with the paper's reward (centring in pixels)",
+        teacher_p: false,
+        make: ours_with_paper_reward,
+    },
+    Recipe {
+        name: "no-prev-action",
+        what: "ours without the previous action among the inputs",
+        teacher_p: false,
+        make: ours_without_previous_action,
+    },
+    Recipe {
+        name: "entropy-0.003",
+        what: "ours with the default entropy bonus 0.003",
+        teacher_p: false,
+        make: ours_with_default_entropy,
+    },
+    Recipe {
+        name: "fixed-cut",
+        what: "ours with the robustness scenario's own cut [100, 120) in training",
+        teacher_p: false,
+        make: ours_with_fixed_cut,
+    },
+];
+
+/// The recipe named `name`.
+pub fn recipe(name: &str) -> Option<Recipe> {
+    RECIPES.iter().copied().find(|r| r.name == name)
+}
+
+impl Recipe {
+    /// The recipe's config at the sizes of `base` (its seed, episodes and segment length:
+    /// the plan's), everything else the recipe's own.
+    pub fn config(&self, base: &TrainConfig) -> TrainConfig {
+        TrainConfig {
+            seed: base.seed,
+            episodes: base.episodes,
+            checkpoint_every: base.checkpoint_every,
+            ..(self.make)()
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn each_ablation_differs_from_ours_in_its_one_part() {
+        let base = TrainConfig {
+            seed: 9,
+            episodes: 300,
+            checkpoint_every: 100,
+            ..TrainConfig::default()
+        };
+        let ours = recipe(OURS).unwrap().config(&base);
+        let paper = recipe(PAPER).unwrap().config(&base);
+        assert_eq!(paper, base);
+        assert_eq!(
+            (ours.seed, ours.episodes, ours.checkpoint_every),
+            (9, 300, 100)
+        );
+        for r in RECIPES {
+            let c = r.config(&base);
+            c.validate().unwrap();
+            let changed = match r.name {
+                "no-memory" => TrainConfig {
+                    memory: true,
+                    seq_len: ours.seq_len,
+                    ..c.clone()
+                },
+                "no-p" => TrainConfig {
+                    p_term: true,
+                    ..c.clone()
+                },
+                "no-rsum-stop" => TrainConfig {
+                    rsum_stop: ours.rsum_stop,
+                    ..c.clone()
+                },
+                "paper-reward" => TrainConfig {
+                    reward: ours.reward,
+                    ..c.clone()
+                },
+                "no-prev-action" => TrainConfig {
+                    inputs: ours.inputs,
+                    ..c.clone()
+                },
+                "entropy-0.003" => TrainConfig {
+                    entropy_coef: ours.entropy_coef,
+                    ..c.clone()
+                },
+                "fixed-cut" => TrainConfig {
+                    random_cuts: ours.random_cuts,
+                    ..c.clone()
+                },
+                "teacher-p" => {
+                    // the same config; the reward model differs
+                    assert!(r.teacher_p);
+                    assert_eq!(c, ours);
+                    continue;
+                }
+                _ => continue,
+            };
+            assert_ne!(c, ours, "{}", r.name);
+            assert_eq!(changed, ours, "{}", r.name);
+        }
+        assert_eq!(RECIPES.iter().filter(|r| r.teacher_p).count(), 1);
+    }
+}
