@@ -399,13 +399,22 @@ fn write_page(out: &Path, base: &Plan, rows: &[Row], train_secs: f64, total: f64
     let refs: Vec<&str> = headers.iter().map(String::as_str).collect();
     page += &text_table(&refs, &table);
     page += "\n## Learning curves\n\n![Learning curves of ours and the paper's training](ablations/learning_curves.svg)\n\n";
+    let agents: Vec<&PpoOutcome> = rows.iter().flat_map(|r| &r.agents).collect();
+    let trained = agents
+        .iter()
+        .filter(|a| a.provenance != pipeline::Provenance::Reused)
+        .count();
     let _ = write!(
         page,
         "## Cost\n\nOn the machine that wrote this page (the only part of it that depends on \
-         the machine): the agents took {train_secs:.0} s to train or load (ours' and the \
-         paper's agents are reused from the reproduction when it ran first), the whole run \
-         {total:.0} s. Training one recipe's {n} agents from scratch costs about what the \
-         reproduction's training of one recipe costs ([RUN.md](RUN.md)).\n"
+         the machine): of the {} agents, {trained} were trained (or resumed) in the run that \
+         wrote it and {} reused from matching checkpoints; training or loading them took \
+         {train_secs:.0} s, the whole run {total:.0} s. A recipe's {n} agents cost about what \
+         the reproduction's training of one recipe costs ([RUN.md](RUN.md)), so a run that \
+         trains every recipe but the reproduction's two costs about four times the \
+         reproduction's training.\n",
+        agents.len(),
+        agents.len() - trained,
     );
     write_atomic(
         &dir.join("cle.svg"),

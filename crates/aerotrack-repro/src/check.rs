@@ -34,6 +34,7 @@ fn listing(dir: &Path) -> Result<BTreeSet<String>> {
             && !name.starts_with('.')
             && name != RUN_PAGE
             && name != crate::sweep::SWEEP_PAGE
+            && name != crate::ablations::PAGE
         {
             names.insert(name);
         }
