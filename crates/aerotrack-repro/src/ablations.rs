@@ -267,7 +267,8 @@ fn mean_curve(logs: &[Vec<f64>], window: usize) -> Vec<f64> {
         .collect()
 }
 
-/// The learning curves (mean training return per 200 episodes, averaged over the seeds) of
+/// The learning curves (mean training return per 200 episodes, averaged over the seeds, each
+/// on the reward its recipe trains on, so the two differ in scale) of
 /// ours and the paper's training, as SVG.
 fn curves(rows: &[Row]) -> Result<String> {
     let (w, h, left, bottom) = (640.0, 320.0, 50.0, 40.0);
@@ -302,7 +303,7 @@ fn curves(rows: &[Row]) -> Result<String> {
     let mut s = format!(
         "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{w}\" height=\"{h}\" viewBox=\"0 0 {w} {h}\" font-family=\"sans-serif\">\n\
          <rect width=\"{w}\" height=\"{h}\" fill=\"white\"/>\n\
-         <text x=\"10\" y=\"20\" font-size=\"14\">Training return per episode (mean of 200 episodes, mean over the seeds)</text>\n\
+         <text x=\"10\" y=\"20\" font-size=\"13\">Training return per episode, each recipe on its own reward (mean of 200 episodes and of the seeds)</text>\n\
          <line x1=\"{left}\" y1=\"{:.1}\" x2=\"{:.1}\" y2=\"{:.1}\" stroke=\"black\"/>\n\
          <text x=\"{:.1}\" y=\"{:.1}\" font-size=\"10\" text-anchor=\"end\">episodes: {}</text>\n\
          <text x=\"{left}\" y=\"{:.1}\" font-size=\"10\">{lo:.1} to {hi:.1}</text>\n",
@@ -398,7 +399,7 @@ fn write_page(out: &Path, base: &Plan, rows: &[Row], train_secs: f64, total: f64
     }
     let refs: Vec<&str> = headers.iter().map(String::as_str).collect();
     page += &text_table(&refs, &table);
-    page += "\n## Learning curves\n\n![Learning curves of ours and the paper's training](ablations/learning_curves.svg)\n\n";
+    page += "\n## Learning curves\n\nEach curve is the return of the reward its recipe trains on (ours: the centring term in degrees; the paper's: in pixels), so their levels are not comparable, only their shapes; the paper's reward of every agent is the AR column above.\n\n![Learning curves of ours and the paper's training](ablations/learning_curves.svg)\n\n";
     let agents: Vec<&PpoOutcome> = rows.iter().flat_map(|r| &r.agents).collect();
     let trained = agents
         .iter()
