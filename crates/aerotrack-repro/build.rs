@@ -1,7 +1,8 @@
 //! Records, for the reproduction: the compiler's version (for `RUN.md`) and a fingerprint
 //! of the code that trains the networks — every file under `src` of the crates that decide
-//! a trained weight or a selected checkpoint, each one's `Cargo.toml`, and `Cargo.lock` —
-//! so that a checkpoint trained by other code is never reused or resumed. The crates that
+//! a trained weight or a selected checkpoint, each one's `Cargo.toml`, and the entries of
+//! `Cargo.lock` those crates reach (their dependencies at their locked versions) — so that a
+//! checkpoint trained by other code is never reused or resumed. The crates that
 //! only evaluate or report (`aerotrack-pid`, this one) are left out, so editing a page's
 //! text does not retrain anything.
 
@@ -52,7 +53,7 @@ fn main() {
         .parent()
         .and_then(Path::parent)
         .map_or_else(|| PathBuf::from("../.."), Path::to_path_buf);
-    let mut all = vec![root.join("Cargo.lock")];
+    let mut all = Vec::new();
     for name in TRAINING_CRATES {
         let c = root.join("crates").join(name);
         all.push(c.join("Cargo.toml"));
@@ -68,6 +69,13 @@ fn main() {
             h = h.wrapping_mul(0x0000_0100_0000_01B3);
         }
     };
+    // the lock file's packages that the training crates reach, so that a dependency of a
+    // tool only (a binding, a plotting crate of the reports) retrains nothing
+    let lock = std::fs::read_to_string(root.join("Cargo.lock")).unwrap_or_default();
+    eat(b"Cargo.lock");
+    eat(&[0]);
+    eat(reachable_packages(&lock, &TRAINING_CRATES).as_bytes());
+    eat(&[0]);
     for path in &all {
         let Ok(bytes) = std::fs::read(path) else {
             continue;
@@ -83,4 +91,78 @@ fn main() {
         "cargo:rerun-if-changed={}",
         root.join("Cargo.lock").display()
     );
+}
+
+/// One `[[package]]` entry of a lock file: its text, name, version and dependencies (each
+/// `name` or `name version`, with any source in brackets dropped).
+struct LockEntry<'a> {
+    text: &'a str,
+    name: &'a str,
+    version: &'a str,
+    deps: Vec<(&'a str, Option<&'a str>)>,
+}
+
+fn quoted(line: &str) -> Option<&str> {
+    let start = line.find('"')? + 1;
+    let end = start + line[start..].find('"')?;
+    Some(&line[start..end])
+}
+
+fn parse_entry(text: &str) -> LockEntry<'_> {
+    let (mut name, mut version, mut deps) = ("", "", Vec::new());
+    let mut in_deps = false;
+    for line in text.lines() {
+        let line = line.trim();
+        if in_deps {
+            if line.starts_with(']') {
+                in_deps = false;
+            } else if let Some(d) = quoted(line) {
+                let mut parts = d.split(' ');
+                let n = parts.next().unwrap_or("");
+                deps.push((n, parts.next()));
+            }
+        } else if let Some(rest) = line.strip_prefix("name = ") {
+            name = quoted(rest).unwrap_or("");
+        } else if let Some(rest) = line.strip_prefix("version = ") {
+            version = quoted(rest).unwrap_or("");
+        } else if line.starts_with("dependencies = [") {
+            in_deps = !line.ends_with(']');
+            if !in_deps {
+                // a one-line list
+                for d in line.split('"').skip(1).step_by(2) {
+                    let mut parts = d.split(' ');
+                    let n = parts.next().unwrap_or("");
+                    deps.push((n, parts.next()));
+                }
+            }
+        }
+    }
+    LockEntry {
+        text,
+        name,
+        version,
+        deps,
+    }
+}
+
+/// The text of every lock entry reachable from `roots` through the dependency lists, in
+/// the file's order.
+fn reachable_packages(lock: &str, roots: &[&str]) -> String {
+    let entries: Vec<LockEntry<'_>> = lock.split("[[package]]").skip(1).map(parse_entry).collect();
+    let mut keep = vec![false; entries.len()];
+    let mut queue: Vec<(&str, Option<&str>)> = roots.iter().map(|r| (*r, None)).collect();
+    while let Some((name, version)) = queue.pop() {
+        for (i, e) in entries.iter().enumerate() {
+            if e.name == name && version.is_none_or(|v| v == e.version) && !keep[i] {
+                keep[i] = true;
+                queue.extend(e.deps.iter().copied());
+            }
+        }
+    }
+    entries
+        .iter()
+        .zip(keep)
+        .filter(|(_, k)| *k)
+        .map(|(e, _)| e.text)
+        .collect()
 }

@@ -60,7 +60,10 @@ pub struct FrozenNet {
     bhh: Vec<f32>,
     wht: Vec<f32>,
     bh: Vec<f32>,
+    /// The widest instructions it runs with.
     simd: SimdLevel,
+    /// Whether it uses AVX-512's wider register blocks.
+    wide: bool,
 }
 
 /// Working memory for [`FrozenNet::step_batch`] up to its batch size, allocated once.
@@ -256,8 +259,18 @@ impl FrozenNet {
             bhh: v[7].clone(),
             wht: pack(&transpose(&v[8], out, h), h, out),
             bh: v[9].clone(),
-            simd: SimdLevel::detect(),
+            simd: SimdLevel::active(),
+            wide: SimdLevel::active() == SimdLevel::Avx512,
         })
+    }
+
+    /// The same network run with the register blocks of `level` and the widest
+    /// instructions the CPU has up to it (a level the CPU lacks keeps its blocking in
+    /// narrower instructions): for tests that every level gives the same bits.
+    pub fn at_level(mut self, level: SimdLevel) -> Self {
+        self.simd = level.min(SimdLevel::detect());
+        self.wide = level == SimdLevel::Avx512;
+        self
     }
 
     /// The widths.
@@ -317,33 +330,48 @@ impl FrozenNet {
             x.len()
         );
         #[cfg(target_arch = "x86_64")]
-        match self.simd {
-            SimdLevel::Avx512 => {
-                // SAFETY: `Avx512` is set only when the CPU reported AVX-512F, AVX2 and FMA
-                // at construction (`SimdLevel::detect`), all `step_rows_avx512` requires.
+        match (self.simd, self.wide) {
+            (SimdLevel::Avx512, _) => {
+                // SAFETY: `simd` never exceeds `SimdLevel::detect` (set at construction by
+                // `SimdLevel::active`, narrowed by `at_level`), so the CPU reported
+                // AVX-512F, AVX2 and FMA, all `step_rows_avx512` requires.
                 #[allow(unsafe_code)]
                 unsafe {
                     self.step_rows_avx512(x, h, s, out)
                 };
                 return;
             }
-            SimdLevel::Avx2 => {
-                // SAFETY: `Avx2` is set only when the CPU reported AVX2 and FMA.
+            (SimdLevel::Avx2, wide) => {
+                // SAFETY: as above, the CPU reported AVX2 and FMA.
                 #[allow(unsafe_code)]
                 unsafe {
-                    self.step_rows_avx2(x, h, s, out)
+                    if wide {
+                        self.step_rows_avx2_wide(x, h, s, out)
+                    } else {
+                        self.step_rows_avx2(x, h, s, out)
+                    }
                 };
                 return;
             }
-            SimdLevel::Baseline => {}
+            (SimdLevel::Baseline, _) => {}
         }
-        self.step_rows_body::<false>(x, h, s, out)
+        if self.wide {
+            self.step_rows_body::<true>(x, h, s, out)
+        } else {
+            self.step_rows_body::<false>(x, h, s, out)
+        }
     }
 
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2,fma")]
     fn step_rows_avx2(&self, x: &[f32], h: &mut [f32], s: &mut Scratch, out: &mut [f32]) {
         self.step_rows_body::<false>(x, h, s, out)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma")]
+    fn step_rows_avx2_wide(&self, x: &[f32], h: &mut [f32], s: &mut Scratch, out: &mut [f32]) {
+        self.step_rows_body::<true>(x, h, s, out)
     }
 
     #[cfg(target_arch = "x86_64")]

@@ -8,8 +8,9 @@
 //! Two contracts hold everywhere: every op's backward matches finite differences and the
 //! plain candle composition of the same maths (tested by the crates that compose them),
 //! and the frozen forward gives the same bits at batch 1 and batch N and on every SIMD
-//! build. Matrix products run through the `gemm` crate on the calling thread only, so no
-//! kernel ever wakes a thread pool.
+//! build. Matrix products run through [`gemm`], our own fixed-order kernel, on the calling
+//! thread only, so no kernel ever wakes a thread pool, and the training gives the same bits
+//! at every SIMD level ([`cpu::SimdLevel`], forced with `AEROTRACK_SIMD`) and thread count.
 //!
 //! # Example
 //! ```
@@ -39,12 +40,14 @@
 //! - Cho et al. 2014 and PyTorch `nn.GRU` (the GRU cell and its gate order r, z, n).
 //! - Misra 2019, *Mish: A Self Regularized Non-Monotonic Activation Function*.
 //! - Kingma & Ba 2015, *Adam: A Method for Stochastic Optimization*.
-//! - The `gemm` crate (the matrix kernel candle's CPU backend uses).
+//! - Van Zee & van de Geijn 2015, *BLIS: A Framework for Rapidly Instantiating BLAS
+//!   Functionality* (the packed panels and register tile of [`gemm`]).
 
 pub mod adam;
 pub mod cpu;
 pub mod error;
 pub mod frozen;
+pub mod gemm;
 pub mod math;
 pub mod ops;
 

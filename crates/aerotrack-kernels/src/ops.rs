@@ -8,13 +8,15 @@
 //! - [`tanh`]: 1 − 2/(e²ˣ + 1) with one exponential (candle calls libm's `tanhf` per element);
 //! - [`gru`]: a whole GRU layer over whole sequences (PyTorch's gate order r, z, n), so the backward pass runs the recurrence once instead of one
 //!   `narrow` (each allocating a full-size zero gradient) per step;
+//! - [`exp_op`], [`sigmoid_op`]: elementwise with our own exponential;
+//! - [`sum_all`], [`mean_all`]: reductions in a fixed order ([`fixed_sum`]);
 //! - [`policy_terms`]: a multi-discrete policy's heads (H groups of C logits), the taken
 //!   actions' summed log-probability and the summed entropy, as one `(N, 2)` result.
 //!
-//! Every matrix product goes through the `gemm` crate (the kernel candle itself uses) on
-//! the calling thread only ([`sgemm`]), so the network path never wakes candle's rayon
-//! pool: the thread set-up these sizes need is built into the ops, with no environment
-//! variable. The exponential is the vectorisable [`crate::math::exp`]
+//! Every matrix product goes through [`crate::gemm`] on the calling thread only: each
+//! output element one fused multiply-add chain in a fixed order, so the results are the
+//! same bits at every SIMD level and on every machine, and the network path never wakes a
+//! thread pool. The exponential is the vectorisable [`crate::math::exp`]
 //! (relative error < 2e-7). The gradient tests compare each op with finite differences and
 //! with the plain candle composition.
 //!
@@ -25,77 +27,8 @@ use candle_core::{CpuStorage, CustomOp1, CustomOp2, CustomOp3, Layout, Shape, St
 use candle_core::{Result as CResult, bail};
 
 use crate::cpu::dispatched;
+use crate::gemm::{PackedB, gemm_packed, sgemm};
 use crate::math::{exp, mish_parts, sigmoid, tanh as tanh_f32};
-
-/// C (m×n, row stride `c_rs`, unit column stride) = [C +] A·B, with A (m×k) and B (k×n)
-/// given by their row and column strides, on this thread.
-///
-/// Panics if a stride would reach outside its slice (a programming error inside this
-/// module, never a consequence of user input).
-#[allow(clippy::too_many_arguments)] // a BLAS signature
-pub fn sgemm(
-    (m, n, k): (usize, usize, usize),
-    c: &mut [f32],
-    c_rs: usize,
-    accumulate: bool,
-    a: &[f32],
-    (a_rs, a_cs): (usize, usize),
-    b: &[f32],
-    (b_rs, b_cs): (usize, usize),
-) {
-    if m == 0 || n == 0 {
-        return;
-    }
-    assert!(
-        c_rs >= n && (m - 1) * c_rs + n <= c.len(),
-        "sgemm: C out of bounds"
-    );
-    if k == 0 {
-        if !accumulate {
-            for row in c.chunks_mut(c_rs).take(m) {
-                row[..n].fill(0.0);
-            }
-        }
-        return;
-    }
-    assert!(
-        (m - 1) * a_rs + (k - 1) * a_cs < a.len(),
-        "sgemm: A out of bounds"
-    );
-    assert!(
-        (k - 1) * b_rs + (n - 1) * b_cs < b.len(),
-        "sgemm: B out of bounds"
-    );
-    // SAFETY: the asserts above keep every element gemm reads inside `a` and `b` and every
-    // element it writes inside `c` (rows of n at stride c_rs ≥ n, so no two destination
-    // elements alias); `c` is a unique borrow, so it aliases neither input; the strides fit
-    // in isize because they index live slices. gemm computes C = 1·C + 1·A·B when
-    // `accumulate`, else C = A·B, and spawns no threads with `Parallelism::None`.
-    #[allow(unsafe_code)]
-    unsafe {
-        gemm::gemm(
-            m,
-            n,
-            k,
-            c.as_mut_ptr(),
-            1,
-            c_rs as isize,
-            accumulate,
-            a.as_ptr(),
-            a_cs as isize,
-            a_rs as isize,
-            b.as_ptr(),
-            b_cs as isize,
-            b_rs as isize,
-            1.0f32,
-            1.0f32,
-            false,
-            false,
-            false,
-            gemm::Parallelism::None,
-        );
-    }
-}
 
 fn slice<'a>(s: &'a CpuStorage, l: &Layout, op: &str) -> CResult<&'a [f32]> {
     let CpuStorage::F32(v) = s else {
@@ -272,6 +205,24 @@ dispatched! {
     }
 }
 
+dispatched! {
+    /// y = eˣ.
+    fn exp_fwd(x: &[f32], y: &mut [f32]) {
+        for (y, &x) in y.iter_mut().zip(x) {
+            *y = exp(x);
+        }
+    }
+}
+
+dispatched! {
+    /// y = σ(x).
+    fn sigmoid_fwd(x: &[f32], y: &mut [f32]) {
+        for (y, &x) in y.iter_mut().zip(x) {
+            *y = sigmoid(x);
+        }
+    }
+}
+
 /// An elementwise activation with its own backward.
 #[derive(Clone, Copy)]
 enum Activation {
@@ -279,6 +230,10 @@ enum Activation {
     Mish,
     /// tanh(x); the backward reads y (tanh' = 1 − y²).
     Tanh,
+    /// eˣ; the backward reads y.
+    Exp,
+    /// σ(x); the backward reads y (σ' = y·(1 − y)).
+    Sigmoid,
 }
 
 impl CustomOp1 for Activation {
@@ -286,6 +241,8 @@ impl CustomOp1 for Activation {
         match self {
             Activation::Mish => "aerotrack-mish",
             Activation::Tanh => "aerotrack-tanh",
+            Activation::Exp => "aerotrack-exp",
+            Activation::Sigmoid => "aerotrack-sigmoid",
         }
     }
 
@@ -295,6 +252,8 @@ impl CustomOp1 for Activation {
         match self {
             Activation::Mish => mish_fwd(x, &mut y),
             Activation::Tanh => tanh_fwd(x, &mut y),
+            Activation::Exp => exp_fwd(x, &mut y),
+            Activation::Sigmoid => sigmoid_fwd(x, &mut y),
         }
         Ok((CpuStorage::F32(y), l.shape().clone()))
     }
@@ -307,6 +266,16 @@ impl CustomOp1 for Activation {
                 Activation::Tanh => with_data(res, "tanh", |y| {
                     for ((d, &y), &gv) in d.iter_mut().zip(y).zip(g) {
                         *d = gv * (1.0 - y * y);
+                    }
+                }),
+                Activation::Exp => with_data(res, "exp", |y| {
+                    for ((d, &y), &gv) in d.iter_mut().zip(y).zip(g) {
+                        *d = gv * y;
+                    }
+                }),
+                Activation::Sigmoid => with_data(res, "sigmoid", |y| {
+                    for ((d, &y), &gv) in d.iter_mut().zip(y).zip(g) {
+                        *d = gv * (y * (1.0 - y));
                     }
                 }),
             }
@@ -325,6 +294,90 @@ pub fn mish(x: &Tensor) -> CResult<Tensor> {
 /// tanh(x) = 1 − 2/(e²ˣ + 1) elementwise (absolute error ≈ 1e-7), backward 1 − y².
 pub fn tanh(x: &Tensor) -> CResult<Tensor> {
     x.contiguous()?.apply_op1(Activation::Tanh)
+}
+
+/// eˣ elementwise with [`crate::math::exp`] (relative error < 2e-7; libm's `expf`, which
+/// candle calls, may differ between machines), backward g·eˣ.
+pub fn exp_op(x: &Tensor) -> CResult<Tensor> {
+    x.contiguous()?.apply_op1(Activation::Exp)
+}
+
+/// σ(x) = 1/(1 + e⁻ˣ) elementwise with [`crate::math::sigmoid`], backward g·σ·(1 − σ).
+pub fn sigmoid_op(x: &Tensor) -> CResult<Tensor> {
+    x.contiguous()?.apply_op1(Activation::Sigmoid)
+}
+
+// -------------------------------------------------------------------------------- sum
+
+/// The sum of all elements in a fixed order: sixteen running sums (element i goes to sum
+/// i mod 16, in order), then halved pairwise, 16 → 8 → 4 → 2 → 1. The order is the
+/// algorithm's, not the vector width's, so every build gives the same bits (candle's own
+/// sum switches to an AVX2 kernel at run time).
+#[inline(always)]
+pub fn fixed_sum(x: &[f32]) -> f32 {
+    const LANES: usize = 16;
+    let mut acc = [0.0f32; LANES];
+    let chunks = x.chunks_exact(LANES);
+    let rest = chunks.remainder();
+    for c in chunks {
+        for (a, v) in acc.iter_mut().zip(c) {
+            *a += v;
+        }
+    }
+    for (a, v) in acc.iter_mut().zip(rest) {
+        *a += v;
+    }
+    let mut w = LANES;
+    while w > 1 {
+        w /= 2;
+        for j in 0..w {
+            acc[j] += acc[j + w];
+        }
+    }
+    acc[0]
+}
+
+dispatched! {
+    /// The fixed-order sum, written to `out[0]`.
+    fn sum_fwd(x: &[f32], out: &mut [f32]) {
+        out[0] = fixed_sum(x);
+    }
+}
+
+/// The sum of all elements, as a scalar.
+struct SumAll;
+
+impl CustomOp1 for SumAll {
+    fn name(&self) -> &'static str {
+        "aerotrack-sum"
+    }
+
+    fn cpu_fwd(&self, s: &CpuStorage, l: &Layout) -> CResult<(CpuStorage, Shape)> {
+        let x = slice(s, l, "sum")?;
+        let mut out = [0.0f32];
+        sum_fwd(x, &mut out);
+        Ok((CpuStorage::F32(vec![out[0]]), Shape::from(())))
+    }
+
+    fn bwd(&self, x: &Tensor, _res: &Tensor, g: &Tensor) -> CResult<Option<Tensor>> {
+        let g = with_data(g, "sum grad", |g| g.first().copied())?;
+        let Some(g) = g else {
+            bail!("sum: empty gradient")
+        };
+        Ok(Some(tensor(vec![g; x.elem_count()], x.dims())?))
+    }
+}
+
+/// The sum of every element of `x` as a rank-0 tensor, in [`fixed_sum`]'s order; its
+/// gradient is the incoming one broadcast.
+pub fn sum_all(x: &Tensor) -> CResult<Tensor> {
+    x.contiguous()?.apply_op1(SumAll)
+}
+
+/// The mean of every element of `x` ([`sum_all`] / the count) as a rank-0 tensor.
+pub fn mean_all(x: &Tensor) -> CResult<Tensor> {
+    let n = x.elem_count().max(1);
+    sum_all(x)? / n as f64
 }
 
 // ------------------------------------------------------------------------------ GRU
@@ -484,25 +537,18 @@ impl CustomOp3 for GruLayer {
         let mut hs = scratch(b * l * h);
         let mut saved = scratch(b * l * 4 * h);
         let mut gh = vec![0.0f32; b * 3 * h];
+        // W_hhᵀ (h × 3h), packed once for the L steps
+        let whh_t = PackedB::new(h, 3 * h, whh, (1, h));
         for t in 0..l {
             for row in gh.chunks_exact_mut(3 * h) {
                 row.copy_from_slice(bhh);
             }
             // gh = h_{t−1}·W_hhᵀ + b_hh for all B sequences (rows at stride L·h in hs)
             if t == 0 {
-                sgemm((b, 3 * h, h), &mut gh, 3 * h, true, h0, (h, 1), whh, (1, h));
+                gemm_packed(b, &mut gh, 3 * h, true, h0, (h, 1), &whh_t);
             } else {
                 let prev = &hs[(t - 1) * h..];
-                sgemm(
-                    (b, 3 * h, h),
-                    &mut gh,
-                    3 * h,
-                    true,
-                    prev,
-                    (l * h, 1),
-                    whh,
-                    (1, h),
-                );
+                gemm_packed(b, &mut gh, 3 * h, true, prev, (l * h, 1), &whh_t);
             }
             for s in 0..b {
                 let row = s * l + t;
@@ -577,6 +623,8 @@ impl CustomOp3 for GruLayer {
         let mut dgi = scratch(b * l * 3 * h);
         let mut dgh = scratch(b * l * 3 * h);
         let mut carry = vec![0.0f32; b * h];
+        // W_hh (3h × h), packed once for the L steps
+        let whh_p = PackedB::new(3 * h, h, whh, (h, 1));
         for t in (0..l).rev() {
             for s in 0..b {
                 let row = s * l + t;
@@ -591,16 +639,7 @@ impl CustomOp3 for GruLayer {
             }
             // carry += dgh_t·W_hh, (B × 3h)·(3h × h), rows of dgh at stride L·3h
             let d = &dgh[t * 3 * h..];
-            sgemm(
-                (b, h, 3 * h),
-                &mut carry,
-                h,
-                true,
-                d,
-                (l * 3 * h, 1),
-                whh,
-                (h, 1),
-            );
+            gemm_packed(b, &mut carry, h, true, d, (l * 3 * h, 1), &whh_p);
         }
         let n = b * l;
         let mut dp = vec![0.0f32; p.len()];
@@ -696,7 +735,8 @@ fn log_softmax_group<const C: usize>(x: &[f32]) -> ([f32; C], f32) {
         *ei = exp(xi - m);
         s += *ei;
     }
-    let lse = m + s.ln();
+    // libm's logf in plain Rust (the system's may differ between machines)
+    let lse = m + libm::logf(s);
     let mut lp = [0.0f32; C];
     let mut ent = 0.0f32;
     for (j, l) in lp.iter_mut().enumerate() {

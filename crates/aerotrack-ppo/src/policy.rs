@@ -4,6 +4,7 @@
 //! each update, and it agrees with the candle forward to ≈ 1e-6 (tested to 1e-5).
 
 use aerotrack_kernels::frozen::{FrozenNet, Scratch};
+use aerotrack_kernels::math;
 
 use crate::error::Result;
 use crate::net::{CHOICES, HEADS};
@@ -35,11 +36,14 @@ impl PolicyScratch {
     }
 }
 
-/// Log-softmax of each head of five, in place on 20 logits.
+/// Log-softmax of each head of five, in place on 20 logits, with the kernels' exponential
+/// and libm's `logf` in plain Rust (the same bits on every machine, and the functions of
+/// the update's `policy_terms`).
 pub fn log_softmax_heads(logits: &mut [f32; HEADS * CHOICES]) {
     for head in logits.chunks_exact_mut(CHOICES) {
         let m = head.iter().copied().fold(f32::NEG_INFINITY, f32::max);
-        let lse = m + head.iter().map(|v| (v - m).exp()).sum::<f32>().ln();
+        let total: f32 = head.iter().map(|v| math::exp(v - m)).sum();
+        let lse = m + libm::logf(total);
         for v in head.iter_mut() {
             *v -= lse;
         }
@@ -177,7 +181,7 @@ pub fn choose(log_probs: &[f32; HEADS * CHOICES], u: Option<[f64; HEADS]>) -> [u
                 let mut c = 0.0f64;
                 let mut pick = CHOICES - 1;
                 for (i, v) in head.iter().enumerate() {
-                    c += f64::from(v.exp());
+                    c += f64::from(math::exp(*v));
                     if u[k] < c {
                         pick = i;
                         break;

@@ -149,8 +149,13 @@ fn actor_eval(ac: &ActorCritic, batch: &Batch) -> Result<(Tensor, Tensor)> {
     Ok((taken, ent))
 }
 
+/// The mean over the real samples, summed in the kernels' fixed order (candle's own sum
+/// picks an AVX2 kernel at run time, so its bits depend on the machine).
 fn masked_mean(x: &Tensor, batch: &Batch) -> Result<Tensor> {
-    Ok(((x * &batch.mask_t)?.sum_all()? / f64::from(batch.count.max(1.0)))?)
+    Ok(
+        (aerotrack_kernels::ops::sum_all(&(x * &batch.mask_t)?)?
+            / f64::from(batch.count.max(1.0)))?,
+    )
 }
 
 fn finite(x: f64, what: &str) -> Result<f64> {
@@ -203,7 +208,7 @@ fn actor_step(
         None => new.detach(),
     };
     let log_ratio = (&new - &old)?;
-    let ratio = log_ratio.exp()?;
+    let ratio = aerotrack_kernels::ops::exp_op(&log_ratio)?;
     let s1 = (&ratio * &batch.adv)?;
     let s2 = (ratio.clamp(1.0 - cfg.clip, 1.0 + cfg.clip)? * &batch.adv)?;
     let surr = masked_mean(&s1.minimum(&s2)?, batch)?;

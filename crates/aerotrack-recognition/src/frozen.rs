@@ -164,9 +164,10 @@ impl FrozenSrm {
         let y0 = relu(self.p0_state.accumulate(&h, bias));
         let y1 = self.p1.relu(&y0);
         let logits = self.p2.accumulate(&y1, self.p2.b);
-        // softmax over two classes, class 1: 1 / (1 + exp(l0 − l1)).
+        // softmax over two classes, class 1: 1 / (1 + exp(l0 − l1)), with libm's exp in plain
+        // Rust (the same bits on every machine)
         let d = f64::from(logits[0]) - f64::from(logits[1]);
-        let p = 1.0 / (1.0 + d.exp());
+        let p = 1.0 / (1.0 + libm::exp(d));
         if p.is_nan() { 0.0 } else { p }
     }
 }

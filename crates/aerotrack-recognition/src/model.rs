@@ -8,8 +8,8 @@
 //! a microsecond. Weights are drawn from our own seeded stream with PyTorch's `nn.Linear`
 //! bounds (U(±1/√fan_in) for weights and biases), because candle's CPU RNG cannot be seeded.
 
-use candle_core::{D, DType, Device, Tensor, Var};
-use candle_nn::{Linear, Module};
+use aerotrack_kernels::ops;
+use candle_core::{DType, Device, Tensor, Var};
 use rand::{Rng, SeedableRng};
 use rand_pcg::Pcg64Mcg;
 use serde::{Deserialize, Serialize};
@@ -179,7 +179,6 @@ fn state_features(x: &SrmInput) -> [f64; 4] {
 #[derive(Debug)]
 pub struct Srm {
     vars: Vec<Var>,
-    layers: Vec<Linear>,
     norm: Normalization,
 }
 
@@ -226,11 +225,7 @@ impl Srm {
             let t = Tensor::from_vec(w, shape.as_slice(), &Device::Cpu)?;
             vars.push(Var::from_tensor(&t)?);
         }
-        let layers = vars
-            .chunks(2)
-            .map(|wb| Linear::new(wb[0].as_tensor().clone(), Some(wb[1].as_tensor().clone())))
-            .collect();
-        Ok(Self { vars, layers, norm })
+        Ok(Self { vars, norm })
     }
 
     /// The input normalisation.
@@ -288,24 +283,34 @@ impl Srm {
         ))
     }
 
-    /// p for a batch: `state` (B, 4) normalised, `flag` (B, 1); returns (B,).
+    /// p for a batch: `state` (B, 4) normalised, `flag` (B, 1); returns (B,). Every layer
+    /// is the kernels' fused linear op (each output one fixed-order fused multiply-add
+    /// chain), and the two-way softmax's class 1 is σ(l₁ − l₀) with the kernels' own
+    /// exponential: the same bits on every machine.
     pub fn forward(&self, state: &Tensor, flag: &Tensor) -> Result<Tensor> {
-        let l = &self.layers;
+        let layer = |i: usize, x: &Tensor| -> Result<Tensor> {
+            Ok(ops::linear(
+                x,
+                self.vars[2 * i].as_tensor(),
+                self.vars[2 * i + 1].as_tensor(),
+            )?)
+        };
         let mut h = state.clone();
-        for layer in &l[0..3] {
-            h = layer.forward(&h)?.relu()?;
+        for i in 0..3 {
+            h = layer(i, &h)?.relu()?;
         }
-        let o = l[3].forward(flag)?.relu()?;
+        let o = layer(3, flag)?.relu()?;
         let mut x = Tensor::cat(&[&h, &o], 1)?;
-        x = l[4].forward(&x)?.relu()?;
-        x = l[5].forward(&x)?.relu()?;
-        let logits = l[6].forward(&x)?;
-        let p = candle_nn::ops::softmax(&logits, D::Minus1)?;
-        Ok(p.narrow(1, 1, 1)?.squeeze(1)?)
+        x = layer(4, &x)?.relu()?;
+        x = layer(5, &x)?.relu()?;
+        let logits = layer(6, &x)?;
+        // softmax over two classes, class 1: e^l₁/(e^l₀ + e^l₁) = σ(l₁ − l₀)
+        let d = (logits.narrow(1, 1, 1)? - logits.narrow(1, 0, 1)?)?;
+        Ok(ops::sigmoid_op(&d)?.squeeze(1)?)
     }
 
-    /// p for each input, through candle, in chunks of 256 rows: small enough that gemm
-    /// does not split the work, so the result does not depend on the thread count.
+    /// p for each input, through candle, in chunks of 256 rows (the kernels run on the
+    /// calling thread, so the result does not depend on the thread count).
     pub fn predict(&self, inputs: &[SrmInput]) -> Result<Vec<f32>> {
         let mut out = Vec::with_capacity(inputs.len());
         for chunk in inputs.chunks(256) {

@@ -339,9 +339,8 @@ impl Trainer {
     /// Runs the remaining epochs of the schedule on `train`, evaluating on `val` after each
     /// (and once before the first); `on_epoch` sees each row as it is logged.
     ///
-    /// candle sizes its matmul threading from `RAYON_NUM_THREADS` (else the core count);
-    /// the weights are bitwise the same for any value (gemm never splits the reduction),
-    /// and `RAYON_NUM_THREADS=1` trains about twice as fast on these small matrices.
+    /// Every product and sum runs on the calling thread in the kernels' fixed order, so the
+    /// weights are bitwise the same at any thread count and SIMD level.
     pub fn fit(
         &mut self,
         train: &[SrmSample],
@@ -398,7 +397,8 @@ impl Trainer {
             let fs = Tensor::from_slice(&flag, (b, 1), &Device::Cpu)?;
             let ys = Tensor::from_slice(&label, b, &Device::Cpu)?;
             let p = self.srm.forward(&xs, &fs)?;
-            let loss = (p - ys)?.abs()?.mean_all()?;
+            // the kernels' fixed-order mean (candle's sum picks an AVX2 kernel at run time)
+            let loss = aerotrack_kernels::ops::mean_all(&(p - ys)?.abs()?)?;
             let value = f64::from(loss.to_scalar::<f32>()?);
             if !value.is_finite() {
                 return Err(self.diverged("loss", value, e + 1, batch));
@@ -407,7 +407,8 @@ impl Trainer {
             let mut sq = 0.0f64;
             for v in self.srm.vars() {
                 if let Some(g) = grads.get(v.as_tensor()) {
-                    sq += f64::from(g.sqr()?.sum_all()?.to_scalar::<f32>()?);
+                    let g2 = aerotrack_kernels::ops::sum_all(&g.sqr()?)?;
+                    sq += f64::from(g2.to_scalar::<f32>()?);
                 }
             }
             let norm = sq.sqrt();

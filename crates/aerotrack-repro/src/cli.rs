@@ -6,10 +6,17 @@ use std::process::ExitCode;
 use crate::error::ReproError;
 
 /// Parses the command line; on a bad option prints a one-line error and exits with code 2
-/// (`--help` still prints the full help and exits 0).
+/// (`--help` still prints the full help and exits 0). A forced SIMD level
+/// (`AEROTRACK_SIMD`) that is not a level or that this CPU lacks is a usage error too.
 pub fn parse_args<T: clap::Parser>() -> T {
     match T::try_parse() {
-        Ok(args) => args,
+        Ok(args) => {
+            if let Err(message) = aerotrack_kernels::cpu::check_forced() {
+                eprintln!("error: {}", one_line(message));
+                std::process::exit(2);
+            }
+            args
+        }
         Err(e) => {
             use clap::error::ErrorKind;
             if matches!(e.kind(), ErrorKind::DisplayHelp | ErrorKind::DisplayVersion) {

@@ -1,6 +1,7 @@
 //! The frozen forward's contract: a batch gives bitwise the results of one sample at a
 //! time, whatever its size, and bad weights are errors.
 
+use aerotrack_kernels::SimdLevel;
 use aerotrack_kernels::frozen::{FrozenNet, NetShape, Scratch};
 use rand::{Rng, SeedableRng};
 use rand_pcg::Pcg64Mcg;
@@ -52,6 +53,37 @@ fn a_batch_gives_the_bits_of_one_sample_at_a_time() {
             assert_eq!(bits(&h), bits(&hb[i * hidden..(i + 1) * hidden]));
         }
         assert!(yb.iter().all(|v| v.is_finite() && *v != 0.0));
+    }
+}
+
+/// Every level's blocking and instructions (a level this CPU lacks runs its blocking in
+/// narrower instructions) give the same bits.
+#[test]
+fn every_level_gives_the_same_bits() {
+    let shape = NetShape {
+        input: 9,
+        hidden: 72,
+        out: 21,
+    };
+    let net = random_net(shape, 5);
+    let batch = 6;
+    let mut rng = Pcg64Mcg::seed_from_u64(6);
+    let x: Vec<f32> = (0..batch * 9)
+        .map(|_| rng.random_range(-1.0f32..1.0))
+        .collect();
+    let run = |net: &FrozenNet| {
+        let (mut h, mut y) = (vec![0.1f32; batch * 72], vec![0.0f32; batch * 21]);
+        let mut s = Scratch::with_batch(72, batch);
+        for _ in 0..3 {
+            net.step_rows(&x, &mut h, &mut s, &mut y);
+        }
+        let mut all: Vec<u32> = h.iter().map(|v| v.to_bits()).collect();
+        all.extend(y.iter().map(|v| v.to_bits()));
+        all
+    };
+    let want = run(&net);
+    for level in SimdLevel::ALL {
+        assert_eq!(run(&net.clone().at_level(level)), want, "at {level}");
     }
 }
 

@@ -5,6 +5,7 @@
 static GLOBAL: mimalloc::MiMalloc = mimalloc::MiMalloc;
 
 mod checkpoint;
+mod levels;
 mod maths;
 mod nets;
 mod training;

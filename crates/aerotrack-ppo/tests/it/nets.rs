@@ -90,10 +90,40 @@ fn check_frozen_against_candle(hidden: usize, seed: u64) {
         worst <= 1e-5,
         "h = {hidden}: frozen differs from candle by {worst}"
     );
+    // the raw head outputs are the same bits: both run every output as one fused
+    // multiply-add chain from its bias, in input order, and the same activations
+    let logits = logits.flatten_all().unwrap().to_vec1::<f32>().unwrap();
+    let mut scratch = aerotrack_kernels::frozen::Scratch::new(hidden);
+    for seq in 0..b {
+        let mut ha = h0[seq * hidden..(seq + 1) * hidden].to_vec();
+        let mut hc = ha.clone();
+        for t in 0..l {
+            let i = seq * l + t;
+            let mut out = [0.0f32; HEADS * CHOICES];
+            frozen
+                .actor
+                .step_rows(&obs[i], &mut ha, &mut scratch, &mut out);
+            let want = &logits[i * HEADS * CHOICES..(i + 1) * HEADS * CHOICES];
+            assert_eq!(
+                out.map(f32::to_bits).to_vec(),
+                want.iter().map(|x| x.to_bits()).collect::<Vec<_>>(),
+                "h = {hidden}, sample {i}"
+            );
+            let mut value = [0.0f32];
+            frozen
+                .critic
+                .step_rows(&obs[i], &mut hc, &mut scratch, &mut value);
+            assert_eq!(
+                value[0].to_bits(),
+                v[i].to_bits(),
+                "h = {hidden}, sample {i}"
+            );
+        }
+    }
 }
 
 #[test]
-fn frozen_forward_equals_candle_within_1e5() {
+fn frozen_forward_equals_the_learners_forward_bitwise() {
     check_frozen_against_candle(8, 1);
     check_frozen_against_candle(128, 2);
 }
