@@ -346,9 +346,10 @@ fn run<const MR: usize, const NR: usize>(job: Job<'_>, strip: &mut Vec<f32>) {
 }
 
 /// One `MR × NR` tile of C, of which the top-left `mr × nr` are real: its accumulators
-/// start from C (`from_c`) or zero and take `kc` fused multiply-adds each, in order.
+/// start from C (`from_c`) or zero and take `kc` fused multiply-adds each, in order. A
+/// whole tile runs in place; an edge tile runs on a local copy, so that the accumulators
+/// always have constant extents and stay in registers.
 #[inline(always)]
-#[allow(clippy::needless_range_loop)]
 fn tile_kernel<const MR: usize, const NR: usize>(
     kc: usize,
     strip: &[f32],
@@ -358,19 +359,44 @@ fn tile_kernel<const MR: usize, const NR: usize>(
     (mr, nr): (usize, usize),
     from_c: bool,
 ) {
-    let mut acc = [[0.0f32; NR]; MR];
+    if mr == MR && nr == NR {
+        full_tile::<MR, NR>(kc, strip, panel, c, c_rs, from_c);
+        return;
+    }
+    let mut local = [[0.0f32; NR]; MR];
     if from_c {
-        for r in 0..mr {
-            acc[r][..nr].copy_from_slice(&c[r * c_rs..r * c_rs + nr]);
+        for (r, row) in local.iter_mut().enumerate().take(mr) {
+            row[..nr].copy_from_slice(&c[r * c_rs..r * c_rs + nr]);
         }
     }
-    for p in 0..kc {
-        let bv: &[f32; NR] = panel[p * NR..(p + 1) * NR]
-            .try_into()
-            .expect("a panel row is NR wide");
-        let av: &[f32; MR] = strip[p * MR..(p + 1) * MR]
-            .try_into()
-            .expect("a strip step is MR wide");
+    full_tile::<MR, NR>(kc, strip, panel, local.as_flattened_mut(), NR, true);
+    for (r, row) in local.iter().enumerate().take(mr) {
+        c[r * c_rs..r * c_rs + nr].copy_from_slice(&row[..nr]);
+    }
+}
+
+/// A whole `MR × NR` tile at the top left of `c` (row stride `c_rs`).
+#[inline(always)]
+#[allow(clippy::needless_range_loop)]
+fn full_tile<const MR: usize, const NR: usize>(
+    kc: usize,
+    strip: &[f32],
+    panel: &[f32],
+    c: &mut [f32],
+    c_rs: usize,
+    from_c: bool,
+) {
+    let mut acc = [[0.0f32; NR]; MR];
+    if from_c {
+        for r in 0..MR {
+            let row: &[f32; NR] = c[r * c_rs..r * c_rs + NR]
+                .try_into()
+                .expect("a tile row is NR wide");
+            acc[r] = *row;
+        }
+    }
+    let (strip, panel) = (&strip[..kc * MR], &panel[..kc * NR]);
+    for (av, bv) in strip.chunks_exact(MR).zip(panel.chunks_exact(NR)) {
         for r in 0..MR {
             let x = av[r];
             for j in 0..NR {
@@ -378,8 +404,8 @@ fn tile_kernel<const MR: usize, const NR: usize>(
             }
         }
     }
-    for r in 0..mr {
-        c[r * c_rs..r * c_rs + nr].copy_from_slice(&acc[r][..nr]);
+    for r in 0..MR {
+        c[r * c_rs..r * c_rs + NR].copy_from_slice(&acc[r]);
     }
 }
 
