@@ -47,7 +47,7 @@ pub(crate) fn cos_sin_sinc(x: f64) -> (f64, f64, f64) {
             - x2 * (1.0 / 6.0 - x2 * (1.0 / 120.0 - x2 * (1.0 / 5_040.0 - x2 * (1.0 / 362_880.0))));
         (cos, x * sinc, sinc)
     } else {
-        let (sin, cos) = x.sin_cos();
+        let (sin, cos) = libm::sincos(x);
         (cos, sin, sin / x)
     }
 }
@@ -78,10 +78,10 @@ mod tests {
         for i in -100..=100 {
             let x = f64::from(i) * 1e-3;
             let (c, s, k) = cos_sin_sinc(x);
-            assert!((c - x.cos()).abs() <= 2e-16, "cos {x}");
-            assert!((s - x.sin()).abs() <= 2e-16, "sin {x}");
+            assert!((c - libm::cos(x)).abs() <= 2e-16, "cos {x}");
+            assert!((s - libm::sin(x)).abs() <= 2e-16, "sin {x}");
             if x != 0.0 {
-                assert!((k - x.sin() / x).abs() <= 4e-16, "sinc {x}");
+                assert!((k - libm::sin(x) / x).abs() <= 4e-16, "sinc {x}");
             }
         }
     }

@@ -174,11 +174,11 @@ struct StepConstants {
 
 impl StepConstants {
     fn new(config: &UavConfig, orbit_rate: f64, dt: f64) -> Self {
-        let gust_a = (-dt / config.gust_tau_s).exp();
+        let gust_a = libm::exp(-dt / config.gust_tau_s);
         Self {
             dt_bits: dt.to_bits(),
             bearing_step: DVec2::from_angle(orbit_rate * dt),
-            lag: -(-dt / config.tau_s).exp_m1(),
+            lag: -libm::expm1(-dt / config.tau_s),
             gust_a,
             gust_b: config.gust_sigma_mps * (1.0 - gust_a * gust_a).sqrt(),
         }

@@ -340,7 +340,7 @@ impl StepConstants {
     fn new(config: &VehicleConfig, max_turn_rate: f64, max_turn_accel: f64, dt: f64) -> Self {
         let (ou_a, ou_b) = match config.motion {
             Motion::Random { sigma_deg_s, tau_s } => {
-                let a = (-dt / tau_s).exp();
+                let a = libm::exp(-dt / tau_s);
                 (a, sigma_deg_s.to_radians() * (1.0 - a * a).sqrt())
             }
             _ => (0.0, 0.0),

@@ -74,7 +74,7 @@ impl Vibration {
         debug_assert!(config.validate().is_ok(), "{:?}", config.validate());
         debug_assert!(dt > 0.0 && dt.is_finite(), "dt = {dt}");
         let sigma = config.sigma_deg;
-        let a = (-dt / config.tau_s).exp();
+        let a = libm::exp(-dt / config.tau_s);
         let bound = VIBRATION_CLAMP_SIGMAS * sigma;
         let offsets = if sigma > 0.0 {
             DVec2::new(

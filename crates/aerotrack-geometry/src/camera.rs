@@ -208,7 +208,7 @@ impl CameraView {
     #[inline]
     pub fn off_axis_angle_rad(&self, p: DVec3) -> f64 {
         let u = p - self.position;
-        self.forward.cross(u).length().atan2(self.forward.dot(u))
+        libm::atan2(self.forward.cross(u).length(), self.forward.dot(u))
     }
 }
 
@@ -223,11 +223,11 @@ pub fn aim_at(position: DVec3, target: DVec3) -> (f64, f64) {
     // sqrt rather than hypot: 3× faster, and metre-scale inputs cannot overflow.
     let horizontal = (d.x * d.x + d.y * d.y).sqrt();
     let pan = if horizontal > 0.0 {
-        d.y.atan2(d.x).to_degrees()
+        libm::atan2(d.y, d.x).to_degrees()
     } else {
         0.0
     };
-    (wrap_deg(pan), d.z.atan2(horizontal).to_degrees())
+    (wrap_deg(pan), libm::atan2(d.z, horizontal).to_degrees())
 }
 
 /// Wraps an angle in degrees into (−180, 180]. NaN stays NaN.

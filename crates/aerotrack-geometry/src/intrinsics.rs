@@ -181,13 +181,13 @@ impl Intrinsics {
     /// Horizontal field of view at `zoom`, radians: `2·atan(K/zoom)`.
     #[inline]
     pub fn hfov_rad(&self, zoom: f64) -> f64 {
-        2.0 * (self.k / zoom).atan()
+        2.0 * libm::atan(self.k / zoom)
     }
 
     /// Vertical field of view at `zoom`, radians: `2·atan((height/2)/f_px)` (square pixels).
     #[inline]
     pub fn vfov_rad(&self, zoom: f64) -> f64 {
-        2.0 * (self.half_extent.y / self.focal_px(zoom)).atan()
+        2.0 * libm::atan(self.half_extent.y / self.focal_px(zoom))
     }
 
     /// `zoom` clamped to `[zoom_min, zoom_max]`; NaN maps to `zoom_min`.

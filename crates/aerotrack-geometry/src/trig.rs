@@ -67,7 +67,7 @@ mod tests {
 
     fn check(a: f64) {
         let (s, c) = sin_cos_deg(a);
-        let (s0, c0) = a.to_radians().sin_cos();
+        let (s0, c0) = libm::sincos(a.to_radians());
         // The libm reference converts to radians first, which rounds the angle by up to
         // ulp(|a| in rad); our reduction in degrees does not, so allow that much as well.
         let tol = 4.0 * f64::EPSILON + 2.0 * f64::EPSILON * a.abs().to_radians();

@@ -121,7 +121,7 @@ impl VehicleBox {
     /// face in the same order.
     #[inline]
     pub fn corners(&self, ground_centre: DVec3, heading_rad: f64) -> [DVec3; 8] {
-        let (s, c) = heading_rad.sin_cos();
+        let (s, c) = libm::sincos(heading_rad);
         let fwd = DVec3::new(c, s, 0.0) * (0.5 * self.length);
         let left = DVec3::new(-s, c, 0.0) * (0.5 * self.width);
         let up = DVec3::new(0.0, 0.0, self.height);
@@ -256,7 +256,7 @@ pub fn project_box(
     ground_centre: DVec3,
     heading_rad: f64,
 ) -> BoxProjection {
-    let (s, c) = heading_rad.sin_cos();
+    let (s, c) = libm::sincos(heading_rad);
     project_box_along(view, vehicle, ground_centre, DVec2::new(c, s))
 }
 

@@ -696,6 +696,7 @@ fn log_softmax_group<const C: usize>(x: &[f32]) -> ([f32; C], f32) {
         *ei = exp(xi - m);
         s += *ei;
     }
+    #[allow(clippy::disallowed_methods)] // TODO(issue 15): libm::logf (CPU-independent bits)
     let lse = m + s.ln();
     let mut lp = [0.0f32; C];
     let mut ent = 0.0f32;

@@ -42,7 +42,7 @@ impl Complex {
     }
     /// The modulus |z|.
     pub fn norm(self) -> f64 {
-        self.re.hypot(self.im)
+        libm::hypot(self.re, self.im)
     }
 }
 

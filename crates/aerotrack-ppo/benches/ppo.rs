@@ -283,7 +283,7 @@ fn benches(c: &mut Criterion) {
     .unwrap();
     let adv = Tensor::from_vec(
         (0..256)
-            .map(|i| (i as f32 * 0.1).sin())
+            .map(|i| libm::sinf(i as f32 * 0.1))
             .collect::<Vec<f32>>(),
         256,
         &Device::Cpu,

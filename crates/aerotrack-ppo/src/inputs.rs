@@ -44,7 +44,7 @@ pub fn observed_off_axis_deg(obs: &Observation, camera: &Intrinsics) -> f64 {
     let zoom = camera.clamp_zoom(obs.zoom_fraction() * camera.zoom_max());
     let dx = obs.x() * f64::from(camera.width());
     let dy = obs.y() * f64::from(camera.height());
-    (dx.hypot(dy) / camera.focal_px(zoom)).atan().to_degrees()
+    libm::atan(libm::hypot(dx, dy) / camera.focal_px(zoom)).to_degrees()
 }
 
 /// The reward a run trains on, computed from the simulator's reward, the recognition

@@ -39,6 +39,7 @@ impl PolicyScratch {
 pub fn log_softmax_heads(logits: &mut [f32; HEADS * CHOICES]) {
     for head in logits.chunks_exact_mut(CHOICES) {
         let m = head.iter().copied().fold(f32::NEG_INFINITY, f32::max);
+        #[allow(clippy::disallowed_methods)] // TODO(issue 15): libm::expf and libm::logf
         let lse = m + head.iter().map(|v| (v - m).exp()).sum::<f32>().ln();
         for v in head.iter_mut() {
             *v -= lse;
@@ -160,6 +161,7 @@ impl FrozenPolicy {
 
 /// The action indices 0..5 per head (see [`aerotrack_sim::Action::from_indices`]), greedy
 /// (`u = None`) or sampled from four uniforms.
+#[allow(clippy::disallowed_methods)] // TODO(issue 15): libm::expf in choose
 pub fn choose(log_probs: &[f32; HEADS * CHOICES], u: Option<[f64; HEADS]>) -> [u8; HEADS] {
     let mut a = [0u8; HEADS];
     for (k, head) in log_probs.chunks_exact(CHOICES).enumerate() {

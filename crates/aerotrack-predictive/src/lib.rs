@@ -192,7 +192,7 @@ impl PredictiveController {
     pub fn with_tuning(config: &SimConfig, tuning: PredictiveTuning) -> Self {
         let uav = &config.uav;
         let standoff = 0.5 * (uav.standoff_min_m + uav.standoff_max_m);
-        let tilt_prior_deg = -(uav.altitude_m / standoff).atan().to_degrees();
+        let tilt_prior_deg = -libm::atan(uav.altitude_m / standoff).to_degrees();
         let mut c = Self {
             tuning,
             camera: config.camera,
@@ -241,13 +241,13 @@ impl PredictiveController {
     /// pixel (`x`, `y`) (relative to the image centre, y down) of a camera at `pose`.
     fn ray_angles(&self, pose: &Pose, x: f64, y: f64) -> (f64, f64) {
         let f = self.camera.focal_px(pose.zoom);
-        let (st, ct) = pose.tilt.to_radians().sin_cos();
+        let (st, ct) = libm::sincos(pose.tilt.to_radians());
         // The ray f·forward + x·right + y·down in a frame turned to the camera's pan.
         let ahead = f * ct + y * st;
         let left = -x;
         let up = f * st - y * ct;
-        let d_pan = left.atan2(ahead).to_degrees();
-        let tilt = up.atan2(ahead.hypot(left)).to_degrees();
+        let d_pan = libm::atan2(left, ahead).to_degrees();
+        let tilt = libm::atan2(up, libm::hypot(ahead, left)).to_degrees();
         (pose.pan + d_pan, tilt)
     }
 
@@ -260,10 +260,10 @@ impl PredictiveController {
         let (pan, tilt) = self.ray_angles(pose, x, y);
         let f = self.camera.focal_px(pose.zoom);
         let sigma_px = self.jitter * self.tuning.box_per_sqrt_area * area.sqrt();
-        let sigma_deg = (sigma_px / f).atan().to_degrees();
+        let sigma_deg = libm::atan(sigma_px / f).to_degrees();
         let floor = self.tuning.noise_floor_deg;
         let r_tilt = sigma_deg * sigma_deg + floor * floor;
-        let cos_tilt = tilt.to_radians().cos().max(0.05);
+        let cos_tilt = libm::cos(tilt.to_radians()).max(0.05);
         let r_pan = r_tilt / (cos_tilt * cos_tilt);
         self.pan.update(pan, r_pan);
         self.tilt.update(tilt, r_tilt);
@@ -345,7 +345,7 @@ impl Controller for PredictiveController {
         let q_h = q * horizon.powi(3) / 3.0;
         let sig_pan = (self.pan.sigma_at(horizon).powi(2) + q_h).sqrt();
         let sig_tilt = (self.tilt.sigma_at(horizon).powi(2) + q_h).sqrt();
-        let cos_tilt = target_tilt.to_radians().cos().max(0.05);
+        let cos_tilt = libm::cos(target_tilt.to_radians()).max(0.05);
         let e_pan = (target_pan - next_pan).abs();
         let e_tilt = (target_tilt - next_tilt).abs();
         let need_h = (e_pan + t.fit_sigmas * sig_pan) * cos_tilt / t.fov_fill;
@@ -353,7 +353,7 @@ impl Controller for PredictiveController {
         let half = self.camera.half_extent_px();
         let fpz = self.camera.focal_px(1.0);
         let fit = |need_deg: f64, half_px: f64| -> f64 {
-            let tan = need_deg.to_radians().tan();
+            let tan = libm::tan(need_deg.to_radians());
             if tan > 0.0 {
                 half_px / (fpz * tan)
             } else {

@@ -246,7 +246,7 @@ fn draw_zoom(rng: &mut Pcg64Mcg, lo: f64, hi: f64, design: &DataConfig) -> f64 {
     let u = rng.random::<f64>();
     let t = rng.random::<f64>();
     if u < design.log_zoom_share {
-        (lo.ln() + t * (hi.ln() - lo.ln())).exp()
+        libm::exp(libm::log(lo) + t * (libm::log(hi) - libm::log(lo)))
     } else if u < design.log_zoom_share + design.band_zoom_share {
         let [b0, b1] = design.band_zoom;
         let (b0, b1) = (b0.clamp(lo, hi), b1.clamp(lo, hi));
@@ -389,7 +389,7 @@ fn run_episode(
             let hfov = cfg.camera.hfov_rad(z).to_degrees();
             let vfov = cfg.camera.vfov_rad(z).to_degrees();
             // A pan step moves the image by cos(tilt) of itself, so divide it back out.
-            let pan_scale = tilt0.to_radians().cos().max(0.2);
+            let pan_scale = libm::cos(tilt0.to_radians()).max(0.2);
             env.set_camera(CameraState {
                 pan_deg: pan0 + u * hfov / pan_scale,
                 tilt_deg: tilt0 + v * vfov,

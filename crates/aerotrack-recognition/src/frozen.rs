@@ -166,6 +166,7 @@ impl FrozenSrm {
         let logits = self.p2.accumulate(&y1, self.p2.b);
         // softmax over two classes, class 1: 1 / (1 + exp(l0 − l1)).
         let d = f64::from(logits[0]) - f64::from(logits[1]);
+        #[allow(clippy::disallowed_methods)] // TODO(issue 15): libm::exp (CPU-independent bits)
         let p = 1.0 / (1.0 + d.exp());
         if p.is_nan() { 0.0 } else { p }
     }

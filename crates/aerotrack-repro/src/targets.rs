@@ -127,12 +127,13 @@ fn mean(v: &[f64]) -> f64 {
 /// The angle between two camera directions given by pan and tilt (degrees).
 fn turn(pan0: f64, tilt0: f64, pan1: f64, tilt1: f64) -> f64 {
     let dir = |pan: f64, tilt: f64| {
-        let (p, t) = (pan.to_radians(), tilt.to_radians());
-        [t.cos() * p.cos(), t.cos() * p.sin(), t.sin()]
+        let (sp, cp) = libm::sincos(pan.to_radians());
+        let (st, ct) = libm::sincos(tilt.to_radians());
+        [ct * cp, ct * sp, st]
     };
     let (a, b) = (dir(pan0, tilt0), dir(pan1, tilt1));
     let dot: f64 = a.iter().zip(&b).map(|(x, y)| x * y).sum();
-    dot.clamp(-1.0, 1.0).acos().to_degrees()
+    libm::acos(dot.clamp(-1.0, 1.0)).to_degrees()
 }
 
 /// What the controller of `records` did over the cut [`start`, `end`).

@@ -94,7 +94,7 @@ impl Controller for GroundTruthController {
         let d_tilt = tilt - cmd.tilt_deg;
         let d_pan = wrap_deg(pan - cmd.pan_deg);
         // The angle the optical axis must turn (a pan step turns it by cos(tilt) of itself).
-        let needed = d_tilt.hypot(d_pan * tilt.to_radians().cos());
+        let needed = libm::hypot(d_tilt, d_pan * libm::cos(tilt.to_radians()));
         let zoom_cap = if needed > 0.0 && self.slew_margin > 0.0 {
             self.alpha * f64::from(Action::MAX) / (self.slew_margin * needed)
         } else {

@@ -365,7 +365,7 @@ impl Env {
         // [−180°, 180°]; −180 is mapped to 180 to keep the half-open range.
         let to_uav = DVec2::new(us.position.x - vs.position.x, us.position.y - vs.position.y);
         let dir = self.vehicle.direction();
-        let aspect = dir.perp_dot(to_uav).atan2(dir.dot(to_uav)).to_degrees();
+        let aspect = libm::atan2(dir.perp_dot(to_uav), dir.dot(to_uav)).to_degrees();
         let aspect = if aspect <= -180.0 { 180.0 } else { aspect };
         let srm = SrmInput {
             range_m: range,

@@ -20,7 +20,7 @@ pub fn ttpf(ratio: f64, e0: f64, e1: f64) -> f64 {
     if ratio <= 0.0 || ratio.is_nan() {
         return 0.0;
     }
-    ttpf_ln(ratio, ratio.ln(), e0, e1)
+    ttpf_ln(ratio, libm::log(ratio), e0, e1)
 }
 
 /// [`ttpf`] given ln r as well (r > 0), so that two transfer functions of the same cycles
@@ -29,9 +29,9 @@ pub fn ttpf(ratio: f64, e0: f64, e1: f64) -> f64 {
 fn ttpf_ln(ratio: f64, ln_ratio: f64, e0: f64, e1: f64) -> f64 {
     let e = e0 + e1 * ratio;
     if ratio >= 1.0 {
-        1.0 / (1.0 + (-e * ln_ratio).exp())
+        1.0 / (1.0 + libm::exp(-e * ln_ratio))
     } else {
-        let t = (e * ln_ratio).exp();
+        let t = libm::exp(e * ln_ratio);
         t / (1.0 + t)
     }
 }
@@ -63,7 +63,7 @@ impl Teacher {
     pub fn new(config: &TeacherConfig) -> Self {
         Self {
             n50: config.n50,
-            ln_n50: config.n50.ln(),
+            ln_n50: libm::log(config.n50),
             e0: config.e0,
             e1: config.e1,
             // Koschmieder: visibility V is where contrast falls to 2 %, so σ = 3.912 / V.
@@ -86,7 +86,7 @@ impl Teacher {
         let n_geo = 0.5 * truth.full_area_px.sqrt();
         let turb_px = self.turbulence_rad * truth.focal_px;
         let blur2 = turb_px * turb_px + truth.motion_blur_px * truth.motion_blur_px;
-        let contrast = (-self.extinction_per_m * truth.range_m).exp();
+        let contrast = libm::exp(-self.extinction_per_m * truth.range_m);
         n_geo * contrast / (1.0 + blur2).sqrt()
     }
 
@@ -108,7 +108,7 @@ impl Teacher {
                 detect: 0.0,
             };
         }
-        let ln_n = n.ln();
+        let ln_n = libm::log(n);
         let v = truth.visible_fraction;
         let p = |n50: f64, ln_n50: f64| {
             (ttpf_ln(n / n50, ln_n - ln_n50, self.e0, self.e1) * v).clamp(0.0, 1.0)
@@ -116,7 +116,7 @@ impl Teacher {
         FrameProbabilities {
             cycles: n,
             teacher: p(self.n50, self.ln_n50),
-            detect: p(detect_n50, detect_n50.ln()),
+            detect: p(detect_n50, libm::log(detect_n50)),
         }
     }
 }

@@ -257,7 +257,7 @@ impl StepInfo {
     /// demand so the step does not pay for it.
     pub fn cle_deg(&self) -> Option<f64> {
         self.centre_px
-            .map(|c| (c.length() / self.view.focal_px).atan().to_degrees())
+            .map(|c| libm::atan(c.length() / self.view.focal_px).to_degrees())
     }
 }
 

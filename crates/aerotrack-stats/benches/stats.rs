@@ -29,7 +29,7 @@ impl Normal {
         (0..n)
             .map(|_| {
                 let (u, v) = (self.uniform(), self.uniform());
-                mean + sd * (-2.0 * u.ln()).sqrt() * (std::f64::consts::TAU * v).cos()
+                mean + sd * (-2.0 * libm::log(u)).sqrt() * libm::cos(std::f64::consts::TAU * v)
             })
             .collect()
     }

@@ -38,7 +38,7 @@ pub fn ln_gamma(x: f64) -> f64 {
     }
     if x < 0.5 {
         // Reflection: Γ(x) Γ(1 − x) = π / sin(πx).
-        return (PI / (PI * x).sin()).ln() - ln_gamma(1.0 - x);
+        return libm::log(PI / libm::sin(PI * x)) - ln_gamma(1.0 - x);
     }
     const G: f64 = 7.0;
     const C: [f64; 9] = [
@@ -58,7 +58,7 @@ pub fn ln_gamma(x: f64) -> f64 {
     for (i, c) in C.iter().enumerate().skip(1) {
         a += c / (x + i as f64);
     }
-    0.5 * (2.0 * PI).ln() + (x + 0.5) * t.ln() - t + a.ln()
+    0.5 * libm::log(2.0 * PI) + (x + 0.5) * libm::log(t) - t + libm::log(a)
 }
 
 /// Regularized lower incomplete gamma P(a, x) (`scipy.special.gammainc`, R `pgamma`).
@@ -104,7 +104,7 @@ fn gamma_series(a: f64, x: f64) -> f64 {
             break;
         }
     }
-    sum * (-x + a * x.ln() - ln_gamma(a)).exp()
+    sum * libm::exp(-x + a * libm::log(x) - ln_gamma(a))
 }
 
 /// Q(a, x) by its continued fraction (x ≥ a + 1), modified Lentz.
@@ -131,7 +131,7 @@ fn gamma_cf(a: f64, x: f64) -> f64 {
             break;
         }
     }
-    (-x + a * x.ln() - ln_gamma(a)).exp() * h
+    libm::exp(-x + a * libm::log(x) - ln_gamma(a)) * h
 }
 
 /// Regularized incomplete beta I_x(a, b) given x and y = 1 − x separately, so that callers
@@ -147,9 +147,17 @@ pub fn beta_inc(a: f64, b: f64, x: f64, y: f64) -> f64 {
         return 1.0;
     }
     // ln x and ln y from whichever of x, y is small, so that ln(1 − tiny) keeps its digits.
-    let ln_x = if y < 0.5 { (-y).ln_1p() } else { x.ln() };
-    let ln_y = if x < 0.5 { (-x).ln_1p() } else { y.ln() };
-    let front = (ln_gamma(a + b) - ln_gamma(a) - ln_gamma(b) + a * ln_x + b * ln_y).exp();
+    let ln_x = if y < 0.5 {
+        libm::log1p(-y)
+    } else {
+        libm::log(x)
+    };
+    let ln_y = if x < 0.5 {
+        libm::log1p(-x)
+    } else {
+        libm::log(y)
+    };
+    let front = libm::exp(ln_gamma(a + b) - ln_gamma(a) - ln_gamma(b) + a * ln_x + b * ln_y);
     if x < (a + 1.0) / (a + b + 2.0) {
         front * beta_cf(a, b, x) / a
     } else {
@@ -227,7 +235,7 @@ pub fn normal_sf(z: f64) -> f64 {
 
 /// Standard normal density φ(z).
 pub fn normal_pdf(z: f64) -> f64 {
-    (-0.5 * z * z).exp() / (2.0 * PI).sqrt()
+    libm::exp(-0.5 * z * z) / (2.0 * PI).sqrt()
 }
 
 /// Standard normal quantile Φ⁻¹(p) (`scipy.stats.norm.ppf`, R `qnorm`).
@@ -266,7 +274,7 @@ fn normal_isf_upper(q: f64) -> f64 {
     }
     // Abramowitz & Stegun 26.2.23 (|error| < 4.5e-4) as the start, then Halley steps on the
     // accurate survival function.
-    let t = (-2.0 * q.ln()).sqrt();
+    let t = (-2.0 * libm::log(q)).sqrt();
     let mut z = t
         - (2.515_517 + 0.802_853 * t + 0.010_328 * t * t)
             / (1.0 + 1.432_788 * t + 0.189_269 * t * t + 0.001_308 * t * t * t);
@@ -316,8 +324,8 @@ pub fn t_sf(t: f64, df: f64) -> f64 {
 
 /// Student-t density.
 pub fn t_pdf(t: f64, df: f64) -> f64 {
-    let ln_c = ln_gamma(0.5 * (df + 1.0)) - ln_gamma(0.5 * df) - 0.5 * (df * PI).ln();
-    (ln_c - 0.5 * (df + 1.0) * (t * t / df).ln_1p()).exp()
+    let ln_c = ln_gamma(0.5 * (df + 1.0)) - ln_gamma(0.5 * df) - 0.5 * libm::log(df * PI);
+    libm::exp(ln_c - 0.5 * (df + 1.0) * libm::log1p(t * t / df))
 }
 
 /// Student-t quantile (`scipy.stats.t.ppf`, R `qt`).
@@ -411,7 +419,7 @@ pub fn chi2_pdf(x: f64, df: f64) -> f64 {
         return 0.0;
     }
     let k = 0.5 * df;
-    ((k - 1.0) * x.ln() - 0.5 * x - k * 2f64.ln() - ln_gamma(k)).exp()
+    libm::exp((k - 1.0) * libm::log(x) - 0.5 * x - k * libm::log(2.0) - ln_gamma(k))
 }
 
 /// Chi-square inverse survival function: x with P(X > x) = q (`scipy.stats.chi2.isf`,

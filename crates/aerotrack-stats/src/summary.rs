@@ -138,8 +138,8 @@ impl GaussianKde {
         check_len("values", values, 2)?;
         let n = values.len() as f64;
         let factor = match rule {
-            Bandwidth::Scott => n.powf(-0.2),
-            Bandwidth::Silverman => (n * 0.75).powf(-0.2),
+            Bandwidth::Scott => libm::pow(n, -0.2),
+            Bandwidth::Silverman => libm::pow(n * 0.75, -0.2),
             Bandwidth::Factor(f) => {
                 if !(f > 0.0 && f.is_finite()) {
                     return Err(Error::InvalidParameter {
@@ -180,7 +180,7 @@ impl GaussianKde {
             .iter()
             .map(|v| {
                 let u = (x - v) / h;
-                (-0.5 * u * u).exp()
+                libm::exp(-0.5 * u * u)
             })
             .sum();
         s * norm

@@ -148,7 +148,7 @@ fn random_motion_turn_rate_command_is_an_ou_process() {
     // σ = 8 °/s, clamped at 25 °/s (3.1σ) which trims the std by well under 1 %.
     assert!((std - 8.0).abs() < 0.15 * 8.0, "std {std}");
     assert!(mean.abs() < 1.0, "mean {mean}");
-    assert!((rho - (-DT / 4.0f64).exp()).abs() < 0.01, "rho {rho}");
+    assert!((rho - libm::exp(-DT / 4.0)).abs() < 0.01, "rho {rho}");
 }
 
 #[test]
@@ -164,7 +164,7 @@ fn uav_keeps_its_standoff_and_orbits_at_its_rate() {
             for (v, u) in vs.iter().zip(&us) {
                 let offset = u.position.truncate() - v.position;
                 worst = worst.max((offset.length() - u.standoff_m).abs());
-                let bearing = offset.y.atan2(offset.x);
+                let bearing = libm::atan2(offset.y, offset.x);
                 if let Some(b) = last_bearing {
                     swept += wrap_angle(bearing - b);
                 }

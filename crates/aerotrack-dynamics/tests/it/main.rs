@@ -83,5 +83,5 @@ pub fn episode(
 
 /// Angle (rad) between two non-zero vectors, robust for small angles.
 pub fn angle_between(a: DVec3, b: DVec3) -> f64 {
-    a.cross(b).length().atan2(a.dot(b))
+    libm::atan2(a.cross(b).length(), a.dot(b))
 }

@@ -17,7 +17,7 @@ fn vibration_std_and_autocorrelation_match_the_config() {
         tilt.push(t);
         roll.push(r_);
     }
-    let a = (-dt / config.tau_s).exp();
+    let a = libm::exp(-dt / config.tau_s);
     let stats = |xs: &[f64]| {
         let m = xs.iter().sum::<f64>() / xs.len() as f64;
         let var = xs.iter().map(|x| (x - m).powi(2)).sum::<f64>() / xs.len() as f64;

@@ -50,8 +50,8 @@ fn focal_length_and_fov_agree() {
     let i = wide();
     for zoom in [1.0, 7.5, 50.0, 400.0] {
         let f = i.focal_px(zoom);
-        assert!(((i.hfov_rad(zoom) / 2.0).tan() * f - 512.0).abs() < 1e-9);
-        assert!(((i.vfov_rad(zoom) / 2.0).tan() * f - 384.0).abs() < 1e-9);
+        assert!((libm::tan(i.hfov_rad(zoom) / 2.0) * f - 512.0).abs() < 1e-9);
+        assert!((libm::tan(i.vfov_rad(zoom) / 2.0) * f - 384.0).abs() < 1e-9);
     }
 }
 

@@ -27,7 +27,7 @@ fn pixel() -> impl Strategy<Value = DVec2> {
 
 fn rotate_on_screen(p: DVec2, roll_deg: f64) -> DVec2 {
     // The documented roll convention: (cosφ·x0 + sinφ·y0, −sinφ·x0 + cosφ·y0).
-    let (s, c) = roll_deg.to_radians().sin_cos();
+    let (s, c) = libm::sincos(roll_deg.to_radians());
     DVec2::new(c * p.x + s * p.y, -s * p.x + c * p.y)
 }
 
@@ -76,7 +76,7 @@ proptest! {
     ) {
         let b = VehicleBox::paper();
         let g = DVec3::new(50.0, -20.0, 0.0);
-        let (s, co) = bearing.to_radians().sin_cos();
+        let (s, co) = libm::sincos(bearing.to_radians());
         let c = g + DVec3::new(range * co, range * s, 300.0);
         let (pan, tilt) = aim_at(c, b.centroid(g));
         let at = |z: f64| project_box(&view(c, pan, tilt, roll, z), &b, g, heading);
@@ -180,7 +180,7 @@ proptest! {
         // puts the camera exactly on a face plane, where the table's regions meet.
         let b = VehicleBox::paper();
         let g = DVec3::new(3.0, -4.0, 0.0);
-        let (s, c) = heading.sin_cos();
+        let (s, c) = libm::sincos(heading);
         let (along, left) = (DVec3::new(c, s, 0.0), DVec3::new(-s, c, 0.0));
         let mut local = DVec3::new(offset.0, offset.1, offset.2);
         match snap {

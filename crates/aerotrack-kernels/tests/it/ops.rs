@@ -290,6 +290,7 @@ fn the_fast_exponential_is_accurate_over_its_range() {
     let mut worst = 0.0f64;
     let mut x = -87.0f32;
     while x <= 88.0 {
+        #[allow(clippy::disallowed_methods)] // TODO(issue 15): libm::exp as the reference
         let want = f64::from(x).exp();
         let got = f64::from(aerotrack_kernels::math::exp(x));
         worst = worst.max(((got - want) / want).abs());

@@ -51,8 +51,8 @@ fn check_frozen_against_candle(hidden: usize, seed: u64) {
     for i in 0..b * l {
         let t = i as f32;
         obs.push([
-            (t * 0.37).sin() * 0.5,
-            (t * 0.11).cos() * 0.5,
+            libm::sinf(t * 0.37) * 0.5,
+            libm::cosf(t * 0.11) * 0.5,
             (t * 0.05) % 1.0,
             0.001 * t,
             (i % 3 != 0) as u8 as f32,
@@ -60,7 +60,7 @@ fn check_frozen_against_candle(hidden: usize, seed: u64) {
     }
     let x = Tensor::from_vec(obs.concat(), (b, l, OBS_DIM), &Device::Cpu).unwrap();
     let h0: Vec<f32> = (0..b * hidden)
-        .map(|i| ((i as f32) * 0.7).sin() * 0.5)
+        .map(|i| libm::sinf((i as f32) * 0.7) * 0.5)
         .collect();
     let h0t = Tensor::from_vec(h0.clone(), (b, hidden), &Device::Cpu).unwrap();
     let (logits, _) = ac.actor.forward_seq(&x, &h0t).unwrap();
@@ -139,8 +139,12 @@ fn the_batched_frozen_step_gives_bitwise_the_single_steps() {
     let frozen = FrozenPolicy::from_nets(&ActorCritic::init(h, 6).unwrap()).unwrap();
     let mut single = PolicyScratch::new(h);
     let mut batch = PolicyScratch::with_batch(h, 8);
-    let mut ha: Vec<f32> = (0..b * h).map(|i| ((i as f32) * 0.3).sin() * 0.4).collect();
-    let mut hc: Vec<f32> = (0..b * h).map(|i| ((i as f32) * 0.2).cos() * 0.4).collect();
+    let mut ha: Vec<f32> = (0..b * h)
+        .map(|i| libm::sinf((i as f32) * 0.3) * 0.4)
+        .collect();
+    let mut hc: Vec<f32> = (0..b * h)
+        .map(|i| libm::cosf((i as f32) * 0.2) * 0.4)
+        .collect();
     let (mut ha1, mut hc1) = (ha.clone(), hc.clone());
     let zero = PolicyOut {
         log_probs: [0.0; HEADS * CHOICES],
@@ -151,8 +155,8 @@ fn the_batched_frozen_step_gives_bitwise_the_single_steps() {
             .map(|i| {
                 let x = (t * b + i) as f32;
                 [
-                    (x * 0.7).sin() * 0.5,
-                    (x * 0.3).cos() * 0.5,
+                    libm::sinf(x * 0.7) * 0.5,
+                    libm::cosf(x * 0.3) * 0.5,
                     0.5,
                     0.003 * x,
                     (i % 2) as f32,

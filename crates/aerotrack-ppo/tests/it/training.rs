@@ -77,12 +77,12 @@ fn recurrent_replay_reproduces_theta_old_so_the_first_ratio_is_exactly_one() {
             if i % 8 == 0 {
                 t.chunk_hidden.push((
                     (0..16)
-                        .map(|k| (k as f32 * 0.1 + e as f32).sin() * 0.3)
+                        .map(|k| libm::sinf(k as f32 * 0.1 + e as f32) * 0.3)
                         .collect(),
                     vec![0.0; 16],
                 ));
             }
-            let x = (i as f32 * 0.3 + e as f32).sin();
+            let x = libm::sinf(i as f32 * 0.3 + e as f32);
             t.obs
                 .push([x * 0.4, -x * 0.2, 0.125, 1e-4, 1.0, 0.0, 0.0, 0.0, 0.0]);
             t.actions.push([(i % 5) as u8, ((i + e) % 5) as u8, 2, 4]);

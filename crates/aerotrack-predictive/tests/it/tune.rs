@@ -139,7 +139,7 @@ fn filter_error() {
             for k in 2..399 {
                 let (fp, ft) = est[k];
                 let (tp, tt) = los(&infos[k - 1]);
-                let cos = tt.to_radians().cos();
+                let cos = libm::cos(tt.to_radians());
                 let ep_ = aerotrack_sim::geometry::wrap_deg(fp.angle + p0 - tp) * cos;
                 let et = ft.angle + off_t - tt;
                 se_now_p += ep_ * ep_;

@@ -132,7 +132,7 @@ impl Controller for ZoomThenHold {
 fn c4_one_correction_outruns_the_image_motion_at_full_zoom() {
     let cfg = scenario("normal");
     let cam = &cfg.get().camera;
-    let correction_px = cam.focal_px(400.0) * (0.25f64).to_radians().tan();
+    let correction_px = cam.focal_px(400.0) * libm::tan(0.25f64.to_radians());
     assert!(
         (correction_px - 111.7).abs() < 0.5,
         "0.25 deg at 400x = {correction_px} px"

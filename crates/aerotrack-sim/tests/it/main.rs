@@ -4,6 +4,7 @@
 mod calibration;
 mod configs;
 mod contract;
+mod cpu_variants;
 mod determinism;
 mod validation;
 

@@ -96,7 +96,7 @@ proptest! {
         let base = cliff_delta(&x, &y, &o).unwrap();
         let transforms: [fn(f64) -> f64; 3] = [
             |v| v * v * v + 3.0 * v + 7.0,
-            |v| (v / 8.0).exp(),
+            |v| libm::exp(v / 8.0),
             |v| 1e6 - 2.5 * (-v),
         ];
         for f in transforms {
