@@ -61,6 +61,7 @@
 mod angle;
 mod check;
 pub mod error;
+pub mod noise;
 mod uav;
 mod vehicle;
 mod vibration;

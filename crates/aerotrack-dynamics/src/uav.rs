@@ -16,9 +16,9 @@
 
 use std::f64::consts::{PI, TAU};
 
+use crate::noise::normal_pair;
 use glam::{DVec2, DVec3};
 use rand::Rng;
-use rand_distr::StandardNormal;
 use serde::{Deserialize, Serialize};
 
 use crate::angle::{rotate_unit, wrap_angle};
@@ -174,11 +174,11 @@ struct StepConstants {
 
 impl StepConstants {
     fn new(config: &UavConfig, orbit_rate: f64, dt: f64) -> Self {
-        let gust_a = (-dt / config.gust_tau_s).exp();
+        let gust_a = libm::exp(-dt / config.gust_tau_s);
         Self {
             dt_bits: dt.to_bits(),
             bearing_step: DVec2::from_angle(orbit_rate * dt),
-            lag: -(-dt / config.tau_s).exp_m1(),
+            lag: -libm::expm1(-dt / config.tau_s),
             gust_a,
             gust_b: config.gust_sigma_mps * (1.0 - gust_a * gust_a).sqrt(),
         }
@@ -221,10 +221,7 @@ impl Uav {
         };
         let gust_bound = GUST_CLAMP_SIGMAS * config.gust_sigma_mps;
         let gust = if config.gust_sigma_mps > 0.0 {
-            let g = DVec2::new(
-                rng.sample::<f64, _>(StandardNormal),
-                rng.sample::<f64, _>(StandardNormal),
-            ) * config.gust_sigma_mps;
+            let g = DVec2::from_array(normal_pair(rng)) * config.gust_sigma_mps;
             g.clamp_length_max(gust_bound)
         } else {
             DVec2::ZERO
@@ -306,10 +303,7 @@ impl Uav {
 
         // 4. Gust.
         if self.config.gust_sigma_mps > 0.0 {
-            let noise = DVec2::new(
-                rng.sample::<f64, _>(StandardNormal),
-                rng.sample::<f64, _>(StandardNormal),
-            );
+            let noise = DVec2::from_array(normal_pair(rng));
             let mut gust = s.gust * c.gust_a + noise * c.gust_b;
             if gust.length_squared() > self.gust_bound * self.gust_bound {
                 gust = gust.clamp_length_max(self.gust_bound);

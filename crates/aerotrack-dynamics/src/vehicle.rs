@@ -13,9 +13,9 @@
 
 use std::f64::consts::{PI, TAU};
 
+use crate::noise::{Exp1, StandardNormal};
 use glam::DVec2;
 use rand::Rng;
-use rand_distr::{Exp1, StandardNormal};
 use serde::{Deserialize, Serialize};
 
 use crate::angle::{cos_sin_sinc, rotate, rotate_unit, wrap_angle};
@@ -340,7 +340,7 @@ impl StepConstants {
     fn new(config: &VehicleConfig, max_turn_rate: f64, max_turn_accel: f64, dt: f64) -> Self {
         let (ou_a, ou_b) = match config.motion {
             Motion::Random { sigma_deg_s, tau_s } => {
-                let a = (-dt / tau_s).exp();
+                let a = libm::exp(-dt / tau_s);
                 (a, sigma_deg_s.to_radians() * (1.0 - a * a).sqrt())
             }
             _ => (0.0, 0.0),

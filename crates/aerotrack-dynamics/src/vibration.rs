@@ -4,9 +4,9 @@
 //! standard deviation is σ and its lag-1 autocorrelation a; it starts from the stationary
 //! distribution and is clamped to ±4σ, a physical bound no offset exceeds.
 
+use crate::noise::normal_pair;
 use glam::DVec2;
 use rand::Rng;
-use rand_distr::StandardNormal;
 use serde::{Deserialize, Serialize};
 
 use crate::check::Interval;
@@ -74,13 +74,10 @@ impl Vibration {
         debug_assert!(config.validate().is_ok(), "{:?}", config.validate());
         debug_assert!(dt > 0.0 && dt.is_finite(), "dt = {dt}");
         let sigma = config.sigma_deg;
-        let a = (-dt / config.tau_s).exp();
+        let a = libm::exp(-dt / config.tau_s);
         let bound = VIBRATION_CLAMP_SIGMAS * sigma;
         let offsets = if sigma > 0.0 {
-            DVec2::new(
-                rng.sample::<f64, _>(StandardNormal),
-                rng.sample::<f64, _>(StandardNormal),
-            ) * sigma
+            DVec2::from_array(normal_pair(rng)) * sigma
         } else {
             DVec2::ZERO
         };
@@ -101,10 +98,7 @@ impl Vibration {
     #[inline]
     pub fn step<R: Rng + ?Sized>(&mut self, rng: &mut R) -> (f64, f64) {
         if self.config.sigma_deg > 0.0 {
-            let noise = DVec2::new(
-                rng.sample::<f64, _>(StandardNormal),
-                rng.sample::<f64, _>(StandardNormal),
-            );
+            let noise = DVec2::from_array(normal_pair(rng));
             let next = (self.offsets * self.a + noise * self.b)
                 .clamp(DVec2::splat(-self.bound), DVec2::splat(self.bound));
             self.rates = (next - self.offsets) * self.inv_dt;

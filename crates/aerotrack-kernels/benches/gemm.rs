@@ -25,13 +25,15 @@ fn benches(c: &mut Criterion) {
     for (name, m, n, k, ta) in SHAPES {
         let a: Vec<f32> = (0..m * k).map(|_| rng.random_range(-1.0f32..1.0)).collect();
         let w: Vec<f32> = (0..n * k).map(|_| rng.random_range(-1.0f32..1.0)).collect();
-        // A is (m × k), or stored as its transpose (k × m) for the gradient; B = Wᵀ
+        // A is (m × k), or stored as its transpose (k × m) for the gradient; B is Wᵀ
+        // (a layer's weight, n × k) or, for the gradient, the layer's input (k × n)
         let a_s = if ta { (1, m) } else { (k, 1) };
+        let b_s = if ta { (n, 1) } else { (1, k) };
         let mut out = vec![0.0f32; m * n];
         for level in SimdLevel::available() {
             g.bench_function(format!("{name}/ours_{level}"), |b| {
                 b.iter(|| {
-                    sgemm_at(level, (m, n, k), &mut out, n, false, &a, a_s, &w, (1, k));
+                    sgemm_at(level, (m, n, k), &mut out, n, false, &a, a_s, &w, b_s);
                     std::hint::black_box(&out);
                 })
             });
@@ -42,7 +44,11 @@ fn benches(c: &mut Criterion) {
         } else {
             Tensor::from_slice(&a, (m, k), &dev).unwrap()
         };
-        let wt = Tensor::from_slice(&w, (n, k), &dev).unwrap().t().unwrap();
+        let wt = if ta {
+            Tensor::from_slice(&w, (k, n), &dev).unwrap()
+        } else {
+            Tensor::from_slice(&w, (n, k), &dev).unwrap().t().unwrap()
+        };
         g.bench_function(format!("{name}/candle"), |b| {
             b.iter(|| std::hint::black_box(at.matmul(&wt).unwrap()))
         });

@@ -9,7 +9,8 @@
 //! panels of `NR` columns (`kc × NR`, contiguous), A into strips of `MR` rows, and a
 //! register tile of `MR × NR` accumulators runs down the reduction. The tile is the only
 //! thing the level changes: 4 × 8 on the baseline target, 6 × 16 with AVX2 (12 of its 16
-//! registers), 8 × 32 with AVX-512 (16 of 32).
+//! registers), 8 × 32 with AVX-512 (16 of 32, written out by hand: the compiler leaves the
+//! generic loops rolled at that size and runs them from memory, 14× slower).
 //!
 //! A weight that several products share (the GRU's recurrent matrix, used at every step)
 //! is packed once into a [`PackedB`].
@@ -386,6 +387,10 @@ fn full_tile<const MR: usize, const NR: usize>(
     c_rs: usize,
     from_c: bool,
 ) {
+    if MR == 8 && NR == 32 {
+        full_tile_8x32(kc, strip, panel, c, c_rs, from_c);
+        return;
+    }
     let mut acc = [[0.0f32; NR]; MR];
     if from_c {
         for r in 0..MR {
@@ -395,8 +400,13 @@ fn full_tile<const MR: usize, const NR: usize>(
             acc[r] = *row;
         }
     }
-    let (strip, panel) = (&strip[..kc * MR], &panel[..kc * NR]);
-    for (av, bv) in strip.chunks_exact(MR).zip(panel.chunks_exact(NR)) {
+    for p in 0..kc {
+        let bv: &[f32; NR] = panel[p * NR..(p + 1) * NR]
+            .try_into()
+            .expect("a panel row is NR wide");
+        let av: &[f32; MR] = strip[p * MR..(p + 1) * MR]
+            .try_into()
+            .expect("a strip step is MR wide");
         for r in 0..MR {
             let x = av[r];
             for j in 0..NR {
@@ -406,6 +416,59 @@ fn full_tile<const MR: usize, const NR: usize>(
     }
     for r in 0..MR {
         c[r * c_rs..r * c_rs + NR].copy_from_slice(&acc[r]);
+    }
+}
+
+/// `acc[j] += x·b[j]` for one vector of 16, as fused multiply-adds.
+#[inline(always)]
+fn fma16(acc: &mut [f32; 16], x: f32, b: &[f32; 16]) {
+    for j in 0..16 {
+        acc[j] = x.mul_add(b[j], acc[j]);
+    }
+}
+
+/// AVX-512's 8 × 32 tile written out: sixteen accumulators of 16, each touched by a
+/// constant index, so that the compiler keeps all of them in registers (the generic loops
+/// of [`full_tile`] at this size are left rolled and run from memory).
+#[inline(always)]
+fn full_tile_8x32(
+    kc: usize,
+    strip: &[f32],
+    panel: &[f32],
+    c: &mut [f32],
+    c_rs: usize,
+    from_c: bool,
+) {
+    let mut acc = [[[0.0f32; 16]; 2]; 8];
+    if from_c {
+        for (r, row) in acc.iter_mut().enumerate() {
+            for (v, a) in row.iter_mut().enumerate() {
+                let at = r * c_rs + 16 * v;
+                *a = c[at..at + 16].try_into().expect("16 values");
+            }
+        }
+    }
+    macro_rules! rows {
+        ($av:ident, $b0:ident, $b1:ident; $($r:literal)*) => {
+            $(
+                fma16(&mut acc[$r][0], $av[$r], $b0);
+                fma16(&mut acc[$r][1], $av[$r], $b1);
+            )*
+        };
+    }
+    for p in 0..kc {
+        let av: &[f32; 8] = strip[p * 8..p * 8 + 8].try_into().expect("8 values");
+        let b0: &[f32; 16] = panel[p * 32..p * 32 + 16].try_into().expect("16 values");
+        let b1: &[f32; 16] = panel[p * 32 + 16..p * 32 + 32]
+            .try_into()
+            .expect("16 values");
+        rows!(av, b0, b1; 0 1 2 3 4 5 6 7);
+    }
+    for (r, row) in acc.iter().enumerate() {
+        for (v, a) in row.iter().enumerate() {
+            let at = r * c_rs + 16 * v;
+            c[at..at + 16].copy_from_slice(a);
+        }
     }
 }
 

@@ -74,13 +74,12 @@ fn verdict(l: Level) -> String {
 
 /// The dependency versions that decide the numbers, from `Cargo.lock`.
 fn versions(root: &Path) -> Vec<(String, String)> {
-    const NAMES: [&str; 8] = [
+    const NAMES: [&str; 7] = [
         "candle-core",
         "candle-nn",
-        "gemm",
+        "libm",
         "rand",
         "rand_pcg",
-        "rand_distr",
         "glam",
         "plotters",
     ];

@@ -3,10 +3,10 @@
 //! Gaussian jitter of the box, misses that grow as the target's resolvable cycles fall, and
 //! one frame of latency.
 
+use aerotrack_dynamics::noise::normal_pair;
 use aerotrack_geometry::BoxProjection;
 use glam::DVec2;
 use rand::Rng;
-use rand_distr::StandardNormal;
 
 use crate::config::{SensorConfig, SensorMode};
 
@@ -62,9 +62,8 @@ impl Sensor {
         rng: &mut R,
     ) -> Option<Detection> {
         let u: f64 = rng.random();
-        let nx: f64 = rng.sample(StandardNormal);
-        let ny: f64 = rng.sample(StandardNormal);
-        let ns: f64 = rng.sample(StandardNormal);
+        let [nx, ny] = normal_pair(rng);
+        let [ns, _] = normal_pair(rng);
         let [lo, hi] = projection.bbox_px?;
         if u >= p_detect {
             return None;

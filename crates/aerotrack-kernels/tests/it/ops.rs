@@ -290,7 +290,7 @@ fn the_fast_exponential_is_accurate_over_its_range() {
     let mut worst = 0.0f64;
     let mut x = -87.0f32;
     while x <= 88.0 {
-        let want = f64::from(x).exp();
+        let want = libm::exp(f64::from(x));
         let got = f64::from(aerotrack_kernels::math::exp(x));
         worst = worst.max(((got - want) / want).abs());
         x += 0.0137;
