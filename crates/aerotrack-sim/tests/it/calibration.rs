@@ -16,13 +16,18 @@ fn c1_start_probability_matches_paper() {
     let mut n = 0.0;
     for name in STABILITY_SCENARIOS {
         let s = Scenario::builtin(name).unwrap();
-        let mut env = Env::new(&scenario(name));
+        let cfg = scenario(name);
+        // the camera is aimed at the vehicle; the gimbal's vibration (stationary from the
+        // first frame, clamped at 4σ) moves the line of sight off it by up to that clamp
+        let vibration = aerotrack_dynamics::VIBRATION_CLAMP_SIGMAS * cfg.get().vibration.sigma_deg;
+        let mut env = Env::new(&cfg);
         for ep in 0..200 / 7 + 1 {
             env.reset(s.episode_seed(2026, ep));
             let info = env.info();
             assert!(
-                info.visible && info.cle_deg().unwrap() < 0.2,
-                "aimed exactly at the start"
+                info.visible && info.cle_deg().unwrap() < 0.2 + vibration,
+                "aimed at the start: {name} episode {ep}, CLE {:?}°",
+                info.cle_deg()
             );
             assert_eq!(info.camera.zoom, 50.0);
             sum += info.teacher_p;

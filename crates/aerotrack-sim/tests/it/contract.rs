@@ -312,7 +312,13 @@ fn quantized_truth_tracks_at_400_with_discrete_actions_only() {
     let cfg = scenario("random");
     let mut env = Env::new(&cfg);
     let mut q = QuantizedTruthController::new(cfg.get());
-    for seed in 0..5 {
+    // It zooms out on purpose when a sudden turn leaves more lag than it can correct, and
+    // back in after: 0.33 % of the steps after the first 100 over 1,000 random-motion
+    // episodes (0.26 % with rand_distr's normal sampler, a difference within the few dozen
+    // events' noise), one zoom-out lasting some 50 steps. So the share of those steps below
+    // 350× is bounded over many episodes, not zero in each.
+    let (mut low, mut counted) = (0usize, 0usize);
+    for seed in 0..200 {
         let mut obs = env.reset(seed);
         let mut cle = Vec::new();
         for t in 0..400 {
@@ -322,7 +328,10 @@ fn quantized_truth_tracks_at_400_with_discrete_actions_only() {
             obs = r.observation;
             assert!(r.info.visible, "seed {seed}, step {t}");
             if t >= 100 {
-                assert!(r.info.camera.zoom > 350.0, "seed {seed}, step {t}");
+                counted += 1;
+                if r.info.camera.zoom <= 350.0 {
+                    low += 1;
+                }
                 cle.push(r.info.cle_deg().unwrap());
             }
         }
@@ -331,4 +340,8 @@ fn quantized_truth_tracks_at_400_with_discrete_actions_only() {
         let mean = cle.iter().sum::<f64>() / cle.len() as f64;
         assert!(mean < 0.08, "seed {seed}: mean CLE {mean}°");
     }
+    assert!(
+        low * 100 < counted,
+        "{low} of {counted} steps below 350× (the bound is 1 %)"
+    );
 }
