@@ -3,6 +3,8 @@
 //! the networks' shapes. Run with `RAYON_NUM_THREADS=1` so candle stays on one thread as
 //! ours does.
 
+#![allow(missing_docs)] // criterion_group! generates undocumented items
+
 use aerotrack_kernels::SimdLevel;
 use aerotrack_kernels::gemm::sgemm_at;
 use candle_core::{Device, Tensor};
