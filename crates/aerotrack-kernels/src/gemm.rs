@@ -81,14 +81,20 @@ impl PackedB {
             for jp in 0..panels {
                 let j0 = jp * nr;
                 let w = nr.min(n - j0);
-                for p in 0..kc {
-                    let row = &mut data[at + p * nr..at + p * nr + w];
-                    let base = (p0 + p) * b_rs + j0 * b_cs;
-                    if b_cs == 1 {
-                        row.copy_from_slice(&b[base..base + w]);
-                    } else {
-                        for (j, v) in row.iter_mut().enumerate() {
-                            *v = b[base + j * b_cs];
+                let panel = &mut data[at..at + kc * nr];
+                if b_cs == 1 {
+                    // B's rows are contiguous: copy row pieces
+                    for p in 0..kc {
+                        let base = (p0 + p) * b_rs + j0;
+                        panel[p * nr..p * nr + w].copy_from_slice(&b[base..base + w]);
+                    }
+                } else {
+                    // B is a transpose (a layer's weight read as Wᵀ): read each of its
+                    // columns contiguously, write it down the panel
+                    for jj in 0..w {
+                        let base = p0 * b_rs + (j0 + jj) * b_cs;
+                        for p in 0..kc {
+                            panel[p * nr + jj] = b[base + p * b_rs];
                         }
                     }
                 }
