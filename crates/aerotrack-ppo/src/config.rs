@@ -260,7 +260,16 @@ impl TrainConfig {
 
     /// Reads and validates a TOML file.
     pub fn load(path: &std::path::Path) -> Result<Self> {
-        let text = std::fs::read_to_string(path).map_err(|e| crate::error::io(path, e))?;
+        let text = aerotrack_sim::files::read_config(path).map_err(|e| {
+            if e.kind() == std::io::ErrorKind::InvalidData {
+                PpoError::Parse {
+                    path: path.display().to_string(),
+                    message: e.to_string(),
+                }
+            } else {
+                crate::error::io(path, e)
+            }
+        })?;
         Self::from_toml_str(&text, &path.display().to_string())
     }
 

@@ -38,6 +38,17 @@ pub enum PpoError {
         /// What is wrong.
         message: String,
     },
+    /// The output directory holds another run (other options, recogniser, world or code
+    /// than the ones asked for, or a checkpoint that does not load): nothing is overwritten.
+    #[error(
+        "{path} holds another run: {message}; choose another directory, or train afresh over it"
+    )]
+    OtherRun {
+        /// The directory.
+        path: String,
+        /// How it differs.
+        message: String,
+    },
     /// A loss or gradient became NaN or infinite; training stopped, the last good checkpoint
     /// is kept.
     #[error(

@@ -2,7 +2,15 @@
 //! ([`ensure`]): training with a checkpoint at each segment end, the choice of the segment
 //! end whose policy validates best (held-out seeds) kept in `OUT/best`, and the decision,
 //! by config, world, reward model and code fingerprint, whether a directory's run is
-//! reused, resumed or trained afresh. `train_ppo`, `cargo xtask reproduce` and every other
+//! reused, resumed or trained afresh.
+//!
+//! At each segment end the run's folder is committed as a whole
+//! ([`aerotrack_sim::files::Staging`]): the checkpoint, `best.json` and `best/` are written
+//! into a fresh generation and made live by one atomic pointer write, after the segment's
+//! validation score is known; so a run killed at any instant resumes from a complete
+//! checkpoint whose selection is the uninterrupted run's, and gives its bits. [`ensure`]
+//! holds the folder's lock ([`aerotrack_sim::files::lock_dir`]) for the whole run: a
+//! second run into the same folder fails at once. `train_ppo`, `cargo xtask reproduce` and every other
 //! caller go through [`ensure`], so the checkpoint `train_ppo` writes is the one `cargo
 //! xtask reproduce` evaluates.
 
@@ -10,7 +18,7 @@ use std::collections::VecDeque;
 use std::path::Path;
 
 use aerotrack_eval::ControllerFactory;
-use aerotrack_sim::files::{Reuse, fnv_hex};
+use aerotrack_sim::files::{Resolved, Reuse, Staging, fnv_hex, lock_dir, resolve};
 use aerotrack_sim::{ROBUSTNESS_SCENARIO, STABILITY_SCENARIOS, World};
 use serde::{Deserialize, Serialize};
 
@@ -58,20 +66,29 @@ impl BestRecord {
     }
 }
 
-/// Reads `DIR/best.json`; `None` when there is none.
+/// Reads `DIR/best.json` (through [`resolve`]: a run's folder reads as its live
+/// generation); `None` when there is none.
 ///
 /// # Errors
 /// [`PpoError::Checkpoint`] for a file that does not parse or whose score and bits differ.
 pub fn load_best(dir: &Path) -> Result<Option<BestRecord>> {
-    let path = dir.join(BEST_FILE);
-    if !path.exists() {
+    let r = resolve(dir).map_err(|e| PpoError::Checkpoint {
+        path: dir.display().to_string(),
+        message: e.to_string(),
+    })?;
+    best_of(&r)
+}
+
+fn best_of(r: &Resolved) -> Result<Option<BestRecord>> {
+    let path = r.dir.join(BEST_FILE);
+    if !r.has(BEST_FILE) {
         return Ok(None);
     }
     let bad = |message: String| PpoError::Checkpoint {
         path: path.display().to_string(),
         message,
     };
-    let text = std::fs::read(&path).map_err(|e| io(&path, e))?;
+    let text = r.read(BEST_FILE).map_err(|e| bad(e.to_string()))?;
     let mut best: BestRecord =
         serde_json::from_slice(&text).map_err(|e| bad(format!("cannot parse: {e}")))?;
     let exact = f64::from_bits(best.score_bits);
@@ -90,6 +107,42 @@ fn save_best(dir: &Path, best: &BestRecord) -> Result<()> {
     write_atomic(&dir.join(BEST_FILE), &json)
 }
 
+/// Commits the segment end of `t` into the run folder `out` as a whole: the checkpoint,
+/// `best` as `best.json`, and `best/` — `t` itself when `improved`, else the live
+/// generation's `best/`, copied with its hashes checked.
+fn commit_segment(
+    t: &Trainer,
+    out: &Path,
+    best: Option<&BestRecord>,
+    improved: bool,
+) -> Result<()> {
+    let stage = Staging::new(out).map_err(|e| io(out, e))?;
+    let root = stage.path();
+    checkpoint::save(t, root)?;
+    if let Some(b) = best {
+        save_best(root, b)?;
+        let into = root.join(BEST_DIR);
+        if improved {
+            checkpoint::save(t, &into)?;
+        } else {
+            let live = resolve(&out.join(BEST_DIR)).map_err(|e| io(out, e))?;
+            let names: Vec<String> = live.hashes.iter().flat_map(|h| h.keys().cloned()).collect();
+            if names.is_empty() {
+                return Err(PpoError::Checkpoint {
+                    path: out.join(BEST_DIR).display().to_string(),
+                    message: "the best checkpoint to carry over is missing".into(),
+                });
+            }
+            for name in names {
+                let bytes = live.read(&name).map_err(|e| io(&live.dir.join(&name), e))?;
+                write_atomic(&into.join(&name), &bytes)?;
+            }
+        }
+    }
+    stage.commit().map_err(|e| io(out, e))?;
+    Ok(())
+}
+
 /// What [`train_and_select`] did.
 #[derive(Clone, Debug, PartialEq)]
 pub struct RunSummary {
@@ -101,11 +154,13 @@ pub struct RunSummary {
     pub best: Option<BestRecord>,
 }
 
-/// Trains until the config's episodes are done. At each segment end it writes the
-/// checkpoint to `out` and, when `validation_episodes > 0`, scores the greedy policy on the
-/// held-out validation episodes ([`validation_score`]); the best-scoring segment end so far
-/// goes to `out/best` and its score to `out/best.json`. `prior` is the best of the run this
-/// one resumes (see [`load_best`]), so a resumed run selects as an uninterrupted one.
+/// Trains until the config's episodes are done. At each segment end, when
+/// `validation_episodes > 0`, it scores the greedy policy on the held-out validation
+/// episodes ([`validation_score`]), then commits the run folder `out` as a whole: the
+/// checkpoint, the best-scoring segment end so far in `out/best` and its score in
+/// `out/best.json`. `prior` is the best of the run this one resumes (see [`load_best`]), so
+/// a resumed run selects as an uninterrupted one. The caller holds `out`'s lock (as
+/// [`ensure`] does).
 ///
 /// # Errors
 /// As [`Trainer::train`] and [`checkpoint::save`].
@@ -118,18 +173,19 @@ pub fn train_and_select(
 ) -> Result<RunSummary> {
     let mut best = prior;
     trainer.train(on_episode, &mut |t| {
-        checkpoint::save(t, out)?;
-        if validation_episodes == 0 {
-            return Ok(());
+        let mut improved = false;
+        if validation_episodes > 0 {
+            let score = validation_score(t, validation_episodes)?;
+            if best.is_none_or(|b| score > b.score) {
+                best = Some(BestRecord::new(
+                    t.episodes_done(),
+                    score,
+                    validation_episodes,
+                ));
+                improved = true;
+            }
         }
-        let score = validation_score(t, validation_episodes)?;
-        if best.is_none_or(|b| score > b.score) {
-            let record = BestRecord::new(t.episodes_done(), score, validation_episodes);
-            checkpoint::save(t, &out.join(BEST_DIR))?;
-            save_best(out, &record)?;
-            best = Some(record);
-        }
-        Ok(())
+        commit_segment(t, out, best.as_ref(), improved)
     })?;
     Ok(RunSummary {
         episodes: trainer.episodes_done(),
@@ -204,8 +260,21 @@ enum Prior {
 }
 
 fn prior_run(dir: &Path, spec: &RunSpec, reward: &RewardModel, code: &str) -> Prior {
-    if !dir.join(checkpoint::WEIGHTS).exists() && !dir.join(BEST_FILE).exists() {
+    if !aerotrack_sim::files::is_committed(dir) {
+        if RUN_FILES.iter().any(|f| dir.join(f).exists()) || dir.join(BEST_DIR).exists() {
+            return Prior::Other(
+                "it holds a checkpoint of an older layout (files beside no CHECKPOINT pointer)"
+                    .into(),
+            );
+        }
         return Prior::Empty;
+    }
+    let r = match resolve(dir) {
+        Ok(r) => r,
+        Err(e) => return Prior::Other(format!("its checkpoint pointer cannot be read ({e})")),
+    };
+    if let Err(e) = r.verify_all() {
+        return Prior::Other(format!("its files do not match their manifest ({e})"));
     }
     let state = match checkpoint::load_state(dir) {
         Ok(s) => s,
@@ -216,7 +285,10 @@ fn prior_run(dir: &Path, spec: &RunSpec, reward: &RewardModel, code: &str) -> Pr
         Err(e) => return Prior::Other(format!("its config cannot be read ({e})")),
     };
     if saved != spec.config {
-        return Prior::Other("its training config differs".into());
+        return Prior::Other(format!(
+            "its training config differs ({})",
+            config_difference(&saved, &spec.config)
+        ));
     }
     if state.srm_hash != reward.hash() {
         return Prior::Other(format!(
@@ -243,18 +315,60 @@ fn prior_run(dir: &Path, spec: &RunSpec, reward: &RewardModel, code: &str) -> Pr
         ));
     }
     let validate = spec.validation_episodes > 0;
-    let best = load_best(dir).ok().flatten();
-    if validate
-        && state.train.episodes_done > 0
-        && (best.is_none_or(|b| b.validation_episodes != spec.validation_episodes)
-            || !dir.join(BEST_DIR).is_dir())
-    {
+    let best = match best_of(&r) {
+        Ok(b) => b,
+        Err(e) => return Prior::Other(format!("its best record cannot be read ({e})")),
+    };
+    let done = state.train.episodes_done;
+    let selection_ok = match (validate && done > 0, best) {
+        (false, b) => b.is_none() || !validate,
+        (true, None) => false,
+        (true, Some(b)) => {
+            b.validation_episodes == spec.validation_episodes
+                && b.episode <= done
+                && checkpoint::load_state(&dir.join(BEST_DIR))
+                    .is_ok_and(|s| s.train.episodes_done == b.episode)
+        }
+    };
+    if !selection_ok {
         return Prior::Other("its checkpoint selection is not this run's".into());
     }
     if state.train.episodes_done >= spec.config.episodes {
         Prior::Complete
     } else {
         Prior::Partial(state.train.episodes_done)
+    }
+}
+
+/// The fields in which the config `there` (a checkpoint's) differs from `here` (the one
+/// asked for), as `field: there -> here`, the first few.
+fn config_difference(there: &TrainConfig, here: &TrainConfig) -> String {
+    let table = |c: &TrainConfig| {
+        c.to_toml()
+            .ok()
+            .and_then(|t| t.parse::<toml::Table>().ok())
+            .unwrap_or_default()
+    };
+    let (a, b) = (table(there), table(here));
+    let mut keys: Vec<&String> = a.keys().chain(b.keys()).collect();
+    keys.sort();
+    keys.dedup();
+    let show = |v: Option<&toml::Value>| {
+        let s = v.map_or("unset".to_string(), |v| v.to_string());
+        match s.char_indices().nth(60) {
+            Some((cut, _)) => format!("{}…", &s[..cut]),
+            None => s,
+        }
+    };
+    let diffs: Vec<String> = keys
+        .into_iter()
+        .filter(|k| a.get(*k) != b.get(*k))
+        .map(|k| format!("{k}: {} there, {} asked", show(a.get(k)), show(b.get(k))))
+        .collect();
+    match diffs.len() {
+        0 => "in a value that reads the same".into(),
+        n if n <= 4 => diffs.join("; "),
+        n => format!("{} and {} more", diffs[..4].join("; "), n - 4),
     }
 }
 
@@ -270,6 +384,8 @@ const RUN_FILES: [&str; 8] = [
     BEST_FILE,
 ];
 
+/// Removes the files of the older layout (written straight into the folder); a committed
+/// run stays live until the fresh run's first commit replaces it.
 fn clear_run(dir: &Path) -> Result<()> {
     for name in RUN_FILES {
         let p = dir.join(name);
@@ -304,17 +420,16 @@ pub fn ensure(
     on_episode: &mut dyn FnMut(&EpisodeRecord),
 ) -> Result<RunOutcome> {
     spec.config.validate()?;
+    let _lock = lock_dir(dir).map_err(|e| io(dir, e))?;
     let prior = match reuse {
         Reuse::Fresh => Prior::Empty,
         Reuse::Matching => prior_run(dir, spec, &reward, code),
     };
     let provenance = match prior {
         Prior::Other(why) => {
-            return Err(PpoError::Checkpoint {
+            return Err(PpoError::OtherRun {
                 path: dir.display().to_string(),
-                message: format!(
-                    "holds another run: {why}; choose another directory, or train afresh over it"
-                ),
+                message: why,
             });
         }
         Prior::Complete => Provenance::Reused,
@@ -468,44 +583,122 @@ mod tests {
         )
     }
 
+    /// Every file of the run's live content, by name, with its bytes.
+    fn content(dir: &Path) -> std::collections::BTreeMap<String, Vec<u8>> {
+        let r = resolve(dir).unwrap();
+        let names: Vec<String> = r.hashes.clone().unwrap().into_keys().collect();
+        names
+            .into_iter()
+            .map(|n| {
+                let bytes = r.read(&n).unwrap();
+                (n, bytes)
+            })
+            .collect()
+    }
+
     #[test]
-    fn ensure_trains_then_reuses_and_a_resumed_run_selects_as_an_uninterrupted_one() -> Result<()> {
-        let (full, part) = (tmp("full"), tmp("part"));
+    fn ensure_trains_then_reuses_and_a_run_killed_at_any_commit_step_resumes_bitwise() -> Result<()>
+    {
+        let full = tmp("full");
         let a = go(&tiny(4), &full, "c", Reuse::Matching)?;
         assert_eq!(a.provenance, Provenance::Trained);
         assert_eq!(a.state.train.episodes_done, 4);
         let best = a.best.expect("validation on");
         assert_eq!(load_best(&full)?, Some(best));
-        assert!(full.join(BEST_DIR).join(checkpoint::WEIGHTS).exists());
+        assert!(checkpoint::exists(&full.join(BEST_DIR)));
+        assert_eq!(
+            checkpoint::load_state(&full.join(BEST_DIR))?
+                .train
+                .episodes_done,
+            best.episode
+        );
         assert_eq!(
             go(&tiny(4), &full, "c", Reuse::Matching)?.provenance,
             Provenance::Reused
         );
-
-        // a run stopped after its first segment (as if killed there) is resumed
-        let mut t =
-            Trainer::new(tiny(4).config, RewardModel::teacher(), &World::paper())?.with_code("c");
-        t.config_mut().episodes = 2;
-        train_and_select(&mut t, &part, 1, None, &mut |_| {})?;
-        // its config on disk says 2 episodes: make it the 4-episode run's, as a kill would
-        // have left it
-        let cfg = tiny(4).config.to_toml()?;
-        std::fs::write(part.join("config.toml"), cfg).unwrap();
-        let b = go(&tiny(4), &part, "c", Reuse::Matching)?;
-        assert_eq!(b.provenance, Provenance::Resumed(2));
-        assert_eq!(b.best.map(|r| r.score_bits), Some(best.score_bits));
-        assert_eq!(b.best.map(|r| r.episode), Some(best.episode));
-        let w = |d: &Path| std::fs::read(d.join(BEST_DIR).join(checkpoint::WEIGHTS)).ok();
-        assert_eq!(w(&full), w(&part), "the same best weights");
-        assert_eq!(
-            std::fs::read(full.join(checkpoint::WEIGHTS)).ok(),
-            std::fs::read(part.join(checkpoint::WEIGHTS)).ok(),
-            "the same final weights"
+        let want = content(&full);
+        assert!(
+            want.contains_key("best/weights.safetensors"),
+            "{:?}",
+            want.keys()
         );
+
+        // a kill at each step of the run's writes (every file write and every step of the
+        // two commits): the folder holds the old or the new content, and the rerun gives
+        // the uninterrupted run's bits
+        let part = tmp("part");
+        let mut step = 0;
+        loop {
+            let _ = std::fs::remove_dir_all(&part);
+            aerotrack_sim::files::fault::arm(Some(step));
+            let killed = go(&tiny(4), &part, "c", Reuse::Matching);
+            aerotrack_sim::files::fault::disarm();
+            if killed.is_ok() {
+                break;
+            }
+            let resumed = go(&tiny(4), &part, "c", Reuse::Matching)?;
+            assert!(
+                matches!(
+                    resumed.provenance,
+                    Provenance::Trained | Provenance::Resumed(2) | Provenance::Reused
+                ),
+                "step {step}: {:?}",
+                resumed.provenance
+            );
+            assert_eq!(resumed.best, Some(best), "step {step}");
+            assert!(content(&part) == want, "step {step}: other bits");
+            step += 1;
+        }
+        assert!(step > 20, "only {step} fault points");
         let _ = (
             std::fs::remove_dir_all(&full),
             std::fs::remove_dir_all(&part),
         );
+        Ok(())
+    }
+
+    #[test]
+    fn a_second_run_into_a_locked_folder_fails_at_once() -> Result<()> {
+        let dir = tmp("locked");
+        let held = lock_dir(&dir).unwrap();
+        let t0 = std::time::Instant::now();
+        let e = go(&tiny(2), &dir, "c", Reuse::Matching).unwrap_err();
+        assert!(e.to_string().contains("another run is writing"), "{e}");
+        assert!(t0.elapsed().as_secs_f64() < 1.0);
+        assert!(!aerotrack_sim::files::is_committed(&dir), "nothing written");
+        drop(held);
+        assert_eq!(
+            go(&tiny(2), &dir, "c", Reuse::Matching)?.provenance,
+            Provenance::Trained
+        );
+        let _ = std::fs::remove_dir_all(&dir);
+        Ok(())
+    }
+
+    #[test]
+    fn edited_checkpoint_files_are_refused() -> Result<()> {
+        let dir = tmp("edited");
+        go(&tiny(2), &dir, "c", Reuse::Matching)?;
+        let live = resolve(&dir).unwrap().dir;
+        let names: Vec<String> = content(&dir).into_keys().collect();
+        for name in &names {
+            let path = live.join(name);
+            let bytes = std::fs::read(&path).unwrap();
+            let mut edited = bytes.clone();
+            edited.push(b'\n');
+            std::fs::write(&path, &edited).unwrap();
+            let e = go(&tiny(2), &dir, "c", Reuse::Matching).unwrap_err();
+            assert!(
+                e.to_string().contains("holds another run") && e.to_string().contains("manifest"),
+                "{name}: {e}"
+            );
+            std::fs::write(&path, &bytes).unwrap();
+        }
+        assert_eq!(
+            go(&tiny(2), &dir, "c", Reuse::Matching)?.provenance,
+            Provenance::Reused
+        );
+        let _ = std::fs::remove_dir_all(&dir);
         Ok(())
     }
 
@@ -558,6 +751,7 @@ mod tests {
     fn a_corrupt_best_file_is_an_error() {
         let dir = tmp("corrupt");
         std::fs::create_dir_all(&dir).unwrap();
+        assert_eq!(load_best(&dir).ok(), Some(None));
         std::fs::write(dir.join(BEST_FILE), b"{\"episode\":1}").unwrap();
         assert!(matches!(load_best(&dir), Err(PpoError::Checkpoint { .. })));
         let _ = std::fs::remove_dir_all(&dir);

@@ -3,7 +3,11 @@
 //! training settings with their seeds, the final MAE, and a hash of the weights).
 //!
 //! Both files are written atomically (temporary file, then rename; the JSON last, so a
-//! directory with a JSON always has its weights). Loading checks the JSON's format and
+//! directory with a JSON always has its weights); [`crate::pipeline::ensure`] writes them
+//! with the rest of its output into a fresh generation of its folder and commits it as a
+//! whole ([`aerotrack_sim::files::Staging`]), so the loaders read a directory through
+//! [`aerotrack_sim::files::resolve`] (a committed folder's files, the normalisation block
+//! of `srm.json` included, are checked against its manifest). Loading checks the JSON's format and
 //! architecture, every tensor's presence, dtype, shape and finiteness, rejects unknown
 //! tensors, and compares the weights' hash with the JSON's, so a truncated, corrupt,
 //! mismatched or mixed-up checkpoint is an error, never a panic.
@@ -133,10 +137,34 @@ pub fn save(dir: &Path, srm: &Srm, meta: &CheckpointMeta) -> Result<()> {
     write_atomic(&mpath, format!("{json}\n").as_bytes())
 }
 
+fn locate(dir: &Path) -> Result<aerotrack_sim::files::Resolved> {
+    aerotrack_sim::files::resolve(dir).map_err(|e| err(dir, e.to_string()))
+}
+
+fn read(r: &aerotrack_sim::files::Resolved, name: &str) -> Result<Vec<u8>> {
+    r.read(name).map_err(|e| {
+        if e.kind() == std::io::ErrorKind::InvalidData {
+            err(&r.dir.join(name), e.to_string())
+        } else {
+            io(&r.dir.join(name), e)
+        }
+    })
+}
+
+/// Whether `dir` holds an SRM checkpoint (plain or committed); says nothing of whether it
+/// loads.
+pub fn exists(dir: &Path) -> bool {
+    aerotrack_sim::files::resolve(dir).is_ok_and(|r| r.has(META_FILE))
+}
+
 /// Reads and checks `dir/srm.json`.
 pub fn load_meta(dir: &Path) -> Result<CheckpointMeta> {
-    let (_, mpath) = paths(dir);
-    let text = std::fs::read_to_string(&mpath).map_err(|e| io(&mpath, e))?;
+    meta_of(&locate(dir)?)
+}
+
+fn meta_of(r: &aerotrack_sim::files::Resolved) -> Result<CheckpointMeta> {
+    let mpath = r.dir.join(META_FILE);
+    let text = String::from_utf8(read(r, META_FILE)?).map_err(|_| err(&mpath, "not UTF-8"))?;
     let meta: CheckpointMeta = serde_json::from_str(&text)
         .map_err(|e| err(&mpath, format!("not a valid SRM metadata file: {e}")))?;
     if meta.format != FORMAT {
@@ -166,9 +194,12 @@ pub fn load_meta(dir: &Path) -> Result<CheckpointMeta> {
 
 /// Reads and checks the weights of `dir` against its metadata; returns them in
 /// [`parameter_specs`] order.
-fn load_weights(dir: &Path, meta: &CheckpointMeta) -> Result<Vec<Vec<f32>>> {
-    let (wpath, _) = paths(dir);
-    let bytes = std::fs::read(&wpath).map_err(|e| io(&wpath, e))?;
+fn load_weights(
+    r: &aerotrack_sim::files::Resolved,
+    meta: &CheckpointMeta,
+) -> Result<Vec<Vec<f32>>> {
+    let wpath = r.dir.join(WEIGHTS_FILE);
+    let bytes = read(r, WEIGHTS_FILE)?;
     let st = SafeTensors::deserialize(&bytes).map_err(|e| {
         err(
             &wpath,
@@ -226,16 +257,18 @@ fn load_weights(dir: &Path, meta: &CheckpointMeta) -> Result<Vec<Vec<f32>>> {
 
 /// Loads a checkpoint as a trainable candle network.
 pub fn load(dir: &Path) -> Result<(Srm, CheckpointMeta)> {
-    let meta = load_meta(dir)?;
-    let weights = load_weights(dir, &meta)?;
+    let r = locate(dir)?;
+    let meta = meta_of(&r)?;
+    let weights = load_weights(&r, &meta)?;
     let srm = Srm::from_weights(meta.normalization.clone(), weights)?;
     Ok((srm, meta))
 }
 
 /// Loads a checkpoint as the frozen, candle-free network for the simulator.
 pub fn load_frozen(dir: &Path) -> Result<(FrozenSrm, CheckpointMeta)> {
-    let meta = load_meta(dir)?;
-    let weights = load_weights(dir, &meta)?;
+    let r = locate(dir)?;
+    let meta = meta_of(&r)?;
+    let weights = load_weights(&r, &meta)?;
     let frozen = FrozenSrm::from_weights(meta.normalization.clone(), &weights)?;
     Ok((frozen, meta))
 }

@@ -2,7 +2,10 @@
 //! normalisation on the training split, train, and write the checkpoint, the CSVs and the
 //! figures into one directory ([`run`]); and the one place that decides whether a
 //! directory's SRM is reused or trained ([`ensure`]), which `train_srm`, `cargo xtask
-//! reproduce` and the agent's training all call.
+//! reproduce` and the agent's training all call. [`ensure`] holds the output folder's lock
+//! for the whole run, and the pipeline writes its output into a fresh generation of the
+//! folder and commits it as a whole ([`aerotrack_sim::files::Staging`]): a kill at any
+//! instant leaves the previous SRM or the new one, complete.
 
 use std::path::PathBuf;
 use std::time::Instant;
@@ -181,8 +184,26 @@ pub fn ensure(
 ) -> Result<Ensured> {
     config.validate()?;
     let dir = config.out.as_path();
-    let (_, meta_path) = checkpoint::paths(dir);
-    if reuse == Reuse::Matching && meta_path.exists() {
+    let _lock = aerotrack_sim::files::lock_dir(dir).map_err(|e| crate::error::io(dir, e))?;
+    let (weights_path, meta_path) = checkpoint::paths(dir);
+    let legacy =
+        !aerotrack_sim::files::is_committed(dir) && (meta_path.exists() || weights_path.exists());
+    if reuse == Reuse::Matching && legacy {
+        return Err(SrmError::Checkpoint {
+            path: dir.display().to_string(),
+            message: "holds an SRM of an older layout (files beside no CHECKPOINT pointer); \
+                      choose another directory, or train afresh over it"
+                .into(),
+        });
+    }
+    if legacy {
+        for p in [&weights_path, &meta_path] {
+            if p.exists() {
+                std::fs::remove_file(p).map_err(|e| crate::error::io(p, e))?;
+            }
+        }
+    }
+    if reuse == Reuse::Matching && aerotrack_sim::files::is_committed(dir) {
         let found = checkpoint::load_meta(dir);
         if let Ok(meta) = &found
             && config.matches(meta, code)
@@ -228,7 +249,9 @@ pub fn ensure(
 }
 
 /// Runs the pipeline; `on_epoch` sees each learning-curve row as it is logged. The
-/// checkpoint records no code fingerprint (see [`ensure`]).
+/// checkpoint records no code fingerprint (see [`ensure`]). Everything goes into a fresh
+/// generation of `config.out`, committed at the end as a whole; the caller holds the
+/// folder's lock (as [`ensure`] does).
 ///
 /// If training diverges, the last good weights are still written as the checkpoint and the
 /// [`SrmError::NonFinite`] is returned.
@@ -242,7 +265,11 @@ fn run_with_code(
     on_epoch: impl FnMut(&EpochLog),
 ) -> Result<PipelineReport> {
     config.validate()?;
-    let out = config.out.as_path();
+    let folder = config.out.as_path();
+    let stage =
+        aerotrack_sim::files::Staging::new(folder).map_err(|e| crate::error::io(folder, e))?;
+    let out = stage.path().to_path_buf();
+    let out = out.as_path();
     let mut files = Vec::new();
 
     let t0 = Instant::now();
@@ -282,7 +309,11 @@ fn run_with_code(
     let epochs = out.join("epochs.csv");
     write_atomic(&epochs, epochs_csv(&log).as_bytes())?;
     files.push(epochs);
-    fitted?;
+    if let Err(e) = fitted {
+        // the last good weights are the checkpoint
+        stage.commit().map_err(|e| crate::error::io(folder, e))?;
+        return Err(e);
+    }
 
     let pred = srm.predict(&inputs(&val))?;
     let val_csv = out.join("validation.csv");
@@ -297,6 +328,12 @@ fn run_with_code(
     let curve = out.join("learning_curve.svg");
     figures::learning_curve(&log, TARGET_MAE, &curve)?;
     files.push(curve);
+    let live = stage.commit().map_err(|e| crate::error::io(folder, e))?;
+    for f in &mut files {
+        if let Ok(rel) = f.strip_prefix(out) {
+            *f = live.join(rel);
+        }
+    }
 
     let last = log.last().copied().ok_or_else(|| SrmError::Invalid {
         field: "train.epochs".into(),

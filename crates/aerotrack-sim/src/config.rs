@@ -256,10 +256,8 @@ impl SimConfig {
 
     /// Reads and validates a TOML config file.
     pub fn load(path: &std::path::Path) -> Result<ValidConfig> {
-        let text = std::fs::read_to_string(path).map_err(|source| SimError::Io {
-            path: path.display().to_string(),
-            source,
-        })?;
+        let text =
+            crate::files::read_config(path).map_err(|source| SimError::read(path, source))?;
         Self::from_toml_str(&text, &path.display().to_string())
     }
 

@@ -75,3 +75,22 @@ pub(crate) fn check_open_closed(field: &str, value: f64, lo: f64, hi: f64) -> Re
         Err(invalid(field, &format!("in ({lo}, {hi}]"), value))
     }
 }
+
+impl SimError {
+    /// The error of reading the file `path` ([`crate::files::read_config`]): a file too large
+    /// or not UTF-8 is a [`SimError::Parse`] (a bad file, exit code 2 in the tools), any
+    /// other failure a [`SimError::Io`].
+    pub(crate) fn read(path: &std::path::Path, source: std::io::Error) -> SimError {
+        if source.kind() == std::io::ErrorKind::InvalidData {
+            SimError::Parse {
+                path: path.display().to_string(),
+                message: source.to_string(),
+            }
+        } else {
+            SimError::Io {
+                path: path.display().to_string(),
+                source,
+            }
+        }
+    }
+}

@@ -111,10 +111,8 @@ impl World {
     /// # Errors
     /// [`SimError::Io`] for a file that cannot be read, else as [`World::from_toml_str`].
     pub fn load(path: &Path) -> Result<World> {
-        let text = std::fs::read_to_string(path).map_err(|source| SimError::Io {
-            path: path.display().to_string(),
-            source,
-        })?;
+        let text =
+            crate::files::read_config(path).map_err(|source| SimError::read(path, source))?;
         Self::from_toml_str(&text, &path.display().to_string())
     }
 

@@ -61,12 +61,33 @@ pub fn cohen_d(x: &[f64], y: &[f64]) -> Result<CohenD> {
     })
 }
 
-/// (d, s_pooled) for validated samples of length ≥ 2; see [`d_from_moments`].
+/// (d, s_pooled) for validated samples of length ≥ 2; see [`d_from_moments`]. Samples of
+/// huge or tiny magnitude (beyond 2^±500, where a square or a sum leaves the range of f64)
+/// are first scaled by a power of two, which d does not depend on (and which is exact, so
+/// ordinary samples keep their bits); s_pooled is scaled back.
 pub(crate) fn d_and_sd(x: &[f64], y: &[f64]) -> (f64, f64) {
-    d_from_moments(
-        (mean(x), variance(x), x.len()),
-        (mean(y), variance(y), y.len()),
-    )
+    let largest = x.iter().chain(y).fold(0.0f64, |m, v| m.max(v.abs()));
+    let exponent = if largest > 0.0 {
+        largest.log2().floor()
+    } else {
+        0.0
+    };
+    if exponent.abs() <= 500.0 {
+        return d_from_moments(
+            (mean(x), variance(x), x.len()),
+            (mean(y), variance(y), y.len()),
+        );
+    }
+    // 2^-e in two exact halves (2^±1074 alone is not a normal number)
+    let e = exponent as i32;
+    let (h1, h2) = (2f64.powi(-(e / 2)), 2f64.powi(-(e - e / 2)));
+    let scale = |v: &[f64]| v.iter().map(|a| a * h1 * h2).collect::<Vec<f64>>();
+    let (xs, ys) = (scale(x), scale(y));
+    let (d, sd) = d_from_moments(
+        (mean(&xs), variance(&xs), xs.len()),
+        (mean(&ys), variance(&ys), ys.len()),
+    );
+    (d, sd / h1 / h2)
 }
 
 /// (d, s_pooled) from (mean, sample variance, n) of each sample. With s_pooled = 0, d is ±∞

@@ -31,6 +31,35 @@ use crate::magnitude::Magnitude;
 use crate::scott_knott::{SkNode, SkOptions, SkPairs, SkVersion, sk_esd};
 use crate::wilcoxon::{Alternative, Method, WilcoxonOptions, ZeroMethod, wilcoxon};
 
+/// A JSON object as a map, refusing a key given twice (serde's map keeps the last one).
+fn unique_map<'de, D: serde::Deserializer<'de>>(
+    d: D,
+) -> std::result::Result<BTreeMap<String, Vec<f64>>, D::Error> {
+    struct Unique;
+    impl<'de> serde::de::Visitor<'de> for Unique {
+        type Value = BTreeMap<String, Vec<f64>>;
+        fn expecting(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+            f.write_str("an object of treatment name -> array of numbers")
+        }
+        fn visit_map<A: serde::de::MapAccess<'de>>(
+            self,
+            mut map: A,
+        ) -> std::result::Result<Self::Value, A::Error> {
+            let mut out = BTreeMap::new();
+            while let Some((name, values)) = map.next_entry::<String, Vec<f64>>()? {
+                if out.contains_key(&name) {
+                    return Err(serde::de::Error::custom(format!(
+                        "treatment {name:?} appears twice"
+                    )));
+                }
+                out.insert(name, values);
+            }
+            Ok(out)
+        }
+    }
+    d.deserialize_map(Unique)
+}
+
 /// One request line.
 #[derive(Debug, Clone, PartialEq, Deserialize)]
 #[serde(tag = "test", rename_all = "snake_case", deny_unknown_fields)]
@@ -83,7 +112,8 @@ pub enum Request {
     },
     /// `ScottKnottESD::sk_esd`.
     SkEsd {
-        /// Treatment name → values.
+        /// Treatment name → values (a name given twice is an error, not the last one).
+        #[serde(deserialize_with = "unique_map")]
         treatments: BTreeMap<String, Vec<f64>>,
         /// p | np | o.
         #[serde(default)]
@@ -296,24 +326,52 @@ pub fn handle(request: Request) -> Response {
 pub fn handle_line(line: &str) -> String {
     let response = match serde_json::from_str::<Request>(line) {
         Ok(request) => handle(request),
-        Err(e) => Response::error(format!("bad request: {e}")),
+        Err(e) => Response::error(capped(&format!("bad request: {e}"))),
     };
     serde_json::to_string(&response)
         .unwrap_or_else(|e| format!("{{\"error\":\"cannot encode response: {e}\"}}"))
 }
 
+/// The longest error message a response carries: a parser's message that echoes a huge
+/// value (an unknown 100 MB `"test"`) is cut there, saying how much was left out.
+pub const MAX_ERROR: usize = 500;
+
+fn capped(message: &str) -> String {
+    if message.len() <= MAX_ERROR {
+        return message.to_string();
+    }
+    let mut cut = MAX_ERROR;
+    while !message.is_char_boundary(cut) {
+        cut -= 1;
+    }
+    format!("{} … ({} more bytes)", &message[..cut], message.len() - cut)
+}
+
 /// Serves every line of `input` (blank lines are skipped) and writes one response line per
-/// request to `output`, flushing after each so the loop works interactively.
+/// request to `output`, flushing after each so the loop works interactively. A line that
+/// is not UTF-8 gets an error response and the service goes on.
 ///
 /// # Errors
 /// Only I/O errors of `input` or `output`; bad requests become `{"error":"…"}` lines.
-pub fn serve(input: impl std::io::BufRead, mut output: impl std::io::Write) -> std::io::Result<()> {
-    for line in input.lines() {
-        let line = line?;
-        if line.trim().is_empty() {
-            continue;
+pub fn serve(
+    mut input: impl std::io::BufRead,
+    mut output: impl std::io::Write,
+) -> std::io::Result<()> {
+    let mut bytes = Vec::new();
+    for number in 1u64.. {
+        bytes.clear();
+        if input.read_until(b'\n', &mut bytes)? == 0 {
+            break;
         }
-        writeln!(output, "{}", handle_line(&line))?;
+        let response = match std::str::from_utf8(&bytes) {
+            Ok(line) if line.trim().is_empty() => continue,
+            Ok(line) => handle_line(line),
+            Err(e) => serde_json::to_string(&Response::error(format!(
+                "bad request: line {number} is not UTF-8 ({e})"
+            )))
+            .unwrap_or_else(|_| "{\"error\":\"bad request: not UTF-8\"}".to_string()),
+        };
+        writeln!(output, "{response}")?;
         output.flush()?;
     }
     Ok(())

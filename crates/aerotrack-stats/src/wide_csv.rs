@@ -12,6 +12,8 @@ use crate::error::{Error, Result};
 /// [`Error::Csv`] with the line number for an empty file, an empty or repeated name, a row
 /// with more cells than the header, or a cell that is not a number.
 pub fn read_wide_csv(text: &str) -> Result<Vec<(String, Vec<f64>)>> {
+    // a byte-order mark (spreadsheets write one) is not part of the first name
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     let mut lines = text
         .lines()
         .enumerate()

@@ -24,6 +24,11 @@ fn a_tiny_pipeline_writes_everything() {
     let mut rows = 0;
     let report = pipeline::run(&cfg, |_| rows += 1).unwrap();
     assert_eq!(rows, 3);
+    // the output is committed as a whole: the folder's live generation holds every file
+    let live = aerotrack_sim::files::resolve(&dir).unwrap();
+    assert!(live.is_committed());
+    live.verify_all().unwrap();
+    let dir = live.dir;
     for f in FILES {
         let path = dir.join(f);
         assert!(path.is_file(), "{f} missing");
@@ -111,8 +116,58 @@ fn ensure_trains_reuses_and_refuses_by_settings_world_and_code() {
     let fresh = pipeline::ensure(&other_seed, "code-a", Reuse::Fresh, |_| {}).unwrap();
     assert!(fresh.trained.is_some());
     assert_ne!(fresh.meta.weights_hash, first.meta.weights_hash);
+    let live = aerotrack_sim::files::resolve(&dir).unwrap().dir;
     assert_eq!(
-        aerotrack_sim::World::load(&dir.join(pipeline::WORLD_FILE)).unwrap(),
+        aerotrack_sim::World::load(&live.join(pipeline::WORLD_FILE)).unwrap(),
         World::paper()
     );
+}
+
+/// A kill at any step of the SRM's writes leaves no SRM or the whole one, and the rerun
+/// gives the uninterrupted run's bits; a second run into a locked folder fails at once; an
+/// edited `srm.json` (its normalisation block) is refused.
+#[test]
+fn an_srm_killed_at_any_write_is_whole_or_absent_and_edits_are_refused() {
+    use aerotrack_sim::World;
+    use aerotrack_sim::files::{Reuse, fault, lock_dir, resolve};
+    let full = scratch("pipeline-full");
+    let cfg = PipelineConfig::new(600, 1, 4, &World::paper(), full.to_path_buf());
+    let want = pipeline::ensure(&cfg, "c", Reuse::Matching, |_| {})
+        .unwrap()
+        .meta;
+    let dir = scratch("pipeline-killed");
+    let cfg = PipelineConfig::new(600, 1, 4, &World::paper(), dir.to_path_buf());
+    let mut step = 0;
+    loop {
+        let _ = std::fs::remove_dir_all(&*dir);
+        fault::arm(Some(step));
+        let killed = pipeline::ensure(&cfg, "c", Reuse::Matching, |_| {});
+        fault::disarm();
+        if killed.is_ok() {
+            break;
+        }
+        // whole or absent
+        if aerotrack_recognition::checkpoint::exists(&dir) {
+            assert_eq!(load_frozen(&dir).unwrap().1, want, "step {step}");
+        }
+        let again = pipeline::ensure(&cfg, "c", Reuse::Matching, |_| {}).unwrap();
+        assert_eq!(again.meta, want, "step {step}");
+        step += 1;
+    }
+    assert!(step >= 10, "only {step} fault points");
+
+    let held = lock_dir(&dir).unwrap();
+    let e = pipeline::ensure(&cfg, "c", Reuse::Matching, |_| {}).unwrap_err();
+    assert!(e.to_string().contains("another run is writing"), "{e}");
+    drop(held);
+
+    let live = resolve(&dir).unwrap().dir;
+    let meta = live.join("srm.json");
+    let mut edited = want.clone();
+    edited.normalization.mean[0] += 1.0;
+    std::fs::write(&meta, serde_json::to_string_pretty(&edited).unwrap()).unwrap();
+    let e = load_frozen(&dir).map(|_| ()).unwrap_err();
+    assert!(e.to_string().contains("manifest"), "{e}");
+    let e = pipeline::ensure(&cfg, "c", Reuse::Matching, |_| {}).unwrap_err();
+    assert!(e.to_string().contains("holds another SRM"), "{e}");
 }

@@ -5,6 +5,7 @@
 
 mod all_zero;
 mod errors;
+mod hardening;
 mod json_api;
 mod props;
 mod reference;
