@@ -10,7 +10,7 @@ use std::process::ExitCode;
 
 use aerotrack_eval::{ControllerFactory, EvalConfig, Protocol, evaluate};
 use aerotrack_repro::ReproError;
-use aerotrack_repro::cli::{exit_with, parse_args};
+use aerotrack_repro::cli::{exit_with, failure, parse_args, say, writable_dir};
 use aerotrack_repro::progress::Progress;
 use aerotrack_repro::registry::{self, CONTROLLERS};
 use clap::Parser;
@@ -46,6 +46,14 @@ struct Args {
 
 fn main() -> ExitCode {
     let a: Args = parse_args();
+    if let Err(e) = writable_dir(&a.out, "--out") {
+        return exit_with(&e);
+    }
+    // one run per output folder: a second evaluate into it fails at once
+    let _lock = match aerotrack_sim::files::lock_dir(&a.out) {
+        Ok(l) => l,
+        Err(e) => return failure(format!("--out {}: {e}", a.out.display())),
+    };
     let names: Vec<String> = std::iter::once(a.controller).chain(a.compare).collect();
     let built = registry::world(a.world.as_deref(), "default").and_then(|world| {
         let factories = names
@@ -74,8 +82,12 @@ fn main() -> ExitCode {
     bar.finish();
     match result {
         Ok(e) => {
-            println!("{}", e.markdown);
-            println!("wrote {} files to {}", e.files.len(), a.out.display());
+            say(&e.markdown);
+            say(format_args!(
+                "wrote {} files to {}",
+                e.files.len(),
+                a.out.display()
+            ));
             ExitCode::SUCCESS
         }
         Err(e) => exit_with(&ReproError::Eval(e)),

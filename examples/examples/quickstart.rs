@@ -10,7 +10,7 @@
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-use aerotrack_repro::cli::{exit_with, parse_args};
+use aerotrack_repro::cli::{exit_with, parse_args, say};
 use aerotrack_repro::{quickstart, registry};
 use clap::Parser;
 
@@ -49,7 +49,7 @@ fn main() -> ExitCode {
     });
     match run {
         Ok((what, table)) => {
-            println!("PPO agent: {what}\n{table}");
+            say(format_args!("PPO agent: {what}\n{table}"));
             ExitCode::SUCCESS
         }
         Err(e) => exit_with(&e),

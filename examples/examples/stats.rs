@@ -11,7 +11,7 @@
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-use aerotrack_repro::cli::{failure, parse_args};
+use aerotrack_repro::cli::{failure, parse_args, say, say_raw, stdout_failed};
 use aerotrack_stats::{SkOptions, SkPairs, SkVersion, json::serve, read_wide_csv, sk_esd};
 use clap::{Parser, Subcommand};
 
@@ -49,9 +49,8 @@ fn main() -> ExitCode {
     match parse_args::<Args>().command {
         Command::Json => match serve(std::io::stdin().lock(), std::io::stdout().lock()) {
             Ok(()) => ExitCode::SUCCESS,
-            // A closed stdout just means nobody is listening any more.
-            Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => ExitCode::SUCCESS,
-            Err(e) => failure(format!("json: {e}")),
+            // a closed stdout just means nobody is listening any more (exit 0)
+            Err(e) => stdout_failed(&e),
         },
         Command::SkEsd {
             file,
@@ -71,9 +70,9 @@ fn main() -> ExitCode {
                 .and_then(|columns| sk_esd(&columns, &options).map_err(|e| e.to_string()));
             match result {
                 Ok(result) => {
-                    print!("{}", result.table());
+                    say_raw(result.table());
                     if trace {
-                        result.trace.iter().for_each(|node| println!("{node}"));
+                        result.trace.iter().for_each(say);
                     }
                     ExitCode::SUCCESS
                 }

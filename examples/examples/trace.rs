@@ -9,7 +9,7 @@
 use std::io::Write;
 use std::process::ExitCode;
 
-use aerotrack_repro::cli::{exit_with, failure, parse_args};
+use aerotrack_repro::cli::{exit_with, failure, parse_args, stdout_failed};
 use aerotrack_repro::registry::{self, CONTROLLERS, RECOGNIZERS, SENSORS};
 use aerotrack_sim::{Env, TraceRecord};
 use clap::Parser;
@@ -77,11 +77,11 @@ fn main() -> ExitCode {
             .map_err(std::io::Error::from)
             .and_then(|()| writeln!(out))
         {
-            return failure(format!("stdout: {e}"));
+            return stdout_failed(&e);
         }
     }
     match out.flush() {
         Ok(()) => ExitCode::SUCCESS,
-        Err(e) => failure(format!("stdout: {e}")),
+        Err(e) => stdout_failed(&e),
     }
 }

@@ -12,7 +12,7 @@
 
 use std::process::ExitCode;
 
-use aerotrack_repro::cli::{exit_with, parse_args};
+use aerotrack_repro::cli::{exit_with, parse_args, say_raw};
 use aerotrack_repro::train::{TrainArgs, train_agent};
 use clap::Parser;
 
@@ -30,7 +30,7 @@ fn main() -> ExitCode {
     let args: Args = parse_args();
     match train_agent(&args.train) {
         Ok(summary) => {
-            print!("{summary}");
+            say_raw(summary);
             ExitCode::SUCCESS
         }
         Err(e) => exit_with(&e),

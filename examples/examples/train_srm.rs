@@ -9,7 +9,7 @@
 use std::process::ExitCode;
 
 use aerotrack_recognition::{EpochLog, PipelineConfig, pipeline};
-use aerotrack_repro::cli::{exit_with, parse_args};
+use aerotrack_repro::cli::{exit_with, parse_args, say, say_raw, writable_dir};
 use aerotrack_repro::{CODE_HASH, ReproError, registry};
 use aerotrack_sim::files::Reuse;
 use clap::Parser;
@@ -45,26 +45,27 @@ fn main() -> ExitCode {
         return code;
     }
     let a: Args = parse_args();
-    let world = match registry::world(a.world.as_deref(), "default") {
-        Ok(w) => w,
-        Err(e) => return exit_with(&e),
-    };
+    let world =
+        match writable_dir(&a.out, "--out").and(registry::world(a.world.as_deref(), "default")) {
+            Ok(w) => w,
+            Err(e) => return exit_with(&e),
+        };
     let config = PipelineConfig::new(a.samples, a.epochs, a.seed, &world, &a.out);
     let reuse = if a.fresh {
         Reuse::Fresh
     } else {
         Reuse::Matching
     };
-    println!("{}", EpochLog::TABLE_HEADER);
-    match pipeline::ensure(&config, CODE_HASH, reuse, |e| println!("{e}")) {
+    say(EpochLog::TABLE_HEADER);
+    match pipeline::ensure(&config, CODE_HASH, reuse, |e| say(e)) {
         Ok(e) => {
             match e.trained {
-                Some(report) => print!("{report}"),
-                None => println!(
+                Some(report) => say_raw(report),
+                None => say(format_args!(
                     "reused the SRM in {} (validation MAE {}; --fresh trains again)",
                     a.out.display(),
                     e.meta.val_mae.map_or("—".into(), |v| format!("{v:.5}"))
-                ),
+                )),
             }
             ExitCode::SUCCESS
         }

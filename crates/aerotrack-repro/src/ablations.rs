@@ -130,13 +130,13 @@ pub fn ablations(args: &AblationArgs, root: &Path) -> Result<()> {
         "ablations-quick",
         "ablations",
     )?;
-    println!(
+    crate::cli::say(format_args!(
         "cargo xtask ablations: {} recipes × {} seeds ({}) → {}",
         RECIPES.len(),
         base.sizes.seeds,
         base.kind.describe(),
         base.show(&out.join(PAGE))
-    );
+    ));
     let (srm, _) = pipeline::stage_srm(&base)?;
     let train_start = Instant::now();
     let mut families = Vec::new();
@@ -144,7 +144,7 @@ pub fn ablations(args: &AblationArgs, root: &Path) -> Result<()> {
         .into_iter()
         .zip(pipeline::stage_families(&base, &srm, &RECIPES)?)
     {
-        println!("{detail}");
+        crate::cli::say(format_args!("{detail}"));
         families.push((recipe, agents));
     }
     let train_secs = train_start.elapsed().as_secs_f64();
@@ -164,11 +164,11 @@ pub fn ablations(args: &AblationArgs, root: &Path) -> Result<()> {
     }
     let total = start.elapsed().as_secs_f64();
     write_page(&out, &base, &rows, train_secs, total)?;
-    println!(
+    crate::cli::say(format_args!(
         "ablations: {} → {} (total {total:.1} s)",
         rows.len(),
         base.show(&out.join(PAGE))
-    );
+    ));
     Ok(())
 }
 

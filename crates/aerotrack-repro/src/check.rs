@@ -133,23 +133,23 @@ pub fn run(plan: &Plan, written: &[String], readme: Option<&str>) -> Result<bool
             Some(_) => {}
         }
     }
-    println!(
+    crate::cli::say(format_args!(
         "check: {} files of {} against the regenerated {} ({RUN_PAGE} is not compared)",
         names.len(),
         plan.show(committed),
         plan.show(fresh)
-    );
+    ));
     if problems.is_empty() {
-        println!("check: ok, nothing would change");
+        crate::cli::say(format_args!("check: ok, nothing would change"));
         return Ok(true);
     }
     for p in &problems {
-        println!("{p}");
+        crate::cli::say(format_args!("{p}"));
     }
-    println!(
+    crate::cli::say(format_args!(
         "check: FAILED, {} differences; rerun `cargo xtask reproduce` and commit the results",
         problems.len()
-    );
+    ));
     Ok(false)
 }
 

@@ -55,7 +55,11 @@ impl ReproError {
                 W::Invalid { .. } | W::UnknownScenario { .. } | W::Parse { .. } | W::Model(_)
             ),
             ReproError::Srm(e) => matches!(e, S::Invalid { .. }),
-            ReproError::Ppo(e) => matches!(e, P::Invalid { .. } | P::Parse { .. }),
+            // a folder holding another run than the options ask for (another seed, envs or
+            // config on a rerun): the options contradict the folder
+            ReproError::Ppo(e) => {
+                matches!(e, P::Invalid { .. } | P::Parse { .. } | P::OtherRun { .. })
+            }
             ReproError::Eval(e) => matches!(
                 e,
                 aerotrack_eval::EvalError::InvalidParameter { .. }

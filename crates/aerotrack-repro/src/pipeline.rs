@@ -361,14 +361,17 @@ pub struct StageTime {
 impl Stages {
     fn run<T>(&mut self, name: &str, f: impl FnOnce() -> Result<(T, String)>) -> Result<T> {
         let k = self.done.len() + 1;
-        println!("[{k}/{}] {name} ...", self.total);
+        crate::cli::say(format_args!("[{k}/{}] {name} ...", self.total));
         let t0 = Instant::now();
         let (value, detail) = f().map_err(|e| ReproError::Stage {
             stage: name.to_string(),
             source: Box::new(e),
         })?;
         let seconds = t0.elapsed().as_secs_f64();
-        println!("[{k}/{}] {name}: {detail} ({seconds:.1} s)", self.total);
+        crate::cli::say(format_args!(
+            "[{k}/{}] {name}: {detail} ({seconds:.1} s)",
+            self.total
+        ));
         self.done.push(StageTime {
             name: name.to_string(),
             detail,
@@ -659,7 +662,10 @@ pub(crate) fn stage_families(
                     let Some(&(r, k)) = jobs.get(j) else { break };
                     let out = stage_ppo(plan, srm, &recipes[r], plan.seed + k);
                     if let Ok((agent, detail)) = &out {
-                        println!("  {} seed {}: {detail}", recipes[r].name, agent.seed);
+                        crate::cli::say(format_args!(
+                            "  {} seed {}: {detail}",
+                            recipes[r].name, agent.seed
+                        ));
                     }
                     if let Ok(mut d) = done.lock() {
                         d[j] = Some(out);
@@ -948,7 +954,7 @@ pub(crate) fn train_and_analyse(
     let recipe = recipe_or_err(recipe)?;
     let (srm, _) = stage_srm(plan)?;
     let (agent, detail) = stage_ppo(plan, &srm, &recipe, plan.seed)?;
-    println!("  {detail}");
+    crate::cli::say(format_args!("  {detail}"));
     let (mut runs, _) = stage_eval(plan, &[std::slice::from_ref(&agent)])?;
     let runs = runs
         .pop()
@@ -970,7 +976,8 @@ pub fn reproduction_agent(root: &Path, world: &World) -> Option<PathBuf> {
     let dir = checkpoint_dir(&plan, "ppo", &spec.hash(&reward).ok()?);
     let state = aerotrack_ppo::checkpoint::load_state(&dir).ok()?;
     let best = dir.join(run::BEST_DIR);
-    (state.train.episodes_done >= spec.config.episodes && best.is_dir()).then_some(best)
+    (state.train.episodes_done >= spec.config.episodes && aerotrack_ppo::checkpoint::exists(&best))
+        .then_some(best)
 }
 
 /// The results directory of a tool beside the reproduction (the sweep, the ablations):
@@ -1012,13 +1019,16 @@ fn recipe_or_err(name: &str) -> Result<Recipe> {
 /// Runs the plan. `Ok(false)`: `--check` found differences.
 pub fn reproduce(plan: &Plan) -> Result<bool> {
     let start = Instant::now();
-    println!(
+    // before any work: both output folders must be writable (exit 2 naming the option)
+    crate::cli::writable_dir(&plan.checkpoints, "--checkpoints")?;
+    crate::cli::writable_dir(&plan.write_dir, "--out")?;
+    crate::cli::say(format_args!(
         "cargo xtask reproduce: {} (seed {}, {} evaluation threads) → {}",
         plan.kind.describe(),
         plan.seed,
         plan.threads,
         plan.show(&plan.write_dir)
-    );
+    ));
     if plan.check {
         remove_dir(&plan.write_dir)?;
     }
@@ -1090,16 +1100,19 @@ pub fn reproduce(plan: &Plan) -> Result<bool> {
     let readme = plan.readme.then(|| crate::report::readme_block(&outcome));
     if plan.check {
         let ok = crate::check::run(plan, &files, readme.as_deref())?;
-        println!("total {total:.1} s");
+        crate::cli::say(format_args!("total {total:.1} s"));
         return Ok(ok);
     }
     if let Some(block) = readme {
         crate::report::update_readme(&plan.root.join("README.md"), &block)?;
-        println!("updated the results block of README.md");
+        crate::cli::say(format_args!("updated the results block of README.md"));
     }
-    println!("total {total:.1} s");
+    crate::cli::say(format_args!("total {total:.1} s"));
     if plan.kind != Kind::Full {
-        println!("note: {} — not the committed results", plan.kind.describe());
+        crate::cli::say(format_args!(
+            "note: {} — not the committed results",
+            plan.kind.describe()
+        ));
     }
     Ok(true)
 }

@@ -43,9 +43,15 @@ impl Lines {
         } else {
             format!(": {}", self.message)
         };
-        eprintln!(
+        // a closed or full stderr has nobody to tell: progress is never worth a panic
+        use std::io::Write as _;
+        let _ = writeln!(
+            std::io::stderr().lock(),
             "{} {}/{} {}, {t:.0} s{eta}{message}",
-            self.label, self.pos, self.len, self.unit
+            self.label,
+            self.pos,
+            self.len,
+            self.unit
         );
         self.last = now;
     }

@@ -31,9 +31,7 @@ pub fn agent(
                 let d = root
                     .join(TRAIN_PPO_DEFAULT)
                     .join(aerotrack_ppo::run::BEST_DIR);
-                d.join(aerotrack_ppo::checkpoint::WEIGHTS)
-                    .is_file()
-                    .then_some((d, "`train_ppo`'s default output"))
+                aerotrack_ppo::checkpoint::exists(&d).then_some((d, "`train_ppo`'s default output"))
             }),
     };
     if let Some((dir, what)) = found {

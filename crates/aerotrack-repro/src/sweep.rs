@@ -251,21 +251,21 @@ pub fn sweep(args: &SweepArgs, root: &Path) -> Result<()> {
     let mut timings = Vec::new();
     for (i, cell) in cells.into_iter().enumerate() {
         let t0 = Instant::now();
-        println!(
+        crate::cli::say(format_args!(
             "[{}/{}] {} ...",
             i + 1,
             KS.len() * MODES.len(),
             cell.label()
-        );
+        ));
         let plan = pipeline::plan_in_world(&base, cell.world.clone());
         let result = run_cell(&plan, cell)?;
         let secs = t0.elapsed().as_secs_f64();
-        println!(
+        crate::cli::say(format_args!(
             "[{}/{}] {}: done ({secs:.1} s)",
             i + 1,
             KS.len() * MODES.len(),
             result.cell.label()
-        );
+        ));
         let how = pipeline::provenance_text(&result.provenance);
         timings.push((result.cell.label(), secs, how));
         results.push(result);
@@ -279,13 +279,13 @@ pub fn sweep(args: &SweepArgs, root: &Path) -> Result<()> {
         &timings,
         start.elapsed().as_secs_f64(),
     )?;
-    println!(
+    crate::cli::say(format_args!(
         "claims map: {} cells × {} cut lengths → {} (total {:.1} s)",
         results.len(),
         CUTS.len(),
         base.show(&out.join(SWEEP_PAGE)),
         start.elapsed().as_secs_f64()
-    );
+    ));
     Ok(())
 }
 

@@ -142,6 +142,7 @@ impl std::fmt::Display for TrainSummary {
 /// another run, or a failure of the training.
 pub fn train_agent(args: &TrainArgs) -> Result<TrainSummary> {
     let a = args;
+    crate::cli::writable_dir(&a.out, "--out")?;
     let world = registry::world(a.world.as_deref(), "default")?;
     let mut config = match (&a.config, a.paper) {
         (Some(p), _) => {
