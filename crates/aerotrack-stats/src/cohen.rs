@@ -68,7 +68,7 @@ pub fn cohen_d(x: &[f64], y: &[f64]) -> Result<CohenD> {
 pub(crate) fn d_and_sd(x: &[f64], y: &[f64]) -> (f64, f64) {
     let largest = x.iter().chain(y).fold(0.0f64, |m, v| m.max(v.abs()));
     let exponent = if largest > 0.0 {
-        largest.log2().floor()
+        libm::log2(largest).floor()
     } else {
         0.0
     };
