@@ -864,8 +864,11 @@ fn reproduction_page(o: &Outcome) -> String {
     s
 }
 
+/// Copies a file of a checkpoint folder (read through its live generation when the folder
+/// is committed as a whole, `aerotrack_sim::files::resolve`) into the results.
 fn copy(from: &Path, to: &Path) -> Result<()> {
-    let bytes = std::fs::read(from).map_err(|e| io(from, e))?;
+    let live = aerotrack_sim::files::resolve(from).map_err(|e| io(from, e))?;
+    let bytes = std::fs::read(&live.dir).map_err(|e| io(&live.dir, e))?;
     write_atomic(to, &bytes)?;
     Ok(())
 }
