@@ -1,0 +1,150 @@
+"""The vector environment: N ``AeroTrack-v0`` environments stepped together in Rust.
+
+``gym.make_vec("AeroTrack-v0", num_envs=N)`` builds it (the registration's
+``vector_entry_point``), as does ``AeroTrackVectorEnv(N, ...)``. A step hands the N actions
+to Rust, which steps every environment with the interpreter released (on ``threads``
+threads) and writes into numpy buffers the vector environment owns: ``step`` and
+``reset`` return the same arrays every call, overwritten in place by the next. Copy what
+you keep (``obs.copy()``).
+
+Auto-reset: ``NEXT_STEP`` by default (Gymnasium's default: the step after an episode's
+last one resets that environment, ignoring its action, and reports the new episode's first
+observation with reward 0); ``SAME_STEP`` on request (``autoreset_mode=
+gym.vector.AutoresetMode.SAME_STEP``: the last step reports its reward and ``truncated``,
+the next episode's first observation, and the last observation in ``info["final_obs"]``).
+
+Seeds: environment i's episode k is the episode of seed ``aerotrack.episode_seed(root, i,
+k)``, bitwise the Rust ``VecEnv`` and single ``aerotrack_sim::Env``s; ``reset(seed=s)`` sets
+the root to s; ``reset()`` without a seed draws the next root from a generator seeded by
+the last root.
+"""
+
+from __future__ import annotations
+
+from typing import Optional, Union
+
+import numpy as np
+from gymnasium.vector import AutoresetMode, VectorEnv
+from gymnasium.vector.utils import batch_space
+
+from . import _aerotrack
+from .envs import action_space, observation_space
+
+
+def _mode(mode: Union[AutoresetMode, str]) -> AutoresetMode:
+    if isinstance(mode, AutoresetMode):
+        return mode
+    names = {
+        "next-step": AutoresetMode.NEXT_STEP,
+        "same-step": AutoresetMode.SAME_STEP,
+        "disabled": AutoresetMode.DISABLED,
+    }
+    for m in AutoresetMode:
+        names[m.value] = m
+        names[m.name] = m
+    if mode not in names:
+        raise ValueError(
+            f"autoreset_mode: expected NEXT_STEP, SAME_STEP or DISABLED, got {mode!r}"
+        )
+    return names[mode]
+
+
+class AeroTrackVectorEnv(VectorEnv):
+    """``num_envs`` environments of ``scenario`` (other arguments as ``AeroTrackEnv``).
+
+    ``threads``: the Rust threads a step uses (results do not depend on it).
+    ``ground_truth``: when True, ``info`` carries the ground truth of every environment
+    (arrays of N, see ``docs/PYTHON.md``); off by default, since it costs more than the step.
+    """
+
+    def __init__(
+        self,
+        num_envs: int = 1,
+        scenario: str = "s-curve",
+        world: Optional[str] = None,
+        sensor: str = "default",
+        recognizer: str = "teacher",
+        episode_steps: Optional[int] = None,
+        autoreset_mode: Union[AutoresetMode, str] = AutoresetMode.NEXT_STEP,
+        threads: int = 1,
+        ground_truth: bool = False,
+        seed: int = 0,
+        allow_other_world: bool = False,
+        render_mode: Optional[str] = None,
+    ):
+        if render_mode is not None:
+            raise ValueError(f"render_mode: the vector environment renders nothing, got {render_mode!r}")
+        mode = _mode(autoreset_mode)
+        self._rust = _aerotrack.VecEnv(
+            num_envs,
+            scenario=scenario,
+            world=world,
+            sensor=sensor,
+            recognizer=recognizer,
+            seed=seed,
+            autoreset={
+                AutoresetMode.NEXT_STEP: "next-step",
+                AutoresetMode.SAME_STEP: "same-step",
+                AutoresetMode.DISABLED: "disabled",
+            }[mode],
+            threads=threads,
+            episode_steps=episode_steps,
+            allow_other_world=allow_other_world,
+        )
+        self.num_envs = num_envs
+        self.single_observation_space = observation_space()
+        self.single_action_space = action_space()
+        self.observation_space = batch_space(self.single_observation_space, num_envs)
+        self.action_space = batch_space(self.single_action_space, num_envs)
+        self.metadata = {"autoreset_mode": mode, "render_modes": []}
+        self.render_mode = None
+        self.autoreset_mode = mode
+        self.scenario = scenario
+        self.ground_truth = ground_truth
+        self._root = seed
+
+    @property
+    def rust(self) -> "_aerotrack.VecEnv":
+        """The Rust vector environment underneath."""
+        return self._rust
+
+    def _infos(self, truncated: Optional[np.ndarray]) -> dict:
+        infos: dict = {}
+        if self.ground_truth:
+            mask = np.ones(self.num_envs, dtype=bool)
+            for k, v in self._rust.ground_truth().items():
+                infos[k] = v
+                infos["_" + k] = mask
+        if truncated is not None and self.autoreset_mode == AutoresetMode.SAME_STEP and truncated.any():
+            finals = self._rust.final_observations
+            final_obs = np.empty(self.num_envs, dtype=object)
+            for i in np.flatnonzero(truncated):
+                final_obs[i] = finals[i].copy()
+            infos["final_obs"] = final_obs
+            infos["_final_obs"] = truncated.copy()
+        return infos
+
+    def reset(self, *, seed: Optional[int] = None, options: Optional[dict] = None):
+        if options:
+            raise ValueError(f"options: expected none, got {sorted(options)}")
+        if seed is None:
+            seed = int(np.random.default_rng(self._root).integers(0, 2**63 - 1))
+        elif not isinstance(seed, (int, np.integer)):
+            raise ValueError(
+                f"seed: expected one integer (the root of every environment's seeds), got {seed!r}"
+            )
+        if not 0 <= int(seed) < 2**64:
+            raise ValueError(f"seed: expected an integer in [0, 2**64), got {seed}")
+        self._root = int(seed)
+        obs = self._rust.reset(self._root)
+        return obs, self._infos(None)
+
+    def step(self, actions):
+        a = np.ascontiguousarray(actions, dtype=np.int64)
+        if a.shape != (self.num_envs, 4):
+            a = a.reshape(self.num_envs, 4)
+        obs, rewards, terminated, truncated = self._rust.step(a)
+        return obs, rewards, terminated, truncated, self._infos(truncated)
+
+    def close_extras(self, **kwargs):
+        pass

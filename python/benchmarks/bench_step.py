@@ -1,0 +1,143 @@
+"""Timing of the step from Python (a script, not a test): env-steps per second of
+
+- the Rust vector environment (``AeroTrackVectorEnv``, 256 environments, 1 and 2 threads;
+  actions drawn before the clock starts, buffers reused: the zero-copy step);
+- Gymnasium's ``SyncVectorEnv`` over 256 ``AeroTrackEnv`` (the Rust step, one Python call
+  per environment);
+- a pure-Python implementation of the same kind of step over 256 environments (below:
+  the vehicle, the UAV's orbit, the gimbal, the box's eight corners through the pinhole,
+  the detector's noise and the reward; the same operations as the Rust step, simplified,
+  not the same bits);
+- the single-environment step through the Gymnasium wrapper (``gym.make``) and bare.
+
+    python python/benchmarks/bench_step.py [--envs 256] [--seconds 2]
+
+The Rust-only figure beside it: ``cargo bench -p aerotrack-sim --bench sim -- vec_env``.
+"""
+
+import argparse
+import math
+import random
+import time
+
+import gymnasium as gym
+import numpy as np
+
+import aerotrack
+
+
+def rate(step, n_per_call, seconds):
+    step()  # warm up
+    calls, t0 = 0, time.perf_counter()
+    while time.perf_counter() - t0 < seconds:
+        for _ in range(10):
+            step()
+        calls += 10
+    return calls * n_per_call / (time.perf_counter() - t0)
+
+
+class PurePythonTracking:
+    """One environment's step in plain Python (floats and the math module)."""
+
+    W, H, K = 1920.0, 1080.0, 20.0
+
+    def __init__(self, seed):
+        self.rng = random.Random(seed)
+        self.x, self.y, self.heading, self.speed = 0.0, 0.0, self.rng.uniform(-math.pi, math.pi), 10.0
+        self.t = 0
+        self.pan, self.tilt, self.roll, self.zoom = 0.0, -60.0, 0.0, 50.0
+        self.ux, self.uy, self.uz, self.phase = -300.0, 0.0, 300.0, 0.0
+
+    def step(self, action):
+        dt = 0.1
+        k = 2.0 / self.zoom
+        self.tilt = min(0.0, max(-90.0, self.tilt + k * (action[0] - 2)))
+        self.pan = (self.pan + k * (action[1] - 2) + 180.0) % 360.0 - 180.0
+        self.roll = min(10.0, max(-10.0, self.roll + k * (action[2] - 2)))
+        self.zoom = min(400.0, max(1.0, self.zoom + 4.0 * (action[3] - 2)))
+        self.heading += 0.05 * math.sin(0.01 * self.t) * dt
+        self.x += self.speed * math.cos(self.heading) * dt
+        self.y += self.speed * math.sin(self.heading) * dt
+        self.phase += 0.02 * dt
+        self.ux = self.x - 300.0 * math.cos(self.phase) + self.rng.gauss(0.0, 0.2)
+        self.uy = self.y - 300.0 * math.sin(self.phase) + self.rng.gauss(0.0, 0.2)
+        p, t = math.radians(self.pan), math.radians(self.tilt)
+        f = (math.cos(t) * math.cos(p), math.cos(t) * math.sin(p), math.sin(t))
+        r = (math.sin(p), -math.cos(p), 0.0)
+        d = (f[1] * r[2] - f[2] * r[1], f[2] * r[0] - f[0] * r[2], f[0] * r[1] - f[1] * r[0])
+        focal = self.W / 2.0 / (self.K / self.zoom)
+        xs, ys = [], []
+        ch, sh = math.cos(self.heading), math.sin(self.heading)
+        for cx, cy, cz in ((a, b, c) for a in (-2.3, 2.3) for b in (-0.9, 0.9) for c in (0.0, 1.5)):
+            wx, wy, wz = self.x + cx * ch - cy * sh - self.ux, self.y + cx * sh + cy * ch - self.uy, cz - self.uz
+            zc = wx * f[0] + wy * f[1] + wz * f[2]
+            if zc <= 0.1:
+                continue
+            xs.append(focal * (wx * r[0] + wy * r[1] + wz * r[2]) / zc)
+            ys.append(focal * (wx * d[0] + wy * d[1] + wz * d[2]) / zc)
+        found = bool(xs) and max(xs) > -self.W / 2 and min(xs) < self.W / 2
+        self.t += 1
+        if not found:
+            return [0.0, 0.0, self.zoom / 400.0, 0.0, 0.0], -0.1, self.t >= 400
+        x0, x1 = max(min(xs), -self.W / 2), min(max(xs), self.W / 2)
+        y0, y1 = max(min(ys), -self.H / 2), min(max(ys), self.H / 2)
+        area = max(0.0, x1 - x0) * max(0.0, y1 - y0)
+        ox = (0.5 * (x0 + x1) + self.rng.gauss(0.0, 2.0)) / self.W
+        oy = (0.5 * (y0 + y1) + self.rng.gauss(0.0, 2.0)) / self.H
+        pix = math.sqrt(area) / 8.0
+        prob = pix**2.7 / (1.0 + pix**2.7)
+        reward = prob - 0.1 * math.sqrt(ox * ox + oy * oy)
+        return [ox, oy, self.zoom / 400.0, area / (self.W * self.H), 1.0], reward, self.t >= 400
+
+
+def main():
+    p = argparse.ArgumentParser()
+    p.add_argument("--envs", type=int, default=256)
+    p.add_argument("--seconds", type=float, default=2.0)
+    a = p.parse_args()
+    n, secs = a.envs, a.seconds
+    rng = np.random.default_rng(0)
+    actions = [rng.integers(0, 5, size=(n, 4)) for _ in range(16)]
+    rows = []
+    for threads in (1, 2):
+        v = aerotrack.AeroTrackVectorEnv(n, scenario="random", threads=threads)
+        v.reset(seed=0)
+        k = iter(range(10**12))
+        rows.append((f"AeroTrackVectorEnv({n}), threads={threads}", rate(lambda: v.step(actions[next(k) % 16]), n, secs)))
+    sync = gym.vector.SyncVectorEnv([lambda: aerotrack.AeroTrackEnv(scenario="random") for _ in range(n)])
+    sync.reset(seed=0)
+    k = iter(range(10**12))
+    rows.append((f"gymnasium SyncVectorEnv({n} x AeroTrackEnv)", rate(lambda: sync.step(actions[next(k) % 16]), n, secs)))
+    pure = [PurePythonTracking(i) for i in range(n)]
+    py_actions = [a.tolist() for a in actions]
+    k = iter(range(10**12))
+
+    def pure_step():
+        acts = py_actions[next(k) % 16]
+        for e, act in zip(pure, acts):
+            e.step(act)
+
+    rows.append((f"pure Python, {n} environments", rate(pure_step, n, secs)))
+    single = gym.make("AeroTrack-v0", scenario="random")
+    single.reset(seed=0)
+    one = [np.array(r) for r in actions[0]]
+    k = iter(range(10**12))
+    rows.append(("gym.make('AeroTrack-v0').step (wrappers included)", rate(lambda: single.step(one[next(k) % n]), 1, secs)))
+    bare = aerotrack.AeroTrackEnv(scenario="random")
+    bare.reset(seed=0)
+    rows.append(("AeroTrackEnv.step (no wrapper)", rate(lambda: bare.step(one[next(k) % n]), 1, secs)))
+    rust = aerotrack._aerotrack.Env("random")
+    rust.reset(0)
+    lists = [list(map(int, r)) for r in one]
+    rows.append(("aerotrack._aerotrack.Env.step (the binding alone)", rate(lambda: rust.step(lists[next(k) % n]), 1, secs)))
+    width = max(len(r[0]) for r in rows)
+    print(f"{'what':<{width}}  env-steps/s")
+    for name, r in rows:
+        print(f"{name:<{width}}  {r:>12,.0f}")
+    base = dict(rows)[f"pure Python, {n} environments"]
+    best = max(r for name, r in rows[:2])
+    print(f"vector step / pure Python: {best / base:.0f}x")
+
+
+if __name__ == "__main__":
+    main()

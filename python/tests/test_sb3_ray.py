@@ -1,0 +1,74 @@
+"""The ecosystem: Stable-Baselines3 learns on AeroTrack-v0 and is evaluated with the paper's
+protocols; a two-trial Ray Tune sweep of the Rust trainer on a local Ray."""
+
+import os
+
+import numpy as np
+import pytest
+
+import aerotrack
+from conftest import TINY
+
+STEPS = 100  # steps per episode in these tests
+
+
+def mean_return(model, seeds):
+    env = aerotrack.make("AeroTrack-v0", scenario="rectilinear", episode_steps=STEPS)
+    total = 0.0
+    for s in seeds:
+        obs, _ = env.reset(seed=s)
+        done = False
+        while not done:
+            action, _ = model.predict(obs, deterministic=True)
+            obs, r, term, trunc, _ = env.step(action)
+            total += r
+            done = term or trunc
+    return total / len(seeds)
+
+
+def test_sb3_ppo_raises_the_return_and_is_evaluated(tmp_path):
+    sb3 = pytest.importorskip("stable_baselines3")
+    import torch
+
+    torch.set_num_threads(1)
+    from stable_baselines3.common.env_util import make_vec_env
+
+    venv = make_vec_env(
+        "AeroTrack-v0", n_envs=4, seed=0, env_kwargs={"scenario": "rectilinear", "episode_steps": STEPS}
+    )
+    model = sb3.PPO("MlpPolicy", venv, n_steps=256, batch_size=256, learning_rate=1e-3, seed=0, verbose=0)
+    seeds = list(range(1000, 1008))
+    before = mean_return(model, seeds)
+    model.learn(total_timesteps=int(os.environ.get("AEROTRACK_SB3_STEPS", "20480")))
+    after = mean_return(model, seeds)
+    assert after > before + 1.0, (before, after)
+    ev = aerotrack.evaluate(model, "stability", name="sb3", out=tmp_path, episodes=1, steps=60)
+    assert len(ev.stability[0]) == 7 and "## Stability: sb3" in ev.markdown
+
+
+def test_ray_tune_sweep_of_two_trials(tmp_path):
+    pytest.importorskip("ray")
+    from aerotrack import sweep
+
+    args = sweep.parser().parse_args(
+        [
+            "--seeds", "0", "1",
+            "--recipes", "paper",
+            "--episodes", str(TINY["episodes"]),
+            "--envs", "2", "--hidden", "8", "--max-steps", "30",
+            "--checkpoint-every", "2", "--minibatch", "16", "--seq-len", "8",
+            "--recognizer", "teacher",
+            "--validation-episodes", "1",
+            "--eval-episodes", "1", "--eval-steps", "40",
+            "--cpus", "2",
+            "--out", str(tmp_path),
+        ]
+    )
+    trials = sweep.run(args)
+    assert sorted(t["seed"] for t in trials) == [0, 1]
+    for t in trials:
+        assert os.path.isdir(t["dir"])
+        assert np.isfinite(t["accumulated_reward"])
+    text = (tmp_path / "SWEEP.md").read_text()
+    assert "| paper | paper | 0 |" in text and "| paper | paper | 1 |" in text
+    assert (tmp_path / "sweep.csv").read_text().count("\n") == 3
