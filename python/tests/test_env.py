@@ -1,5 +1,7 @@
 """The single environment: Gymnasium's checker, spaces, seeding, info, rendering, errors."""
 
+import warnings
+
 import gymnasium as gym
 import numpy as np
 import pytest
@@ -9,12 +11,11 @@ import aerotrack
 
 
 def test_check_env_passes_without_warnings():
-    env = aerotrack.make("AeroTrack-v0", scenario="s-curve", episode_steps=50)
-    with __import__("warnings").catch_warnings(record=True) as caught:
-        __import__("warnings").simplefilter("always")
-        check_env(env.unwrapped, skip_render_check=False)
-    mine = [w for w in caught if "aerotrack" in str(w.filename) or "gymnasium" in str(w.filename)]
-    assert not mine, [str(w.message) for w in mine]
+    env = aerotrack.make("AeroTrack-v0", scenario="s-curve", episode_steps=50, render_mode="rgb_array")
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        check_env(env.unwrapped)  # the render check included
+    assert not caught, [str(w.message) for w in caught]
 
 
 def test_spaces_are_the_papers():

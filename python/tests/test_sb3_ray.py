@@ -39,11 +39,36 @@ def test_sb3_ppo_raises_the_return_and_is_evaluated(tmp_path):
     model = sb3.PPO("MlpPolicy", venv, n_steps=256, batch_size=256, learning_rate=1e-3, seed=0, verbose=0)
     seeds = list(range(1000, 1008))
     before = mean_return(model, seeds)
-    model.learn(total_timesteps=int(os.environ.get("AEROTRACK_SB3_STEPS", "20480")))
+    model.learn(total_timesteps=int(os.environ.get("AEROTRACK_SB3_STEPS", "8192")))
     after = mean_return(model, seeds)
-    assert after > before + 1.0, (before, after)
+    assert after > before + 5.0, (before, after)  # about -10 -> +3 at 5k steps
     ev = aerotrack.evaluate(model, "stability", name="sb3", out=tmp_path, episodes=1, steps=60)
     assert len(ev.stability[0]) == 7 and "## Stability: sb3" in ev.markdown
+
+
+def test_sb3_vec_env_adapter_is_the_same_step_vector_env():
+    pytest.importorskip("stable_baselines3")
+    from aerotrack.sb3 import AeroTrackSB3VecEnv
+
+    n, t = 3, 12
+    venv = AeroTrackSB3VecEnv(n, seed=4, scenario="random", episode_steps=t)
+    ref = aerotrack.AeroTrackVectorEnv(n, scenario="random", episode_steps=t, autoreset_mode="same-step")
+    obs = venv.reset()
+    ref_obs, _ = ref.reset(seed=4)
+    assert np.array_equal(obs, ref_obs) and obs is not ref_obs
+    rng = np.random.default_rng(0)
+    ends = 0
+    for _ in range(2 * t):
+        a = rng.integers(0, 5, size=(n, 4))
+        obs, rew, dones, infos = venv.step(a)
+        r_obs, r_rew, _, r_trunc, r_infos = ref.step(a)
+        assert np.array_equal(obs, r_obs) and np.array_equal(rew, r_rew.astype(np.float32))
+        assert np.array_equal(dones, r_trunc)
+        for i in np.flatnonzero(dones):
+            ends += 1
+            assert infos[i]["TimeLimit.truncated"]
+            assert np.array_equal(infos[i]["terminal_observation"], r_infos["final_obs"][i])
+    assert ends == 2 * n
 
 
 def test_ray_tune_sweep_of_two_trials(tmp_path):
