@@ -25,9 +25,11 @@ args = p.parse_args()
 
 register_env(
     "aerotrack-vec",
+    # RLlib passes its env config with num_envs; each env runner gets its own root seed
     lambda cfg: aerotrack.AeroTrackVectorEnv(
-        num_envs=cfg.get("num_envs", 1), scenario=cfg.get("scenario", "random"), seed=cfg.worker_index
-        if hasattr(cfg, "worker_index") else 0
+        num_envs=cfg.get("num_envs", 1),
+        scenario=cfg.get("scenario", "random"),
+        seed=getattr(cfg, "worker_index", 0),
     ),
 )
 config = (

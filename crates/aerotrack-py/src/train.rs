@@ -25,7 +25,7 @@ pub fn recipe_names() -> Vec<(String, String)> {
 
 /// The training config: recipe `recipe` (`ours`, `paper` or an ablation; `TrainConfig`'s
 /// defaults when `None`) with the fields of the JSON object `overrides` on top.
-fn config_of(recipe: Option<&str>, overrides: &str) -> PyResult<(TrainConfig, bool)> {
+pub(crate) fn config_of(recipe: Option<&str>, overrides: &str) -> PyResult<(TrainConfig, bool)> {
     let (base, teacher_p) = match recipe {
         None => (TrainConfig::default(), false),
         Some(name) => {

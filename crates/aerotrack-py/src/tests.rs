@@ -1,0 +1,37 @@
+//! The bindings' argument handling in Rust (an embedded interpreter for the error texts);
+//! the Python behaviour is tested by `python/tests`.
+
+use pyo3::prelude::*;
+
+use crate::env::action_of;
+use crate::train::config_of;
+
+fn message(e: PyErr) -> String {
+    Python::attach(|py| e.value(py).to_string())
+}
+
+#[test]
+fn actions_are_indices_in_0_to_4() {
+    Python::initialize();
+    let a = action_of([0, 1, 2, 4], "action").expect("in range");
+    assert_eq!(a, aerotrack_sim::Action::Discrete([-2, -1, 0, 2]));
+    let e = message(action_of([0, 5, 2, 2], "action").expect_err("5 is out of range"));
+    assert!(e.contains("action") && e.contains("0..=4"), "{e}");
+}
+
+#[test]
+fn a_training_config_is_the_recipe_with_the_overrides() {
+    Python::initialize();
+    let (c, teacher) = config_of(Some("paper"), r#"{"episodes": 12, "envs": 3}"#).expect("valid");
+    let paper = aerotrack_repro::recipes::recipe("paper").expect("exists");
+    let base = paper.config(&aerotrack_ppo::TrainConfig::default());
+    assert_eq!((c.episodes, c.envs), (12, 3));
+    assert_eq!(c.hidden, base.hidden);
+    assert_eq!(teacher, paper.teacher_p);
+    let e = message(config_of(None, r#"{"no_such_field": 1}"#).expect_err("unknown"));
+    assert!(e.contains("no_such_field"), "{e}");
+    let e = message(config_of(Some("magic"), "{}").expect_err("no such recipe"));
+    assert!(e.contains("recipe") && e.contains("ours"), "{e}");
+    let e = message(config_of(None, r#"{"episodes": 0}"#).expect_err("out of range"));
+    assert!(e.contains("episodes"), "{e}");
+}
