@@ -865,8 +865,16 @@ fn reproduction_page(o: &Outcome) -> String {
     s
 }
 
+/// Copies the file `from`, read through its folder's pointer when the folder is committed
+/// (a checkpoint's files live in its live generation, checked against the manifest).
 fn copy(from: &Path, to: &Path) -> Result<()> {
-    let bytes = std::fs::read(from).map_err(|e| io(from, e))?;
+    let (dir, name) = match (from.parent(), from.file_name()) {
+        (Some(d), Some(n)) => (d, n.to_string_lossy()),
+        _ => return Err(io(from, std::io::Error::other("not a file path"))),
+    };
+    let bytes = aerotrack_sim::files::resolve(dir)
+        .and_then(|r| r.read(&name))
+        .map_err(|e| io(from, e))?;
     write_atomic(to, &bytes)?;
     Ok(())
 }
