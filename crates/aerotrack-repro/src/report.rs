@@ -864,11 +864,16 @@ fn reproduction_page(o: &Outcome) -> String {
     s
 }
 
-/// Copies a file of a checkpoint folder (read through its live generation when the folder
-/// is committed as a whole, `aerotrack_sim::files::resolve`) into the results.
+/// Copies the file `from`, read through its folder's pointer when the folder is committed
+/// (a checkpoint's files live in its live generation, checked against the manifest).
 fn copy(from: &Path, to: &Path) -> Result<()> {
-    let live = aerotrack_sim::files::resolve(from).map_err(|e| io(from, e))?;
-    let bytes = std::fs::read(&live.dir).map_err(|e| io(&live.dir, e))?;
+    let (dir, name) = match (from.parent(), from.file_name()) {
+        (Some(d), Some(n)) => (d, n.to_string_lossy()),
+        _ => return Err(io(from, std::io::Error::other("not a file path"))),
+    };
+    let bytes = aerotrack_sim::files::resolve(dir)
+        .and_then(|r| r.read(&name))
+        .map_err(|e| io(from, e))?;
     write_atomic(to, &bytes)?;
     Ok(())
 }
