@@ -103,7 +103,9 @@ def test_train_reuses_a_finished_run_and_reports_progress(tiny_agent):
     assert out == tiny_agent
     assert aerotrack.training.last_training["provenance"] == "reused"
     assert aerotrack.training.last_training["episodes"] == TINY["episodes"]
-    assert os.path.isdir(aerotrack.training.last_training["best"])
+    # OUT/best names the selected checkpoint inside the folder's live generation (the
+    # folder is committed as a whole), so it is loaded, not listed
+    assert aerotrack.PPO.load(aerotrack.training.last_training["best"]) is not None
 
 
 def test_train_reports_each_episode(tmp_path):

@@ -92,7 +92,8 @@ def test_ray_tune_sweep_of_two_trials(tmp_path):
     trials = sweep.run(args)
     assert sorted(t["seed"] for t in trials) == [0, 1]
     for t in trials:
-        assert os.path.isdir(t["dir"])
+        # a committed checkpoint path (OUT/best), loaded through the folder's pointer
+        assert aerotrack.PPO.load(t["dir"]) is not None
         assert np.isfinite(t["accumulated_reward"])
     text = (tmp_path / "SWEEP.md").read_text()
     assert "| paper | paper | 0 |" in text and "| paper | paper | 1 |" in text
