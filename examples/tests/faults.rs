@@ -69,15 +69,7 @@ fn stderr(o: &Output) -> String {
 
 /// Every file of the run's live content with its bytes.
 fn content(dir: &Path) -> BTreeMap<String, Vec<u8>> {
-    let r = resolve(dir).unwrap();
-    let names: Vec<String> = r.hashes.clone().unwrap().into_keys().collect();
-    names
-        .into_iter()
-        .map(|n| {
-            let bytes = r.read(&n).unwrap();
-            (n, bytes)
-        })
-        .collect()
+    resolve(dir).and_then(|r| r.read_all()).unwrap()
 }
 
 /// Whether some process holds the folder's lock.

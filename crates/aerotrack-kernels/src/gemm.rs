@@ -120,11 +120,6 @@ impl PackedB {
     pub fn n(&self) -> usize {
         self.n
     }
-
-    /// The level whose register tile it was packed for.
-    pub fn level(&self) -> SimdLevel {
-        self.tile
-    }
 }
 
 thread_local! {

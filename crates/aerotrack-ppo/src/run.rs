@@ -585,15 +585,7 @@ mod tests {
 
     /// Every file of the run's live content, by name, with its bytes.
     fn content(dir: &Path) -> std::collections::BTreeMap<String, Vec<u8>> {
-        let r = resolve(dir).unwrap();
-        let names: Vec<String> = r.hashes.clone().unwrap().into_keys().collect();
-        names
-            .into_iter()
-            .map(|n| {
-                let bytes = r.read(&n).unwrap();
-                (n, bytes)
-            })
-            .collect()
+        resolve(dir).and_then(|r| r.read_all()).unwrap()
     }
 
     #[test]

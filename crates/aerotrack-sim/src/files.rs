@@ -426,6 +426,19 @@ impl Resolved {
         Ok(bytes)
     }
 
+    /// Every file the manifest lists, by name, with its checked bytes (none for a plain
+    /// directory): the whole live content, as the fault tests compare it.
+    ///
+    /// # Errors
+    /// As [`Resolved::read`] for the first file that fails.
+    pub fn read_all(&self) -> std::io::Result<std::collections::BTreeMap<String, Vec<u8>>> {
+        let mut all = std::collections::BTreeMap::new();
+        for name in self.hashes.iter().flat_map(|h| h.keys()) {
+            all.insert(name.clone(), self.read(name)?);
+        }
+        Ok(all)
+    }
+
     /// Checks every file the manifest lists (a no-op for a plain directory).
     ///
     /// # Errors
