@@ -4,10 +4,12 @@
 # this repository: the criterion benches and the scripts beside this file.
 #   python3 -m venv target/venv && target/venv/bin/pip install torch numpy gymnasium
 #   bash bench/run_all.sh            (PYTHON=... picks another interpreter)
+#   AEROTRACK_SIMD=avx2 ATEN_CPU_CAPABILITY=avx2 PERF_OUT=target/perf-avx2 bash bench/run_all.sh
+#                                    (both sides at AVX2 on an AVX-512 machine, kept apart)
 # Keep the machine otherwise idle: the Python side waits for that itself, criterion does not.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-out=target/perf
+out=${PERF_OUT:-target/perf}
 mkdir -p "$out"
 py=${PYTHON:-}
 if [ -z "$py" ]; then
@@ -17,6 +19,7 @@ fi
   date -u +"%Y-%m-%dT%H:%M:%SZ"
   lscpu | grep -E "Model name|^CPU\(s\)|L2 cache|Flags" | cut -c1-160 | sed 's/Flags:.*\(avx512f\).*/Flags: ... avx512f .../'
   rustc --version
+  echo "AEROTRACK_SIMD=${AEROTRACK_SIMD:-native} ATEN_CPU_CAPABILITY=${ATEN_CPU_CAPABILITY:-native}"
   "$py" -c "import sys, torch, numpy; print('python', sys.version.split()[0], 'torch', torch.__version__, 'numpy', numpy.__version__)"
   "$py" -c "import gymnasium; print('gymnasium', gymnasium.__version__)" || echo "gymnasium: not installed"
 } > "$out/machine.txt"

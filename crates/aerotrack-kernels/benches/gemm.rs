@@ -12,9 +12,12 @@ use criterion::{Criterion, criterion_group, criterion_main};
 use rand::{Rng, SeedableRng};
 use rand_pcg::Pcg64Mcg;
 
-/// (name, m, n, k, A transposed): a linear layer's forward at 256 rows, the GRU's input
-/// projection, one recurrent step of 16 sequences, and a weight gradient over 4,096 rows.
-const SHAPES: [(&str, usize, usize, usize, bool); 4] = [
+/// (name, m, n, k, A transposed): a linear layer's forward at 1, 64 and 256 rows (at few
+/// rows, packing the weight is most of the work), the GRU's input projection, one
+/// recurrent step of 16 sequences, and a weight gradient over 4,096 rows.
+const SHAPES: [(&str, usize, usize, usize, bool); 6] = [
+    ("fc_1x128x128", 1, 128, 128, false),
+    ("fc_64x128x128", 64, 128, 128, false),
     ("fc_256x128x128", 256, 128, 128, false),
     ("gru_in_256x384x128", 256, 384, 128, false),
     ("gru_step_16x384x128", 16, 384, 128, false),

@@ -62,7 +62,19 @@ impl PackedB {
         k: usize,
         n: usize,
         b: &[f32],
+        strides: (usize, usize),
+    ) -> Self {
+        Self::pack(level, k, n, b, strides, Vec::new())
+    }
+
+    /// [`PackedB::at_level`] into `data`'s allocation (its content is replaced).
+    fn pack(
+        level: SimdLevel,
+        k: usize,
+        n: usize,
+        b: &[f32],
         (b_rs, b_cs): (usize, usize),
+        mut data: Vec<f32>,
     ) -> Self {
         let exec = level.min(SimdLevel::detect());
         if k > 0 && n > 0 {
@@ -73,34 +85,33 @@ impl PackedB {
         }
         let nr = tile(level).1;
         let panels = n.div_ceil(nr);
-        let mut data = vec![0.0f32; k * panels * nr];
-        let mut at = 0;
-        let mut p0 = 0;
-        while p0 < k {
-            let kc = KC.min(k - p0);
-            for jp in 0..panels {
-                let j0 = jp * nr;
-                let w = nr.min(n - j0);
-                let panel = &mut data[at..at + kc * nr];
-                if b_cs == 1 {
-                    // B's rows are contiguous: copy row pieces
-                    for p in 0..kc {
-                        let base = (p0 + p) * b_rs + j0;
-                        panel[p * nr..p * nr + w].copy_from_slice(&b[base..base + w]);
-                    }
-                } else {
-                    // B is a transpose (a layer's weight read as Wᵀ): read each of its
-                    // columns contiguously, write it down the panel
-                    for jj in 0..w {
-                        let base = p0 * b_rs + (j0 + jj) * b_cs;
-                        for p in 0..kc {
-                            panel[p * nr + jj] = b[base + p * b_rs];
-                        }
-                    }
+        // every value is written below (the last panel's missing columns as zeros), so a
+        // reused allocation is not cleared first
+        let len = k * panels * nr;
+        if data.len() < len {
+            data.resize(len, 0.0);
+        }
+        data.truncate(len);
+        let job = PackJob {
+            k,
+            n,
+            nr,
+            b,
+            strides: (b_rs, b_cs),
+        };
+        match exec {
+            SimdLevel::Baseline => fill_panels(&job, &mut data),
+            #[cfg(target_arch = "x86_64")]
+            _ => {
+                // SAFETY: `exec` never exceeds `SimdLevel::detect` and is not the baseline
+                // here, so the CPU reported AVX2 and FMA, all `fill_panels_avx2` requires.
+                #[allow(unsafe_code)]
+                unsafe {
+                    fill_panels_avx2(&job, &mut data)
                 }
-                at += kc * nr;
             }
-            p0 += kc;
+            #[cfg(not(target_arch = "x86_64"))]
+            _ => fill_panels(&job, &mut data),
         }
         Self {
             k,
@@ -120,6 +131,172 @@ impl PackedB {
     pub fn n(&self) -> usize {
         self.n
     }
+}
+
+/// What [`fill_panels`] copies: B (k × n) with its strides, into panels of `nr` columns.
+struct PackJob<'a> {
+    k: usize,
+    n: usize,
+    nr: usize,
+    b: &'a [f32],
+    strides: (usize, usize),
+}
+
+/// [`fill_panels`] with the 8 × 8 transposes in AVX shuffles.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+fn fill_panels_avx2(job: &PackJob<'_>, data: &mut [f32]) {
+    fill_panels_with(job, data, |src, s_rs, dst, d_rs| {
+        transpose8_avx(src, s_rs, dst, d_rs)
+    })
+}
+
+/// [`fill_panels_with`] with the 8 × 8 transposes one value at a time.
+fn fill_panels(job: &PackJob<'_>, data: &mut [f32]) {
+    fill_panels_with(job, data, transpose8)
+}
+
+/// The 8 × 8 block at the start of `src` (rows `s_rs` apart) written transposed to the
+/// start of `dst` (rows `d_rs` apart).
+fn transpose8(src: &[f32], s_rs: usize, dst: &mut [f32], d_rs: usize) {
+    let mut t = [[0.0f32; 8]; 8];
+    for (c, tc) in t.iter_mut().enumerate() {
+        *tc = src[c * s_rs..c * s_rs + 8].try_into().expect("8 values");
+    }
+    for q in 0..8 {
+        for (c, tc) in t.iter().enumerate() {
+            dst[q * d_rs + c] = tc[q];
+        }
+    }
+}
+
+/// [`transpose8`] in AVX: eight loads, 24 shuffles, eight stores.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+fn transpose8_avx(src: &[f32], s_rs: usize, dst: &mut [f32], d_rs: usize) {
+    use std::arch::x86_64::{
+        __m256, _mm256_loadu_ps, _mm256_permute2f128_ps, _mm256_shuffle_ps, _mm256_storeu_ps,
+        _mm256_unpackhi_ps, _mm256_unpacklo_ps,
+    };
+    assert!(
+        src.len() >= 7 * s_rs + 8 && dst.len() >= 7 * d_rs + 8,
+        "gemm: a transposed block out of bounds"
+    );
+    // SAFETY: row r reads src[r·s_rs .. r·s_rs + 8], inside `src` by the assertion above.
+    #[allow(unsafe_code)]
+    let r: [__m256; 8] =
+        std::array::from_fn(|i| unsafe { _mm256_loadu_ps(src.as_ptr().add(i * s_rs)) });
+    // pairs of rows interleaved, then quadruples, then the 128-bit halves swapped: out[q]
+    // holds column q of the block
+    let t0 = _mm256_unpacklo_ps(r[0], r[1]);
+    let t1 = _mm256_unpackhi_ps(r[0], r[1]);
+    let t2 = _mm256_unpacklo_ps(r[2], r[3]);
+    let t3 = _mm256_unpackhi_ps(r[2], r[3]);
+    let t4 = _mm256_unpacklo_ps(r[4], r[5]);
+    let t5 = _mm256_unpackhi_ps(r[4], r[5]);
+    let t6 = _mm256_unpacklo_ps(r[6], r[7]);
+    let t7 = _mm256_unpackhi_ps(r[6], r[7]);
+    let u0 = _mm256_shuffle_ps::<0x44>(t0, t2);
+    let u1 = _mm256_shuffle_ps::<0xEE>(t0, t2);
+    let u2 = _mm256_shuffle_ps::<0x44>(t1, t3);
+    let u3 = _mm256_shuffle_ps::<0xEE>(t1, t3);
+    let u4 = _mm256_shuffle_ps::<0x44>(t4, t6);
+    let u5 = _mm256_shuffle_ps::<0xEE>(t4, t6);
+    let u6 = _mm256_shuffle_ps::<0x44>(t5, t7);
+    let u7 = _mm256_shuffle_ps::<0xEE>(t5, t7);
+    let out = [
+        _mm256_permute2f128_ps::<0x20>(u0, u4),
+        _mm256_permute2f128_ps::<0x20>(u1, u5),
+        _mm256_permute2f128_ps::<0x20>(u2, u6),
+        _mm256_permute2f128_ps::<0x20>(u3, u7),
+        _mm256_permute2f128_ps::<0x31>(u0, u4),
+        _mm256_permute2f128_ps::<0x31>(u1, u5),
+        _mm256_permute2f128_ps::<0x31>(u2, u6),
+        _mm256_permute2f128_ps::<0x31>(u3, u7),
+    ];
+    for (q, v) in out.iter().enumerate() {
+        // SAFETY: row q writes dst[q·d_rs .. q·d_rs + 8], inside `dst` by the assertion.
+        #[allow(unsafe_code)]
+        unsafe {
+            _mm256_storeu_ps(dst.as_mut_ptr().add(q * d_rs), *v)
+        };
+    }
+}
+
+/// Copies B into the panels (the layout of [`PackedB`]), writing every value of `data`:
+/// the last panel's missing columns are zeros. Whole 8 × 8 blocks of a transposed B go
+/// through `block`. Packing only copies values, so it changes no bit; its
+/// loop order is chosen for speed alone.
+#[inline(always)]
+fn fill_panels_with(
+    job: &PackJob<'_>,
+    data: &mut [f32],
+    block: impl Fn(&[f32], usize, &mut [f32], usize),
+) {
+    let PackJob {
+        k,
+        n,
+        nr,
+        b,
+        strides: (b_rs, b_cs),
+    } = *job;
+    let panels = n.div_ceil(nr);
+    let mut at = 0;
+    let mut p0 = 0;
+    while p0 < k {
+        let kc = KC.min(k - p0);
+        for jp in 0..panels {
+            let j0 = jp * nr;
+            let w = nr.min(n - j0);
+            let panel = &mut data[at..at + kc * nr];
+            if b_cs == 1 {
+                // B's rows are contiguous: copy row pieces
+                for p in 0..kc {
+                    let base = (p0 + p) * b_rs + j0;
+                    panel[p * nr..p * nr + w].copy_from_slice(&b[base..base + w]);
+                }
+            } else {
+                // B is a transpose (a layer's weight read as Wᵀ): its columns are the
+                // weight's rows. Whole 8 × 8 blocks are read as eight row pieces and
+                // written transposed; the edges go one value at a time.
+                let whole = b_rs == 1;
+                let mut jj = 0;
+                while jj < w {
+                    let cols = 8.min(w - jj);
+                    let mut p = 0;
+                    while p < kc {
+                        let rows = 8.min(kc - p);
+                        if whole && cols == 8 && rows == 8 {
+                            let s = p0 + p + (j0 + jj) * b_cs;
+                            block(&b[s..], b_cs, &mut panel[p * nr + jj..], nr);
+                        } else {
+                            for c in 0..cols {
+                                let base = (p0 + p) * b_rs + (j0 + jj + c) * b_cs;
+                                for q in 0..rows {
+                                    panel[(p + q) * nr + jj + c] = b[base + q * b_rs];
+                                }
+                            }
+                        }
+                        p += rows;
+                    }
+                    jj += cols;
+                }
+            }
+            if w < nr {
+                for row in panel.chunks_exact_mut(nr) {
+                    row[w..].fill(0.0);
+                }
+            }
+            at += kc * nr;
+        }
+        p0 += kc;
+    }
+}
+
+thread_local! {
+    /// This thread's buffer for the panels of a one-off product ([`sgemm_at`]), reused
+    /// between calls.
+    static PACK: RefCell<Vec<f32>> = const { RefCell::new(Vec::new()) };
 }
 
 thread_local! {
@@ -255,8 +432,10 @@ pub fn sgemm_at(
     if m == 0 || n == 0 {
         return;
     }
-    let packed = PackedB::at_level(level, k, n, b, b_strides);
+    let buffer = PACK.with(|p| std::mem::take(&mut *p.borrow_mut()));
+    let packed = PackedB::pack(level, k, n, b, b_strides, buffer);
     gemm_packed(m, c, c_rs, accumulate, a, a_strides, &packed);
+    PACK.with(|p| *p.borrow_mut() = packed.data);
 }
 
 /// One product's operands.
