@@ -350,9 +350,9 @@ pub fn gemm_packed(
     STRIP.with(|s| {
         let mut strip = s.borrow_mut();
         match (b.tile, b.exec) {
-            (SimdLevel::Baseline, _) => run::<4, 8>(job, &mut strip),
-            (SimdLevel::Avx2, SimdLevel::Baseline) => run::<6, 16>(job, &mut strip),
-            (SimdLevel::Avx512, SimdLevel::Baseline) => run::<8, 32>(job, &mut strip),
+            (SimdLevel::Baseline, _) => run::<4, 8>(job, &mut strip, transpose8),
+            (SimdLevel::Avx2, SimdLevel::Baseline) => run::<6, 16>(job, &mut strip, transpose8),
+            (SimdLevel::Avx512, SimdLevel::Baseline) => run::<8, 32>(job, &mut strip, transpose8),
             #[cfg(target_arch = "x86_64")]
             (SimdLevel::Avx2, _) => {
                 // SAFETY: `exec` never exceeds `SimdLevel::detect`, and it is not the
@@ -380,9 +380,9 @@ pub fn gemm_packed(
                 }
             }
             #[cfg(not(target_arch = "x86_64"))]
-            (SimdLevel::Avx2, _) => run::<6, 16>(job, &mut strip),
+            (SimdLevel::Avx2, _) => run::<6, 16>(job, &mut strip, transpose8),
             #[cfg(not(target_arch = "x86_64"))]
-            (SimdLevel::Avx512, _) => run::<8, 32>(job, &mut strip),
+            (SimdLevel::Avx512, _) => run::<8, 32>(job, &mut strip, transpose8),
         }
     });
 }
@@ -452,25 +452,35 @@ struct Job<'a> {
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
 fn avx2_6x16(job: Job<'_>, strip: &mut Vec<f32>) {
-    run::<6, 16>(job, strip)
+    run::<6, 16>(job, strip, |s, s_rs, d, d_rs| {
+        transpose8_avx(s, s_rs, d, d_rs)
+    })
 }
 
 /// AVX-512's tile in AVX2 instructions (for testing that tile on a CPU without AVX-512).
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
 fn avx2_8x32(job: Job<'_>, strip: &mut Vec<f32>) {
-    run::<8, 32>(job, strip)
+    run::<8, 32>(job, strip, |s, s_rs, d, d_rs| {
+        transpose8_avx(s, s_rs, d, d_rs)
+    })
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f,avx2,fma")]
 fn avx512_8x32(job: Job<'_>, strip: &mut Vec<f32>) {
-    run::<8, 32>(job, strip)
+    run::<8, 32>(job, strip, |s, s_rs, d, d_rs| {
+        transpose8_avx(s, s_rs, d, d_rs)
+    })
 }
 
 /// The blocked product with an `MR × NR` register tile.
 #[inline(always)]
-fn run<const MR: usize, const NR: usize>(job: Job<'_>, strip: &mut Vec<f32>) {
+fn run<const MR: usize, const NR: usize>(
+    job: Job<'_>,
+    strip: &mut Vec<f32>,
+    transpose: impl Fn(&[f32], usize, &mut [f32], usize),
+) {
     let Job {
         m,
         c,
@@ -493,36 +503,113 @@ fn run<const MR: usize, const NR: usize>(job: Job<'_>, strip: &mut Vec<f32>) {
         let mut i0 = 0;
         while i0 < m {
             let mr = MR.min(m - i0);
-            // the strip: kc steps of MR values, rows past the last zero
-            for p in 0..kc {
-                let col = (p0 + p) * a_cs;
-                let dst = &mut strip[p * MR..(p + 1) * MR];
-                for (r, d) in dst.iter_mut().enumerate() {
-                    *d = if r < mr {
-                        a[(i0 + r) * a_rs + col]
-                    } else {
-                        0.0
-                    };
+            if mr == MR && a_rs == 1 {
+                // A stored transposed: its MR values of each step are already consecutive
+                let src = Strided {
+                    data: &a[i0 + p0 * a_cs..],
+                    stride: a_cs,
+                };
+                strip_panels::<MR, NR>(&src, kc, packed, panels, n, c, c_rs, i0, mr, from_c);
+            } else if mr == MR && a_cs == 1 {
+                // A row-major: the strip is a transpose of MR row pieces
+                if MR == 8 {
+                    let whole = kc - kc % 8;
+                    for p in (0..whole).step_by(8) {
+                        transpose(&a[i0 * a_rs + p0 + p..], a_rs, &mut strip[p * 8..], 8);
+                    }
+                    for p in whole..kc {
+                        for r in 0..MR {
+                            strip[p * MR + r] = a[(i0 + r) * a_rs + p0 + p];
+                        }
+                    }
+                } else {
+                    for r in 0..MR {
+                        let row = &a[(i0 + r) * a_rs + p0..(i0 + r) * a_rs + p0 + kc];
+                        for (p, v) in row.iter().enumerate() {
+                            strip[p * MR + r] = *v;
+                        }
+                    }
                 }
-            }
-            for jp in 0..panels {
-                let j0 = jp * NR;
-                let nr = NR.min(n - j0);
-                let panel = &packed[jp * kc * NR..(jp + 1) * kc * NR];
-                tile_kernel::<MR, NR>(
-                    kc,
-                    &strip[..kc * MR],
-                    panel,
-                    &mut c[i0 * c_rs + j0..],
-                    c_rs,
-                    (mr, nr),
-                    from_c,
-                );
+                let src = Strided {
+                    data: &strip[..kc * MR],
+                    stride: MR,
+                };
+                strip_panels::<MR, NR>(&src, kc, packed, panels, n, c, c_rs, i0, mr, from_c);
+            } else {
+                // the strip: kc steps of MR values, rows past the last zero
+                for p in 0..kc {
+                    let col = (p0 + p) * a_cs;
+                    let dst = &mut strip[p * MR..(p + 1) * MR];
+                    for (r, d) in dst.iter_mut().enumerate() {
+                        *d = if r < mr {
+                            a[(i0 + r) * a_rs + col]
+                        } else {
+                            0.0
+                        };
+                    }
+                }
+                let src = Strided {
+                    data: &strip[..kc * MR],
+                    stride: MR,
+                };
+                strip_panels::<MR, NR>(&src, kc, packed, panels, n, c, c_rs, i0, mr, from_c);
             }
             i0 += MR;
         }
         block += kc * panels * NR;
         p0 += kc;
+    }
+}
+
+/// Where a tile reads A: the `MR` values of each reduction step.
+trait Strip<const MR: usize> {
+    /// The `MR` values of step `p` (rows i0 … i0 + MR − 1 of A at reduction index p).
+    fn step(&self, p: usize) -> [f32; MR];
+}
+
+/// `MR` consecutive values every `stride`: a packed strip (stride `MR`), or A stored
+/// transposed (its column stride).
+struct Strided<'a> {
+    data: &'a [f32],
+    stride: usize,
+}
+
+impl<const MR: usize> Strip<MR> for Strided<'_> {
+    #[inline(always)]
+    fn step(&self, p: usize) -> [f32; MR] {
+        let at = p * self.stride;
+        self.data[at..at + MR].try_into().expect("MR values")
+    }
+}
+
+/// One strip of A (rows i0 …, `mr` of them real) against every panel of one block.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn strip_panels<const MR: usize, const NR: usize>(
+    a: &impl Strip<MR>,
+    kc: usize,
+    packed: &[f32],
+    panels: usize,
+    n: usize,
+    c: &mut [f32],
+    c_rs: usize,
+    i0: usize,
+    mr: usize,
+    from_c: bool,
+) {
+    for jp in 0..panels {
+        let j0 = jp * NR;
+        let nr = NR.min(n - j0);
+        let panel = &packed[jp * kc * NR..(jp + 1) * kc * NR];
+        tile_kernel::<MR, NR>(
+            kc,
+            a,
+            panel,
+            &mut c[i0 * c_rs + j0..],
+            c_rs,
+            (mr, nr),
+            from_c,
+        );
     }
 }
 
@@ -533,7 +620,7 @@ fn run<const MR: usize, const NR: usize>(job: Job<'_>, strip: &mut Vec<f32>) {
 #[inline(always)]
 fn tile_kernel<const MR: usize, const NR: usize>(
     kc: usize,
-    strip: &[f32],
+    strip: &impl Strip<MR>,
     panel: &[f32],
     c: &mut [f32],
     c_rs: usize,
@@ -561,7 +648,7 @@ fn tile_kernel<const MR: usize, const NR: usize>(
 #[allow(clippy::needless_range_loop)]
 fn full_tile<const MR: usize, const NR: usize>(
     kc: usize,
-    strip: &[f32],
+    strip: &impl Strip<MR>,
     panel: &[f32],
     c: &mut [f32],
     c_rs: usize,
@@ -584,9 +671,7 @@ fn full_tile<const MR: usize, const NR: usize>(
         let bv: &[f32; NR] = panel[p * NR..(p + 1) * NR]
             .try_into()
             .expect("a panel row is NR wide");
-        let av: &[f32; MR] = strip[p * MR..(p + 1) * MR]
-            .try_into()
-            .expect("a strip step is MR wide");
+        let av = strip.step(p);
         for r in 0..MR {
             let x = av[r];
             for j in 0..NR {
@@ -611,9 +696,9 @@ fn fma16(acc: &mut [f32; 16], x: f32, b: &[f32; 16]) {
 /// constant index, so that the compiler keeps all of them in registers (the generic loops
 /// of [`full_tile`] at this size are left rolled and run from memory).
 #[inline(always)]
-fn full_tile_8x32(
+fn full_tile_8x32<const MR: usize>(
     kc: usize,
-    strip: &[f32],
+    strip: &impl Strip<MR>,
     panel: &[f32],
     c: &mut [f32],
     c_rs: usize,
@@ -637,7 +722,7 @@ fn full_tile_8x32(
         };
     }
     for p in 0..kc {
-        let av: &[f32; 8] = strip[p * 8..p * 8 + 8].try_into().expect("8 values");
+        let av = strip.step(p);
         let b0: &[f32; 16] = panel[p * 32..p * 32 + 16].try_into().expect("16 values");
         let b1: &[f32; 16] = panel[p * 32 + 16..p * 32 + 32]
             .try_into()
