@@ -17,7 +17,8 @@ if [ -z "$py" ]; then
 fi
 {
   date -u +"%Y-%m-%dT%H:%M:%SZ"
-  lscpu | grep -E "Model name|^CPU\(s\)|L2 cache|Flags" | cut -c1-160 | sed 's/Flags:.*\(avx512f\).*/Flags: ... avx512f .../'
+  lscpu | grep -E "Model name|^CPU\(s\)|L2 cache"
+  echo "SIMD: $(grep -o -w -E 'avx2|fma|avx512f' /proc/cpuinfo | sort -u | tr '\n' ' ')"
   rustc --version
   echo "AEROTRACK_SIMD=${AEROTRACK_SIMD:-native} ATEN_CPU_CAPABILITY=${ATEN_CPU_CAPABILITY:-native}"
   "$py" -c "import sys, torch, numpy; print('python', sys.version.split()[0], 'torch', torch.__version__, 'numpy', numpy.__version__)"
