@@ -5,7 +5,8 @@
 to Rust, which steps every environment with the interpreter released (on ``threads``
 threads) and writes into numpy buffers the vector environment owns: ``step`` and
 ``reset`` return the same arrays every call, overwritten in place by the next. Copy what
-you keep (``obs.copy()``).
+you keep (``obs.copy()``), or ask for fresh arrays with ``copy=True`` (what a learner
+that keeps the returned rows needs: RLlib stores each row it is given).
 
 Auto-reset: ``NEXT_STEP`` by default (Gymnasium's default: the step after an episode's
 last one resets that environment, ignoring its action, and reports the new episode's first
@@ -55,6 +56,8 @@ class AeroTrackVectorEnv(VectorEnv):
     ``threads``: the Rust threads a step uses (results do not depend on it).
     ``ground_truth``: when True, ``info`` carries the ground truth of every environment
     (arrays of N, see ``docs/PYTHON.md``); off by default, since it costs more than the step.
+    ``copy``: when True, ``reset`` and ``step`` return fresh arrays (copies of the buffers)
+    instead of the reused buffers themselves.
     """
 
     def __init__(
@@ -71,6 +74,7 @@ class AeroTrackVectorEnv(VectorEnv):
         seed: int = 0,
         allow_other_world: bool = False,
         render_mode: Optional[str] = None,
+        copy: bool = False,
     ):
         if render_mode is not None:
             raise ValueError(f"render_mode: the vector environment renders nothing, got {render_mode!r}")
@@ -101,7 +105,13 @@ class AeroTrackVectorEnv(VectorEnv):
         self.autoreset_mode = mode
         self.scenario = scenario
         self.ground_truth = ground_truth
+        self.copy = bool(copy)
         self._root = seed
+
+    @property
+    def root_seed(self) -> int:
+        """The root seed of the episodes under way (set by the last ``reset``)."""
+        return self._root
 
     @property
     def rust(self) -> "_aerotrack.VecEnv":
@@ -137,14 +147,21 @@ class AeroTrackVectorEnv(VectorEnv):
             raise ValueError(f"seed: expected an integer in [0, 2**64), got {seed}")
         self._root = int(seed)
         obs = self._rust.reset(self._root)
-        return obs, self._infos(None)
+        return (obs.copy() if self.copy else obs), self._infos(None)
 
     def step(self, actions):
         a = np.ascontiguousarray(actions, dtype=np.int64)
         if a.shape != (self.num_envs, 4):
+            if a.size != self.num_envs * 4:
+                raise ValueError(
+                    f"actions: expected {self.num_envs} x 4 indices in 0..4, got shape {a.shape}"
+                )
             a = a.reshape(self.num_envs, 4)
         obs, rewards, terminated, truncated = self._rust.step(a)
-        return obs, rewards, terminated, truncated, self._infos(truncated)
+        infos = self._infos(truncated)
+        if self.copy:
+            return obs.copy(), rewards.copy(), terminated.copy(), truncated.copy(), infos
+        return obs, rewards, terminated, truncated, infos
 
     def close_extras(self, **kwargs):
         pass

@@ -90,53 +90,76 @@ class PurePythonTracking:
         return [ox, oy, self.zoom / 400.0, area / (self.W * self.H), 1.0], reward, self.t >= 400
 
 
-def main():
-    p = argparse.ArgumentParser()
-    p.add_argument("--envs", type=int, default=256)
-    p.add_argument("--seconds", type=float, default=2.0)
-    a = p.parse_args()
-    n, secs = a.envs, a.seconds
+def cases(n):
+    """(name, step, env-steps per call) of every case, built before any clock starts."""
     rng = np.random.default_rng(0)
     actions = [rng.integers(0, 5, size=(n, 4)) for _ in range(16)]
-    rows = []
+    out = []
+
+    def cycling(f, items):
+        k = iter(range(10**12))
+        return lambda: f(items[next(k) % len(items)])
+
     for threads in (1, 2):
         v = aerotrack.AeroTrackVectorEnv(n, scenario="random", threads=threads)
         v.reset(seed=0)
-        k = iter(range(10**12))
-        rows.append((f"AeroTrackVectorEnv({n}), threads={threads}", rate(lambda: v.step(actions[next(k) % 16]), n, secs)))
+        out.append((f"AeroTrackVectorEnv({n}).step, threads={threads}", cycling(v.step, actions), n))
+        b = aerotrack._aerotrack.VecEnv(n, scenario="random", threads=threads)
+        b.reset(0)
+        out.append((f"the binding's VecEnv({n}).step alone, threads={threads}", cycling(b.step, actions), n))
     sync = gym.vector.SyncVectorEnv([lambda: aerotrack.AeroTrackEnv(scenario="random") for _ in range(n)])
     sync.reset(seed=0)
-    k = iter(range(10**12))
-    rows.append((f"gymnasium SyncVectorEnv({n} x AeroTrackEnv)", rate(lambda: sync.step(actions[next(k) % 16]), n, secs)))
+    out.append((f"gymnasium SyncVectorEnv({n} x AeroTrackEnv)", cycling(sync.step, actions), n))
     pure = [PurePythonTracking(i) for i in range(n)]
-    py_actions = [a.tolist() for a in actions]
-    k = iter(range(10**12))
 
-    def pure_step():
-        acts = py_actions[next(k) % 16]
+    def pure_step(acts):
         for e, act in zip(pure, acts):
             e.step(act)
 
-    rows.append((f"pure Python, {n} environments", rate(pure_step, n, secs)))
+    out.append((f"pure Python, {n} environments", cycling(pure_step, [a.tolist() for a in actions]), n))
+    one = [np.array(r) for r in actions[0]]
     single = gym.make("AeroTrack-v0", scenario="random")
     single.reset(seed=0)
-    one = [np.array(r) for r in actions[0]]
-    k = iter(range(10**12))
-    rows.append(("gym.make('AeroTrack-v0').step (wrappers included)", rate(lambda: single.step(one[next(k) % n]), 1, secs)))
+    out.append(("gym.make('AeroTrack-v0').step (wrappers included)", cycling(single.step, one), 1))
     bare = aerotrack.AeroTrackEnv(scenario="random")
     bare.reset(seed=0)
-    rows.append(("AeroTrackEnv.step (no wrapper)", rate(lambda: bare.step(one[next(k) % n]), 1, secs)))
+    out.append(("AeroTrackEnv.step (no wrapper)", cycling(bare.step, one), 1))
     rust = aerotrack._aerotrack.Env("random")
     rust.reset(0)
-    lists = [list(map(int, r)) for r in one]
-    rows.append(("aerotrack._aerotrack.Env.step (the binding alone)", rate(lambda: rust.step(lists[next(k) % n]), 1, secs)))
-    width = max(len(r[0]) for r in rows)
-    print(f"{'what':<{width}}  env-steps/s")
-    for name, r in rows:
-        print(f"{name:<{width}}  {r:>12,.0f}")
-    base = dict(rows)[f"pure Python, {n} environments"]
-    best = max(r for name, r in rows[:2])
-    print(f"vector step / pure Python: {best / base:.0f}x")
+    out.append(("aerotrack._aerotrack.Env.step (the binding alone)", cycling(rust.step, [list(map(int, r)) for r in one]), 1))
+    return out
+
+
+def main():
+    p = argparse.ArgumentParser()
+    p.add_argument("--envs", type=int, default=256)
+    p.add_argument("--seconds", type=float, default=2.0, help="per case and round")
+    p.add_argument("--rounds", type=int, default=3, help="rounds over every case, interleaved")
+    a = p.parse_args()
+    n = a.envs
+    all_cases = cases(n)
+    rates = {name: [] for name, _, _ in all_cases}
+    # round-robin: every case is timed once per round, so a change in the machine's load
+    # shows in every figure of that round rather than in one figure
+    for _ in range(a.rounds):
+        for name, step, per_call in all_cases:
+            rates[name].append(rate(step, per_call, a.seconds))
+    per_call = {name: k for name, _, k in all_cases}
+    width = max(len(name) for name in rates)
+    print(f"{'what':<{width}}  {'env-steps/s':>12}  {'us/call':>9}  range over {a.rounds} rounds")
+    median = {}
+    for name, rs in rates.items():
+        m = float(np.median(rs))
+        median[name] = m
+        print(f"{name:<{width}}  {m:>12,.0f}  {per_call[name] / m * 1e6:>9.2f}  {min(rs):,.0f} .. {max(rs):,.0f}")
+    base = median[f"pure Python, {n} environments"]
+    for threads in (1, 2):
+        py = median[f"AeroTrackVectorEnv({n}).step, threads={threads}"]
+        bare = median[f"the binding's VecEnv({n}).step alone, threads={threads}"]
+        print(
+            f"threads={threads}: vector step / pure Python {py / base:.0f}x; the Python class adds "
+            f"{(n / py - n / bare) * 1e6:.1f} us per batch over the binding"
+        )
 
 
 if __name__ == "__main__":

@@ -113,6 +113,27 @@ def test_same_step_is_bitwise_the_rust_episodes_with_final_obs():
     assert finals == 2 * N
 
 
+def test_copy_gives_fresh_arrays_of_the_same_episodes():
+    v, c = make(), make(copy=True)
+    obs, _ = v.reset(seed=2)
+    cobs, _ = c.reset(seed=2)
+    assert c.root_seed == v.root_seed == 2
+    kept = [cobs]
+    rows = [obs.copy()]
+    rng = np.random.default_rng(3)
+    for _ in range(T + 2):
+        a = rng.integers(0, 5, size=(N, 4))
+        out, cout = v.step(a), c.step(a)
+        for x, y in zip(out[:4], cout[:4]):
+            assert np.array_equal(x, y) and x is not y
+        assert cout[0] is not kept[-1]
+        kept.append(cout[0])
+        rows.append(out[0].copy())
+    # what was returned earlier still holds its own step
+    assert all(np.array_equal(k, r) for k, r in zip(kept, rows))
+    assert not np.array_equal(kept[0], kept[-1])
+
+
 def test_threads_do_not_change_the_bits():
     outs = []
     for threads in (1, 3):
@@ -152,7 +173,7 @@ def test_bad_actions_and_arguments_name_the_field():
     v.reset(seed=0)
     with pytest.raises(ValueError, match="actions"):
         v.step(np.full((N, 4), 5))
-    with pytest.raises(ValueError):
+    with pytest.raises(ValueError, match="actions"):
         v.step(np.zeros((N + 1, 4), dtype=np.int64))
     with pytest.raises(ValueError, match="autoreset_mode"):
         aerotrack.AeroTrackVectorEnv(2, autoreset_mode="sometimes")
