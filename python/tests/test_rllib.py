@@ -1,7 +1,8 @@
 """RLlib PPO on the vector environment (``python/examples/rllib_ppo.py``): two training
 iterations on a remote env runner, whose samples are checked against the Rust environment.
-Skipped when ``ray.rllib`` (or torch) is not importable: ``scripts/test`` installs them only
-with ``AEROTRACK_TEST_RLLIB=1`` (docs/PYTHON.md says why)."""
+Skipped when ``ray.rllib`` (or torch) is not importable: ``scripts/test`` installs them after
+its main pytest run and runs this file on its own, since RLlib pins an older Gymnasium
+(docs/PYTHON.md)."""
 
 import importlib.util
 from pathlib import Path
