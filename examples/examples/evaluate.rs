@@ -1,6 +1,6 @@
 //! `evaluate`: puts a controller through the paper's experiments (§4) — stability, image
 //! quality, robustness — prints the tables and writes CSV, Markdown and SVG files (and the
-//! world, `world.toml`) to `--out`.
+//! world, `world.toml`) to `--out`, replacing the folder's previous files as a whole.
 //!
 //! `cargo run --release --example evaluate -- --controller pid [--compare ground-truth]
 //! [--protocol all] [--world FILE.toml] [--episodes N] [--out DIR] [--seed 0] [--threads N]
@@ -8,9 +8,9 @@
 
 use std::process::ExitCode;
 
-use aerotrack_eval::{ControllerFactory, EvalConfig, Protocol, evaluate};
+use aerotrack_eval::{ControllerFactory, EvalConfig, EvalError, Protocol, evaluate};
 use aerotrack_repro::ReproError;
-use aerotrack_repro::cli::{exit_with, failure, parse_args, say, writable_dir};
+use aerotrack_repro::cli::{exit_with, failure, parse_args, say, usage_error, writable_dir};
 use aerotrack_repro::progress::Progress;
 use aerotrack_repro::registry::{self, CONTROLLERS};
 use clap::Parser;
@@ -49,11 +49,6 @@ fn main() -> ExitCode {
     if let Err(e) = writable_dir(&a.out, "--out") {
         return exit_with(&e);
     }
-    // one run per output folder: a second evaluate into it fails at once
-    let _lock = match aerotrack_sim::files::lock_dir(&a.out) {
-        Ok(l) => l,
-        Err(e) => return failure(format!("--out {}: {e}", a.out.display())),
-    };
     let names: Vec<String> = std::iter::once(a.controller).chain(a.compare).collect();
     let built = registry::world(a.world.as_deref(), "default").and_then(|world| {
         let factories = names
@@ -89,6 +84,13 @@ fn main() -> ExitCode {
                 a.out.display()
             ));
             ExitCode::SUCCESS
+        }
+        // the folder (locked, replaced as a whole): named by the option
+        Err(EvalError::OutputDir { reason, .. }) => {
+            usage_error(format!("--out {}: {reason}", a.out.display()))
+        }
+        Err(EvalError::Io { path, source }) if path == a.out => {
+            failure(format!("--out {}: {source}", a.out.display()))
         }
         Err(e) => exit_with(&ReproError::Eval(e)),
     }

@@ -69,7 +69,7 @@ pub use metrics::{
     cle_summary, episode_metrics, image_quality, robustness, robustness_run, summarize,
     summarize_all,
 };
-pub use output::{prepare_output_dir, write_atomic};
+pub use output::{begin_output, prepare_output_dir, write_atomic};
 pub use record::{CleUnit, EpisodeRecord, StepRecord};
 pub use report::{Evaluation, evaluate};
 pub use run::{

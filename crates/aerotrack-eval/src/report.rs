@@ -2,10 +2,12 @@
 //! compute every table, write the CSV, Markdown and SVG files, and return the Markdown.
 //!
 //! Files written into the output directory (the protocols that ran decide which):
-//! `stability.csv`, `stability_episodes.csv`, `stability.md`, `fig4_cle_px.svg`,
-//! `fig4_cle_deg.svg`, `ground_track.svg`; `image_quality.csv`, `image_quality.md`,
-//! `image_quality.svg`; `robustness.csv`, `robustness_runs.csv`, `robustness.md`,
-//! `fig5_ro.svg`.
+//! `world.toml`; `stability.csv`, `stability_episodes.csv`, `stability.md`,
+//! `fig4_cle_px.svg`, `fig4_cle_deg.svg`, `ground_track.svg`; `image_quality.csv`,
+//! `image_quality.md`, `image_quality.svg`; `robustness.csv`, `robustness_runs.csv`,
+//! `robustness.md`, `fig5_ro.svg` ([`FILES`]). The directory is replaced as a whole
+//! ([`crate::output::begin_output`]): after a run it holds exactly that run's files, and a
+//! kill at any instant leaves the previous run's set or the new one, complete.
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -15,12 +17,12 @@ use aerotrack_sim::{DISTURBANCE_SCENARIOS, MOTION_SCENARIOS};
 use crate::compare::{compare, scott_knott_ranks};
 use crate::config::{EvalConfig, Protocol};
 use crate::csv::{episodes_csv, image_quality_csv, robustness_runs_csv, steps_csv};
-use crate::error::{EvalError, Result, invalid};
+use crate::error::{EvalError, Result, invalid, io};
 use crate::metrics::{
     IMAGE_QUALITY_TAIL, IMAGE_QUALITY_TARGET, controller_of, image_quality, robustness,
     summarize_all,
 };
-use crate::output::{prepare_output_dir, write_atomic};
+use crate::output::{begin_output, write_atomic};
 use crate::plot::{cle_boxes, ground_track, image_quality_curves, ro_violins};
 use crate::record::{CleUnit, EpisodeRecord};
 use crate::run::{ControllerFactory, Progress, run_robustness, run_stability};
@@ -36,12 +38,39 @@ pub const GROUND_TRACK_SCENARIO: &str = "s-curve";
 /// ten footprints over a 400-frame episode, few enough to tell apart.
 pub const GROUND_TRACK_EVERY: u32 = 40;
 
+/// Every file [`evaluate`] can write into its output directory, which it owns: a run
+/// replaces them all, so the files of another protocol's earlier run do not stay beside
+/// this run's. Any other entry in the directory is refused before the run (nothing is
+/// deleted that evaluate did not write).
+pub const FILES: [&str; 14] = [
+    "world.toml",
+    "stability.csv",
+    "stability_episodes.csv",
+    "stability.md",
+    "fig4_cle_px.svg",
+    "fig4_cle_deg.svg",
+    "ground_track.svg",
+    "image_quality.csv",
+    "image_quality.md",
+    "image_quality.svg",
+    "robustness.csv",
+    "robustness_runs.csv",
+    "robustness.md",
+    "fig5_ro.svg",
+];
+
+/// The layout of [`evaluate`]'s output directory ([`aerotrack_sim::files::Layout`]).
+pub const LAYOUT: aerotrack_sim::files::Layout<'static> = aerotrack_sim::files::Layout {
+    owned: &FILES,
+    kept: &[],
+};
+
 /// What [`evaluate`] produced.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Evaluation {
     /// Every table, as Markdown (what the files `*.md` hold, concatenated).
     pub markdown: String,
-    /// The files written, in order.
+    /// The files written, in order (in the output directory, after the run).
     pub files: Vec<PathBuf>,
     /// The stability records per controller (empty for the robustness protocol alone).
     pub stability: Vec<Vec<EpisodeRecord>>,
@@ -49,33 +78,36 @@ pub struct Evaluation {
     pub robustness: Vec<Vec<EpisodeRecord>>,
 }
 
+/// Writes into the staging directory; remembers the names.
 struct Writer<'a> {
     dir: &'a Path,
-    files: Vec<PathBuf>,
+    names: Vec<&'static str>,
 }
 
 impl Writer<'_> {
-    fn path(&mut self, name: &str) -> PathBuf {
-        let p = self.dir.join(name);
-        self.files.push(p.clone());
-        p
+    fn path(&mut self, name: &'static str) -> PathBuf {
+        self.names.push(name);
+        self.dir.join(name)
     }
-    fn text(&mut self, name: &str, text: &str) -> Result<()> {
+    fn text(&mut self, name: &'static str, text: &str) -> Result<()> {
         let p = self.path(name);
         write_atomic(&p, text.as_bytes())
     }
 }
 
 /// Runs `protocol` for each controller (the first is the main one; a second is compared
-/// with it), writes every output into `out_dir` and returns the tables.
+/// with it), writes every output into `out_dir` and returns the tables. The directory is
+/// locked for the run and replaced as a whole at its end: it then holds this run's files
+/// ([`FILES`], those of the protocols that ran) and no other run's.
 ///
 /// `progress` is called once per finished episode; [`Protocol::episodes`] times the number
 /// of controllers is the total.
 ///
 /// # Errors
 /// An invalid config, no controller or more than two, two controllers with the same name,
-/// an output directory that cannot be used (checked before anything runs), a failing
-/// factory, or a file that cannot be written.
+/// an output directory that cannot be used or holds files evaluate does not write, or that
+/// another run is writing into (all checked before anything runs), a failing factory, or a
+/// file that cannot be written (the directory then keeps its previous files).
 pub fn evaluate(
     config: &EvalConfig,
     protocol: Protocol,
@@ -87,10 +119,11 @@ pub fn evaluate(
     if !(1..=2).contains(&controllers.len()) {
         return Err(invalid("controllers", "one or two", controllers.len()));
     }
-    prepare_output_dir(out_dir)?;
+    // locked, checked and staged before anything runs
+    let folder = begin_output(out_dir, LAYOUT)?;
     let mut w = Writer {
-        dir: out_dir,
-        files: Vec::new(),
+        dir: folder.path(),
+        names: Vec::new(),
     };
     // Name the controllers first: two with the same name would overwrite each other.
     let mut names: Vec<String> = Vec::new();
@@ -220,9 +253,11 @@ pub fn evaluate(
         let p = w.path("fig5_ro.svg");
         ro_violins(&p, &results)?;
     }
+    let names = w.names;
+    folder.commit().map_err(|e| io(out_dir, e))?;
     Ok(Evaluation {
         markdown: md,
-        files: w.files,
+        files: names.iter().map(|n| out_dir.join(n)).collect(),
         stability,
         robustness: robust,
     })

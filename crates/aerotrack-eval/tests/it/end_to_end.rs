@@ -180,11 +180,12 @@ fn evaluate_writes_every_table_record_and_figure() {
             e.markdown
         );
     }
-    // No temporary files are left behind.
+    // No temporary files are left behind (the folder's lock file stays).
     let leftovers: Vec<_> = std::fs::read_dir(&out)
         .unwrap()
         .filter_map(|d| d.ok())
-        .filter(|d| d.file_name().to_string_lossy().starts_with('.'))
+        .map(|d| d.file_name().to_string_lossy().into_owned())
+        .filter(|n| n.starts_with('.') && n != aerotrack_sim::files::LOCK)
         .collect();
     assert!(leftovers.is_empty(), "{leftovers:?}");
     // The CSV holds every frame of both controllers.
