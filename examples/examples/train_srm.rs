@@ -69,6 +69,7 @@ fn main() -> ExitCode {
             }
             ExitCode::SUCCESS
         }
-        Err(e) => exit_with(&ReproError::Srm(e)),
+        // another SRM in --out: the wrong folder (exit 2, naming the option)
+        Err(e) => exit_with(&ReproError::Srm(e).naming_folder("--out")),
     }
 }

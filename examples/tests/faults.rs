@@ -1,9 +1,11 @@
 //! Fault injection against the example binaries, as an unkind operator would try them:
 //! `kill -9` of a tiny training at chosen instants and a rerun that must give the bits of
 //! the uninterrupted run; two runs into one folder; a killed parent leaving no run behind;
-//! edited checkpoint files; a closed and a full standard output; an unwritable `--out`.
-//! (Every step of a commit is covered in-process by `aerotrack-ppo`'s and
-//! `aerotrack-recognition`'s tests with `aerotrack_sim::files::fault`.)
+//! edited checkpoint files; a closed and a full standard output; an unwritable `--out`;
+//! `evaluate`'s folder replaced as a whole (two protocols never mixed, `kill -9` leaving the
+//! old set or the new); an `--out` holding another SRM as a usage error. (Every step of a
+//! commit is covered in-process by `aerotrack-ppo`'s, `aerotrack-recognition`'s and
+//! `aerotrack-eval`'s tests with `aerotrack_sim::files::fault`.)
 
 use std::collections::BTreeMap;
 use std::io::{BufRead, BufReader, Write};
@@ -357,5 +359,126 @@ fn a_huge_config_is_refused_quickly_with_a_short_message() {
         e.len()
     );
     assert!(t0.elapsed() < Duration::from_secs(10));
+    let _ = std::fs::remove_dir_all(&root);
+}
+
+/// `evaluate` of the hold controller, one episode per scenario, into `out`.
+fn evaluate(protocol: &str, out: &Path) -> Command {
+    let mut cmd = bin("evaluate");
+    cmd.args([
+        "--controller",
+        "hold",
+        "--episodes",
+        "1",
+        "--protocol",
+        protocol,
+    ])
+    .arg("--out")
+    .arg(out)
+    .stdout(Stdio::null())
+    .stderr(Stdio::piped());
+    cmd
+}
+
+/// The visible files of a plain folder with their bytes.
+fn files(dir: &Path) -> BTreeMap<String, Vec<u8>> {
+    std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap())
+        .filter(|e| !e.file_name().to_string_lossy().starts_with('.'))
+        .map(|e| {
+            let name = e.file_name().to_string_lossy().into_owned();
+            (name, std::fs::read(e.path()).unwrap())
+        })
+        .collect()
+}
+
+#[test]
+fn an_evaluate_folder_holds_one_run_whole_after_reruns_and_kills() {
+    let root = tmp("evaluate");
+    // what each protocol writes into an empty folder
+    let (all, robust) = (root.join("all"), root.join("robust"));
+    let t0 = Instant::now();
+    let o = run(evaluate("all", &all));
+    assert!(o.status.success(), "{}", stderr(&o));
+    let took = t0.elapsed();
+    let o = run(evaluate("robustness", &robust));
+    assert!(o.status.success(), "{}", stderr(&o));
+    let (want_all, want_robust) = (files(&all), files(&robust));
+    assert!(
+        want_all.len() > want_robust.len() + 5,
+        "{:?}",
+        want_all.keys()
+    );
+    // a robustness run after an `all` run leaves only its own files, and back
+    let out = root.join("out");
+    for (protocol, want) in [
+        ("all", &want_all),
+        ("robustness", &want_robust),
+        ("all", &want_all),
+    ] {
+        let o = run(evaluate(protocol, &out));
+        assert!(o.status.success(), "{}", stderr(&o));
+        assert!(files(&out) == *want, "{protocol}: {:?}", files(&out).keys());
+    }
+    // kill -9 at instants spread over a run: the folder is the old set or the new, whole
+    let mut killed = 0;
+    for k in 0..4u32 {
+        let o = run(evaluate("robustness", &out));
+        assert!(o.status.success(), "kill {k}: {}", stderr(&o));
+        let mut child = evaluate("all", &out).spawn().unwrap();
+        std::thread::sleep(took.mul_f64(0.15 + f64::from(k) * 0.2));
+        child.kill().unwrap();
+        killed += u32::from(!child.wait().unwrap().success());
+        let now = files(&out);
+        assert!(
+            now == want_all || now == want_robust,
+            "kill {k}: {:?}",
+            now.keys()
+        );
+    }
+    assert!(killed > 0, "no kill landed mid-run");
+    // a folder holding a file evaluate does not write: refused before any work, untouched
+    std::fs::write(out.join("notes.txt"), "mine").unwrap();
+    let o = run(evaluate("robustness", &out));
+    let e = stderr(&o);
+    assert_eq!(o.status.code(), Some(2), "{e}");
+    assert!(
+        e.contains("--out") && e.contains("'notes.txt'") && e.lines().count() == 1,
+        "{e}"
+    );
+    assert_eq!(std::fs::read(out.join("notes.txt")).unwrap(), b"mine");
+    let _ = std::fs::remove_dir_all(&root);
+}
+
+#[test]
+fn an_out_holding_another_srm_is_a_usage_error_naming_the_option() {
+    let root = tmp("srm");
+    let out = root.join("srm");
+    let srm = |seed: &str, out: &Path| {
+        let mut cmd = bin("train_srm");
+        cmd.args(["--samples", "600", "--epochs", "1", "--seed", seed, "--out"])
+            .arg(out)
+            .stdout(Stdio::null())
+            .stderr(Stdio::piped());
+        cmd
+    };
+    let o = run(srm("0", &out));
+    assert!(o.status.success(), "{}", stderr(&o));
+    let o = run(srm("1", &out));
+    let e = stderr(&o);
+    assert_eq!(o.status.code(), Some(2), "{e}");
+    assert!(
+        e.starts_with("error: --out") && e.contains("holds another SRM") && e.lines().count() == 1,
+        "{e}"
+    );
+    // the same for an older layout's files, found before any work
+    let old = root.join("old");
+    std::fs::create_dir_all(&old).unwrap();
+    std::fs::write(old.join("srm.json"), "{}").unwrap();
+    let o = run(srm("0", &old));
+    let e = stderr(&o);
+    assert_eq!(o.status.code(), Some(2), "{e}");
+    assert!(e.contains("--out") && e.contains("older layout"), "{e}");
     let _ = std::fs::remove_dir_all(&root);
 }

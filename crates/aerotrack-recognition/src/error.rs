@@ -52,6 +52,16 @@ pub enum SrmError {
         /// What was wrong and what was expected.
         message: String,
     },
+    /// The output folder holds another SRM (other settings, world or code, one that does
+    /// not load, or an older layout): the options point at the wrong folder, and nothing is
+    /// overwritten.
+    #[error("{path} holds another SRM: {message}; choose another folder, or train afresh over it")]
+    OtherSrm {
+        /// The folder.
+        path: String,
+        /// How it differs.
+        message: String,
+    },
     /// A file could not be read or written.
     #[error("{path}: {source}")]
     Io {

@@ -175,7 +175,7 @@ pub struct Ensured {
 /// its sources): a checkpoint trained by other code is never reused.
 ///
 /// # Errors
-/// [`SrmError::Checkpoint`] for a directory holding another SRM, else as [`run`].
+/// [`SrmError::OtherSrm`] for a directory holding another SRM, else as [`run`].
 pub fn ensure(
     config: &PipelineConfig,
     code: &str,
@@ -189,11 +189,9 @@ pub fn ensure(
     let legacy =
         !aerotrack_sim::files::is_committed(dir) && (meta_path.exists() || weights_path.exists());
     if reuse == Reuse::Matching && legacy {
-        return Err(SrmError::Checkpoint {
+        return Err(SrmError::OtherSrm {
             path: dir.display().to_string(),
-            message: "holds an SRM of an older layout (files beside no CHECKPOINT pointer); \
-                      choose another directory, or train afresh over it"
-                .into(),
+            message: "an SRM of an older layout (files beside no CHECKPOINT pointer)".into(),
         });
     }
     if legacy {
@@ -233,11 +231,9 @@ pub fn ensure(
             ),
             Ok(_) => "its settings differ or its weights do not load".to_string(),
         };
-        return Err(SrmError::Checkpoint {
+        return Err(SrmError::OtherSrm {
             path: dir.display().to_string(),
-            message: format!(
-                "holds another SRM: {why}; choose another directory, or train afresh over it"
-            ),
+            message: why,
         });
     }
     let report = run_with_code(config, code, on_epoch)?;

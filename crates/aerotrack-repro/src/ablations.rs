@@ -130,6 +130,10 @@ pub fn ablations(args: &AblationArgs, root: &Path) -> Result<()> {
         "ablations-quick",
         "ablations",
     )?;
+    // before any work: the checkpoints writable (exit 2 naming the option), the results
+    // folder locked and staged (replaced as a whole at the end)
+    crate::cli::writable_dir(&base.checkpoints, "--checkpoints")?;
+    let folder = crate::folder::begin(&out, "--out", crate::folder::Tool::Ablations)?;
     crate::cli::say(format_args!(
         "cargo xtask ablations: {} recipes × {} seeds ({}) → {}",
         RECIPES.len(),
@@ -163,7 +167,8 @@ pub fn ablations(args: &AblationArgs, root: &Path) -> Result<()> {
         });
     }
     let total = start.elapsed().as_secs_f64();
-    write_page(&out, &base, &rows, train_secs, total)?;
+    write_page(folder.path(), &base, &rows, train_secs, total)?;
+    crate::folder::commit(folder, &out)?;
     crate::cli::say(format_args!(
         "ablations: {} → {} (total {total:.1} s)",
         rows.len(),

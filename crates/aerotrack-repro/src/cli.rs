@@ -131,7 +131,8 @@ pub fn writable_dir(dir: &std::path::Path, option: &str) -> Result<(), ReproErro
         )));
     }
     std::fs::create_dir_all(dir).map_err(bad)?;
-    let probe = dir.join(format!(".write-probe-{}", std::process::id()));
+    // a hidden `.tmp` name: what a kill leaves is no content of a result folder
+    let probe = dir.join(format!(".write-probe-{}.tmp", std::process::id()));
     std::fs::write(&probe, b"").map_err(bad)?;
     std::fs::remove_file(&probe).map_err(bad)
 }

@@ -54,7 +54,8 @@ impl ReproError {
                 e,
                 W::Invalid { .. } | W::UnknownScenario { .. } | W::Parse { .. } | W::Model(_)
             ),
-            ReproError::Srm(e) => matches!(e, S::Invalid { .. }),
+            // a folder holding another SRM: the options point at the wrong folder
+            ReproError::Srm(e) => matches!(e, S::Invalid { .. } | S::OtherSrm { .. }),
             // a folder holding another run than the options ask for (another seed, envs or
             // config on a rerun): the options contradict the folder
             ReproError::Ppo(e) => {
@@ -68,6 +69,32 @@ impl ReproError {
             ReproError::Stage { source, .. } => source.is_usage(),
             _ => false,
         }
+    }
+}
+
+impl ReproError {
+    /// The error with the option that named its folder, for an error about what the
+    /// folder holds (another SRM, another run): one line, `OPTION PATH holds another …`,
+    /// with what to do; a usage error (exit code 2). Any other error is returned as it is.
+    pub fn naming_folder(self, option: &str) -> Self {
+        use aerotrack_ppo::PpoError as P;
+        use aerotrack_recognition::SrmError as S;
+        let (path, what, message) = match self {
+            ReproError::Srm(S::OtherSrm { path, message })
+            | ReproError::Ppo(P::Srm(S::OtherSrm { path, message })) => (path, "SRM", message),
+            ReproError::Ppo(P::OtherRun { path, message }) => (path, "run", message),
+            ReproError::Stage { stage, source } => {
+                return ReproError::Stage {
+                    stage,
+                    source: Box::new(source.naming_folder(option)),
+                };
+            }
+            other => return other,
+        };
+        ReproError::Usage(format!(
+            "{option}: {path} holds another {what}: {message}; choose another {option}, or \
+             pass --fresh to train afresh over it"
+        ))
     }
 }
 

@@ -33,6 +33,7 @@ pub mod check;
 pub mod claims;
 pub mod cli;
 pub mod error;
+pub mod folder;
 pub mod pipeline;
 pub mod progress;
 pub mod quickstart;

@@ -603,7 +603,7 @@ pub(crate) fn stage_srm(plan: &Plan) -> Result<(SrmOutcome, String)> {
     let ensured =
         aerotrack_recognition::pipeline::ensure(&cfg, CODE_HASH, reuse(plan), |_| bar.inc(1));
     bar.finish();
-    let ensured = ensured?;
+    let ensured = ensured.map_err(|e| ReproError::from(e).naming_folder("--checkpoints"))?;
     let meta = ensured.meta;
     let provenance = if ensured.trained.is_some() {
         Provenance::Trained
@@ -753,7 +753,8 @@ fn stage_ppo(
     let hash = spec.hash(&reward)?;
     let dir = checkpoint_dir(plan, "ppo", &hash);
     let label = format!("PPO {} seed {seed}", recipe.name);
-    let outcome = crate::train::ensure_with_progress(&spec, reward, &dir, reuse(plan), &label)?;
+    let outcome = crate::train::ensure_with_progress(&spec, reward, &dir, reuse(plan), &label)
+        .map_err(|e| e.naming_folder("--checkpoints"))?;
     let validate = s.validation_episodes > 0;
     let log = &outcome.state.train.log;
     let tail = &log[log.len().saturating_sub(100)..];
@@ -1019,9 +1020,14 @@ fn recipe_or_err(name: &str) -> Result<Recipe> {
 /// Runs the plan. `Ok(false)`: `--check` found differences.
 pub fn reproduce(plan: &Plan) -> Result<bool> {
     let start = Instant::now();
-    // before any work: both output folders must be writable (exit 2 naming the option)
+    // before any work: both output folders must be writable (exit 2 naming the option),
+    // and the results folder is locked and staged (replaced as a whole at the end)
     crate::cli::writable_dir(&plan.checkpoints, "--checkpoints")?;
+    if plan.check {
+        remove_dir(&plan.write_dir)?;
+    }
     crate::cli::writable_dir(&plan.write_dir, "--out")?;
+    let folder = crate::folder::begin(&plan.write_dir, "--out", crate::folder::Tool::Reproduce)?;
     crate::cli::say(format_args!(
         "cargo xtask reproduce: {} (seed {}, {} evaluation threads) → {}",
         plan.kind.describe(),
@@ -1029,9 +1035,6 @@ pub fn reproduce(plan: &Plan) -> Result<bool> {
         plan.threads,
         plan.show(&plan.write_dir)
     ));
-    if plan.check {
-        remove_dir(&plan.write_dir)?;
-    }
     let mut stages = Stages {
         total: 6,
         done: Vec::new(),
@@ -1091,12 +1094,13 @@ pub fn reproduce(plan: &Plan) -> Result<bool> {
         speed,
     };
     let files = stages.run("writing results", || {
-        let files = crate::report::write_results(&outcome)?;
+        let files = crate::report::write_results(&outcome, folder.path())?;
         let detail = format!("{} files → {}", files.len(), plan.show(&plan.write_dir));
         Ok((files, detail))
     })?;
     let total = start.elapsed().as_secs_f64();
-    crate::report::write_run_page(&outcome, &stages.done, total)?;
+    crate::report::write_run_page(&outcome, &stages.done, total, folder.path())?;
+    crate::folder::commit(folder, &plan.write_dir)?;
     let readme = plan.readme.then(|| crate::report::readme_block(&outcome));
     if plan.check {
         let ok = crate::check::run(plan, &files, readme.as_deref())?;

@@ -11,7 +11,7 @@ use aerotrack_eval::plot::{cle_boxes, ground_track, image_quality_curves, ro_vio
 use aerotrack_eval::table::{
     image_quality_markdown, ranks_markdown, robustness_markdown, stability_markdown,
 };
-use aerotrack_eval::{CleUnit, EpisodeRecord, IMAGE_QUALITY_TARGET, prepare_output_dir};
+use aerotrack_eval::{CleUnit, EpisodeRecord, IMAGE_QUALITY_TARGET};
 
 use crate::claims::{
     ALPHA, Analysis, COUNT_TOL_PCT, FIG4_RATIO, LARGE_DELTA, Level, P_REL_PARTLY, P_REL_TOL,
@@ -878,10 +878,9 @@ fn copy(from: &Path, to: &Path) -> Result<()> {
     Ok(())
 }
 
-/// Writes every compared file into the plan's write directory; returns their names.
-pub fn write_results(o: &Outcome) -> Result<Vec<String>> {
-    let dir = &o.plan.write_dir;
-    prepare_output_dir(dir)?;
+/// Writes every compared file into `dir` (the new content of the plan's write directory,
+/// [`crate::folder::begin`]); returns their names.
+pub fn write_results(o: &Outcome, dir: &Path) -> Result<Vec<String>> {
     let a = &o.analysis;
     let st: Vec<&[EpisodeRecord]> = o
         .runs()
@@ -999,8 +998,9 @@ fn command_line(cmd: &str, args: &[&str], dir: &Path) -> Option<String> {
         .then(|| String::from_utf8_lossy(&out.stdout).trim().to_string())
 }
 
-/// `RUN.md`: what the run cost and where it ran (never compared by `--check`).
-pub fn write_run_page(o: &Outcome, stages: &[StageTime], total: f64) -> Result<()> {
+/// `RUN.md` into `dir` (as [`write_results`]): what the run cost and where it ran (never
+/// compared by `--check`).
+pub fn write_run_page(o: &Outcome, stages: &[StageTime], total: f64, dir: &Path) -> Result<()> {
     let p = o.plan;
     let mut s = format!(
         "# Run record\n\nThe machine-dependent facts of the `cargo xtask reproduce` run that \
@@ -1107,7 +1107,7 @@ pub fn write_run_page(o: &Outcome, stages: &[StageTime], total: f64) -> Result<(
             o.ppo().steps as f64 / UE_FPS
         );
     }
-    write_atomic(&p.write_dir.join(RUN_PAGE), s.as_bytes())?;
+    write_atomic(&dir.join(RUN_PAGE), s.as_bytes())?;
     Ok(())
 }
 

@@ -236,6 +236,10 @@ pub fn sweep(args: &SweepArgs, root: &Path) -> Result<()> {
         "sweep-quick",
         "map",
     )?;
+    // before any work: the checkpoints writable (exit 2 naming the option), the results
+    // folder locked and staged (replaced as a whole at the end)
+    crate::cli::writable_dir(&base.checkpoints, "--checkpoints")?;
+    let folder = crate::folder::begin(&out, "--out", crate::folder::Tool::Sweep)?;
     let mut results = Vec::new();
     let cells: Vec<Cell> = MODES
         .iter()
@@ -272,13 +276,14 @@ pub fn sweep(args: &SweepArgs, root: &Path) -> Result<()> {
     }
     let verdicts = verdicts(&results);
     write_map(
-        &out,
+        folder.path(),
         &base,
         &results,
         &verdicts,
         &timings,
         start.elapsed().as_secs_f64(),
     )?;
+    crate::folder::commit(folder, &out)?;
     crate::cli::say(format_args!(
         "claims map: {} cells × {} cut lengths → {} (total {:.1} s)",
         results.len(),

@@ -161,7 +161,8 @@ pub fn train_agent(args: &TrainArgs) -> Result<TrainSummary> {
     };
     let reward = match &a.recognizer {
         Some(name) => registry::recognizer(name, &world, a.allow_other_world)?,
-        None => registry::ensure_srm(&a.out.join("srm"), a.seed, &world, reuse)?,
+        None => registry::ensure_srm(&a.out.join("srm"), a.seed, &world, reuse)
+            .map_err(|e| e.naming_folder("--out"))?,
     };
     let spec = RunSpec {
         config,
@@ -169,7 +170,8 @@ pub fn train_agent(args: &TrainArgs) -> Result<TrainSummary> {
         validation_episodes: run::VALIDATION_EPISODES,
     };
     let start = std::time::Instant::now();
-    let outcome = ensure_with_progress(&spec, reward, &a.out, reuse, "training")?;
+    let outcome = ensure_with_progress(&spec, reward, &a.out, reuse, "training")
+        .map_err(|e| e.naming_folder("--out"))?;
     let mut summary = TrainSummary {
         provenance: outcome.provenance,
         episodes: outcome.state.train.episodes_done,

@@ -102,6 +102,10 @@ fn ensure_trains_reuses_and_refuses_by_settings_world_and_code() {
     let refuse = |cfg: &PipelineConfig, code: &str, want: &str| {
         let e = pipeline::ensure(cfg, code, Reuse::Matching, |_| {}).unwrap_err();
         assert!(e.to_string().contains(want), "{e}");
+        assert!(
+            matches!(e, aerotrack_recognition::SrmError::OtherSrm { .. }),
+            "the wrong folder, not a failure: {e:?}"
+        );
     };
     refuse(
         &cfg,

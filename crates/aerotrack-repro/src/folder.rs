@@ -1,0 +1,120 @@
+//! The results folder that `cargo xtask reproduce`, `sweep` and `ablations` share
+//! (`docs/results` by default): which tool writes which entry, and the start of a tool's
+//! new content there ([`begin`]). Each tool replaces its own entries as a whole
+//! ([`aerotrack_sim::files::Replace`]: staged beside the folder, switched in with one atomic
+//! exchange) and carries the other tools' entries over unchanged, so readers keep the plain
+//! paths (`docs/results/REPRODUCTION.md`) and never see a mix of two runs.
+
+use std::path::Path;
+
+use aerotrack_sim::files::{Layout, Replace};
+
+use crate::error::{ReproError, Result, io};
+
+/// A tool that writes into the results folder.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Tool {
+    /// `cargo xtask reproduce`.
+    Reproduce,
+    /// `cargo xtask sweep`.
+    Sweep,
+    /// `cargo xtask ablations`.
+    Ablations,
+}
+
+/// What `cargo xtask reproduce` writes: the pages, figures and CSV of
+/// [`crate::report::write_results`] and the run record.
+pub const REPRODUCE_ENTRIES: [&str; 15] = [
+    "fig4_cle_px.svg",
+    "fig4_cle_deg.svg",
+    "ground_track.svg",
+    "image_quality.svg",
+    "fig5_ro.svg",
+    "ppo_learning_curve.svg",
+    "ppo_episodes.csv",
+    "srm_learning_curve.svg",
+    "srm_epochs.csv",
+    "cle_samples.csv",
+    "stability_episodes.csv",
+    "image_quality.csv",
+    "robustness_runs.csv",
+    crate::report::PAGE,
+    crate::report::RUN_PAGE,
+];
+
+/// What `cargo xtask sweep` writes.
+pub const SWEEP_ENTRIES: [&str; 2] = [crate::sweep::SWEEP_PAGE, crate::sweep::SWEEP_DIR];
+
+/// What `cargo xtask ablations` writes.
+pub const ABLATION_ENTRIES: [&str; 2] = [crate::ablations::PAGE, crate::ablations::DIR];
+
+impl Tool {
+    /// The entries this tool writes.
+    pub fn entries(self) -> &'static [&'static str] {
+        match self {
+            Tool::Reproduce => &REPRODUCE_ENTRIES,
+            Tool::Sweep => &SWEEP_ENTRIES,
+            Tool::Ablations => &ABLATION_ENTRIES,
+        }
+    }
+}
+
+/// Locks the results folder `dir` (the value of `option`) for `tool`'s run and starts its
+/// new content: write into [`Replace::path`], then [`Replace::commit`]. Call before any work.
+///
+/// # Errors
+/// [`ReproError::Usage`] naming the option when the folder cannot be used (it holds an
+/// entry no tool writes there, or it cannot be created); [`ReproError::Io`] when another
+/// run is writing into it.
+pub fn begin(dir: &Path, option: &str, tool: Tool) -> Result<Replace> {
+    let kept: Vec<&str> = [Tool::Reproduce, Tool::Sweep, Tool::Ablations]
+        .into_iter()
+        .filter(|t| *t != tool)
+        .flat_map(|t| t.entries().iter().copied())
+        .collect();
+    let layout = Layout {
+        owned: tool.entries(),
+        kept: &kept,
+    };
+    Replace::begin(dir, layout).map_err(|e| {
+        if e.kind() == std::io::ErrorKind::WouldBlock {
+            io(dir, e)
+        } else {
+            ReproError::Usage(format!("{option} {}: {e}", dir.display()))
+        }
+    })
+}
+
+/// Makes `folder`'s new content live.
+///
+/// # Errors
+/// [`ReproError::Io`] naming `dir`; the folder keeps its previous content.
+pub fn commit(folder: Replace, dir: &Path) -> Result<()> {
+    folder.commit().map_err(|e| io(dir, e))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_tools_write_disjoint_entries_of_the_committed_folder() {
+        let committed = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../docs/results");
+        let mut all: Vec<&str> = [Tool::Reproduce, Tool::Sweep, Tool::Ablations]
+            .into_iter()
+            .flat_map(|t| t.entries().iter().copied())
+            .collect();
+        let n = all.len();
+        all.sort_unstable();
+        all.dedup();
+        assert_eq!(all.len(), n, "no entry has two writers");
+        // every entry of the committed folder has a writer, and every writer's entry is there
+        let mut found: Vec<String> = std::fs::read_dir(&committed)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .filter(|n| !n.starts_with('.'))
+            .collect();
+        found.sort_unstable();
+        assert_eq!(found, all);
+    }
+}
