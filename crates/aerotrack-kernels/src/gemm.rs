@@ -503,57 +503,20 @@ fn run<const MR: usize, const NR: usize>(
         let mut i0 = 0;
         while i0 < m {
             let mr = MR.min(m - i0);
-            if mr == MR && a_rs == 1 {
+            let src = if mr == MR && a_rs == 1 {
                 // A stored transposed: its MR values of each step are already consecutive
-                let src = Strided {
+                Strided {
                     data: &a[i0 + p0 * a_cs..],
                     stride: a_cs,
-                };
-                strip_panels::<MR, NR>(&src, kc, packed, panels, n, c, c_rs, i0, mr, from_c);
-            } else if mr == MR && a_cs == 1 {
-                // A row-major: the strip is a transpose of MR row pieces
-                if MR == 8 {
-                    let whole = kc - kc % 8;
-                    for p in (0..whole).step_by(8) {
-                        transpose(&a[i0 * a_rs + p0 + p..], a_rs, &mut strip[p * 8..], 8);
-                    }
-                    for p in whole..kc {
-                        for r in 0..MR {
-                            strip[p * MR + r] = a[(i0 + r) * a_rs + p0 + p];
-                        }
-                    }
-                } else {
-                    for r in 0..MR {
-                        let row = &a[(i0 + r) * a_rs + p0..(i0 + r) * a_rs + p0 + kc];
-                        for (p, v) in row.iter().enumerate() {
-                            strip[p * MR + r] = *v;
-                        }
-                    }
                 }
-                let src = Strided {
-                    data: &strip[..kc * MR],
-                    stride: MR,
-                };
-                strip_panels::<MR, NR>(&src, kc, packed, panels, n, c, c_rs, i0, mr, from_c);
             } else {
-                // the strip: kc steps of MR values, rows past the last zero
-                for p in 0..kc {
-                    let col = (p0 + p) * a_cs;
-                    let dst = &mut strip[p * MR..(p + 1) * MR];
-                    for (r, d) in dst.iter_mut().enumerate() {
-                        *d = if r < mr {
-                            a[(i0 + r) * a_rs + col]
-                        } else {
-                            0.0
-                        };
-                    }
-                }
-                let src = Strided {
+                pack_strip::<MR>(a, (a_rs, a_cs), (i0, mr), (p0, kc), strip, &transpose);
+                Strided {
                     data: &strip[..kc * MR],
                     stride: MR,
-                };
-                strip_panels::<MR, NR>(&src, kc, packed, panels, n, c, c_rs, i0, mr, from_c);
-            }
+                }
+            };
+            strip_panels::<MR, NR>(&src, kc, packed, panels, n, c, c_rs, i0, mr, from_c);
             i0 += MR;
         }
         block += kc * panels * NR;
@@ -561,22 +524,64 @@ fn run<const MR: usize, const NR: usize>(
     }
 }
 
-/// Where a tile reads A: the `MR` values of each reduction step.
-trait Strip<const MR: usize> {
-    /// The `MR` values of step `p` (rows i0 … i0 + MR − 1 of A at reduction index p).
-    fn step(&self, p: usize) -> [f32; MR];
+/// Packs rows i0 … i0 + mr − 1 of A, reduction indices p0 … p0 + kc − 1, into `strip`: kc
+/// steps of `MR` values, the rows past the last zero. A whole strip of a row-major A is a
+/// transpose of MR row pieces (8 × 8 blocks through `transpose` at the 8-row tile).
+#[inline(always)]
+fn pack_strip<const MR: usize>(
+    a: &[f32],
+    (a_rs, a_cs): (usize, usize),
+    (i0, mr): (usize, usize),
+    (p0, kc): (usize, usize),
+    strip: &mut [f32],
+    transpose: &impl Fn(&[f32], usize, &mut [f32], usize),
+) {
+    if mr == MR && a_cs == 1 {
+        if MR == 8 {
+            let whole = kc - kc % 8;
+            for p in (0..whole).step_by(8) {
+                transpose(&a[i0 * a_rs + p0 + p..], a_rs, &mut strip[p * 8..], 8);
+            }
+            for p in whole..kc {
+                for r in 0..MR {
+                    strip[p * MR + r] = a[(i0 + r) * a_rs + p0 + p];
+                }
+            }
+        } else {
+            for r in 0..MR {
+                let row = &a[(i0 + r) * a_rs + p0..(i0 + r) * a_rs + p0 + kc];
+                for (p, v) in row.iter().enumerate() {
+                    strip[p * MR + r] = *v;
+                }
+            }
+        }
+        return;
+    }
+    for p in 0..kc {
+        let col = (p0 + p) * a_cs;
+        let dst = &mut strip[p * MR..(p + 1) * MR];
+        for (r, d) in dst.iter_mut().enumerate() {
+            *d = if r < mr {
+                a[(i0 + r) * a_rs + col]
+            } else {
+                0.0
+            };
+        }
+    }
 }
 
-/// `MR` consecutive values every `stride`: a packed strip (stride `MR`), or A stored
-/// transposed (its column stride).
+/// Where a tile reads A: `MR` consecutive values every `stride`, one group per reduction
+/// step. A packed strip has stride `MR`; A stored transposed is read in place at its
+/// column stride.
 struct Strided<'a> {
     data: &'a [f32],
     stride: usize,
 }
 
-impl<const MR: usize> Strip<MR> for Strided<'_> {
+impl Strided<'_> {
+    /// The `MR` values of step `p` (rows i0 … i0 + MR − 1 of A at one reduction index).
     #[inline(always)]
-    fn step(&self, p: usize) -> [f32; MR] {
+    fn step<const MR: usize>(&self, p: usize) -> [f32; MR] {
         let at = p * self.stride;
         self.data[at..at + MR].try_into().expect("MR values")
     }
@@ -586,7 +591,7 @@ impl<const MR: usize> Strip<MR> for Strided<'_> {
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
 fn strip_panels<const MR: usize, const NR: usize>(
-    a: &impl Strip<MR>,
+    a: &Strided<'_>,
     kc: usize,
     packed: &[f32],
     panels: usize,
@@ -620,7 +625,7 @@ fn strip_panels<const MR: usize, const NR: usize>(
 #[inline(always)]
 fn tile_kernel<const MR: usize, const NR: usize>(
     kc: usize,
-    strip: &impl Strip<MR>,
+    strip: &Strided<'_>,
     panel: &[f32],
     c: &mut [f32],
     c_rs: usize,
@@ -648,7 +653,7 @@ fn tile_kernel<const MR: usize, const NR: usize>(
 #[allow(clippy::needless_range_loop)]
 fn full_tile<const MR: usize, const NR: usize>(
     kc: usize,
-    strip: &impl Strip<MR>,
+    strip: &Strided<'_>,
     panel: &[f32],
     c: &mut [f32],
     c_rs: usize,
@@ -671,7 +676,7 @@ fn full_tile<const MR: usize, const NR: usize>(
         let bv: &[f32; NR] = panel[p * NR..(p + 1) * NR]
             .try_into()
             .expect("a panel row is NR wide");
-        let av = strip.step(p);
+        let av = strip.step::<MR>(p);
         for r in 0..MR {
             let x = av[r];
             for j in 0..NR {
@@ -696,9 +701,9 @@ fn fma16(acc: &mut [f32; 16], x: f32, b: &[f32; 16]) {
 /// constant index, so that the compiler keeps all of them in registers (the generic loops
 /// of [`full_tile`] at this size are left rolled and run from memory).
 #[inline(always)]
-fn full_tile_8x32<const MR: usize>(
+fn full_tile_8x32(
     kc: usize,
-    strip: &impl Strip<MR>,
+    strip: &Strided<'_>,
     panel: &[f32],
     c: &mut [f32],
     c_rs: usize,
@@ -722,7 +727,7 @@ fn full_tile_8x32<const MR: usize>(
         };
     }
     for p in 0..kc {
-        let av = strip.step(p);
+        let av = strip.step::<8>(p);
         let b0: &[f32; 16] = panel[p * 32..p * 32 + 16].try_into().expect("16 values");
         let b1: &[f32; 16] = panel[p * 32 + 16..p * 32 + 32]
             .try_into()
