@@ -6,8 +6,10 @@
 //! stored in C is the same chain, since a stored `f32` is the rounded value itself.
 //!
 //! The layout is the usual one of small dense kernels (the BLIS scheme): B is packed into
-//! panels of `NR` columns (`kc × NR`, contiguous), A into strips of `MR` rows, and a
-//! register tile of `MR × NR` accumulators runs down the reduction. The tile is the only
+//! panels of `NR` columns (`kc × NR`, contiguous), A into strips of `MR` rows (or read in
+//! place when A is stored transposed, its `MR` values of a step then being consecutive),
+//! and a register tile of `MR × NR` accumulators runs down the reduction. Transposed
+//! operands are packed by 8 × 8 block transposes. The tile is the only
 //! thing the level changes: 4 × 8 on the baseline target, 6 × 16 with AVX2 (12 of its 16
 //! registers), 8 × 32 with AVX-512 (16 of 32, written out by hand: the compiler leaves the
 //! generic loops rolled at that size and runs them from memory, 14× slower).
