@@ -413,6 +413,23 @@ dispatched! {
 }
 
 dispatched! {
+    /// [`gru_gates_fwd`] without the saved values, for a forward pass that no backward
+    /// pass will follow: the same arithmetic, so the same h.
+    fn gru_gates_fwd_unsaved(gi: &[f32], gh: &[f32], hp: &[f32], out: &mut [f32]) {
+        let h = out.len();
+        let (gir, giz, gin) = (&gi[..h], &gi[h..2 * h], &gi[2 * h..3 * h]);
+        let (ghr, ghz, ghn) = (&gh[..h], &gh[h..2 * h], &gh[2 * h..3 * h]);
+        let hp = &hp[..h];
+        for j in 0..h {
+            let r = sigmoid(gir[j] + ghr[j]);
+            let z = sigmoid(giz[j] + ghz[j]);
+            let n = tanh_f32(gin[j] + r * ghn[j]);
+            out[j] = n + z * (hp[j] - n);
+        }
+    }
+}
+
+dispatched! {
     /// One step's gate gradients for one sequence: from dL/dh (`go` plus the carried `c`)
     /// and the saved gates, writes dL/dgi and dL/dgh (3h each) and sets `c` to the direct
     /// part of dL/dh_prev (z·dh; the W_hh part is added by the caller's matrix product).
@@ -458,6 +475,9 @@ dispatched! {
 /// every step for the backward pass.
 struct GruLayer {
     hidden: usize,
+    /// Whether a backward pass can follow (some input tracks gradients): only then are the
+    /// gates saved.
+    save: bool,
     saved: std::sync::Mutex<Vec<f32>>,
 }
 
@@ -535,7 +555,11 @@ impl CustomOp3 for GruLayer {
         );
         // both written whole below
         let mut hs = scratch(b * l * h);
-        let mut saved = scratch(b * l * 4 * h);
+        let mut saved = if self.save {
+            scratch(b * l * 4 * h)
+        } else {
+            Vec::new()
+        };
         let mut gh = vec![0.0f32; b * 3 * h];
         // W_hhᵀ (h × 3h), packed once for the L steps
         let whh_t = PackedB::new(h, 3 * h, whh, (1, h));
@@ -558,20 +582,19 @@ impl CustomOp3 for GruLayer {
                 } else {
                     &before[(row - 1) * h..]
                 };
+                let (gi_row, gh_row) = (
+                    &gi[row * 3 * h..(row + 1) * 3 * h],
+                    &gh[s * 3 * h..(s + 1) * 3 * h],
+                );
+                if !self.save {
+                    gru_gates_fwd_unsaved(gi_row, gh_row, hp, &mut after[..h]);
+                    continue;
+                }
                 let sv = &mut saved[row * 4 * h..(row + 1) * 4 * h];
                 let (sr, rest) = sv.split_at_mut(h);
                 let (sz, rest) = rest.split_at_mut(h);
                 let (sn, sg) = rest.split_at_mut(h);
-                gru_gates_fwd(
-                    &gi[row * 3 * h..(row + 1) * 3 * h],
-                    &gh[s * 3 * h..(s + 1) * 3 * h],
-                    hp,
-                    &mut after[..h],
-                    sr,
-                    sz,
-                    sn,
-                    sg,
-                );
+                gru_gates_fwd(gi_row, gh_row, hp, &mut after[..h], sr, sz, sn, sg);
             }
         }
         *self.lock()? = saved;
@@ -694,7 +717,8 @@ impl CustomOp3 for GruLayer {
 /// r = σ(W_ir·x + b_ir + W_hr·h + b_hr), z = σ(W_iz·x + b_iz + W_hz·h + b_hz),
 /// n = tanh(W_in·x + b_in + r·(W_hn·h + b_hn)), h' = (1 − z)·n + z·h.
 /// One op for the whole layer: the input projection of all steps is one matrix product,
-/// and the backward pass runs the recurrence once.
+/// and the backward pass runs the recurrence once. When no input tracks a gradient (a
+/// forward pass with detached weights, as in evaluation) the gates are not saved for one.
 pub fn gru(
     x: &Tensor,
     h0: &Tensor,
@@ -715,6 +739,7 @@ pub fn gru(
         &packed,
         GruLayer {
             hidden,
+            save: x.track_op() || h0.track_op() || packed.track_op(),
             saved: std::sync::Mutex::new(Vec::new()),
         },
     )

@@ -105,12 +105,11 @@ fn benches(c: &mut Criterion) {
                 opt.step(&gp, &grads, f64::INFINITY).unwrap()
             })
         });
+        // without gradients, as PyTorch's under `no_grad`: detached weights, so the op
+        // keeps nothing for a backward pass
+        let fixed: Vec<Tensor> = gp.iter().map(|v| v.as_tensor().detach()).collect();
         g.bench_function(format!("{tag}_gru{k}_t16_b64_fwd"), |b| {
-            b.iter(|| {
-                ops::gru(&xs, &h0, (w(0), w(1), w(2), w(3)))
-                    .unwrap()
-                    .detach()
-            })
+            b.iter(|| ops::gru(&xs, &h0, (&fixed[0], &fixed[1], &fixed[2], &fixed[3])).unwrap())
         });
     }
 

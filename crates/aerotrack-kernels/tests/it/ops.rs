@@ -223,6 +223,24 @@ fn gru_layer_gradients_match_finite_differences_and_plain_candle() {
     check_against_plain(&gru_inputs(5, 3, 7, 5, 8), &f, &gru_plain, 1e-5, 1e-4);
 }
 
+#[test]
+fn gru_forward_without_gradients_keeps_nothing_and_gives_the_same_bits() {
+    let vars = gru_inputs(9, 3, 5, 4, 24);
+    let tracked: Vec<Tensor> = vars.iter().map(|v| v.as_tensor().clone()).collect();
+    let fixed: Vec<Tensor> = tracked.iter().map(Tensor::detach).collect();
+    let run = |t: &[Tensor]| ops::gru(&t[0], &t[1], (&t[2], &t[3], &t[4], &t[5])).unwrap();
+    let (with, without) = (run(&tracked), run(&fixed));
+    assert!(with.track_op() && !without.track_op());
+    let bits = |t: &Tensor| -> Vec<u32> {
+        let v: Vec<f32> = t.flatten_all().unwrap().to_vec1().unwrap();
+        v.iter().map(|x| x.to_bits()).collect()
+    };
+    assert_eq!(bits(&with), bits(&without));
+    // the tracked forward still has what its backward pass needs
+    let grads = with.sum_all().unwrap().backward().unwrap();
+    assert!(vars.iter().all(|v| grads.get(v).is_some()));
+}
+
 fn head_inputs(seed: u64, n: usize) -> (Vec<Var>, Tensor) {
     let mut rng = Pcg64Mcg::seed_from_u64(seed);
     let logits = var(rand_vec(&mut rng, n * HEADS * CHOICES, 3.0), &[n, 20]);
