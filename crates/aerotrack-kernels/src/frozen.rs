@@ -5,12 +5,16 @@
 //!
 //! Weights are stored transposed (input-major) and packed in output panels, so each layer
 //! is a sequence of `y += x_i · W[i, :]` row updates that the compiler vectorises, with
-//! each output element one fused multiply-add chain in input order (see `affine_batch`):
-//! a batch gives bitwise the results of one sample at a time, and every SIMD build
-//! (baseline, AVX2, AVX-512) the same bits.
+//! each output element one fused multiply-add chain in input order (see `affine_batch`).
+//! A batch of [`PRODUCT_ROWS`] rows or more runs each layer as a matrix product instead
+//! ([`crate::gemm`], with the same weights packed for its register tile): the same chain
+//! per element, with each weight load shared by more rows. So a batch gives bitwise the
+//! results of one sample at a time, and every SIMD build (baseline, AVX2, AVX-512) the
+//! same bits.
 
 use crate::cpu::SimdLevel;
 use crate::error::{Result, shape};
+use crate::gemm::{PackedB, gemm_packed};
 use crate::math::{mish_f32, sigmoid, tanh};
 
 /// The widths of one recurrent network: `input` observations, `hidden` units in the two
@@ -60,11 +64,21 @@ pub struct FrozenNet {
     bhh: Vec<f32>,
     wht: Vec<f32>,
     bh: Vec<f32>,
+    /// The layers' weights again (fc1, fc2, GRU input, GRU recurrent, head), packed for
+    /// the matrix-product kernel, which batches of [`PRODUCT_ROWS`] rows or more run on:
+    /// its register tile shares each weight load among 6 (AVX2) or 8 (AVX-512) rows.
+    products: [PackedB; 5],
     /// The widest instructions it runs with.
     simd: SimdLevel,
     /// Whether it uses AVX-512's wider register blocks.
     wide: bool,
 }
+
+/// The batch from which the layers run as matrix products ([`crate::gemm`]) instead of
+/// row updates. Both compute every output as the same fused multiply-add chain from its
+/// bias over the inputs in order, so the choice changes no bit; it only picks the faster
+/// blocking (one row at a time keeps the 64-wide panels of the row updates).
+pub const PRODUCT_ROWS: usize = 8;
 
 /// Working memory for [`FrozenNet::step_batch`] up to its batch size, allocated once.
 #[derive(Clone, Debug)]
@@ -247,7 +261,18 @@ impl FrozenNet {
             }
         }
         let (ni, h, out) = (net.input, net.hidden, net.out);
+        let level = SimdLevel::active();
+        // W is [out, in] row-major, so B = Wᵀ (in × out) has strides (1, in)
+        let product =
+            |w: &[f32], no: usize, ni: usize| PackedB::at_level(level, ni, no, w, (1, ni));
         Ok(Self {
+            products: [
+                product(&v[0], h, ni),
+                product(&v[2], h, h),
+                product(&v[4], 3 * h, h),
+                product(&v[5], 3 * h, h),
+                product(&v[8], out, h),
+            ],
             shape: net,
             w1t: pack(&transpose(&v[0], h, ni), ni, h),
             b1: v[1].clone(),
@@ -259,8 +284,8 @@ impl FrozenNet {
             bhh: v[7].clone(),
             wht: pack(&transpose(&v[8], out, h), h, out),
             bh: v[9].clone(),
-            simd: SimdLevel::active(),
-            wide: SimdLevel::active() == SimdLevel::Avx512,
+            simd: level,
+            wide: level == SimdLevel::Avx512,
         })
     }
 
@@ -270,6 +295,9 @@ impl FrozenNet {
     pub fn at_level(mut self, level: SimdLevel) -> Self {
         self.simd = level.min(SimdLevel::detect());
         self.wide = level == SimdLevel::Avx512;
+        for p in &mut self.products {
+            *p = p.repacked(level);
+        }
         self
     }
 
@@ -397,13 +425,14 @@ impl FrozenNet {
             "batch {bsz} exceeds the scratch's {}",
             s.batch
         );
-        affine_batch::<WIDE>(x, ni, &self.w1t, &self.b1, &mut s.a1, n, bsz);
-        affine_batch::<WIDE>(&s.a1, n, &self.w2t, &self.b2, &mut s.a2, n, bsz);
+        let [p1, p2, pih, phh, ph] = &self.products;
+        layer::<WIDE>(bsz, x, ni, &self.w1t, p1, &self.b1, &mut s.a1, n);
+        layer::<WIDE>(bsz, &s.a1, n, &self.w2t, p2, &self.b2, &mut s.a2, n);
         for v in s.a2[..bsz * n].iter_mut() {
             *v = mish_f32(*v);
         }
-        affine_batch::<WIDE>(&s.a2, n, &self.wiht, &self.bih, &mut s.gi, 3 * n, bsz);
-        affine_batch::<WIDE>(h, n, &self.whht, &self.bhh, &mut s.gh, 3 * n, bsz);
+        layer::<WIDE>(bsz, &s.a2, n, &self.wiht, pih, &self.bih, &mut s.gi, 3 * n);
+        layer::<WIDE>(bsz, h, n, &self.whht, phh, &self.bhh, &mut s.gh, 3 * n);
         for r in 0..bsz {
             let gi = &s.gi[r * 3 * n..(r + 1) * 3 * n];
             let gh = &s.gh[r * 3 * n..(r + 1) * 3 * n];
@@ -419,6 +448,45 @@ impl FrozenNet {
                 m[j] = mish_f32(hr[j]);
             }
         }
-        affine_batch::<WIDE>(&s.m, n, &self.wht, &self.bh, out, self.shape.out, bsz);
+        layer::<WIDE>(bsz, &s.m, n, &self.wht, ph, &self.bh, out, self.shape.out);
     }
+}
+
+/// One layer of `bsz` rows: row updates ([`affine_batch`]) below [`PRODUCT_ROWS`] rows,
+/// the matrix-product kernel from there on; the same bits either way.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn layer<const WIDE: bool>(
+    bsz: usize,
+    x: &[f32],
+    ni: usize,
+    panels: &[f32],
+    product: &PackedB,
+    b: &[f32],
+    y: &mut [f32],
+    no: usize,
+) {
+    if bsz >= PRODUCT_ROWS {
+        product_rows(x, ni, product, b, y, no, bsz)
+    } else {
+        affine_batch::<WIDE>(x, ni, panels, b, y, no, bsz)
+    }
+}
+
+/// [`affine_batch`]'s product on the matrix-product kernel: each row of y starts as the
+/// bias and takes its chain of fused multiply-adds over the inputs in order, the same
+/// chain as the row updates'.
+fn product_rows(
+    x: &[f32],
+    ni: usize,
+    product: &PackedB,
+    b: &[f32],
+    y: &mut [f32],
+    no: usize,
+    batch: usize,
+) {
+    for row in y[..batch * no].chunks_exact_mut(no) {
+        row.copy_from_slice(&b[..no]);
+    }
+    gemm_packed(batch, y, no, true, x, (ni, 1), product);
 }

@@ -37,7 +37,7 @@ pub const fn tile(level: SimdLevel) -> (usize, usize) {
 /// A matrix B (k × n) packed for the products of one level: for each block of [`KC`]
 /// reduction indices, its panels of `NR` columns one after the other, each `kc × NR`
 /// row-major with the last panel's missing columns zero.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct PackedB {
     k: usize,
     n: usize,
@@ -122,6 +122,31 @@ impl PackedB {
             exec,
             data,
         }
+    }
+
+    /// The same B packed for the register tile of `level` (see [`PackedB::at_level`]).
+    pub fn repacked(&self, level: SimdLevel) -> Self {
+        let (k, n) = (self.k, self.n);
+        let nr = tile(self.tile).1;
+        let panels = n.div_ceil(nr);
+        // B row-major again: block by block, panel by panel, row by row
+        let mut b = vec![0.0f32; k * n];
+        let mut block = 0;
+        let mut p0 = 0;
+        while p0 < k {
+            let kc = KC.min(k - p0);
+            for jp in 0..panels {
+                let j0 = jp * nr;
+                let w = nr.min(n - j0);
+                let panel = &self.data[block + jp * kc * nr..][..kc * nr];
+                for p in 0..kc {
+                    b[(p0 + p) * n + j0..][..w].copy_from_slice(&panel[p * nr..p * nr + w]);
+                }
+            }
+            block += kc * panels * nr;
+            p0 += kc;
+        }
+        Self::at_level(level, k, n, &b, (n, 1))
     }
 
     /// Its reduction length k.
@@ -744,8 +769,8 @@ fn full_tile_8x32(
     }
 }
 
-/// The definition the kernels implement, one element at a time: C[i][j] = fma chain of
-/// A[i][p]·B[p][j] for p = 0, 1, …, from C[i][j] (`accumulate`) or zero. For tests.
+/// The definition the kernels implement, one element at a time: `C[i][j]` = the fma chain
+/// of `A[i][p]·B[p][j]` for p = 0, 1, …, from `C[i][j]` (`accumulate`) or zero. For tests.
 #[allow(clippy::too_many_arguments)]
 pub fn reference(
     (m, n, k): (usize, usize, usize),

@@ -19,10 +19,25 @@ fn random_net(shape: NetShape, seed: u64) -> FrozenNet {
     FrozenNet::from_values(shape, &values).unwrap()
 }
 
-/// Widths that exercise every panel (64, 16, 8, 1) and both row blocks (4 and 1).
+/// Widths that exercise every panel (64, 16, 8, 1) and both row blocks (4 and 1), and
+/// batches on either side of `PRODUCT_ROWS` (from which the layers run as matrix products,
+/// with edge tiles in both directions).
 #[test]
 fn a_batch_gives_the_bits_of_one_sample_at_a_time() {
-    for (hidden, out, batch) in [(8, 1, 3), (24, 20, 9), (128, 20, 7), (72, 3, 5)] {
+    assert_eq!(
+        aerotrack_kernels::frozen::PRODUCT_ROWS,
+        8,
+        "the batches below straddle it"
+    );
+    for (hidden, out, batch) in [
+        (8, 1, 3),
+        (24, 20, 9),
+        (128, 20, 7),
+        (72, 3, 5),
+        (128, 20, 8),
+        (40, 1, 19),
+        (128, 20, 64),
+    ] {
         let shape = NetShape {
             input: 5,
             hidden,
@@ -67,24 +82,35 @@ fn every_level_gives_the_same_bits() {
     };
     let net = random_net(shape, 5);
     let batch = 6;
+    let wide = 21;
     let mut rng = Pcg64Mcg::seed_from_u64(6);
-    let x: Vec<f32> = (0..batch * 9)
+    let x: Vec<f32> = (0..wide * 9)
         .map(|_| rng.random_range(-1.0f32..1.0))
         .collect();
-    let run = |net: &FrozenNet| {
-        let (mut h, mut y) = (vec![0.1f32; batch * 72], vec![0.0f32; batch * 21]);
-        let mut s = Scratch::with_batch(72, batch);
+    // a batch below PRODUCT_ROWS (row updates) and one above it (matrix products)
+    let run = |net: &FrozenNet, rows: usize| {
+        let (mut h, mut y) = (vec![0.1f32; rows * 72], vec![0.0f32; rows * 21]);
+        let mut s = Scratch::with_batch(72, rows);
         for _ in 0..3 {
-            net.step_rows(&x, &mut h, &mut s, &mut y);
+            net.step_rows(&x[..rows * 9], &mut h, &mut s, &mut y);
         }
         let mut all: Vec<u32> = h.iter().map(|v| v.to_bits()).collect();
         all.extend(y.iter().map(|v| v.to_bits()));
         all
     };
-    let want = run(&net);
-    for level in SimdLevel::ALL {
-        assert_eq!(run(&net.clone().at_level(level)), want, "at {level}");
+    for rows in [batch, wide] {
+        let want = run(&net, rows);
+        for level in SimdLevel::ALL {
+            assert_eq!(
+                run(&net.clone().at_level(level), rows),
+                want,
+                "{rows} rows at {level}"
+            );
+        }
     }
+    // the first rows of the wide batch are the small batch's rows
+    let (small, large) = (run(&net, batch), run(&net, wide));
+    assert_eq!(small[..batch * 72], large[..batch * 72]);
 }
 
 #[test]

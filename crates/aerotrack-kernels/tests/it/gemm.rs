@@ -98,6 +98,21 @@ fn a_packed_weight_serves_many_products() {
 }
 
 #[test]
+fn a_repacked_weight_is_the_weight_packed_for_the_other_tile() {
+    let mut rng = Pcg64Mcg::seed_from_u64(9);
+    // k across two reduction blocks, n across the panels' edges of every tile
+    let (k, n) = (KC + 37, 45);
+    let (w, w_s) = operand(&mut rng, n, k, false);
+    for from in SimdLevel::ALL {
+        let packed = PackedB::at_level(from, k, n, &w, (w_s.1, w_s.0));
+        for to in SimdLevel::ALL {
+            let direct = PackedB::at_level(to, k, n, &w, (w_s.1, w_s.0));
+            assert_eq!(packed.repacked(to), direct, "{from} to {to}");
+        }
+    }
+}
+
+#[test]
 fn a_forced_level_must_be_a_level_this_cpu_has() {
     use aerotrack_kernels::cpu::parse_forced;
     use std::ffi::OsStr;

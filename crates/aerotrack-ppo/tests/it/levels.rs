@@ -82,6 +82,10 @@ fn child_trains_a_tiny_srm_and_agent() {
             seed: 9,
             // 3h = 120 outputs: the edges of every level's register tile
             hidden: 40,
+            // rollout batches of 9 rows, at and past the frozen forward's PRODUCT_ROWS:
+            // the matrix-product path, and the row updates once episodes end
+            envs: 9,
+            episodes: 18,
             ..tiny()
         },
         reward,
