@@ -80,3 +80,15 @@ def test_rllib_ppo_trains_on_the_rust_vector_env():
     finally:
         algo.stop()
         ray.shutdown()
+
+
+def test_rllib_example_refuses_an_older_ray(monkeypatch):
+    ray = pytest.importorskip("ray")
+    example = load_example()
+    monkeypatch.setattr(ray, "__version__", "2.51.3")
+    with pytest.raises(SystemExit) as stop:
+        example.main(["--iterations", "1"])
+    message = str(stop.value)
+    assert "2.52 or later" in message and "2.51.3" in message
+    # refused before any Ray was started
+    assert not ray.is_initialized()

@@ -2,6 +2,9 @@
 protocols; a two-trial Ray Tune sweep of the Rust trainer on a local Ray."""
 
 import os
+import socket
+import subprocess
+import sys
 
 import numpy as np
 import pytest
@@ -98,3 +101,47 @@ def test_ray_tune_sweep_of_two_trials(tmp_path):
     text = (tmp_path / "SWEEP.md").read_text()
     assert "| paper | paper | 0 |" in text and "| paper | paper | 1 |" in text
     assert (tmp_path / "sweep.csv").read_text().count("\n") == 3
+
+
+def test_ray_sweep_joins_a_running_cluster(tmp_path):
+    """``--address``: the sweep runs its trial on a cluster started beforehand (a one-node
+    head started by ``ray start`` here), and leaves that cluster running."""
+    ray = pytest.importorskip("ray")
+    from aerotrack import sweep
+
+    ray_cli = os.path.join(os.path.dirname(sys.executable), "ray")
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    address = f"127.0.0.1:{port}"
+    start = [
+        ray_cli, "start", "--head", f"--port={port}", "--num-cpus=1",
+        "--include-dashboard=false", "--disable-usage-stats",
+    ]
+    subprocess.run(start, check=True, capture_output=True, timeout=180)
+    try:
+        args = sweep.parser().parse_args(
+            [
+                "--seeds", "3",
+                "--recipes", "paper",
+                "--episodes", str(TINY["episodes"]),
+                "--envs", "2", "--hidden", "8", "--max-steps", "30",
+                "--checkpoint-every", "2", "--minibatch", "16", "--seq-len", "8",
+                "--recognizer", "teacher",
+                "--validation-episodes", "1",
+                "--eval-episodes", "1", "--eval-steps", "40",
+                "--address", address,
+                "--out", str(tmp_path / "out"),
+            ]
+        )
+        trials = sweep.run(args)
+        assert [t["seed"] for t in trials] == [3]
+        assert aerotrack.PPO.load(trials[0]["dir"]) is not None
+        # the sweep joined that cluster (one node of one CPU, where a local Ray of its own
+        # would have had --cpus, by default every core) and left it up
+        assert ray.is_initialized()
+        assert len([n for n in ray.nodes() if n["Alive"]]) == 1
+        assert ray.cluster_resources().get("CPU") == 1
+    finally:
+        ray.shutdown()
+        subprocess.run([ray_cli, "stop", "--force"], capture_output=True, timeout=180)
