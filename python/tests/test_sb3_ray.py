@@ -14,6 +14,17 @@ from conftest import TINY
 
 STEPS = 100  # steps per episode in these tests
 
+# a sweep's trials as small as a test allows: tiny trainings, one evaluation episode
+TINY_SWEEP = [
+    "--recipes", "paper",
+    "--episodes", str(TINY["episodes"]),
+    "--envs", "2", "--hidden", "8", "--max-steps", "30",
+    "--checkpoint-every", "2", "--minibatch", "16", "--seq-len", "8",
+    "--recognizer", "teacher",
+    "--validation-episodes", "1",
+    "--eval-episodes", "1", "--eval-steps", "40",
+]
+
 
 def mean_return(model, seeds):
     env = aerotrack.make("AeroTrack-v0", scenario="rectilinear", episode_steps=STEPS)
@@ -79,18 +90,7 @@ def test_ray_tune_sweep_of_two_trials(tmp_path):
     from aerotrack import sweep
 
     args = sweep.parser().parse_args(
-        [
-            "--seeds", "0", "1",
-            "--recipes", "paper",
-            "--episodes", str(TINY["episodes"]),
-            "--envs", "2", "--hidden", "8", "--max-steps", "30",
-            "--checkpoint-every", "2", "--minibatch", "16", "--seq-len", "8",
-            "--recognizer", "teacher",
-            "--validation-episodes", "1",
-            "--eval-episodes", "1", "--eval-steps", "40",
-            "--cpus", "2",
-            "--out", str(tmp_path),
-        ]
+        ["--seeds", "0", "1", *TINY_SWEEP, "--cpus", "2", "--out", str(tmp_path)]
     )
     trials = sweep.run(args)
     assert sorted(t["seed"] for t in trials) == [0, 1]
@@ -121,18 +121,7 @@ def test_ray_sweep_joins_a_running_cluster(tmp_path):
     subprocess.run(start, check=True, capture_output=True, timeout=180)
     try:
         args = sweep.parser().parse_args(
-            [
-                "--seeds", "3",
-                "--recipes", "paper",
-                "--episodes", str(TINY["episodes"]),
-                "--envs", "2", "--hidden", "8", "--max-steps", "30",
-                "--checkpoint-every", "2", "--minibatch", "16", "--seq-len", "8",
-                "--recognizer", "teacher",
-                "--validation-episodes", "1",
-                "--eval-episodes", "1", "--eval-steps", "40",
-                "--address", address,
-                "--out", str(tmp_path / "out"),
-            ]
+            ["--seeds", "3", *TINY_SWEEP, "--address", address, "--out", str(tmp_path / "out")]
         )
         trials = sweep.run(args)
         assert [t["seed"] for t in trials] == [3]
