@@ -539,9 +539,9 @@ impl CustomOp3 for GruLayer {
         );
         let (wih, bih, whh, bhh) = self.split(p, k);
         // the input projections of every step at once: gi = x·W_ihᵀ + b_ih, (B·L, 3h)
-        let mut gi = Vec::with_capacity(b * l * 3 * h);
-        for _ in 0..b * l {
-            gi.extend_from_slice(bih);
+        let mut gi = scratch(b * l * 3 * h);
+        for row in gi.chunks_exact_mut(3 * h) {
+            row.copy_from_slice(bih);
         }
         sgemm(
             (b * l, 3 * h, k),
@@ -560,7 +560,7 @@ impl CustomOp3 for GruLayer {
         } else {
             Vec::new()
         };
-        let mut gh = vec![0.0f32; b * 3 * h];
+        let mut gh = scratch(b * 3 * h);
         // W_hhᵀ (h × 3h), packed once for the L steps
         let whh_t = PackedB::new(h, 3 * h, whh, (1, h));
         for t in 0..l {
@@ -598,6 +598,8 @@ impl CustomOp3 for GruLayer {
             }
         }
         *self.lock()? = saved;
+        recycle(gi);
+        recycle(gh);
         Ok((CpuStorage::F32(hs), Shape::from((b, l, h))))
     }
 
