@@ -44,7 +44,7 @@ pub fn sin_cos_deg(a: f64) -> (f64, f64) {
     if !a.is_finite() {
         return (f64::NAN, f64::NAN);
     }
-    let k = (a / 90.0).round();
+    let (k, quadrant) = quadrant_of(a / 90.0);
     let x = (a - 90.0 * k).to_radians();
     let x2 = x * x;
     // Horner in x², innermost (highest) coefficient first: the same operations in the same
@@ -52,13 +52,44 @@ pub fn sin_cos_deg(a: f64) -> (f64, f64) {
     let horner = |c: &[f64]| c.iter().rev().fold(0.0, |acc, &ck| ck + x2 * acc);
     let s = x * horner(&SIN);
     let c = horner(&COS);
-    // k mod 4, for negative k too.
-    match (k as i64).rem_euclid(4) {
-        0 => (s, c),
-        1 => (c, -s),
-        2 => (-s, -c),
-        _ => (-c, s),
-    }
+    // (s, c), (c, −s), (−s, −c), (−c, s) for quadrants 0 to 3, picked by masks instead
+    // of a branch: the pan's quadrant differs from one environment to the next, so a
+    // branch on it would be mispredicted. Negation is the sign bit, as `-x` is.
+    let swap = 0u64.wrapping_sub(quadrant & 1);
+    let (sb, cb) = (s.to_bits(), c.to_bits());
+    let first = (sb & !swap) | (cb & swap);
+    let second = (cb & !swap) | (sb & swap);
+    let sin_sign = (quadrant >> 1) << 63;
+    let cos_sign = ((quadrant ^ (quadrant >> 1)) & 1) << 63;
+    (
+        f64::from_bits(first ^ sin_sign),
+        f64::from_bits(second ^ cos_sign),
+    )
+}
+
+/// `q` rounded half away from zero (as [`f64::round`]) and that integer mod 4 (for
+/// negative ones too).
+///
+/// Below 2⁵² in magnitude by truncation and the fraction, both exact, without the `round`
+/// call that the x86-64 baseline (no SSE4.1) makes; the value is `round`'s except that a
+/// zero comes out +0 (the caller subtracts 90·k from a nonzero angle, where ±0 give the
+/// same bits).
+#[inline]
+fn quadrant_of(q: f64) -> (f64, u64) {
+    let k = if q.abs() < 4_503_599_627_370_496.0 {
+        let t = q as i64;
+        let fraction = q - t as f64;
+        if fraction >= 0.5 {
+            t + 1
+        } else if fraction <= -0.5 {
+            t - 1
+        } else {
+            t
+        }
+    } else {
+        return (q.round(), (q.round() as i64).rem_euclid(4) as u64);
+    };
+    (k as f64, (k & 3) as u64)
 }
 
 #[cfg(test)]
@@ -94,6 +125,52 @@ mod tests {
             1e5 + 0.3,
         ] {
             check(a);
+        }
+    }
+
+    /// The straightforward form: `round`, the angle's reduction and a match on k mod 4.
+    fn reference(a: f64) -> (f64, f64) {
+        if a == 0.0 {
+            return (a, 1.0);
+        }
+        if !a.is_finite() {
+            return (f64::NAN, f64::NAN);
+        }
+        let k = (a / 90.0).round();
+        let x = (a - 90.0 * k).to_radians();
+        let x2 = x * x;
+        let horner = |c: &[f64]| c.iter().rev().fold(0.0, |acc, &ck| ck + x2 * acc);
+        let (s, c) = (x * horner(&super::SIN), horner(&super::COS));
+        match (k as i64).rem_euclid(4) {
+            0 => (s, c),
+            1 => (c, -s),
+            2 => (-s, -c),
+            _ => (-c, s),
+        }
+    }
+
+    #[test]
+    fn the_masked_quadrants_give_the_bits_of_the_match() {
+        let bits = |(s, c): (f64, f64)| (s.to_bits(), c.to_bits());
+        let mut a = -1000.0;
+        while a <= 1000.0 {
+            assert_eq!(bits(sin_cos_deg(a)), bits(reference(a)), "{a}");
+            a += 0.0071;
+        }
+        // Halves of 90° (ties of the rounding), quadrant boundaries and their neighbours,
+        // and magnitudes where the fast rounding hands over to `round`.
+        let mut cases = vec![1e-300, 5e-324, 4.0e17, 1e300, f64::MAX];
+        for k in -20i32..=20 {
+            let b = 45.0 * f64::from(k);
+            cases.extend([b, b.next_up(), b.next_down()]);
+        }
+        for e in [52, 53, 54, 60, 62, 63, 64] {
+            let big = 90.0 * 2f64.powi(e);
+            cases.extend([big, big.next_up(), big.next_down(), -big, -big.next_down()]);
+        }
+        for a in cases {
+            assert_eq!(bits(sin_cos_deg(a)), bits(reference(a)), "{a}");
+            assert_eq!(bits(sin_cos_deg(-a)), bits(reference(-a)), "{}", -a);
         }
     }
 

@@ -202,6 +202,19 @@ impl Env {
 
     /// Applies `action`, advances the world by dt and returns s_{t+1}, r_t and the truth.
     pub fn step(&mut self, action: &Action) -> StepResult {
+        let (observation, reward, truncated) = self.advance(action);
+        StepResult {
+            observation,
+            reward,
+            truncated,
+            info: self.info,
+        }
+    }
+
+    /// [`Env::step`] without the copy of the truth (read it with [`Env::info`]): s_{t+1},
+    /// r_t and whether the time limit is reached. What [`crate::VecEnv`] steps with.
+    #[inline]
+    pub(crate) fn advance(&mut self, action: &Action) -> (Observation, f64, bool) {
         self.apply(action);
         let dt = self.cfg.dt_s;
         self.vehicle.step(dt, &mut self.rng_vehicle);
@@ -211,12 +224,11 @@ impl Env {
         self.vibration.step(&mut self.rng_vibration);
         self.step += 1;
         self.render(Some(self.step));
-        StepResult {
-            observation: self.observation,
-            reward: self.reward(&self.observation, self.info.reward_p),
-            truncated: self.step >= self.cfg.episode_steps,
-            info: self.info,
-        }
+        (
+            self.observation,
+            self.reward(&self.observation, self.info.reward_p),
+            self.step >= self.cfg.episode_steps,
+        )
     }
 
     /// The reward of §3.3: m·p_t − n·√((x/w)² + (y/h)²) when the vehicle is reported, −n
@@ -277,7 +289,12 @@ impl Env {
     }
 
     fn view(&self) -> CameraView {
-        let c = self.actual_camera();
+        self.view_of(&self.actual_camera())
+    }
+
+    /// The camera posed at `c` (the actual camera state) on the UAV.
+    #[inline]
+    fn view_of(&self, c: &CameraState) -> CameraView {
         CameraView::new(
             &self.cfg.camera,
             self.uav.state().position,
@@ -295,7 +312,7 @@ impl Env {
     /// with the reset frame's report).
     fn render(&mut self, step: Option<u32>) {
         let camera = self.actual_camera();
-        let view = self.view();
+        let view = self.view_of(&camera);
         let vs = *self.vehicle.state();
         let us = *self.uav.state();
         let ground = DVec3::new(vs.position.x, vs.position.y, 0.0);
@@ -318,7 +335,11 @@ impl Env {
             focal_px: view.focal_px(),
             range_m: range,
         };
-        let frame = self.teacher.frame(&view_truth, self.sensor.detect_n50());
+        let frame = self.teacher.frame_ln(
+            &view_truth,
+            self.sensor.detect_n50(),
+            self.sensor.ln_detect_n50(),
+        );
         let teacher_p = frame.teacher;
 
         // The detector (or the ideal sensor), latency, and the signal cut.

@@ -23,6 +23,8 @@ pub struct Detection {
 #[derive(Clone, Debug)]
 pub struct Sensor {
     config: SensorConfig,
+    /// ln of the detector's N50, computed once (the teacher's frame needs it every step).
+    ln_detect_n50: f64,
     half: DVec2,
     pending: Option<Detection>,
 }
@@ -32,6 +34,7 @@ impl Sensor {
     pub fn new(config: &SensorConfig, half_extent_px: DVec2) -> Self {
         Self {
             config: config.clone(),
+            ln_detect_n50: libm::log(config.detect_n50),
             half: half_extent_px,
             pending: None,
         }
@@ -50,6 +53,11 @@ impl Sensor {
     /// The detector's N50 (cycles), for [`crate::Teacher::frame`].
     pub fn detect_n50(&self) -> f64 {
         self.config.detect_n50
+    }
+
+    /// ln of [`Sensor::detect_n50`], for [`crate::Teacher::frame_ln`].
+    pub fn ln_detect_n50(&self) -> f64 {
+        self.ln_detect_n50
     }
 
     /// The detector's report of one frame, before latency, given its detection probability

@@ -90,16 +90,39 @@ impl Teacher {
         n_geo * contrast / (1.0 + blur2).sqrt()
     }
 
-    /// p̄ of a view (the same value as [`Teacher::frame`]'s `teacher`).
+    /// p̄ of a view (the same value as [`Teacher::frame`]'s `teacher`, without the
+    /// detector's half).
     #[inline]
     pub fn probability_of(&self, truth: &ViewTruth) -> f64 {
-        self.frame(truth, self.n50).teacher
+        let n = self.cycles(truth);
+        if n <= 0.0 || truth.visible_fraction <= 0.0 {
+            return 0.0;
+        }
+        self.scaled_ttpf(
+            n,
+            libm::log(n),
+            truth.visible_fraction,
+            self.n50,
+            self.ln_n50,
+        )
     }
 
     /// p̄ and the detection probability of a view for a detector whose N50 is
     /// `detect_n50`, sharing one logarithm of the cycles.
     #[inline]
     pub fn frame(&self, truth: &ViewTruth, detect_n50: f64) -> FrameProbabilities {
+        self.frame_ln(truth, detect_n50, libm::log(detect_n50))
+    }
+
+    /// [`Teacher::frame`] given ln `detect_n50` as well (the simulator's detector keeps
+    /// it, since its N50 does not change): the same values.
+    #[inline]
+    pub fn frame_ln(
+        &self,
+        truth: &ViewTruth,
+        detect_n50: f64,
+        ln_detect_n50: f64,
+    ) -> FrameProbabilities {
         let n = self.cycles(truth);
         if n <= 0.0 || truth.visible_fraction <= 0.0 {
             return FrameProbabilities {
@@ -110,14 +133,18 @@ impl Teacher {
         }
         let ln_n = libm::log(n);
         let v = truth.visible_fraction;
-        let p = |n50: f64, ln_n50: f64| {
-            (ttpf_ln(n / n50, ln_n - ln_n50, self.e0, self.e1) * v).clamp(0.0, 1.0)
-        };
         FrameProbabilities {
             cycles: n,
-            teacher: p(self.n50, self.ln_n50),
-            detect: p(detect_n50, libm::log(detect_n50)),
+            teacher: self.scaled_ttpf(n, ln_n, v, self.n50, self.ln_n50),
+            detect: self.scaled_ttpf(n, ln_n, v, detect_n50, ln_detect_n50),
         }
+    }
+
+    /// The TTPF of n cycles (ln n given) at `n50` (ln `n50` given), scaled by the visible
+    /// fraction `v` and clamped to [0, 1].
+    #[inline]
+    fn scaled_ttpf(&self, n: f64, ln_n: f64, v: f64, n50: f64, ln_n50: f64) -> f64 {
+        (ttpf_ln(n / n50, ln_n - ln_n50, self.e0, self.e1) * v).clamp(0.0, 1.0)
     }
 }
 

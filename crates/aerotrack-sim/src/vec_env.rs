@@ -86,16 +86,16 @@ impl Shard<'_> {
                 self.truncated[k] = false;
                 continue;
             }
-            let r = slot.env.step(&self.actions[k]);
-            self.rewards[k] = r.reward;
-            self.truncated[k] = r.truncated;
-            self.observations[k] = r.observation.0;
+            let (observation, reward, truncated) = slot.env.advance(&self.actions[k]);
+            self.rewards[k] = reward;
+            self.truncated[k] = truncated;
+            self.observations[k] = observation.0;
             match mode {
                 AutoReset::Off => {}
-                AutoReset::NextStep => slot.ended = r.truncated,
-                AutoReset::SameStep if r.truncated => {
+                AutoReset::NextStep => slot.ended = truncated,
+                AutoReset::SameStep if truncated => {
                     if let Some(f) = self.finals.as_deref_mut() {
-                        f[k] = r.observation.0;
+                        f[k] = observation.0;
                     }
                     slot.episode += 1;
                     let obs = slot
