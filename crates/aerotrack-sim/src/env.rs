@@ -212,17 +212,42 @@ impl Env {
     }
 
     /// [`Env::step`] without the copy of the truth (read it with [`Env::info`]): s_{t+1},
-    /// r_t and whether the time limit is reached. What [`crate::VecEnv`] steps with.
+    /// r_t and whether the time limit is reached.
     #[inline]
     pub(crate) fn advance(&mut self, action: &Action) -> (Observation, f64, bool) {
+        self.move_vehicle(action);
+        self.move_uav();
+        self.observe()
+    }
+
+    /// The first part of a step: the gimbal command and the vehicle. [`crate::VecEnv`]
+    /// runs [`Env::move_vehicle`], [`Env::move_uav`] and [`Env::observe`] each over its
+    /// environments in turn, so that the processor overlaps the independent chains of
+    /// neighbouring environments; each environment does the same operations in the same
+    /// order as [`Env::advance`].
+    #[inline]
+    pub(crate) fn move_vehicle(&mut self, action: &Action) {
         self.apply(action);
-        let dt = self.cfg.dt_s;
-        self.vehicle.step(dt, &mut self.rng_vehicle);
+        self.vehicle.step(self.cfg.dt_s, &mut self.rng_vehicle);
+    }
+
+    /// The second part of a step: the UAV, the gimbal vibration, the step count.
+    #[inline]
+    pub(crate) fn move_uav(&mut self) {
         let vs = self.vehicle.state();
-        self.uav
-            .step_with_velocity(vs.position, self.vehicle.velocity(), dt, &mut self.rng_uav);
+        self.uav.step_with_velocity(
+            vs.position,
+            self.vehicle.velocity(),
+            self.cfg.dt_s,
+            &mut self.rng_uav,
+        );
         self.vibration.step(&mut self.rng_vibration);
         self.step += 1;
+    }
+
+    /// The last part of a step: the frame, the observation and the reward.
+    #[inline]
+    pub(crate) fn observe(&mut self) -> (Observation, f64, bool) {
         self.render(Some(self.step));
         (
             self.observation,

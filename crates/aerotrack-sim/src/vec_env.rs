@@ -73,6 +73,19 @@ struct Shard<'a> {
 
 impl Shard<'_> {
     fn run(&mut self, root: u64, mode: AutoReset) {
+        // A step in three passes over the shard (see `Env::move_vehicle`); an environment
+        // that the next-step rule resets skips the first two.
+        let resets = |slot: &Slot| mode == AutoReset::NextStep && slot.ended;
+        for (slot, action) in self.slots.iter_mut().zip(self.actions) {
+            if !resets(slot) {
+                slot.env.move_vehicle(action);
+            }
+        }
+        for slot in self.slots.iter_mut() {
+            if !resets(slot) {
+                slot.env.move_uav();
+            }
+        }
         for (k, slot) in self.slots.iter_mut().enumerate() {
             let index = self.first + k;
             if mode == AutoReset::NextStep && slot.ended {
@@ -86,7 +99,7 @@ impl Shard<'_> {
                 self.truncated[k] = false;
                 continue;
             }
-            let (observation, reward, truncated) = slot.env.advance(&self.actions[k]);
+            let (observation, reward, truncated) = slot.env.observe();
             self.rewards[k] = reward;
             self.truncated[k] = truncated;
             self.observations[k] = observation.0;
