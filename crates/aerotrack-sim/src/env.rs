@@ -17,11 +17,23 @@ use rand_pcg::Pcg64Mcg;
 use crate::config::{SimConfig, ValidConfig};
 use crate::seed::{derive_seed, stream};
 use crate::sensor::{Detection, Sensor};
-use crate::teacher::Teacher;
+use crate::teacher::{FrameProbabilities, Teacher};
 use crate::types::{
     Action, CameraState, Observation, RecognitionQuery, Recognizer, SrmInput, StepInfo, StepResult,
     ViewTruth,
 };
+
+/// The first half of a frame ([`Env::frame_geometry`]), what its second half
+/// ([`Env::frame_report`]) reads.
+#[derive(Clone, Copy, Debug)]
+struct FrameGeometry {
+    camera: CameraState,
+    centroid: DVec3,
+    proj: BoxProjection,
+    view_truth: ViewTruth,
+    probabilities: FrameProbabilities,
+    aspect_deg: f64,
+}
 
 /// One simulated episode at a time; `reset(seed)` starts the next.
 #[derive(Clone)]
@@ -43,6 +55,9 @@ pub struct Env {
     seed: u64,
     observation: Observation,
     info: StepInfo,
+    /// The first half of the frame under way, between [`Env::observe_geometry`] and
+    /// [`Env::observe_report`].
+    pending: Option<FrameGeometry>,
 }
 
 impl std::fmt::Debug for Env {
@@ -99,6 +114,7 @@ impl Env {
             seed: 0,
             observation: Observation::lost(0.0),
             info: StepInfo::default(),
+            pending: None,
         };
         env.reset(0);
         env
@@ -139,6 +155,7 @@ impl Env {
     pub fn reset(&mut self, seed: u64) -> Observation {
         self.seed = seed;
         self.step = 0;
+        self.pending = None;
         let mut init = Pcg64Mcg::seed_from_u64(derive_seed(seed, stream::INIT));
         self.rng_vehicle = Pcg64Mcg::seed_from_u64(derive_seed(seed, stream::VEHICLE));
         self.rng_uav = Pcg64Mcg::seed_from_u64(derive_seed(seed, stream::UAV));
@@ -221,10 +238,10 @@ impl Env {
     }
 
     /// The first part of a step: the gimbal command and the vehicle. [`crate::VecEnv`]
-    /// runs [`Env::move_vehicle`], [`Env::move_uav`] and [`Env::observe`] each over its
-    /// environments in turn, so that the processor overlaps the independent chains of
-    /// neighbouring environments; each environment does the same operations in the same
-    /// order as [`Env::advance`].
+    /// runs [`Env::move_vehicle`], [`Env::move_uav`], [`Env::observe_geometry`] and
+    /// [`Env::observe_report`] each over its environments in turn, so that the processor
+    /// overlaps the independent chains of neighbouring environments; each environment does
+    /// the same operations in the same order as [`Env::advance`].
     #[inline]
     pub(crate) fn move_vehicle(&mut self, action: &Action) {
         self.apply(action);
@@ -249,6 +266,31 @@ impl Env {
     #[inline]
     pub(crate) fn observe(&mut self) -> (Observation, f64, bool) {
         self.render(Some(self.step));
+        self.outcome()
+    }
+
+    /// [`Env::observe`] in two parts, for the passes of [`crate::VecEnv`]: the first half
+    /// of the frame, kept for [`Env::observe_report`].
+    #[inline]
+    pub(crate) fn observe_geometry(&mut self) {
+        self.pending = Some(self.frame_geometry());
+    }
+
+    /// The second part of [`Env::observe`] after [`Env::observe_geometry`] (without it,
+    /// the whole of [`Env::observe`]).
+    #[inline]
+    pub(crate) fn observe_report(&mut self) -> (Observation, f64, bool) {
+        let geometry = match self.pending.take() {
+            Some(g) => g,
+            None => self.frame_geometry(),
+        };
+        self.frame_report(&geometry, Some(self.step));
+        self.outcome()
+    }
+
+    /// s_{t+1}, r_t and whether the time limit is reached, of the frame just rendered.
+    #[inline]
+    fn outcome(&self) -> (Observation, f64, bool) {
         (
             self.observation,
             self.reward(&self.observation, self.info.reward_p),
@@ -336,6 +378,15 @@ impl Env {
     /// teacher, detector, observation. `step` is `None` at reset (the latency slot is primed
     /// with the reset frame's report).
     fn render(&mut self, step: Option<u32>) {
+        let geometry = self.frame_geometry();
+        self.frame_report(&geometry, step);
+    }
+
+    /// The first half of [`Env::render`]: the camera, the vehicle's projection, the view's
+    /// truth, the teacher's and the detector's probabilities and the aspect ζ (moves
+    /// `prev_forward` on to this frame's axis).
+    #[inline]
+    fn frame_geometry(&mut self) -> FrameGeometry {
         let camera = self.actual_camera();
         let view = self.view_of(&camera);
         let vs = *self.vehicle.state();
@@ -360,11 +411,43 @@ impl Env {
             focal_px: view.focal_px(),
             range_m: range,
         };
-        let frame = self.teacher.frame_ln(
+        let probabilities = self.teacher.frame_ln(
             &view_truth,
             self.sensor.detect_n50(),
             self.sensor.ln_detect_n50(),
         );
+
+        // SRM input's aspect ζ in the vehicle's frame: one atan2 of (left, ahead)
+        // components, already in [−180°, 180°]; −180 is mapped to 180 to keep the
+        // half-open range.
+        let to_uav = DVec2::new(us.position.x - vs.position.x, us.position.y - vs.position.y);
+        let dir = self.vehicle.direction();
+        let aspect = libm::atan2(dir.perp_dot(to_uav), dir.dot(to_uav)).to_degrees();
+        FrameGeometry {
+            camera,
+            centroid,
+            proj,
+            view_truth,
+            probabilities,
+            aspect_deg: if aspect <= -180.0 { 180.0 } else { aspect },
+        }
+    }
+
+    /// The second half of [`Env::render`]: the detector's report, the observation and
+    /// the ground truth of the frame `geometry` describes, into `self.observation` and
+    /// `self.info`.
+    #[inline]
+    fn frame_report(&mut self, geometry: &FrameGeometry, step: Option<u32>) {
+        let FrameGeometry {
+            camera,
+            centroid,
+            proj,
+            view_truth,
+            probabilities: frame,
+            aspect_deg: aspect,
+        } = *geometry;
+        let vs = *self.vehicle.state();
+        let us = *self.uav.state();
         let teacher_p = frame.teacher;
 
         // The detector (or the ideal sensor), latency, and the signal cut.
@@ -407,14 +490,8 @@ impl Env {
         };
 
         // SRM input: range, aspect ζ, tilt, zoom, f.
-        // ζ in the vehicle's frame: one atan2 of (left, ahead) components, already in
-        // [−180°, 180°]; −180 is mapped to 180 to keep the half-open range.
-        let to_uav = DVec2::new(us.position.x - vs.position.x, us.position.y - vs.position.y);
-        let dir = self.vehicle.direction();
-        let aspect = libm::atan2(dir.perp_dot(to_uav), dir.dot(to_uav)).to_degrees();
-        let aspect = if aspect <= -180.0 { 180.0 } else { aspect };
         let srm = SrmInput {
-            range_m: range,
+            range_m: view_truth.range_m,
             aspect_deg: aspect,
             tilt_deg: camera.tilt_deg,
             zoom: camera.zoom,

@@ -73,8 +73,8 @@ struct Shard<'a> {
 
 impl Shard<'_> {
     fn run(&mut self, root: u64, mode: AutoReset) {
-        // A step in three passes over the shard (see `Env::move_vehicle`); an environment
-        // that the next-step rule resets skips the first two.
+        // A step in four passes over the shard (see `Env::move_vehicle`); an environment
+        // that the next-step rule resets skips the first three.
         let resets = |slot: &Slot| mode == AutoReset::NextStep && slot.ended;
         for (slot, action) in self.slots.iter_mut().zip(self.actions) {
             if !resets(slot) {
@@ -84,6 +84,11 @@ impl Shard<'_> {
         for slot in self.slots.iter_mut() {
             if !resets(slot) {
                 slot.env.move_uav();
+            }
+        }
+        for slot in self.slots.iter_mut() {
+            if !resets(slot) {
+                slot.env.observe_geometry();
             }
         }
         for (k, slot) in self.slots.iter_mut().enumerate() {
@@ -99,7 +104,7 @@ impl Shard<'_> {
                 self.truncated[k] = false;
                 continue;
             }
-            let (observation, reward, truncated) = slot.env.observe();
+            let (observation, reward, truncated) = slot.env.observe_report();
             self.rewards[k] = reward;
             self.truncated[k] = truncated;
             self.observations[k] = observation.0;
