@@ -73,6 +73,24 @@ struct Shard<'a> {
 
 impl Shard<'_> {
     fn run(&mut self, root: u64, mode: AutoReset) {
+        // A step in four passes over the shard (see `Env::move_vehicle`); an environment
+        // that the next-step rule resets skips the first three.
+        let resets = |slot: &Slot| mode == AutoReset::NextStep && slot.ended;
+        for (slot, action) in self.slots.iter_mut().zip(self.actions) {
+            if !resets(slot) {
+                slot.env.move_vehicle(action);
+            }
+        }
+        for slot in self.slots.iter_mut() {
+            if !resets(slot) {
+                slot.env.move_uav();
+            }
+        }
+        for slot in self.slots.iter_mut() {
+            if !resets(slot) {
+                slot.env.observe_geometry();
+            }
+        }
         for (k, slot) in self.slots.iter_mut().enumerate() {
             let index = self.first + k;
             if mode == AutoReset::NextStep && slot.ended {
@@ -86,16 +104,16 @@ impl Shard<'_> {
                 self.truncated[k] = false;
                 continue;
             }
-            let r = slot.env.step(&self.actions[k]);
-            self.rewards[k] = r.reward;
-            self.truncated[k] = r.truncated;
-            self.observations[k] = r.observation.0;
+            let (observation, reward, truncated) = slot.env.observe_report();
+            self.rewards[k] = reward;
+            self.truncated[k] = truncated;
+            self.observations[k] = observation.0;
             match mode {
                 AutoReset::Off => {}
-                AutoReset::NextStep => slot.ended = r.truncated,
-                AutoReset::SameStep if r.truncated => {
+                AutoReset::NextStep => slot.ended = truncated,
+                AutoReset::SameStep if truncated => {
                     if let Some(f) = self.finals.as_deref_mut() {
-                        f[k] = r.observation.0;
+                        f[k] = observation.0;
                     }
                     slot.episode += 1;
                     let obs = slot
