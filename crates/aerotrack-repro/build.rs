@@ -47,8 +47,14 @@ fn main() {
     println!("cargo:rustc-env=AEROTRACK_RUSTC_VERSION={version}");
     println!("cargo:rerun-if-env-changed=RUSTC");
 
-    // this crate is crates/aerotrack-repro: the workspace root is two levels up
-    let manifest = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
+    // this crate is crates/aerotrack-repro: the workspace root is two levels up. Read at
+    // run time: `env!` would bake in the directory the build script was compiled in, and
+    // cargo reuses a compiled build script for another checkout of the same package that
+    // shares the target directory, which would then hash the first checkout's files (or
+    // none, once it is gone)
+    let manifest = PathBuf::from(
+        std::env::var_os("CARGO_MANIFEST_DIR").expect("cargo sets CARGO_MANIFEST_DIR"),
+    );
     let root = manifest
         .parent()
         .and_then(Path::parent)
@@ -57,7 +63,14 @@ fn main() {
     for name in TRAINING_CRATES {
         let c = root.join("crates").join(name);
         all.push(c.join("Cargo.toml"));
+        let before = all.len();
         files(&c.join("src"), &mut all);
+        // a fingerprint of missing sources would let checkpoints of other code be reused
+        assert!(
+            all.len() > before,
+            "build.rs: no source files under {}",
+            c.join("src").display()
+        );
         println!("cargo:rerun-if-changed={}", c.display());
     }
     all.sort();
@@ -77,9 +90,8 @@ fn main() {
     eat(reachable_packages(&lock, &TRAINING_CRATES).as_bytes());
     eat(&[0]);
     for path in &all {
-        let Ok(bytes) = std::fs::read(path) else {
-            continue;
-        };
+        let bytes = std::fs::read(path)
+            .unwrap_or_else(|e| panic!("build.rs: cannot read {}: {e}", path.display()));
         let rel = path.strip_prefix(&root).unwrap_or(path);
         eat(rel.to_string_lossy().as_bytes());
         eat(&[0]);
@@ -87,6 +99,7 @@ fn main() {
         eat(&[0]);
     }
     println!("cargo:rustc-env=AEROTRACK_CODE_HASH={h:016x}");
+    println!("cargo:rustc-env=AEROTRACK_CODE_FILES={}", all.len());
     println!(
         "cargo:rerun-if-changed={}",
         root.join("Cargo.lock").display()

@@ -1129,6 +1129,41 @@ mod tests {
         Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
     }
 
+    /// The code fingerprint was taken over this checkout's training sources: as many files
+    /// as are there now (every `src` file and `Cargo.toml` of the eight crates).
+    #[test]
+    fn the_code_fingerprint_covers_this_checkouts_sources() {
+        fn count(dir: &Path) -> usize {
+            std::fs::read_dir(dir)
+                .unwrap()
+                .flatten()
+                .map(|e| {
+                    let p = e.path();
+                    if p.is_dir() { count(&p) } else { 1 }
+                })
+                .sum()
+        }
+        let crates = root().join("crates");
+        let names = [
+            "aerotrack-geometry",
+            "aerotrack-dynamics",
+            "aerotrack-sim",
+            "aerotrack-kernels",
+            "aerotrack-recognition",
+            "aerotrack-ppo",
+            "aerotrack-eval",
+            "aerotrack-stats",
+        ];
+        let here: usize = names
+            .iter()
+            .map(|n| 1 + count(&crates.join(n).join("src")))
+            .sum();
+        let hashed: usize = env!("AEROTRACK_CODE_FILES").parse().unwrap();
+        assert_eq!(hashed, here);
+        assert!(here > 2 * names.len(), "{here} files");
+        assert_eq!(CODE_HASH.len(), 16);
+    }
+
     fn plan(extra: &[&str]) -> Result<Plan> {
         use clap::Parser;
         #[derive(Parser)]
