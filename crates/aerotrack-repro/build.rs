@@ -101,6 +101,10 @@ fn main() {
     println!("cargo:rustc-env=AEROTRACK_CODE_HASH={h:016x}");
     println!("cargo:rustc-env=AEROTRACK_CODE_FILES={}", all.len());
     println!(
+        "cargo:rustc-env=AEROTRACK_CODE_CRATES={}",
+        TRAINING_CRATES.join(",")
+    );
+    println!(
         "cargo:rerun-if-changed={}",
         root.join("Cargo.lock").display()
     );

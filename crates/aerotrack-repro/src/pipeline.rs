@@ -1130,7 +1130,7 @@ mod tests {
     }
 
     /// The code fingerprint was taken over this checkout's training sources: as many files
-    /// as are there now (every `src` file and `Cargo.toml` of the eight crates).
+    /// as are there now (every `src` file and `Cargo.toml` of the training crates).
     #[test]
     fn the_code_fingerprint_covers_this_checkouts_sources() {
         fn count(dir: &Path) -> usize {
@@ -1144,16 +1144,8 @@ mod tests {
                 .sum()
         }
         let crates = root().join("crates");
-        let names = [
-            "aerotrack-geometry",
-            "aerotrack-dynamics",
-            "aerotrack-sim",
-            "aerotrack-kernels",
-            "aerotrack-recognition",
-            "aerotrack-ppo",
-            "aerotrack-eval",
-            "aerotrack-stats",
-        ];
+        let names: Vec<&str> = env!("AEROTRACK_CODE_CRATES").split(',').collect();
+        assert!(names.contains(&"aerotrack-sim") && names.contains(&"aerotrack-kernels"));
         let here: usize = names
             .iter()
             .map(|n| 1 + count(&crates.join(n).join("src")))
