@@ -87,7 +87,8 @@ fn quadrant_of(q: f64) -> (f64, u64) {
             t
         }
     } else {
-        return (q.round(), (q.round() as i64).rem_euclid(4) as u64);
+        let k = q.round();
+        return (k, (k as i64).rem_euclid(4) as u64);
     };
     (k as f64, (k & 3) as u64)
 }

@@ -15,7 +15,7 @@
 use crate::cpu::SimdLevel;
 use crate::error::{Result, shape};
 use crate::gemm::{PackedB, gemm_packed};
-use crate::math::{mish_f32, sigmoid, tanh};
+use crate::math::{gru_unit, mish_f32};
 
 /// The widths of one recurrent network: `input` observations, `hidden` units in the two
 /// dense layers and the GRU, `out` head outputs.
@@ -441,10 +441,7 @@ impl FrozenNet {
             let hr = &mut h[r * n..(r + 1) * n];
             let m = &mut s.m[r * n..(r + 1) * n];
             for j in 0..n {
-                let rg = sigmoid(gir[j] + ghr[j]);
-                let z = sigmoid(giz[j] + ghz[j]);
-                let c = tanh(gin[j] + rg * ghn[j]);
-                hr[j] = c + z * (hr[j] - c);
+                hr[j] = gru_unit([gir[j], giz[j], gin[j]], [ghr[j], ghz[j], ghn[j]], hr[j]).3;
                 m[j] = mish_f32(hr[j]);
             }
         }

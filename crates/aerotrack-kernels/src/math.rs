@@ -53,6 +53,19 @@ pub fn sigmoid(x: f32) -> f32 {
     1.0 / (1.0 + exp(-x))
 }
 
+/// One GRU unit in PyTorch's equations (gates r, z, n): from its three input projections
+/// `gi`, its three recurrent ones `gh` (biases included) and h_prev, (r, z, n, h) with
+/// r = σ(gi_r + gh_r), z = σ(gi_z + gh_z), n = tanh(gi_n + r·gh_n), h = n + z·(h_prev − n).
+/// The GRU op's forward, with or without saved gates, and the frozen forward all run this,
+/// so they round alike.
+#[inline(always)]
+pub fn gru_unit(gi: [f32; 3], gh: [f32; 3], h_prev: f32) -> (f32, f32, f32, f32) {
+    let r = sigmoid(gi[0] + gh[0]);
+    let z = sigmoid(gi[1] + gh[1]);
+    let n = tanh(gi[2] + r * gh[2]);
+    (r, z, n, n + z * (h_prev - n))
+}
+
 /// tanh as 1 − 2/(e^{2x} + 1) (one exponential; libm's `tanhf` goes through `expm1f` and
 /// costs ≈ 3× more). Absolute error ≈ 1e-7.
 #[inline(always)]

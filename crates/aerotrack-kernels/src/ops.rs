@@ -28,7 +28,7 @@ use candle_core::{Result as CResult, bail};
 
 use crate::cpu::dispatched;
 use crate::gemm::{PackedB, gemm_packed, sgemm};
-use crate::math::{exp, mish_parts, sigmoid, tanh as tanh_f32};
+use crate::math::{exp, gru_unit, mish_parts, sigmoid, tanh as tanh_f32};
 
 fn slice<'a>(s: &'a CpuStorage, l: &Layout, op: &str) -> CResult<&'a [f32]> {
     let CpuStorage::F32(v) = s else {
@@ -400,10 +400,8 @@ dispatched! {
         let (ghr, ghz, ghn) = (&gh[..h], &gh[h..2 * h], &gh[2 * h..3 * h]);
         let (hp, sr, sz, sn, sg) = (&hp[..h], &mut sr[..h], &mut sz[..h], &mut sn[..h], &mut sg[..h]);
         for j in 0..h {
-            let r = sigmoid(gir[j] + ghr[j]);
-            let z = sigmoid(giz[j] + ghz[j]);
-            let n = tanh_f32(gin[j] + r * ghn[j]);
-            out[j] = n + z * (hp[j] - n);
+            let (r, z, n, hn) = gru_unit([gir[j], giz[j], gin[j]], [ghr[j], ghz[j], ghn[j]], hp[j]);
+            out[j] = hn;
             sr[j] = r;
             sz[j] = z;
             sn[j] = n;
@@ -421,10 +419,7 @@ dispatched! {
         let (ghr, ghz, ghn) = (&gh[..h], &gh[h..2 * h], &gh[2 * h..3 * h]);
         let hp = &hp[..h];
         for j in 0..h {
-            let r = sigmoid(gir[j] + ghr[j]);
-            let z = sigmoid(giz[j] + ghz[j]);
-            let n = tanh_f32(gin[j] + r * ghn[j]);
-            out[j] = n + z * (hp[j] - n);
+            out[j] = gru_unit([gir[j], giz[j], gin[j]], [ghr[j], ghz[j], ghn[j]], hp[j]).3;
         }
     }
 }

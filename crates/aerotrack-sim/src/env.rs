@@ -234,7 +234,7 @@ impl Env {
     pub(crate) fn advance(&mut self, action: &Action) -> (Observation, f64, bool) {
         self.move_vehicle(action);
         self.move_uav();
-        self.observe()
+        self.observe_report()
     }
 
     /// The first part of a step: the gimbal command and the vehicle. [`crate::VecEnv`]
@@ -262,22 +262,15 @@ impl Env {
         self.step += 1;
     }
 
-    /// The last part of a step: the frame, the observation and the reward.
-    #[inline]
-    pub(crate) fn observe(&mut self) -> (Observation, f64, bool) {
-        self.render(Some(self.step));
-        self.outcome()
-    }
-
-    /// [`Env::observe`] in two parts, for the passes of [`crate::VecEnv`]: the first half
-    /// of the frame, kept for [`Env::observe_report`].
+    /// The third part of a step, for the passes of [`crate::VecEnv`]: the first half of
+    /// the frame, kept for [`Env::observe_report`].
     #[inline]
     pub(crate) fn observe_geometry(&mut self) {
         self.pending = Some(self.frame_geometry());
     }
 
-    /// The second part of [`Env::observe`] after [`Env::observe_geometry`] (without it,
-    /// the whole of [`Env::observe`]).
+    /// The last part of a step: the rest of the frame after [`Env::observe_geometry`] (the
+    /// whole frame without it), the observation and the reward.
     #[inline]
     pub(crate) fn observe_report(&mut self) -> (Observation, f64, bool) {
         let geometry = match self.pending.take() {
