@@ -4,8 +4,12 @@
 # this repository: the criterion benches and the scripts beside this file.
 #   python3 -m venv target/venv && target/venv/bin/pip install torch numpy gymnasium
 #   bash bench/run_all.sh            (PYTHON=... picks another interpreter)
-#   AEROTRACK_SIMD=avx2 ATEN_CPU_CAPABILITY=avx2 PERF_OUT=target/perf-avx2 bash bench/run_all.sh
+#   AEROTRACK_SIMD=avx2 ATEN_CPU_CAPABILITY=avx2 MKL_ENABLE_INSTRUCTIONS=AVX2 \
+#     ONEDNN_MAX_CPU_ISA=AVX2 PERF_OUT=target/perf-avx2 bash bench/run_all.sh
 #                                    (both sides at AVX2 on an AVX-512 machine, kept apart)
+#   ATEN_CPU_CAPABILITY pins ATen's own kernels only. MKL (torch.mm, the GRU's products) picks
+#   its code path itself: MKL_ENABLE_INSTRUCTIONS=AVX2 asks it for AVX2, and on an AMD CPU it
+#   ran the same path under every setting tried (docs/PERFORMANCE.md), so record what you set.
 # Keep the machine otherwise idle: the Python side waits for that itself, criterion does not.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -20,7 +24,7 @@ fi
   lscpu | grep -E "Model name|^CPU\(s\)|L2 cache"
   echo "SIMD: $(grep -o -w -E 'avx2|fma|avx512f' /proc/cpuinfo | sort -u | tr '\n' ' ')"
   rustc --version
-  echo "AEROTRACK_SIMD=${AEROTRACK_SIMD:-native} ATEN_CPU_CAPABILITY=${ATEN_CPU_CAPABILITY:-native}"
+  echo "AEROTRACK_SIMD=${AEROTRACK_SIMD:-native} ATEN_CPU_CAPABILITY=${ATEN_CPU_CAPABILITY:-native} MKL_ENABLE_INSTRUCTIONS=${MKL_ENABLE_INSTRUCTIONS:-unset} ONEDNN_MAX_CPU_ISA=${ONEDNN_MAX_CPU_ISA:-unset}"
   "$py" -c "import sys, torch, numpy; print('python', sys.version.split()[0], 'torch', torch.__version__, 'numpy', numpy.__version__)"
   "$py" -c "import gymnasium; print('gymnasium', gymnasium.__version__)" || echo "gymnasium: not installed"
 } > "$out/machine.txt"
