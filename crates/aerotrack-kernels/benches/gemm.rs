@@ -6,7 +6,7 @@
 #![allow(missing_docs)] // criterion_group! generates undocumented items
 
 use aerotrack_kernels::SimdLevel;
-use aerotrack_kernels::gemm::sgemm_at;
+use aerotrack_kernels::gemm::{Start, sgemm_at};
 use candle_core::{Device, Tensor};
 use criterion::{Criterion, criterion_group, criterion_main};
 use rand::{Rng, SeedableRng};
@@ -38,7 +38,7 @@ fn benches(c: &mut Criterion) {
         for level in SimdLevel::available() {
             g.bench_function(format!("{name}/ours_{level}"), |b| {
                 b.iter(|| {
-                    sgemm_at(level, (m, n, k), &mut out, n, false, &a, a_s, &w, b_s);
+                    sgemm_at(level, (m, n, k), &mut out, n, Start::Zero, &a, a_s, &w, b_s);
                     std::hint::black_box(&out);
                 })
             });

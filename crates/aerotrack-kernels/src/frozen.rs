@@ -14,7 +14,7 @@
 
 use crate::cpu::SimdLevel;
 use crate::error::{Result, shape};
-use crate::gemm::{PackedB, gemm_packed};
+use crate::gemm::{PackedB, Start, gemm_packed};
 use crate::math::{gru_unit, mish_f32};
 
 /// The widths of one recurrent network: `input` observations, `hidden` units in the two
@@ -482,8 +482,5 @@ fn product_rows(
     no: usize,
     batch: usize,
 ) {
-    for row in y[..batch * no].chunks_exact_mut(no) {
-        row.copy_from_slice(&b[..no]);
-    }
-    gemm_packed(batch, y, no, true, x, (ni, 1), product);
+    gemm_packed(batch, y, no, Start::Row(&b[..no]), x, (ni, 1), product);
 }

@@ -1,6 +1,6 @@
 //! Matrix products in a fixed order: every element of C = [C +] A·B is one chain of
 //! exactly rounded fused multiply-adds over the reduction index in ascending order, started
-//! from its initial value (C's own, or zero). Vectors run across the outputs only, never
+//! from its initial value ([`Start`]: C's own, zero, or a row such as a bias). Vectors run across the outputs only, never
 //! across the reduction, so the SIMD level, the register tile, the cache blocking and the
 //! thread give the same bits: a chain cut into blocks of [`KC`] and resumed from the value
 //! stored in C is the same chain, since a stored `f32` is the rounded value itself.
@@ -24,6 +24,43 @@ use crate::cpu::SimdLevel;
 /// The reduction block: a chain of more terms is stored and resumed every `KC` terms, so
 /// that the packed panels stay in the cache.
 pub const KC: usize = 256;
+
+/// Where the chain of fused multiply-adds of each element of C starts.
+#[derive(Clone, Copy, Debug)]
+pub enum Start<'a> {
+    /// From zero: C = A·B.
+    Zero,
+    /// From C's own value: C += A·B.
+    C,
+    /// Every row of C from this row of (at least) n values, e.g. a bias: C = 1·rowᵀ + A·B,
+    /// the same bits as copying the row into C first and accumulating, without the copy.
+    Row(&'a [f32]),
+}
+
+impl<'a> Start<'a> {
+    /// The start of the columns from `j0` on.
+    #[inline(always)]
+    fn at_column(self, j0: usize) -> Start<'a> {
+        match self {
+            Start::Row(r) => Start::Row(&r[j0..]),
+            other => other,
+        }
+    }
+
+    /// Where a tile's initial values are read, and their row stride: C's rows, the start
+    /// row for every row (stride 0), or nothing (zero).
+    #[inline(always)]
+    fn source<'s>(self, c: &'s [f32], c_rs: usize) -> Option<(&'s [f32], usize)>
+    where
+        'a: 's,
+    {
+        match self {
+            Start::Zero => None,
+            Start::C => Some((c, c_rs)),
+            Start::Row(r) => Some((r, 0)),
+        }
+    }
+}
 
 /// Rows and columns of the register tile at a level.
 pub const fn tile(level: SimdLevel) -> (usize, usize) {
@@ -331,15 +368,16 @@ thread_local! {
     static STRIP: RefCell<Vec<f32>> = const { RefCell::new(Vec::new()) };
 }
 
-/// C (m × n, row stride `c_rs`, unit column stride) = [C +] A·B with A (m × k) given by its
-/// row and column strides and B packed; `accumulate` false starts every chain from zero.
+/// C (m × n, row stride `c_rs`, unit column stride) = `start` + A·B with A (m × k) given
+/// by its row and column strides and B packed.
 ///
-/// Panics if a stride reaches outside its slice (a programming error of the caller).
+/// Panics if a stride reaches outside its slice, or a start row is shorter than n (a
+/// programming error of the caller).
 pub fn gemm_packed(
     m: usize,
     c: &mut [f32],
     c_rs: usize,
-    accumulate: bool,
+    start: Start<'_>,
     a: &[f32],
     a_strides: (usize, usize),
     b: &PackedB,
@@ -352,10 +390,15 @@ pub fn gemm_packed(
         c_rs >= n && (m - 1) * c_rs + n <= c.len(),
         "gemm: C out of bounds"
     );
+    if let Start::Row(r) = start {
+        assert!(r.len() >= n, "gemm: the start row is shorter than C's rows");
+    }
     if k == 0 {
-        if !accumulate {
-            for row in c.chunks_mut(c_rs).take(m) {
-                row[..n].fill(0.0);
+        for row in c.chunks_mut(c_rs).take(m) {
+            match start {
+                Start::Zero => row[..n].fill(0.0),
+                Start::C => {}
+                Start::Row(r) => row[..n].copy_from_slice(&r[..n]),
             }
         }
         return;
@@ -369,7 +412,7 @@ pub fn gemm_packed(
         m,
         c,
         c_rs,
-        accumulate,
+        start,
         a,
         a_strides,
         b,
@@ -414,7 +457,7 @@ pub fn gemm_packed(
     });
 }
 
-/// C (m × n, row stride `c_rs`, unit column stride) = [C +] A·B, with A (m × k) and B
+/// C (m × n, row stride `c_rs`, unit column stride) = `start` + A·B, with A (m × k) and B
 /// (k × n) given by their row and column strides, on this thread, at the active level.
 ///
 /// Panics if a stride would reach outside its slice (a programming error of the caller).
@@ -423,7 +466,7 @@ pub fn sgemm(
     (m, n, k): (usize, usize, usize),
     c: &mut [f32],
     c_rs: usize,
-    accumulate: bool,
+    start: Start<'_>,
     a: &[f32],
     a_strides: (usize, usize),
     b: &[f32],
@@ -434,7 +477,7 @@ pub fn sgemm(
         (m, n, k),
         c,
         c_rs,
-        accumulate,
+        start,
         a,
         a_strides,
         b,
@@ -450,7 +493,7 @@ pub fn sgemm_at(
     (m, n, k): (usize, usize, usize),
     c: &mut [f32],
     c_rs: usize,
-    accumulate: bool,
+    start: Start<'_>,
     a: &[f32],
     a_strides: (usize, usize),
     b: &[f32],
@@ -461,7 +504,7 @@ pub fn sgemm_at(
     }
     let buffer = PACK.with(|p| std::mem::take(&mut *p.borrow_mut()));
     let packed = PackedB::pack(level, k, n, b, b_strides, buffer);
-    gemm_packed(m, c, c_rs, accumulate, a, a_strides, &packed);
+    gemm_packed(m, c, c_rs, start, a, a_strides, &packed);
     PACK.with(|p| *p.borrow_mut() = packed.data);
 }
 
@@ -470,7 +513,7 @@ struct Job<'a> {
     m: usize,
     c: &'a mut [f32],
     c_rs: usize,
-    accumulate: bool,
+    start: Start<'a>,
     a: &'a [f32],
     a_strides: (usize, usize),
     b: &'a PackedB,
@@ -512,7 +555,7 @@ fn run<const MR: usize, const NR: usize>(
         m,
         c,
         c_rs,
-        accumulate,
+        start,
         a,
         a_strides: (a_rs, a_cs),
         b,
@@ -525,7 +568,8 @@ fn run<const MR: usize, const NR: usize>(
     let mut block = 0;
     while p0 < k {
         let kc = KC.min(k - p0);
-        let from_c = accumulate || p0 > 0;
+        // a chain cut at a block resumes from the value stored in C
+        let from = if p0 == 0 { start } else { Start::C };
         let packed = &b.data[block..block + kc * panels * NR];
         let mut i0 = 0;
         while i0 < m {
@@ -543,7 +587,7 @@ fn run<const MR: usize, const NR: usize>(
                     stride: MR,
                 }
             };
-            strip_panels::<MR, NR>(&src, kc, packed, panels, n, c, c_rs, i0, mr, from_c);
+            strip_panels::<MR, NR>(&src, kc, packed, panels, n, c, c_rs, i0, mr, from);
             i0 += MR;
         }
         block += kc * panels * NR;
@@ -627,7 +671,7 @@ fn strip_panels<const MR: usize, const NR: usize>(
     c_rs: usize,
     i0: usize,
     mr: usize,
-    from_c: bool,
+    start: Start<'_>,
 ) {
     for jp in 0..panels {
         let j0 = jp * NR;
@@ -640,13 +684,13 @@ fn strip_panels<const MR: usize, const NR: usize>(
             &mut c[i0 * c_rs + j0..],
             c_rs,
             (mr, nr),
-            from_c,
+            start.at_column(j0),
         );
     }
 }
 
 /// One `MR × NR` tile of C, of which the top-left `mr × nr` are real: its accumulators
-/// start from C (`from_c`) or zero and take `kc` fused multiply-adds each, in order. A
+/// start as `start` says and take `kc` fused multiply-adds each, in order. A
 /// whole tile runs in place; an edge tile runs on a local copy, so that the accumulators
 /// always have constant extents and stay in registers.
 #[inline(always)]
@@ -657,19 +701,21 @@ fn tile_kernel<const MR: usize, const NR: usize>(
     c: &mut [f32],
     c_rs: usize,
     (mr, nr): (usize, usize),
-    from_c: bool,
+    start: Start<'_>,
 ) {
     if mr == MR && nr == NR {
-        full_tile::<MR, NR>(kc, strip, panel, c, c_rs, from_c);
+        full_tile::<MR, NR>(kc, strip, panel, c, c_rs, start);
         return;
     }
     let mut local = [[0.0f32; NR]; MR];
-    if from_c {
-        for (r, row) in local.iter_mut().enumerate().take(mr) {
-            row[..nr].copy_from_slice(&c[r * c_rs..r * c_rs + nr]);
+    for (r, row) in local.iter_mut().enumerate().take(mr) {
+        match start {
+            Start::Zero => {}
+            Start::C => row[..nr].copy_from_slice(&c[r * c_rs..r * c_rs + nr]),
+            Start::Row(b) => row[..nr].copy_from_slice(&b[..nr]),
         }
     }
-    full_tile::<MR, NR>(kc, strip, panel, local.as_flattened_mut(), NR, true);
+    full_tile::<MR, NR>(kc, strip, panel, local.as_flattened_mut(), NR, Start::C);
     for (r, row) in local.iter().enumerate().take(mr) {
         c[r * c_rs..r * c_rs + nr].copy_from_slice(&row[..nr]);
     }
@@ -684,16 +730,18 @@ fn full_tile<const MR: usize, const NR: usize>(
     panel: &[f32],
     c: &mut [f32],
     c_rs: usize,
-    from_c: bool,
+    start: Start<'_>,
 ) {
     if MR == 8 && NR == 32 {
-        full_tile_8x32(kc, strip, panel, c, c_rs, from_c);
+        full_tile_8x32(kc, strip, panel, c, c_rs, start);
         return;
     }
     let mut acc = [[0.0f32; NR]; MR];
-    if from_c {
+    // one loop for both starts that read values, a row of C or the start row repeated
+    // (row stride 0), so that the accumulators stay in registers
+    if let Some((src, rs)) = start.source(c, c_rs) {
         for r in 0..MR {
-            let row: &[f32; NR] = c[r * c_rs..r * c_rs + NR]
+            let row: &[f32; NR] = src[r * rs..r * rs + NR]
                 .try_into()
                 .expect("a tile row is NR wide");
             acc[r] = *row;
@@ -734,14 +782,14 @@ fn full_tile_8x32(
     panel: &[f32],
     c: &mut [f32],
     c_rs: usize,
-    from_c: bool,
+    start: Start<'_>,
 ) {
     let mut acc = [[[0.0f32; 16]; 2]; 8];
-    if from_c {
+    if let Some((src, rs)) = start.source(c, c_rs) {
         for (r, row) in acc.iter_mut().enumerate() {
             for (v, a) in row.iter_mut().enumerate() {
-                let at = r * c_rs + 16 * v;
-                *a = c[at..at + 16].try_into().expect("16 values");
+                let at = r * rs + 16 * v;
+                *a = src[at..at + 16].try_into().expect("16 values");
             }
         }
     }
@@ -770,13 +818,14 @@ fn full_tile_8x32(
 }
 
 /// The definition the kernels implement, one element at a time: `C[i][j]` = the fma chain
-/// of `A[i][p]·B[p][j]` for p = 0, 1, …, from `C[i][j]` (`accumulate`) or zero. For tests.
+/// of `A[i][p]·B[p][j]` for p = 0, 1, …, from `start` (`C[i][j]`, zero or `row[j]`). For
+/// tests.
 #[allow(clippy::too_many_arguments)]
 pub fn reference(
     (m, n, k): (usize, usize, usize),
     c: &mut [f32],
     c_rs: usize,
-    accumulate: bool,
+    start: Start<'_>,
     a: &[f32],
     (a_rs, a_cs): (usize, usize),
     b: &[f32],
@@ -784,7 +833,11 @@ pub fn reference(
 ) {
     for i in 0..m {
         for j in 0..n {
-            let mut s = if accumulate { c[i * c_rs + j] } else { 0.0 };
+            let mut s = match start {
+                Start::Zero => 0.0,
+                Start::C => c[i * c_rs + j],
+                Start::Row(r) => r[j],
+            };
             for p in 0..k {
                 s = a[i * a_rs + p * a_cs].mul_add(b[p * b_rs + j * b_cs], s);
             }

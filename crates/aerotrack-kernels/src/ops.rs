@@ -27,7 +27,7 @@ use candle_core::{CpuStorage, CustomOp1, CustomOp2, CustomOp3, Layout, Shape, St
 use candle_core::{Result as CResult, bail};
 
 use crate::cpu::dispatched;
-use crate::gemm::{PackedB, gemm_packed, sgemm};
+use crate::gemm::{PackedB, Start, gemm_packed, sgemm};
 use crate::math::{exp, gru_unit, mish_parts, sigmoid, tanh as tanh_f32};
 
 fn slice<'a>(s: &'a CpuStorage, l: &Layout, op: &str) -> CResult<&'a [f32]> {
@@ -127,11 +127,8 @@ impl CustomOp3 for Linear {
                 b.len()
             );
         }
-        let mut y = Vec::with_capacity(n * o);
-        for _ in 0..n {
-            y.extend_from_slice(b);
-        }
-        sgemm((n, o, k), &mut y, o, true, x, (k, 1), w, (1, k));
+        let mut y = vec![0.0f32; n * o];
+        sgemm((n, o, k), &mut y, o, Start::Row(b), x, (k, 1), w, (1, k));
         Ok((CpuStorage::F32(y), Shape::from((n, o))))
     }
 
@@ -148,10 +145,10 @@ impl CustomOp3 for Linear {
         let (mut dx, mut dw, mut db) = (vec![0.0; n * k], vec![0.0; o * k], vec![0.0; o]);
         with_data(g, "linear grad", |g| {
             with_data(w, "linear weight", |w| {
-                sgemm((n, k, o), &mut dx, k, false, g, (o, 1), w, (k, 1));
+                sgemm((n, k, o), &mut dx, k, Start::Zero, g, (o, 1), w, (k, 1));
             })?;
             with_data(x, "linear x", |x| {
-                sgemm((o, k, n), &mut dw, k, false, g, (1, o), x, (k, 1));
+                sgemm((o, k, n), &mut dw, k, Start::Zero, g, (1, o), x, (k, 1));
             })?;
             for row in g.chunks_exact(o) {
                 for (d, v) in db.iter_mut().zip(row) {
@@ -533,16 +530,14 @@ impl CustomOp3 for GruLayer {
             slice(s3, l3, "gru parameters")?,
         );
         let (wih, bih, whh, bhh) = self.split(p, k);
-        // the input projections of every step at once: gi = x·W_ihᵀ + b_ih, (B·L, 3h)
+        // the input projections of every step at once: gi = x·W_ihᵀ + b_ih, (B·L, 3h),
+        // written whole
         let mut gi = scratch(b * l * 3 * h);
-        for row in gi.chunks_exact_mut(3 * h) {
-            row.copy_from_slice(bih);
-        }
         sgemm(
             (b * l, 3 * h, k),
             &mut gi,
             3 * h,
-            true,
+            Start::Row(bih),
             x,
             (k, 1),
             wih,
@@ -559,15 +554,13 @@ impl CustomOp3 for GruLayer {
         // W_hhᵀ (h × 3h), packed once for the L steps
         let whh_t = PackedB::new(h, 3 * h, whh, (1, h));
         for t in 0..l {
-            for row in gh.chunks_exact_mut(3 * h) {
-                row.copy_from_slice(bhh);
-            }
-            // gh = h_{t−1}·W_hhᵀ + b_hh for all B sequences (rows at stride L·h in hs)
+            // gh = h_{t−1}·W_hhᵀ + b_hh for all B sequences (rows at stride L·h in hs),
+            // written whole
             if t == 0 {
-                gemm_packed(b, &mut gh, 3 * h, true, h0, (h, 1), &whh_t);
+                gemm_packed(b, &mut gh, 3 * h, Start::Row(bhh), h0, (h, 1), &whh_t);
             } else {
                 let prev = &hs[(t - 1) * h..];
-                gemm_packed(b, &mut gh, 3 * h, true, prev, (l * h, 1), &whh_t);
+                gemm_packed(b, &mut gh, 3 * h, Start::Row(bhh), prev, (l * h, 1), &whh_t);
             }
             for s in 0..b {
                 let row = s * l + t;
@@ -659,7 +652,7 @@ impl CustomOp3 for GruLayer {
             }
             // carry += dgh_t·W_hh, (B × 3h)·(3h × h), rows of dgh at stride L·3h
             let d = &dgh[t * 3 * h..];
-            gemm_packed(b, &mut carry, h, true, d, (l * 3 * h, 1), &whh_p);
+            gemm_packed(b, &mut carry, h, Start::C, d, (l * 3 * h, 1), &whh_p);
         }
         let n = b * l;
         let mut dp = vec![0.0f32; p.len()];
@@ -668,12 +661,21 @@ impl CustomOp3 for GruLayer {
             let (dbih, rest) = rest.split_at_mut(3 * h);
             let (dwhh, dbhh) = rest.split_at_mut(3 * h * h);
             // dW_ih = dgiᵀ·x, dW_hh = dghᵀ·h_prev, the biases the column sums
-            sgemm((3 * h, k, n), dwih, k, false, &dgi, (1, 3 * h), xv, (k, 1));
+            sgemm(
+                (3 * h, k, n),
+                dwih,
+                k,
+                Start::Zero,
+                &dgi,
+                (1, 3 * h),
+                xv,
+                (k, 1),
+            );
             sgemm(
                 (3 * h, h, n),
                 dwhh,
                 h,
-                false,
+                Start::Zero,
                 &dgh,
                 (1, 3 * h),
                 &hprev,
@@ -692,7 +694,7 @@ impl CustomOp3 for GruLayer {
             (n, k, 3 * h),
             &mut dx,
             k,
-            false,
+            Start::Zero,
             &dgi,
             (3 * h, 1),
             wih,

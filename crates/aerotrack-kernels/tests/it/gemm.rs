@@ -3,7 +3,7 @@
 //! reduction blocks and the tiles' edges.
 
 use aerotrack_kernels::SimdLevel;
-use aerotrack_kernels::gemm::{KC, PackedB, gemm_packed, reference, sgemm_at};
+use aerotrack_kernels::gemm::{KC, PackedB, Start, gemm_packed, reference, sgemm_at};
 use rand::{Rng, SeedableRng};
 use rand_pcg::Pcg64Mcg;
 
@@ -41,11 +41,15 @@ fn every_level_gives_the_bits_of_the_definition() {
         (5, 3, 0),
     ];
     for (case, &(m, n, k)) in shapes.iter().enumerate() {
-        for (ta, tb, accumulate) in [
-            (false, false, true),
-            (true, false, false),
-            (false, true, false),
-            (true, true, true),
+        // a start row longer than n: only its first n values count
+        let row: Vec<f32> = (0..n + 2).map(|_| rng.random_range(-1.0f32..1.0)).collect();
+        for (ta, tb, start) in [
+            (false, false, Start::C),
+            (true, false, Start::Zero),
+            (false, true, Start::Zero),
+            (true, true, Start::C),
+            (false, false, Start::Row(&row)),
+            (true, true, Start::Row(&row)),
         ] {
             let (a, a_s) = operand(&mut rng, m, k, ta);
             let (b, b_s) = operand(&mut rng, k, n, tb);
@@ -55,24 +59,14 @@ fn every_level_gives_the_bits_of_the_definition() {
                 .map(|_| rng.random_range(-1.0f32..1.0))
                 .collect();
             let mut want = c0.clone();
-            reference((m, n, k), &mut want, c_rs, accumulate, &a, a_s, &b, b_s);
+            reference((m, n, k), &mut want, c_rs, start, &a, a_s, &b, b_s);
             for level in SimdLevel::ALL {
                 let mut got = c0.clone();
-                sgemm_at(
-                    level,
-                    (m, n, k),
-                    &mut got,
-                    c_rs,
-                    accumulate,
-                    &a,
-                    a_s,
-                    &b,
-                    b_s,
-                );
+                sgemm_at(level, (m, n, k), &mut got, c_rs, start, &a, a_s, &b, b_s);
                 assert_eq!(
                     bits(&got),
                     bits(&want),
-                    "case {case} {ta} {tb} {accumulate} at {level}"
+                    "case {case} {ta} {tb} {start:?} at {level}"
                 );
             }
         }
@@ -91,9 +85,16 @@ fn a_packed_weight_serves_many_products() {
         let (a, a_s) = operand(&mut rng, m, k, false);
         let mut got = vec![0.5f32; m * n];
         let mut want = got.clone();
-        gemm_packed(m, &mut got, n, true, &a, a_s, &packed);
-        reference((m, n, k), &mut want, n, true, &a, a_s, &w, (1, k));
+        gemm_packed(m, &mut got, n, Start::C, &a, a_s, &packed);
+        reference((m, n, k), &mut want, n, Start::C, &a, a_s, &w, (1, k));
         assert_eq!(bits(&got), bits(&want), "m {m}");
+        // starting from a row gives the bits of copying it in and accumulating
+        let bias: Vec<f32> = (0..n).map(|j| j as f32 * 0.25 - 2.0).collect();
+        let mut from_row = vec![f32::NAN; m * n];
+        gemm_packed(m, &mut from_row, n, Start::Row(&bias), &a, a_s, &packed);
+        let mut copied: Vec<f32> = (0..m).flat_map(|_| bias.iter().copied()).collect();
+        gemm_packed(m, &mut copied, n, Start::C, &a, a_s, &packed);
+        assert_eq!(bits(&from_row), bits(&copied), "m {m}, from a row");
     }
 }
 
