@@ -4,10 +4,20 @@
   actions drawn before the clock starts, buffers reused: the zero-copy step);
 - Gymnasium's ``SyncVectorEnv`` over 256 ``AeroTrackEnv`` (the Rust step, one Python call
   per environment);
-- a pure-Python implementation of the same kind of step over 256 environments (below:
-  the vehicle, the UAV's orbit, the gimbal, the box's eight corners through the pinhole,
-  the detector's noise and the reward; the same operations as the Rust step, simplified,
-  not the same bits);
+- pure Python, the same step: 256 ``pure_python_env.PurePythonEnv`` (this folder), the
+  Rust step of ``AeroTrackVectorEnv(256, scenario="random")`` written in plain Python
+  (floats, ``math``, a ``random.Random`` per random stream): the random motion, the UAV's
+  orbit, lag and gusts, the vibration, the gimbal, the camera, the box's silhouette
+  projected and clipped, the motion blur, the teacher's and the detector's probabilities,
+  the detector's misses, jitter and latency, the reward, and NEXT_STEP auto-reset.
+  ``python/tests/test_pure_python_env.py`` checks that it is the Rust step (fed the Rust
+  random generator, every observation, reward and ground-truth value agrees to rounding);
+  this is the peer the issue's "≥ 50× a pure-Python environment" is judged against;
+- pure Python, simplified step (``PurePythonTracking`` below): the same kind of step with
+  less in it (no teacher probabilities, detector misses or latency, vibration, scenario
+  motion or resets; white noise on the UAV's position instead of its velocity loop and
+  gusts; eight corners through the pinhole instead of the silhouette), the earlier peer,
+  kept so that both ratios show;
 - the single-environment step through the Gymnasium wrapper (``gym.make``) and bare.
 
     python python/benchmarks/bench_step.py [--envs 256] [--seconds 2]
@@ -24,6 +34,7 @@ import gymnasium as gym
 import numpy as np
 
 import aerotrack
+from pure_python_env import PurePythonEnv
 
 
 def rate(step, n_per_call, seconds):
@@ -37,7 +48,8 @@ def rate(step, n_per_call, seconds):
 
 
 class PurePythonTracking:
-    """One environment's step in plain Python (floats and the math module)."""
+    """One environment's simplified step in plain Python (floats and the math module): not
+    the Rust step (see ``PurePythonEnv`` for that)."""
 
     W, H, K = 1920.0, 1080.0, 20.0
 
@@ -90,6 +102,10 @@ class PurePythonTracking:
         return [ox, oy, self.zoom / 400.0, area / (self.W * self.H), 1.0], reward, self.t >= 400
 
 
+SAME = "pure Python, the same step"
+SIMPLIFIED = "pure Python, simplified step"
+
+
 def cases(n):
     """(name, step, env-steps per call) of every case, built before any clock starts."""
     rng = np.random.default_rng(0)
@@ -110,13 +126,16 @@ def cases(n):
     sync = gym.vector.SyncVectorEnv([lambda: aerotrack.AeroTrackEnv(scenario="random") for _ in range(n)])
     sync.reset(seed=0)
     out.append((f"gymnasium SyncVectorEnv({n} x AeroTrackEnv)", cycling(sync.step, actions), n))
-    pure = [PurePythonTracking(i) for i in range(n)]
+    lists = [a.tolist() for a in actions]
+    for label, envs in (
+        (SAME, [PurePythonEnv(0, i) for i in range(n)]),  # the vector env's seeds under root 0
+        (SIMPLIFIED, [PurePythonTracking(i) for i in range(n)]),
+    ):
+        def pure_step(acts, envs=envs):
+            for e, act in zip(envs, acts):
+                e.step(act)
 
-    def pure_step(acts):
-        for e, act in zip(pure, acts):
-            e.step(act)
-
-    out.append((f"pure Python, {n} environments", cycling(pure_step, [a.tolist() for a in actions]), n))
+        out.append((f"{label}, {n} environments", cycling(pure_step, lists), n))
     one = [np.array(r) for r in actions[0]]
     single = gym.make("AeroTrack-v0", scenario="random")
     single.reset(seed=0)
@@ -152,14 +171,17 @@ def main():
         m = float(np.median(rs))
         median[name] = m
         print(f"{name:<{width}}  {m:>12,.0f}  {per_call[name] / m * 1e6:>9.2f}  {min(rs):,.0f} .. {max(rs):,.0f}")
-    base = median[f"pure Python, {n} environments"]
+    same = median[f"{SAME}, {n} environments"]
+    simplified = median[f"{SIMPLIFIED}, {n} environments"]
     for threads in (1, 2):
         py = median[f"AeroTrackVectorEnv({n}).step, threads={threads}"]
         bare = median[f"the binding's VecEnv({n}).step alone, threads={threads}"]
         print(
-            f"threads={threads}: vector step / pure Python {py / base:.0f}x; the Python class adds "
-            f"{(n / py - n / bare) * 1e6:.1f} us per batch over the binding"
+            f"threads={threads}: vector step / pure Python, the same step {py / same:.0f}x "
+            f"(the issue's target: >= 50x); / pure Python, simplified step {py / simplified:.0f}x; "
+            f"the Python class adds {(n / py - n / bare) * 1e6:.1f} us per batch over the binding"
         )
+    print(f"the simplified step is {simplified / same:.1f}x as fast as the same step in pure Python")
 
 
 if __name__ == "__main__":
