@@ -1,5 +1,6 @@
 //! Simulator speed (targets in docs/MODEL.md §0): one `Env` step with the teacher on one
-//! thread, and a `VecEnv` batch on 1 and 2 threads, reported as steps per second.
+//! thread, and a `VecEnv` batch of 64, 256 and 1024 environments on 1 and 2 threads,
+//! reported as steps per second.
 
 // criterion_group! generates an undocumented public function.
 #![allow(missing_docs)]
@@ -68,27 +69,28 @@ fn env_step(c: &mut Criterion) {
 fn vec_env(c: &mut Criterion) {
     let mut g = c.benchmark_group("vec_env");
     let cfg = config("random");
-    let n = 256;
-    g.throughput(Throughput::Elements(n as u64));
-    for threads in [1, 2] {
-        let mut venv = VecEnv::new(&cfg, n, 1)
-            .and_then(|v| v.with_threads(threads))
-            .expect("vec env")
-            .with_autoreset(AutoReset::NextStep);
-        let acts = actions(n);
-        let (mut obs, mut rew, mut trunc) = (vec![[0.0; 5]; n], vec![0.0; n], vec![false; n]);
-        g.bench_function(format!("batch{n}/threads{threads}"), |b| {
-            b.iter(|| {
-                let mut out = StepBuffers {
-                    observations: &mut obs,
-                    rewards: &mut rew,
-                    truncated: &mut trunc,
-                    final_observations: None,
-                };
-                venv.step(&acts, &mut out).expect("buffers of n rows");
-                black_box(rew[0])
-            })
-        });
+    for n in [64, 256, 1024] {
+        g.throughput(Throughput::Elements(n as u64));
+        for threads in [1, 2] {
+            let mut venv = VecEnv::new(&cfg, n, 1)
+                .and_then(|v| v.with_threads(threads))
+                .expect("vec env")
+                .with_autoreset(AutoReset::NextStep);
+            let acts = actions(n);
+            let (mut obs, mut rew, mut trunc) = (vec![[0.0; 5]; n], vec![0.0; n], vec![false; n]);
+            g.bench_function(format!("batch{n}/threads{threads}"), |b| {
+                b.iter(|| {
+                    let mut out = StepBuffers {
+                        observations: &mut obs,
+                        rewards: &mut rew,
+                        truncated: &mut trunc,
+                        final_observations: None,
+                    };
+                    venv.step(&acts, &mut out).expect("buffers of n rows");
+                    black_box(rew[0])
+                })
+            });
+        }
     }
     g.finish();
 }

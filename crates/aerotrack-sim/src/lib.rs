@@ -43,6 +43,7 @@ pub mod env;
 pub mod episode;
 pub mod error;
 pub mod files;
+mod handoff;
 pub mod scenario;
 pub mod seed;
 pub mod sensor;

@@ -6,17 +6,25 @@
 //! streams, so the results are those of N separate [`Env`]s, whatever the thread count. A
 //! step writes each environment's observation, reward and time-limit flag into the
 //! caller's [`StepBuffers`] (no copy of results per batch); the ground truth stays in the
-//! environments, read with [`VecEnv::info`]. With `threads > 1` the environments are cut
-//! into contiguous shards stepped on a pool of their own; between batches its threads
-//! sleep, so no core spins while the caller works.
+//! environments, read with [`VecEnv::info`].
+//!
+//! With `threads > 1` the environments are cut into that many contiguous parts (at most one
+//! per environment): the caller's thread steps the first and `threads − 1` worker threads
+//! of the `VecEnv`'s own step one each. A worker's part travels to it and back with its own
+//! copy of the part's actions and output rows, which the step copies in and out (a few µs
+//! per 1000 environments). After handing its part back, a worker spins for at most 50 µs
+//! waiting for the next batch and then sleeps; the caller, done with its own part, spins
+//! for at most 50 µs waiting for a worker and then sleeps. So back-to-back batches pay no
+//! wake-up (about 30–40 µs for a sleeping thread on a 2-core KVM guest), and when the
+//! caller spends longer than 50 µs between batches its workers are asleep: no core spins
+//! while the caller works beyond that.
 
 use std::sync::Arc;
-
-use rayon::prelude::*;
 
 use crate::config::ValidConfig;
 use crate::env::Env;
 use crate::error::{Result, SimError, invalid};
+use crate::handoff::Worker;
 use crate::seed::derive_seed;
 use crate::types::{Action, Observation, Recognizer};
 
@@ -127,19 +135,62 @@ impl Shard<'_> {
     }
 }
 
+/// A contiguous run of environments, from `first` on. A part stepped by a worker travels
+/// to it with its own copy of the actions and its own output rows (`io`), which the caller
+/// copies in and out: the worker owns everything it touches.
+#[derive(Debug, Default)]
+struct Part {
+    first: usize,
+    slots: Vec<Slot>,
+    io: PartIo,
+}
+
+/// A worker part's inputs and outputs for one step.
+#[derive(Debug, Default)]
+struct PartIo {
+    root: u64,
+    mode: AutoReset,
+    actions: Vec<Action>,
+    observations: Vec<[f64; 5]>,
+    rewards: Vec<f64>,
+    truncated: Vec<bool>,
+    /// Written only where a same-step reset ended an episode.
+    finals: Vec<[f64; 5]>,
+}
+
+/// A worker's job: step its part into the part's own rows.
+fn step_part(part: &mut Part) {
+    let io = &mut part.io;
+    let finals = (io.mode == AutoReset::SameStep).then_some(&mut io.finals[..]);
+    Shard {
+        first: part.first,
+        slots: &mut part.slots,
+        actions: &io.actions,
+        observations: &mut io.observations,
+        rewards: &mut io.rewards,
+        truncated: &mut io.truncated,
+        finals,
+    }
+    .run(io.root, io.mode);
+}
+
 /// N environments in lock-step.
 pub struct VecEnv {
     protos: Vec<Env>,
-    slots: Vec<Slot>,
+    /// The environments in `parts.len()` contiguous parts: part 0 is stepped on the
+    /// caller's thread, part s > 0 on `workers[s - 1]`.
+    parts: Vec<Part>,
+    len: usize,
     root: u64,
     autoreset: AutoReset,
-    pool: Option<rayon::ThreadPool>,
+    threads: usize,
+    workers: Vec<Worker<Part>>,
 }
 
 impl std::fmt::Debug for VecEnv {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("VecEnv")
-            .field("len", &self.slots.len())
+            .field("len", &self.len)
             .field("worlds", &self.protos.len())
             .field("threads", &self.threads())
             .field("root", &self.root)
@@ -190,18 +241,25 @@ impl VecEnv {
             ended: false,
         };
         let mut v = Self {
-            slots: vec![slot; n],
+            parts: vec![Part {
+                first: 0,
+                slots: vec![slot; n],
+                io: PartIo::default(),
+            }],
+            len: n,
             protos: worlds,
             root,
             autoreset: AutoReset::Off,
-            pool: None,
+            threads: 1,
+            workers: Vec::new(),
         };
         v.reset_all();
         Ok(v)
     }
 
-    /// Steps on `threads` threads (1 = the caller's thread only); the results do not
-    /// depend on it.
+    /// Steps on `threads` threads: the caller's and `threads − 1` workers of its own, or
+    /// one thread per environment when there are fewer environments (1 = the caller's
+    /// thread only). The results do not depend on it.
     ///
     /// # Errors
     /// [`SimError::Invalid`] outside [1, 1024]; [`SimError::Model`] when the threads cannot
@@ -210,17 +268,30 @@ impl VecEnv {
         if !(1..=1024).contains(&threads) {
             return Err(invalid("threads", "in [1, 1024]", threads));
         }
-        self.pool = if threads == 1 {
-            None
-        } else {
-            Some(
-                rayon::ThreadPoolBuilder::new()
-                    .num_threads(threads)
-                    .thread_name(|k| format!("vec-env-{k}"))
-                    .build()
-                    .map_err(|e| SimError::Model(format!("cannot start {threads} threads: {e}")))?,
-            )
-        };
+        // Stop the old workers first, then cut the environments anew.
+        self.workers.clear();
+        let mut slots: Vec<Slot> = Vec::with_capacity(self.len);
+        for p in self.parts.drain(..) {
+            slots.extend(p.slots);
+        }
+        let n = self.len;
+        let k = threads.min(n);
+        let mut parts: Vec<Part> = (0..k)
+            .rev()
+            .map(|s| Part {
+                first: s * n / k,
+                slots: slots.split_off(s * n / k),
+                io: PartIo::default(),
+            })
+            .collect();
+        parts.reverse();
+        self.parts = parts;
+        self.threads = threads;
+        for s in 1..k {
+            let w = Worker::spawn(format!("vec-env-{s}"), step_part)
+                .map_err(|e| SimError::Model(format!("cannot start {threads} threads: {e}")))?;
+            self.workers.push(w);
+        }
         Ok(self)
     }
 
@@ -237,19 +308,18 @@ impl VecEnv {
 
     /// Number of environments.
     pub fn len(&self) -> usize {
-        self.slots.len()
+        self.len
     }
 
     /// Always false: a `VecEnv` has at least one environment.
     pub fn is_empty(&self) -> bool {
-        self.slots.is_empty()
+        self.len == 0
     }
 
-    /// The threads a step uses.
+    /// The threads a step uses, as set by [`VecEnv::with_threads`] (a step uses at most
+    /// one per environment).
     pub fn threads(&self) -> usize {
-        self.pool
-            .as_ref()
-            .map_or(1, rayon::ThreadPool::current_num_threads)
+        self.threads
     }
 
     /// The auto-reset rule.
@@ -262,7 +332,13 @@ impl VecEnv {
     /// # Panics
     /// When `index >= self.len()`.
     pub fn env(&self, index: usize) -> &Env {
-        &self.slots[index].env
+        &self.slot(index).env
+    }
+
+    /// Environment `index`'s slot; panics when `index >= self.len()`.
+    fn slot(&self, index: usize) -> &Slot {
+        let p = &self.parts[self.parts.partition_point(|p| p.first <= index) - 1];
+        &p.slots[index - p.first]
     }
 
     /// The latest ground truth of environment `index` ([`Env::info`]).
@@ -270,7 +346,7 @@ impl VecEnv {
     /// # Panics
     /// When `index >= self.len()`.
     pub fn info(&self, index: usize) -> &crate::types::StepInfo {
-        self.slots[index].env.info()
+        self.slot(index).env.info()
     }
 
     /// Puts environment `index` into world `world` (an index into the worlds it was built
@@ -279,15 +355,17 @@ impl VecEnv {
     /// # Errors
     /// [`SimError::Invalid`] for an index out of range.
     pub fn reset_env(&mut self, index: usize, world: usize, seed: u64) -> Result<Observation> {
-        let n = self.slots.len();
+        let n = self.len;
         let proto = self
             .protos
             .get(world)
             .ok_or_else(|| invalid("world", &format!("below {}", self.protos.len()), world))?;
-        let slot = self
-            .slots
-            .get_mut(index)
-            .ok_or_else(|| invalid("index", &format!("below {n}"), index))?;
+        if index >= n {
+            return Err(invalid("index", &format!("below {n}"), index));
+        }
+        let p = self.parts.partition_point(|p| p.first <= index) - 1;
+        let part = &mut self.parts[p];
+        let slot = &mut part.slots[index - part.first];
         slot.env = proto.clone();
         slot.ended = false;
         Ok(slot.env.reset(seed))
@@ -300,9 +378,10 @@ impl VecEnv {
     /// # Errors
     /// [`SimError::Invalid`] when `observations` has the wrong length.
     pub fn reset(&mut self, observations: &mut [[f64; 5]]) -> Result<()> {
-        check_len("observations", observations.len(), self.slots.len())?;
+        check_len("observations", observations.len(), self.len)?;
         self.reset_all();
-        for (o, s) in observations.iter_mut().zip(&self.slots) {
+        let slots = self.parts.iter().flat_map(|p| &p.slots);
+        for (o, s) in observations.iter_mut().zip(slots) {
             *o = s.env.observation().0;
         }
         Ok(())
@@ -310,10 +389,12 @@ impl VecEnv {
 
     fn reset_all(&mut self) {
         let root = self.root;
-        for (i, s) in self.slots.iter_mut().enumerate() {
-            s.episode = 0;
-            s.ended = false;
-            s.env.reset(Self::episode_seed(root, i, 0));
+        for p in &mut self.parts {
+            for (k, s) in p.slots.iter_mut().enumerate() {
+                s.episode = 0;
+                s.ended = false;
+                s.env.reset(Self::episode_seed(root, p.first + k, 0));
+            }
         }
     }
 
@@ -324,7 +405,7 @@ impl VecEnv {
     /// [`SimError::Invalid`] when `actions` or a buffer has the wrong length (nothing is
     /// stepped then).
     pub fn step(&mut self, actions: &[Action], out: &mut StepBuffers<'_>) -> Result<()> {
-        let n = self.slots.len();
+        let n = self.len;
         check_len("actions", actions.len(), n)?;
         check_len("observations", out.observations.len(), n)?;
         check_len("rewards", out.rewards.len(), n)?;
@@ -333,55 +414,69 @@ impl VecEnv {
             check_len("final_observations", f.len(), n)?;
         }
         let (root, mode) = (self.root, self.autoreset);
-        let shards = match &self.pool {
-            None => 1,
-            Some(p) => p.current_num_threads().min(n),
-        };
-        let mut parts = Vec::with_capacity(shards);
-        let (mut slots, mut acts) = (&mut self.slots[..], actions);
-        let (mut obs, mut rew, mut trunc) = (
-            &mut out.observations[..],
-            &mut out.rewards[..],
-            &mut out.truncated[..],
-        );
-        let mut finals = out.final_observations.as_deref_mut();
-        let mut first = 0;
-        for s in 0..shards {
-            let len = (s + 1) * n / shards - s * n / shards;
-            let (a, b) = std::mem::take(&mut slots).split_at_mut(len);
-            slots = b;
-            let (aa, ab) = acts.split_at(len);
-            acts = ab;
-            let (oa, ob) = std::mem::take(&mut obs).split_at_mut(len);
-            obs = ob;
-            let (ra, rb) = std::mem::take(&mut rew).split_at_mut(len);
-            rew = rb;
-            let (ta, tb) = std::mem::take(&mut trunc).split_at_mut(len);
-            trunc = tb;
-            let fa = match finals.take() {
-                Some(f) => {
-                    let (fa, fb) = f.split_at_mut(len);
-                    finals = Some(fb);
-                    Some(fa)
-                }
-                None => None,
-            };
-            parts.push(Shard {
-                first,
-                slots: a,
-                actions: aa,
-                observations: oa,
-                rewards: ra,
-                truncated: ta,
-                finals: fa,
-            });
-            first += len;
+        // Hand each worker its part with a copy of its actions (it starts at once if it is
+        // still spinning after the last batch), step part 0 here, then collect the parts in
+        // order and copy their rows out.
+        for (part, worker) in self.parts[1..].iter_mut().zip(&self.workers) {
+            let mut job = std::mem::take(part);
+            let (lo, hi) = (job.first, job.first + job.slots.len());
+            let io = &mut job.io;
+            io.root = root;
+            io.mode = mode;
+            io.actions.clear();
+            io.actions.extend_from_slice(&actions[lo..hi]);
+            let rows = hi - lo;
+            io.observations.resize(rows, [0.0; 5]);
+            io.rewards.resize(rows, 0.0);
+            io.truncated.resize(rows, false);
+            io.finals
+                .resize(if mode == AutoReset::SameStep { rows } else { 0 }, [0.0; 5]);
+            worker.post(job);
         }
-        match &self.pool {
-            Some(pool) if parts.len() > 1 => {
-                pool.install(|| parts.par_iter_mut().for_each(|p| p.run(root, mode)));
+        let own = &mut self.parts[0];
+        let len = own.slots.len();
+        let mine = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+            Shard {
+                first: 0,
+                slots: &mut own.slots,
+                actions: &actions[..len],
+                observations: &mut out.observations[..len],
+                rewards: &mut out.rewards[..len],
+                truncated: &mut out.truncated[..len],
+                finals: out.final_observations.as_deref_mut().map(|f| &mut f[..len]),
             }
-            _ => parts.iter_mut().for_each(|p| p.run(root, mode)),
+            .run(root, mode);
+        }));
+        let mut panic = mine.err();
+        let mut lost = false;
+        for (part, worker) in self.parts[1..].iter_mut().zip(&self.workers) {
+            let (job, p) = worker.collect();
+            panic = panic.or(p);
+            let Some(job) = job else {
+                lost = true;
+                continue;
+            };
+            *part = job;
+            let (lo, hi) = (part.first, part.first + part.slots.len());
+            let io = &part.io;
+            out.observations[lo..hi].copy_from_slice(&io.observations);
+            out.rewards[lo..hi].copy_from_slice(&io.rewards);
+            out.truncated[lo..hi].copy_from_slice(&io.truncated);
+            if let (AutoReset::SameStep, Some(f)) = (mode, out.final_observations.as_deref_mut()) {
+                for ((row, &t), fin) in f[lo..hi].iter_mut().zip(&io.truncated).zip(&io.finals) {
+                    if t {
+                        *row = *fin;
+                    }
+                }
+            }
+        }
+        if let Some(p) = panic {
+            std::panic::resume_unwind(p);
+        }
+        if lost {
+            return Err(SimError::Model(
+                "a vector environment's worker lost its environments".into(),
+            ));
         }
         Ok(())
     }

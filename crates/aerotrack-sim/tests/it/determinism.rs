@@ -66,21 +66,20 @@ fn test_action(i: usize, t: usize) -> Action {
     Action::Discrete([((i + t) % 5) as i8 - 2, 1, 0, (t % 3) as i8 - 1])
 }
 
-/// What a `VecEnv` reports per environment over `steps` steps: each step's observation,
-/// reward, time limit and ground truth as bits, and a final observation when SAME_STEP
-/// reset one.
-fn run_vec(
-    cfg: &aerotrack_sim::ValidConfig,
-    n: usize,
-    steps: usize,
-    threads: usize,
-    mode: AutoReset,
-) -> Vec<Vec<Vec<u64>>> {
-    let mut venv = VecEnv::new(cfg, n, 99)
+/// `n` environments of `cfg` under root 99 on `threads` threads.
+fn vec_env(cfg: &aerotrack_sim::ValidConfig, n: usize, threads: usize, mode: AutoReset) -> VecEnv {
+    VecEnv::new(cfg, n, 99)
         .unwrap()
         .with_threads(threads)
         .unwrap()
-        .with_autoreset(mode);
+        .with_autoreset(mode)
+}
+
+/// What a `VecEnv` reports per environment over `steps` steps: each step's observation,
+/// reward, time limit and ground truth as bits, and a final observation when SAME_STEP
+/// reset one.
+fn run_vec(mut venv: VecEnv, steps: usize) -> Vec<Vec<Vec<u64>>> {
+    let (n, mode) = (venv.len(), venv.autoreset());
     let (mut obs, mut rew, mut trunc, mut fin) = (
         vec![[0.0; 5]; n],
         vec![0.0; n],
@@ -174,12 +173,46 @@ fn vec_env_matches_separate_envs_for_every_autoreset_and_thread_count() {
         assert!(separate[0].len() == steps + 1);
         for threads in [1, 2, 3] {
             assert_eq!(
-                run_vec(&cfg, n, steps, threads, mode),
+                run_vec(vec_env(&cfg, n, threads, mode), steps),
                 separate,
                 "{mode:?}, {threads} threads"
             );
         }
     }
+}
+
+#[test]
+fn vec_env_matches_separate_envs_for_uneven_parts_and_more_threads_than_envs() {
+    let cfg = {
+        let mut c = scenario("random").get().clone();
+        c.episode_steps = 20;
+        c.validate().unwrap()
+    };
+    let steps = 45;
+    // (environments, threads): one environment; more threads than environments; parts of
+    // 4 and 5 environments; one environment per thread.
+    for (n, threads) in [(1, 1), (1, 2), (3, 8), (9, 2), (23, 5), (6, 6)] {
+        for mode in [AutoReset::NextStep, AutoReset::SameStep] {
+            let separate = run_separate(&cfg, n, steps, mode);
+            let venv = vec_env(&cfg, n, threads, mode);
+            assert_eq!(venv.threads(), threads);
+            assert_eq!(
+                run_vec(venv, steps),
+                separate,
+                "{n} environments, {threads} threads, {mode:?}"
+            );
+        }
+    }
+    // A second `with_threads` cuts the environments anew, keeping their state.
+    let mut venv = vec_env(&cfg, 7, 3, AutoReset::SameStep);
+    let mut obs = vec![[0.0; 5]; 7];
+    venv.reset(&mut obs).unwrap();
+    let recut = venv.with_threads(4).unwrap().with_threads(2).unwrap();
+    assert_eq!(recut.threads(), 2);
+    assert_eq!(
+        run_vec(recut, steps),
+        run_separate(&cfg, 7, steps, AutoReset::SameStep)
+    );
 }
 
 #[test]
