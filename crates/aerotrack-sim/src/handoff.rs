@@ -16,14 +16,14 @@ use std::sync::{Arc, Condvar, Mutex, MutexGuard, PoisonError};
 use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
-/// How long a side spins on the mailbox before it sleeps. Waking a sleeping thread on the
-/// 2-core KVM guest this was tuned on takes tens of µs (docs/PERFORMANCE.md, the
-/// simulator), about a batch of 128 environments' time; spinning a little longer than
-/// that covers the gap between back-to-back batches, including a Python caller drawing the
-/// next actions.
+/// How long a side spins on the mailbox before it sleeps. Waking a thread asleep for 100 µs
+/// or more takes 24–40 µs on the 2-core KVM guest of docs/PERFORMANCE.md (the simulator),
+/// most of a 128-environment part's time; 50 µs covers back-to-back batches and a caller's
+/// short work between them (a Python caller drawing the next actions), and bounds what a
+/// thread spins after each job. Not tuned further.
 pub(crate) const SPIN: Duration = Duration::from_micros(50);
 
-/// The mailbox's phases (also mirrored in [`Shared::phase`] for the spinning side).
+/// The mailbox's phases, kept in [`Shared::phase`].
 const IDLE: u8 = 0;
 const POSTED: u8 = 1;
 const DONE: u8 = 2;

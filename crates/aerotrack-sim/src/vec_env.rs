@@ -5,19 +5,20 @@
 //! it with its own auto-reset rule. Each environment is independent and owns its random
 //! streams, so the results are those of N separate [`Env`]s, whatever the thread count. A
 //! step writes each environment's observation, reward and time-limit flag into the
-//! caller's [`StepBuffers`] (no copy of results per batch); the ground truth stays in the
-//! environments, read with [`VecEnv::info`].
+//! caller's [`StepBuffers`]; the ground truth stays in the environments, read with
+//! [`VecEnv::info`].
 //!
 //! With `threads > 1` the environments are cut into that many contiguous parts (at most one
-//! per environment): the caller's thread steps the first and `threads − 1` worker threads
-//! of the `VecEnv`'s own step one each. A worker's part travels to it and back with its own
-//! copy of the part's actions and output rows, which the step copies in and out (a few µs
-//! per 1000 environments). After handing its part back, a worker spins for at most 50 µs
-//! waiting for the next batch and then sleeps; the caller, done with its own part, spins
-//! for at most 50 µs waiting for a worker and then sleeps. So back-to-back batches pay no
-//! wake-up (about 30–40 µs for a sleeping thread on a 2-core KVM guest), and when the
-//! caller spends longer than 50 µs between batches its workers are asleep: no core spins
-//! while the caller works beyond that.
+//! per environment): the caller's thread steps the first, straight into the caller's
+//! buffers, and each of `threads − 1` worker threads of the `VecEnv`'s own steps one other.
+//! A worker's part travels to it and back with its own copy of the part's actions and
+//! output rows, which the step copies in and out. After handing its part back, a worker
+//! spins for at most 50 µs waiting for the next batch and then sleeps; the caller, done
+//! with its own part, spins for at most 50 µs waiting for a worker and then sleeps. So
+//! back-to-back batches pay no wake-up (24–40 µs for a thread asleep for 100 µs on the
+//! 2-core KVM guest of `docs/PERFORMANCE.md`), and once the caller has spent longer than
+//! 50 µs between batches its workers are asleep: no core spins while the caller works
+//! beyond that, and the next batch pays one wake-up.
 
 use std::sync::Arc;
 
