@@ -69,16 +69,21 @@ fn env_step(c: &mut Criterion) {
     g.finish();
 }
 
+/// `n` environments of `cfg` on `threads` threads, auto-resetting on the next step.
+fn next_step_vec_env(cfg: &aerotrack_sim::ValidConfig, n: usize, threads: usize) -> VecEnv {
+    VecEnv::new(cfg, n, 1)
+        .and_then(|v| v.with_threads(threads))
+        .expect("vec env")
+        .with_autoreset(AutoReset::NextStep)
+}
+
 fn vec_env(c: &mut Criterion) {
     let mut g = c.benchmark_group("vec_env");
     let cfg = config("random");
     for n in [64, 256, 1024] {
         g.throughput(Throughput::Elements(n as u64));
         for threads in [1, 2] {
-            let mut venv = VecEnv::new(&cfg, n, 1)
-                .and_then(|v| v.with_threads(threads))
-                .expect("vec env")
-                .with_autoreset(AutoReset::NextStep);
+            let mut venv = next_step_vec_env(&cfg, n, threads);
             let acts = actions(n);
             let (mut obs, mut rew, mut trunc) = (vec![[0.0; 5]; n], vec![0.0; n], vec![false; n]);
             g.bench_function(format!("batch{n}/threads{threads}"), |b| {
@@ -136,10 +141,7 @@ fn vec_env(c: &mut Criterion) {
     g.throughput(Throughput::Elements(n as u64));
     for gap_us in [20, 200] {
         for threads in [1, 2] {
-            let mut venv = VecEnv::new(&cfg, n, 1)
-                .and_then(|v| v.with_threads(threads))
-                .expect("vec env")
-                .with_autoreset(AutoReset::NextStep);
+            let mut venv = next_step_vec_env(&cfg, n, threads);
             let acts = actions(n);
             let (mut obs, mut rew, mut trunc) = (vec![[0.0; 5]; n], vec![0.0; n], vec![false; n]);
             let gap = Duration::from_micros(gap_us);
