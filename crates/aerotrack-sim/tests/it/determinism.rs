@@ -79,6 +79,18 @@ fn vec_env(cfg: &aerotrack_sim::ValidConfig, n: usize, threads: usize, mode: Aut
 /// reward, time limit and ground truth as bits, and a final observation when SAME_STEP
 /// reset one.
 fn run_vec(mut venv: VecEnv, steps: usize) -> Vec<Vec<Vec<u64>>> {
+    let mut obs = vec![[0.0; 5]; venv.len()];
+    venv.reset(&mut obs).unwrap();
+    let mut out: Vec<Vec<Vec<u64>>> = obs.iter().map(|o| vec![obs_bits(o)]).collect();
+    for (all, more) in out.iter_mut().zip(step_vec(&mut venv, 0..steps)) {
+        all.extend(more);
+    }
+    out
+}
+
+/// [`run_vec`]'s rows of steps `ts` (the step index picks the actions), from wherever
+/// `venv` is, without a reset.
+fn step_vec(venv: &mut VecEnv, ts: std::ops::Range<usize>) -> Vec<Vec<Vec<u64>>> {
     let (n, mode) = (venv.len(), venv.autoreset());
     let (mut obs, mut rew, mut trunc, mut fin) = (
         vec![[0.0; 5]; n],
@@ -86,9 +98,8 @@ fn run_vec(mut venv: VecEnv, steps: usize) -> Vec<Vec<Vec<u64>>> {
         vec![false; n],
         vec![[f64::NAN; 5]; n],
     );
-    venv.reset(&mut obs).unwrap();
-    let mut out: Vec<Vec<Vec<u64>>> = obs.iter().map(|o| vec![obs_bits(o)]).collect();
-    for t in 0..steps {
+    let mut out = vec![Vec::new(); n];
+    for t in ts {
         let actions: Vec<Action> = (0..n).map(|i| test_action(i, t)).collect();
         fin.fill([f64::NAN; 5]);
         let mut buffers = StepBuffers {
@@ -203,15 +214,17 @@ fn vec_env_matches_separate_envs_for_uneven_parts_and_more_threads_than_envs() {
             );
         }
     }
-    // A second `with_threads` cuts the environments anew, keeping their state.
+    // A second `with_threads` cuts the environments anew, keeping their state: stepped
+    // part-way (through an auto-reset), re-cut twice and stepped on without a reset, they
+    // go on as on one thread (each environment's state, episode count and order kept).
+    let mut one = vec_env(&cfg, 7, 1, AutoReset::SameStep);
     let mut venv = vec_env(&cfg, 7, 3, AutoReset::SameStep);
-    let mut obs = vec![[0.0; 5]; 7];
-    venv.reset(&mut obs).unwrap();
-    let recut = venv.with_threads(4).unwrap().with_threads(2).unwrap();
+    assert_eq!(step_vec(&mut venv, 0..25), step_vec(&mut one, 0..25));
+    let mut recut = venv.with_threads(4).unwrap().with_threads(2).unwrap();
     assert_eq!(recut.threads(), 2);
     assert_eq!(
-        run_vec(recut, steps),
-        run_separate(&cfg, 7, steps, AutoReset::SameStep)
+        step_vec(&mut recut, 25..steps),
+        step_vec(&mut one, 25..steps)
     );
 }
 
