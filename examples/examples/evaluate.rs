@@ -8,11 +8,11 @@
 
 use std::process::ExitCode;
 
+use aerotrack_cli::cli::{exit_with, failure, parse_args, say, usage_error, writable_dir};
+use aerotrack_cli::progress::Progress;
 use aerotrack_eval::{ControllerFactory, EvalConfig, EvalError, Protocol, evaluate};
-use aerotrack_repro::ReproError;
-use aerotrack_repro::cli::{exit_with, failure, parse_args, say, usage_error, writable_dir};
-use aerotrack_repro::progress::Progress;
-use aerotrack_repro::registry::{self, CONTROLLERS};
+use aerotrack_registry::ToolError;
+use aerotrack_registry::{self as registry, CONTROLLERS};
 use clap::Parser;
 
 #[derive(Parser)]
@@ -92,6 +92,6 @@ fn main() -> ExitCode {
         Err(EvalError::Io { path, source }) if path == a.out => {
             failure(format!("--out {}: {source}", a.out.display()))
         }
-        Err(e) => exit_with(&ReproError::Eval(e)),
+        Err(e) => exit_with(&ToolError::Eval(e)),
     }
 }

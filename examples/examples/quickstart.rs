@@ -10,8 +10,9 @@
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-use aerotrack_repro::cli::{exit_with, parse_args, say};
-use aerotrack_repro::{quickstart, registry};
+use aerotrack_cli::cli::{exit_with, parse_args, say};
+use aerotrack_registry as registry;
+use aerotrack_repro::quickstart;
 use clap::Parser;
 
 #[derive(Parser)]

@@ -11,7 +11,7 @@
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-use aerotrack_repro::cli::{failure, parse_args, say, say_raw, stdout_failed};
+use aerotrack_cli::cli::{failure, parse_args, say, say_raw, stdout_failed};
 use aerotrack_stats::{SkOptions, SkPairs, SkVersion, json::serve, read_wide_csv, sk_esd};
 use clap::{Parser, Subcommand};
 

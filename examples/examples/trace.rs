@@ -9,8 +9,8 @@
 use std::io::Write;
 use std::process::ExitCode;
 
-use aerotrack_repro::cli::{exit_with, failure, parse_args, stdout_failed};
-use aerotrack_repro::registry::{self, CONTROLLERS, RECOGNIZERS, SENSORS};
+use aerotrack_cli::cli::{exit_with, failure, parse_args, stdout_failed};
+use aerotrack_registry::{self as registry, CONTROLLERS, RECOGNIZERS, SENSORS};
 use aerotrack_sim::{Env, TraceRecord};
 use clap::Parser;
 

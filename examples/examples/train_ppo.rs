@@ -12,7 +12,7 @@
 
 use std::process::ExitCode;
 
-use aerotrack_repro::cli::{exit_with, parse_args, say_raw};
+use aerotrack_cli::cli::{exit_with, parse_args, say_raw};
 use aerotrack_repro::train::{TrainArgs, train_agent};
 use clap::Parser;
 

@@ -8,10 +8,10 @@
 
 use std::process::ExitCode;
 
+use aerotrack_cli::cli::{exit_with, parse_args, say, say_raw, writable_dir};
+use aerotrack_files::Reuse;
 use aerotrack_recognition::{EpochLog, PipelineConfig, pipeline};
-use aerotrack_repro::cli::{exit_with, parse_args, say, say_raw, writable_dir};
-use aerotrack_repro::{CODE_HASH, ReproError, registry};
-use aerotrack_sim::files::Reuse;
+use aerotrack_registry::{self as registry, CODE_HASH, ToolError};
 use clap::Parser;
 
 #[derive(Parser)]
@@ -70,6 +70,6 @@ fn main() -> ExitCode {
             ExitCode::SUCCESS
         }
         // another SRM in --out: the wrong folder (exit 2, naming the option)
-        Err(e) => exit_with(&ReproError::Srm(e).naming_folder("--out")),
+        Err(e) => exit_with(&ToolError::Srm(e).naming_folder("--out")),
     }
 }

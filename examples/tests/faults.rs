@@ -5,7 +5,7 @@
 //! `evaluate`'s folder replaced as a whole (two protocols never mixed, `kill -9` leaving the
 //! old set or the new); an `--out` holding another SRM as a usage error. (Every step of a
 //! commit is covered in-process by `aerotrack-ppo`'s, `aerotrack-recognition`'s and
-//! `aerotrack-eval`'s tests with `aerotrack_sim::files::fault`.)
+//! `aerotrack-eval`'s tests with `aerotrack_files::fault`.)
 
 use std::collections::BTreeMap;
 use std::io::{BufRead, BufReader, Write};
@@ -13,7 +13,7 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
 use std::time::{Duration, Instant};
 
-use aerotrack_sim::files::{lock_dir, resolve};
+use aerotrack_files::{lock_dir, resolve};
 
 /// The example binary `name` (built beside this test by `cargo test`).
 fn bin(name: &str) -> Command {
@@ -105,7 +105,7 @@ fn a_training_killed_at_any_instant_resumes_to_the_uninterrupted_bits() {
         let part = root.join(format!("part{k}"));
         let mut child = train(&config, &part, episodes).spawn().unwrap();
         if k < 3 {
-            let pointer = part.join(aerotrack_sim::files::POINTER);
+            let pointer = part.join(aerotrack_files::POINTER);
             let commits = k + 1;
             let mut seen = 0;
             let mut last = Vec::new();
@@ -129,7 +129,7 @@ fn a_training_killed_at_any_instant_resumes_to_the_uninterrupted_bits() {
         let status = child.wait().unwrap();
         kills.push(status.success());
         // whatever the kill left, the folder is the old or the new content, whole
-        if aerotrack_sim::files::is_committed(&part) {
+        if aerotrack_files::is_committed(&part) {
             resolve(&part).unwrap().verify_all().unwrap();
         }
         let o = run(train(&config, &part, episodes));
@@ -154,7 +154,7 @@ fn a_second_run_into_one_folder_fails_at_once_and_the_first_is_untouched() {
     let mut first = train(&config, &out, 40).spawn().unwrap();
     // its first commit: it holds the lock from before its first episode
     wait_until("the first run's commit", Duration::from_secs(120), || {
-        aerotrack_sim::files::is_committed(&out)
+        aerotrack_files::is_committed(&out)
     });
     let t0 = Instant::now();
     let mut second = train(&config, &out, 40);
@@ -186,7 +186,7 @@ fn killing_the_process_started_stops_the_run() {
         .env_remove("RAYON_NUM_THREADS");
     let mut child = cmd.spawn().unwrap();
     wait_until("the run's first commit", Duration::from_secs(120), || {
-        aerotrack_sim::files::is_committed(&out)
+        aerotrack_files::is_committed(&out)
     });
     child.kill().unwrap();
     child.wait().unwrap();

@@ -18,7 +18,7 @@
 use std::path::Path;
 use std::process::ExitCode;
 
-use aerotrack_repro::cli::{exit_with, parse_args};
+use aerotrack_cli::cli::{exit_with, parse_args};
 use aerotrack_repro::{Plan, ReproduceArgs, reproduce};
 use clap::{Parser, Subcommand};
 

@@ -127,7 +127,7 @@ fn quick_run_is_reproducible_and_checked() {
         "{stdout}"
     );
     let page = std::fs::read_to_string(abl.join("ABLATIONS.md")).unwrap();
-    for r in aerotrack_repro::recipes::RECIPES {
+    for r in aerotrack_registry::recipes::RECIPES {
         assert!(
             page.contains(&format!("`{}`", r.name)),
             "the ablation page has {}",
@@ -138,7 +138,7 @@ fn quick_run_is_reproducible_and_checked() {
         assert!(abl.join("ablations").join(f).is_file(), "{f} written");
     }
     let csv = std::fs::read_to_string(abl.join("ablations/ablations.csv")).unwrap();
-    let recipes = aerotrack_repro::recipes::RECIPES.len();
+    let recipes = aerotrack_registry::recipes::RECIPES.len();
     assert_eq!(csv.lines().count(), 1 + recipes, "{csv}");
     let _ = std::fs::remove_dir_all(&tmp);
 }

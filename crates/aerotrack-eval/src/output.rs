@@ -6,7 +6,7 @@
 
 use std::path::Path;
 
-use aerotrack_sim::files::{Layout, Replace};
+use aerotrack_files::{Layout, Replace};
 
 use crate::error::{EvalError, Result, io};
 
@@ -27,16 +27,16 @@ pub fn prepare_output_dir(dir: &Path) -> Result<()> {
     })
 }
 
-/// Writes `contents` to `path` atomically ([`aerotrack_sim::files::write_atomic`]).
+/// Writes `contents` to `path` atomically ([`aerotrack_files::write_atomic`]).
 ///
 /// # Errors
 /// [`EvalError::Io`] naming the file.
 pub fn write_atomic(path: &Path, contents: &[u8]) -> Result<()> {
-    aerotrack_sim::files::write_atomic(path, contents).map_err(|e| io(path, e))
+    aerotrack_files::write_atomic(path, contents).map_err(|e| io(path, e))
 }
 
 /// Locks the output directory `dir` (created if missing) and starts its new content
-/// ([`aerotrack_sim::files::Replace`] with `layout`): write into
+/// ([`aerotrack_files::Replace`] with `layout`): write into
 /// [`Replace::path`], then [`Replace::commit`]. Everything is checked before any work.
 ///
 /// # Errors

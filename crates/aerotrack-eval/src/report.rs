@@ -59,8 +59,8 @@ pub const FILES: [&str; 14] = [
     "fig5_ro.svg",
 ];
 
-/// The layout of [`evaluate`]'s output directory ([`aerotrack_sim::files::Layout`]).
-pub const LAYOUT: aerotrack_sim::files::Layout<'static> = aerotrack_sim::files::Layout {
+/// The layout of [`evaluate`]'s output directory ([`aerotrack_files::Layout`]).
+pub const LAYOUT: aerotrack_files::Layout<'static> = aerotrack_files::Layout {
     owned: &FILES,
     kept: &[],
 };

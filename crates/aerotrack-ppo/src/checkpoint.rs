@@ -4,9 +4,9 @@
 //! optimisers' step counts, the SRM, world and code identities, the hashes of the weight,
 //! optimiser and config files, and the episode log), `episodes.csv` and
 //! `learning_curve.svg`. [`save`] writes one into a fresh directory; a training run commits
-//! it as a whole into its folder ([`aerotrack_sim::files::Staging`], by
+//! it as a whole into its folder ([`aerotrack_files::Staging`], by
 //! [`crate::run::train_and_select`]), so every loader here reads a directory through
-//! [`aerotrack_sim::files::resolve`]: a plain checkpoint directory, a run's folder (its live
+//! [`aerotrack_files::resolve`]: a plain checkpoint directory, a run's folder (its live
 //! generation, every file checked against the folder's manifest) or a path inside one
 //! (`RUN/best`). `state.json` is required and checked field by field against the config
 //! ([`validate_state`]), so a torn, corrupt, edited or inconsistent checkpoint is an error on
@@ -15,8 +15,8 @@
 use std::collections::HashMap;
 use std::path::Path;
 
+use aerotrack_files::{Resolved, resolve};
 use aerotrack_sim::World;
-use aerotrack_sim::files::{Resolved, resolve};
 use candle_core::{Device, Tensor};
 use serde::{Deserialize, Serialize};
 
@@ -70,7 +70,7 @@ pub struct CheckpointState {
     pub train: TrainState,
 }
 
-use aerotrack_sim::files::fnv_hex;
+use aerotrack_files::fnv_hex;
 
 fn bad(path: &Path, message: impl Into<String>) -> PpoError {
     PpoError::Checkpoint {

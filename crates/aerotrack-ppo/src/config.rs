@@ -260,7 +260,7 @@ impl TrainConfig {
 
     /// Reads and validates a TOML file.
     pub fn load(path: &std::path::Path) -> Result<Self> {
-        let text = aerotrack_sim::files::read_config(path).map_err(|e| {
+        let text = aerotrack_files::read_config(path).map_err(|e| {
             if e.kind() == std::io::ErrorKind::InvalidData {
                 PpoError::Parse {
                     path: path.display().to_string(),

@@ -106,7 +106,7 @@ pub(crate) fn io(path: &std::path::Path, source: std::io::Error) -> PpoError {
     }
 }
 
-/// [`aerotrack_sim::files::write_atomic`], its error naming `path`.
+/// [`aerotrack_files::write_atomic`], its error naming `path`.
 pub(crate) fn write_atomic(path: &std::path::Path, bytes: &[u8]) -> Result<()> {
-    aerotrack_sim::files::write_atomic(path, bytes).map_err(|e| io(path, e))
+    aerotrack_files::write_atomic(path, bytes).map_err(|e| io(path, e))
 }

@@ -5,11 +5,11 @@
 //! reused, resumed or trained afresh.
 //!
 //! At each segment end the run's folder is committed as a whole
-//! ([`aerotrack_sim::files::Staging`]): the checkpoint, `best.json` and `best/` are written
+//! ([`aerotrack_files::Staging`]): the checkpoint, `best.json` and `best/` are written
 //! into a fresh generation and made live by one atomic pointer write, after the segment's
 //! validation score is known; so a run killed at any instant resumes from a complete
 //! checkpoint whose selection is the uninterrupted run's, and gives its bits. [`ensure`]
-//! holds the folder's lock ([`aerotrack_sim::files::lock_dir`]) for the whole run: a
+//! holds the folder's lock ([`aerotrack_files::lock_dir`]) for the whole run: a
 //! second run into the same folder fails at once. `train_ppo`, `cargo xtask reproduce` and every other
 //! caller go through [`ensure`], so the checkpoint `train_ppo` writes is the one `cargo
 //! xtask reproduce` evaluates.
@@ -18,7 +18,7 @@ use std::collections::VecDeque;
 use std::path::Path;
 
 use aerotrack_eval::ControllerFactory;
-use aerotrack_sim::files::{Resolved, Reuse, Staging, fnv_hex, lock_dir, resolve};
+use aerotrack_files::{Resolved, Reuse, Staging, fnv_hex, lock_dir, resolve};
 use aerotrack_sim::{ROBUSTNESS_SCENARIO, STABILITY_SCENARIOS, World};
 use serde::{Deserialize, Serialize};
 
@@ -260,7 +260,7 @@ enum Prior {
 }
 
 fn prior_run(dir: &Path, spec: &RunSpec, reward: &RewardModel, code: &str) -> Prior {
-    if !aerotrack_sim::files::is_committed(dir) {
+    if !aerotrack_files::is_committed(dir) {
         if RUN_FILES.iter().any(|f| dir.join(f).exists()) || dir.join(BEST_DIR).exists() {
             return Prior::Other(
                 "it holds a checkpoint of an older layout (files beside no CHECKPOINT pointer)"
@@ -622,9 +622,9 @@ mod tests {
         let mut step = 0;
         loop {
             let _ = std::fs::remove_dir_all(&part);
-            aerotrack_sim::files::fault::arm(Some(step));
+            aerotrack_files::fault::arm(Some(step));
             let killed = go(&tiny(4), &part, "c", Reuse::Matching);
-            aerotrack_sim::files::fault::disarm();
+            aerotrack_files::fault::disarm();
             if killed.is_ok() {
                 break;
             }
@@ -657,7 +657,7 @@ mod tests {
         let e = go(&tiny(2), &dir, "c", Reuse::Matching).unwrap_err();
         assert!(e.to_string().contains("another run is writing"), "{e}");
         assert!(t0.elapsed().as_secs_f64() < 1.0);
-        assert!(!aerotrack_sim::files::is_committed(&dir), "nothing written");
+        assert!(!aerotrack_files::is_committed(&dir), "nothing written");
         drop(held);
         assert_eq!(
             go(&tiny(2), &dir, "c", Reuse::Matching)?.provenance,

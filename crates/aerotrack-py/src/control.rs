@@ -9,7 +9,7 @@ use std::sync::{Arc, Mutex};
 use aerotrack_eval::{ControllerFactory, EvalConfig, Protocol};
 use aerotrack_pid::{LostReading, PidController, PidGains};
 use aerotrack_ppo::PpoController;
-use aerotrack_repro::{ReproError, registry};
+use aerotrack_registry::{self as registry, ToolError};
 use aerotrack_sim::{Action, Controller, Observation, SimConfig, StepInfo};
 use numpy::PyArray1;
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
@@ -309,7 +309,7 @@ pub fn evaluate<'py>(
     if let Some(e) = error.lock().ok().and_then(|mut s| s.take()) {
         return Err(e);
     }
-    let ev = result.map_err(|e| to_py(ReproError::from(e)))?;
+    let ev = result.map_err(|e| to_py(ToolError::from(e)))?;
     let d = PyDict::new(py);
     d.set_item("markdown", &ev.markdown)?;
     d.set_item(
@@ -326,7 +326,7 @@ pub fn evaluate<'py>(
         .iter()
         .map(|r| aerotrack_eval::summarize_all(r))
         .collect::<Result<Vec<_>, _>>()
-        .map_err(|e| to_py(ReproError::from(e)))?;
+        .map_err(|e| to_py(ToolError::from(e)))?;
     d.set_item("summaries", json(&summaries)?)?;
     Ok(d)
 }

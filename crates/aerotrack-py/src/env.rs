@@ -2,7 +2,7 @@
 //! `aerotrack.AeroTrackEnv` is built on it), the ground truth as a dict, and [`rollout`],
 //! the Rust-only reference run the tests compare the bindings with.
 
-use aerotrack_repro::{ReproError, registry};
+use aerotrack_registry::{self as registry, ToolError};
 use aerotrack_sim::geometry::{CameraView, PtzPose};
 use aerotrack_sim::{Action, Command, StepInfo, ValidConfig, World};
 use numpy::{PyArray1, PyArray2, PyReadonlyArray2, PyUntypedArrayMethods};
@@ -37,7 +37,7 @@ pub fn build(
 ) -> PyResult<Built> {
     let w = crate::world(world, sensor)?;
     let usage =
-        |field: &str, e: aerotrack_sim::SimError| to_py(ReproError::Usage(format!("{field}: {e}")));
+        |field: &str, e: aerotrack_sim::SimError| to_py(ToolError::Usage(format!("{field}: {e}")));
     let sc = w.scenario(scenario).map_err(|e| usage("scenario", e))?;
     let mut base = w.base().clone();
     if let Some(n) = episode_steps {

@@ -26,14 +26,14 @@ pub mod vec_env;
 
 use std::path::Path;
 
-use aerotrack_repro::{ReproError, registry};
+use aerotrack_registry::{self as registry, ToolError};
 use aerotrack_sim::World;
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 
 /// A Python exception for a Rust error: `ValueError` for a usage or configuration error,
 /// `RuntimeError` for the rest.
-pub fn to_py(e: ReproError) -> PyErr {
+pub fn to_py(e: ToolError) -> PyErr {
     if e.is_usage() {
         PyValueError::new_err(e.to_string())
     } else {

@@ -23,7 +23,7 @@ fn actions_are_indices_in_0_to_4() {
 fn a_training_config_is_the_recipe_with_the_overrides() {
     Python::initialize();
     let (c, teacher) = config_of(Some("paper"), r#"{"episodes": 12, "envs": 3}"#).expect("valid");
-    let paper = aerotrack_repro::recipes::recipe("paper").expect("exists");
+    let paper = aerotrack_registry::recipes::recipe("paper").expect("exists");
     let base = paper.config(&aerotrack_ppo::TrainConfig::default());
     assert_eq!((c.episodes, c.envs), (12, 3));
     assert_eq!(c.hidden, base.hidden);

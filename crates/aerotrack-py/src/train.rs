@@ -5,10 +5,10 @@
 
 use std::path::PathBuf;
 
+use aerotrack_files::Reuse;
 use aerotrack_ppo::TrainConfig;
 use aerotrack_ppo::run::{self, Provenance, RunSpec};
-use aerotrack_repro::{CODE_HASH, ReproError, recipes, registry};
-use aerotrack_sim::files::Reuse;
+use aerotrack_registry::{self as registry, CODE_HASH, ToolError, recipes};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
@@ -59,7 +59,7 @@ pub(crate) fn config_of(recipe: Option<&str>, overrides: &str) -> PyResult<(Trai
     })?;
     config
         .validate()
-        .map_err(|e| to_py(ReproError::Usage(format!("config: {e}"))))?;
+        .map_err(|e| to_py(ToolError::Usage(format!("config: {e}"))))?;
     Ok((config, teacher_p))
 }
 
@@ -94,7 +94,7 @@ pub fn train<'py>(
         validation_episodes: validation_episodes.unwrap_or(run::VALIDATION_EPISODES),
     };
     let start = std::time::Instant::now();
-    let outcome = py.detach(|| -> Result<run::RunOutcome, ReproError> {
+    let outcome = py.detach(|| -> Result<run::RunOutcome, ToolError> {
         let reward = match recognizer {
             Some(name) => registry::recognizer(name, &spec.world, allow_other_world)?,
             None if teacher_p => aerotrack_ppo::RewardModel::teacher(),

@@ -5,8 +5,8 @@
 //! Both files are written atomically (temporary file, then rename; the JSON last, so a
 //! directory with a JSON always has its weights); [`crate::pipeline::ensure`] writes them
 //! with the rest of its output into a fresh generation of its folder and commits it as a
-//! whole ([`aerotrack_sim::files::Staging`]), so the loaders read a directory through
-//! [`aerotrack_sim::files::resolve`] (a committed folder's files, the normalisation block
+//! whole ([`aerotrack_files::Staging`]), so the loaders read a directory through
+//! [`aerotrack_files::resolve`] (a committed folder's files, the normalisation block
 //! of `srm.json` included, are checked against its manifest). Loading checks the JSON's format and
 //! architecture, every tensor's presence, dtype, shape and finiteness, rejects unknown
 //! tensors, and compares the weights' hash with the JSON's, so a truncated, corrupt,
@@ -137,11 +137,11 @@ pub fn save(dir: &Path, srm: &Srm, meta: &CheckpointMeta) -> Result<()> {
     write_atomic(&mpath, format!("{json}\n").as_bytes())
 }
 
-fn locate(dir: &Path) -> Result<aerotrack_sim::files::Resolved> {
-    aerotrack_sim::files::resolve(dir).map_err(|e| err(dir, e.to_string()))
+fn locate(dir: &Path) -> Result<aerotrack_files::Resolved> {
+    aerotrack_files::resolve(dir).map_err(|e| err(dir, e.to_string()))
 }
 
-fn read(r: &aerotrack_sim::files::Resolved, name: &str) -> Result<Vec<u8>> {
+fn read(r: &aerotrack_files::Resolved, name: &str) -> Result<Vec<u8>> {
     r.read(name).map_err(|e| {
         if e.kind() == std::io::ErrorKind::InvalidData {
             err(&r.dir.join(name), e.to_string())
@@ -154,7 +154,7 @@ fn read(r: &aerotrack_sim::files::Resolved, name: &str) -> Result<Vec<u8>> {
 /// Whether `dir` holds an SRM checkpoint (plain or committed); says nothing of whether it
 /// loads.
 pub fn exists(dir: &Path) -> bool {
-    aerotrack_sim::files::resolve(dir).is_ok_and(|r| r.has(META_FILE))
+    aerotrack_files::resolve(dir).is_ok_and(|r| r.has(META_FILE))
 }
 
 /// Reads and checks `dir/srm.json`.
@@ -162,7 +162,7 @@ pub fn load_meta(dir: &Path) -> Result<CheckpointMeta> {
     meta_of(&locate(dir)?)
 }
 
-fn meta_of(r: &aerotrack_sim::files::Resolved) -> Result<CheckpointMeta> {
+fn meta_of(r: &aerotrack_files::Resolved) -> Result<CheckpointMeta> {
     let mpath = r.dir.join(META_FILE);
     let text = String::from_utf8(read(r, META_FILE)?).map_err(|_| err(&mpath, "not UTF-8"))?;
     let meta: CheckpointMeta = serde_json::from_str(&text)
@@ -194,10 +194,7 @@ fn meta_of(r: &aerotrack_sim::files::Resolved) -> Result<CheckpointMeta> {
 
 /// Reads and checks the weights of `dir` against its metadata; returns them in
 /// [`parameter_specs`] order.
-fn load_weights(
-    r: &aerotrack_sim::files::Resolved,
-    meta: &CheckpointMeta,
-) -> Result<Vec<Vec<f32>>> {
+fn load_weights(r: &aerotrack_files::Resolved, meta: &CheckpointMeta) -> Result<Vec<Vec<f32>>> {
     let wpath = r.dir.join(WEIGHTS_FILE);
     let bytes = read(r, WEIGHTS_FILE)?;
     let st = SafeTensors::deserialize(&bytes).map_err(|e| {

@@ -4,14 +4,14 @@
 //! directory's SRM is reused or trained ([`ensure`]), which `train_srm`, `cargo xtask
 //! reproduce` and the agent's training all call. [`ensure`] holds the output folder's lock
 //! for the whole run, and the pipeline writes its output into a fresh generation of the
-//! folder and commits it as a whole ([`aerotrack_sim::files::Staging`]): a kill at any
+//! folder and commits it as a whole ([`aerotrack_files::Staging`]): a kill at any
 //! instant leaves the previous SRM or the new one, complete.
 
 use std::path::PathBuf;
 use std::time::Instant;
 
+use aerotrack_files::Reuse;
 use aerotrack_sim::World;
-use aerotrack_sim::files::Reuse;
 use serde::{Deserialize, Serialize};
 
 use crate::checkpoint::{self, CheckpointMeta};
@@ -184,10 +184,10 @@ pub fn ensure(
 ) -> Result<Ensured> {
     config.validate()?;
     let dir = config.out.as_path();
-    let _lock = aerotrack_sim::files::lock_dir(dir).map_err(|e| crate::error::io(dir, e))?;
+    let _lock = aerotrack_files::lock_dir(dir).map_err(|e| crate::error::io(dir, e))?;
     let (weights_path, meta_path) = checkpoint::paths(dir);
     let legacy =
-        !aerotrack_sim::files::is_committed(dir) && (meta_path.exists() || weights_path.exists());
+        !aerotrack_files::is_committed(dir) && (meta_path.exists() || weights_path.exists());
     if reuse == Reuse::Matching && legacy {
         return Err(SrmError::OtherSrm {
             path: dir.display().to_string(),
@@ -201,7 +201,7 @@ pub fn ensure(
             }
         }
     }
-    if reuse == Reuse::Matching && aerotrack_sim::files::is_committed(dir) {
+    if reuse == Reuse::Matching && aerotrack_files::is_committed(dir) {
         let found = checkpoint::load_meta(dir);
         if let Ok(meta) = &found
             && config.matches(meta, code)
@@ -262,8 +262,7 @@ fn run_with_code(
 ) -> Result<PipelineReport> {
     config.validate()?;
     let folder = config.out.as_path();
-    let stage =
-        aerotrack_sim::files::Staging::new(folder).map_err(|e| crate::error::io(folder, e))?;
+    let stage = aerotrack_files::Staging::new(folder).map_err(|e| crate::error::io(folder, e))?;
     let out = stage.path().to_path_buf();
     let out = out.as_path();
     let mut files = Vec::new();

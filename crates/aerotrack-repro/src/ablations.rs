@@ -1,5 +1,5 @@
 //! `cargo xtask ablations`: which parts of the method matter (a question the paper leaves
-//! open). Every recipe of [`crate::recipes::RECIPES`] — ours, the paper's training, and ours
+//! open). Every recipe of [`aerotrack_registry::recipes::RECIPES`] — ours, the paper's training, and ours
 //! without memory, with the teacher's p, without a p term, without the r_sum stop, with the
 //! paper's reward, without the previous action, with the default entropy bonus and with the
 //! fixed cut — is trained over the reproduction's seeds through the pipeline's own
@@ -15,10 +15,10 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use crate::claims::Analysis;
-use crate::error::{Result, write_atomic};
 use crate::pipeline::{self, Plan, PpoOutcome, ReproduceArgs};
-use crate::recipes::{OURS, PAPER, RECIPES, Recipe};
 use crate::report::{interval, interval_text, text_table};
+use aerotrack_registry::error::{Result, write_atomic};
+use aerotrack_registry::recipes::{OURS, PAPER, RECIPES, Recipe};
 
 /// The page.
 pub const PAGE: &str = "ABLATIONS.md";
@@ -34,9 +34,6 @@ pub struct AblationArgs {
     /// never docs/results.
     #[arg(long)]
     pub quick: bool,
-    /// Train again even when matching checkpoints exist.
-    #[arg(long)]
-    pub fresh: bool,
     /// Agents per recipe (default 5, 2 with --quick).
     #[arg(long, value_name = "N")]
     pub seeds: Option<u32>,
@@ -44,12 +41,9 @@ pub struct AblationArgs {
     /// --quick).
     #[arg(long)]
     pub out: Option<PathBuf>,
-    /// Where checkpoints are kept and looked for (default target/aerotrack).
-    #[arg(long)]
-    pub checkpoints: Option<PathBuf>,
-    /// Worker threads of the evaluation (default: all cores).
-    #[arg(long)]
-    pub threads: Option<usize>,
+    /// Checkpoint reuse and the evaluation's threads.
+    #[command(flatten)]
+    pub run: aerotrack_cli::options::RunOptions,
 }
 
 /// One agent's four figures.
@@ -115,9 +109,7 @@ pub fn ablations(args: &AblationArgs, root: &Path) -> Result<()> {
     let base = Plan::new(
         &ReproduceArgs {
             quick: args.quick,
-            fresh: args.fresh,
-            checkpoints: args.checkpoints.clone(),
-            threads: args.threads,
+            run: args.run.clone(),
             seeds: args.seeds,
             ..ReproduceArgs::default()
         },
@@ -132,9 +124,9 @@ pub fn ablations(args: &AblationArgs, root: &Path) -> Result<()> {
     )?;
     // before any work: the checkpoints writable (exit 2 naming the option), the results
     // folder locked and staged (replaced as a whole at the end)
-    crate::cli::writable_dir(&base.checkpoints, "--checkpoints")?;
+    aerotrack_cli::cli::writable_dir(&base.checkpoints, "--checkpoints")?;
     let folder = crate::folder::begin(&out, "--out", crate::folder::Tool::Ablations)?;
-    crate::cli::say(format_args!(
+    aerotrack_cli::cli::say(format_args!(
         "cargo xtask ablations: {} recipes × {} seeds ({}) → {}",
         RECIPES.len(),
         base.sizes.seeds,
@@ -148,7 +140,7 @@ pub fn ablations(args: &AblationArgs, root: &Path) -> Result<()> {
         .into_iter()
         .zip(pipeline::stage_families(&base, &srm, &RECIPES)?)
     {
-        crate::cli::say(format_args!("{detail}"));
+        aerotrack_cli::cli::say(format_args!("{detail}"));
         families.push((recipe, agents));
     }
     let train_secs = train_start.elapsed().as_secs_f64();
@@ -169,7 +161,7 @@ pub fn ablations(args: &AblationArgs, root: &Path) -> Result<()> {
     let total = start.elapsed().as_secs_f64();
     write_page(folder.path(), &base, &rows, train_secs, total)?;
     crate::folder::commit(folder, &out)?;
-    crate::cli::say(format_args!(
+    aerotrack_cli::cli::say(format_args!(
         "ablations: {} → {} (total {total:.1} s)",
         rows.len(),
         base.show(&out.join(PAGE))
@@ -342,7 +334,7 @@ fn curves(rows: &[Row]) -> Result<String> {
 
 fn write_page(out: &Path, base: &Plan, rows: &[Row], train_secs: f64, total: f64) -> Result<()> {
     let dir = out.join(DIR);
-    std::fs::create_dir_all(&dir).map_err(|e| crate::error::io(&dir, e))?;
+    std::fs::create_dir_all(&dir).map_err(|e| aerotrack_registry::error::io(&dir, e))?;
     let n = base.sizes.seeds;
     let mut page = format!(
         "# Ablations: which parts of the method matter\n\n\

@@ -8,7 +8,7 @@
 use std::collections::BTreeSet;
 use std::path::Path;
 
-use crate::error::{Result, io};
+use aerotrack_registry::error::{Result, io};
 
 use crate::pipeline::Plan;
 use crate::report::{README_BEGIN, README_END, RUN_PAGE};
@@ -133,20 +133,20 @@ pub fn run(plan: &Plan, written: &[String], readme: Option<&str>) -> Result<bool
             Some(_) => {}
         }
     }
-    crate::cli::say(format_args!(
+    aerotrack_cli::cli::say(format_args!(
         "check: {} files of {} against the regenerated {} ({RUN_PAGE} is not compared)",
         names.len(),
         plan.show(committed),
         plan.show(fresh)
     ));
     if problems.is_empty() {
-        crate::cli::say(format_args!("check: ok, nothing would change"));
+        aerotrack_cli::cli::say(format_args!("check: ok, nothing would change"));
         return Ok(true);
     }
     for p in &problems {
-        crate::cli::say(format_args!("{p}"));
+        aerotrack_cli::cli::say(format_args!("{p}"));
     }
-    crate::cli::say(format_args!(
+    aerotrack_cli::cli::say(format_args!(
         "check: FAILED, {} differences; rerun `cargo xtask reproduce` and commit the results",
         problems.len()
     ));

@@ -1,13 +1,13 @@
 //! The statistics of a run and the verdict on each of the paper's claims, computed from
 //! the numbers by the rules below (the page prints the rules beside the verdicts).
 
-use crate::error::{ReproError, Result};
 use aerotrack_eval::{
     ClassSummary, CleUnit, Comparison, EpisodeRecord, IMAGE_QUALITY_TAIL, IMAGE_QUALITY_TARGET,
     ImageQuality, PAPER_TABLE1, PAPER_TABLE2, PAPER_TABLE3, PaperTable3, RankTable, Robustness,
     ScenarioSummary, compare, image_quality, paired_cle, robustness, scott_knott_ranks,
     summarize_all,
 };
+use aerotrack_registry::error::{Result, ToolError};
 use aerotrack_sim::{DISTURBANCE_SCENARIOS, MOTION_SCENARIOS};
 
 use crate::pipeline::Runs;
@@ -379,7 +379,7 @@ impl Analysis {
     /// and ground-truth).
     pub fn new(runs: &Runs) -> Result<Self> {
         if runs.names.len() < 3 || runs.names[..3] != ["ppo", "pid", "ground-truth"] {
-            return Err(ReproError::Inconsistent(format!(
+            return Err(ToolError::Inconsistent(format!(
                 "expected the controllers ppo, pid, ground-truth first, got {:?}",
                 runs.names
             )));
@@ -483,7 +483,7 @@ impl Analysis {
     /// that differ where the seeds share them).
     pub fn aggregate(per_seed: &[Analysis]) -> Result<Analysis> {
         let Some(first) = per_seed.first() else {
-            return Err(ReproError::Inconsistent("no seeds to aggregate".into()));
+            return Err(ToolError::Inconsistent("no seeds to aggregate".into()));
         };
         // The controllers every seed has (the first seed may add its final checkpoint).
         let common = per_seed.iter().map(|a| a.names.len()).min().unwrap_or(0);
@@ -496,7 +496,7 @@ impl Analysis {
                 && a.claims.len() == first.claims.len()
         });
         if !lined_up {
-            return Err(ReproError::Inconsistent(
+            return Err(ToolError::Inconsistent(
                 "the seeds' analyses do not line up".into(),
             ));
         }
@@ -1035,7 +1035,7 @@ mod tests {
         for n in names {
             // The quantized truth stands in for the agent: a discrete controller.
             let by = if n == "ppo" { "quantized-truth" } else { n };
-            let f = crate::registry::controller_factory(by, &config.world, false).unwrap();
+            let f = aerotrack_registry::controller_factory(by, &config.world, false).unwrap();
             stability.push(std::sync::Arc::new(
                 run_stability(&config, f.as_ref(), &|| {}).unwrap(),
             ));

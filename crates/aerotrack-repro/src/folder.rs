@@ -1,15 +1,15 @@
 //! The results folder that `cargo xtask reproduce`, `sweep` and `ablations` share
 //! (`docs/results` by default): which tool writes which entry, and the start of a tool's
 //! new content there ([`begin`]). Each tool replaces its own entries as a whole
-//! ([`aerotrack_sim::files::Replace`]: staged beside the folder, switched in with one atomic
+//! ([`aerotrack_files::Replace`]: staged beside the folder, switched in with one atomic
 //! exchange) and carries the other tools' entries over unchanged, so readers keep the plain
 //! paths (`docs/results/REPRODUCTION.md`) and never see a mix of two runs.
 
 use std::path::Path;
 
-use aerotrack_sim::files::{Layout, Replace};
+use aerotrack_files::{Layout, Replace};
 
-use crate::error::{ReproError, Result, io};
+use aerotrack_registry::error::{Result, ToolError, io};
 
 /// A tool that writes into the results folder.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -63,8 +63,8 @@ impl Tool {
 /// new content: write into [`Replace::path`], then [`Replace::commit`]. Call before any work.
 ///
 /// # Errors
-/// [`ReproError::Usage`] naming the option when the folder cannot be used (it holds an
-/// entry no tool writes there, or it cannot be created); [`ReproError::Io`] when another
+/// [`ToolError::Usage`] naming the option when the folder cannot be used (it holds an
+/// entry no tool writes there, or it cannot be created); [`ToolError::Io`] when another
 /// run is writing into it.
 pub fn begin(dir: &Path, option: &str, tool: Tool) -> Result<Replace> {
     let kept: Vec<&str> = [Tool::Reproduce, Tool::Sweep, Tool::Ablations]
@@ -80,7 +80,7 @@ pub fn begin(dir: &Path, option: &str, tool: Tool) -> Result<Replace> {
         if e.kind() == std::io::ErrorKind::WouldBlock {
             io(dir, e)
         } else {
-            ReproError::Usage(format!("{option} {}: {e}", dir.display()))
+            ToolError::Usage(format!("{option} {}: {e}", dir.display()))
         }
     })
 }
@@ -88,7 +88,7 @@ pub fn begin(dir: &Path, option: &str, tool: Tool) -> Result<Replace> {
 /// Makes `folder`'s new content live.
 ///
 /// # Errors
-/// [`ReproError::Io`] naming `dir`; the folder keeps its previous content.
+/// [`ToolError::Io`] naming `dir`; the folder keeps its previous content.
 pub fn commit(folder: Replace, dir: &Path) -> Result<()> {
     folder.commit().map_err(|e| io(dir, e))
 }

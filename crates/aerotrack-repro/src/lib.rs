@@ -1,27 +1,20 @@
 //! The reproduction of *Air-to-Ground Active Object Tracking via Reinforcement Learning* as
 //! a library: the pipeline behind `cargo xtask reproduce` ([`reproduce`]: train or reuse the
 //! state recognition model and the agent, run the paper's protocols for every controller,
-//! judge each claim, write `docs/results/`), and what every tool shares: controllers,
-//! recognisers and worlds by name ([`registry`]), progress reporting ([`progress`]) and the
-//! command-line conventions ([`cli`]). The examples, `xtask` and a binding call it; none of
-//! them holds logic of its own.
+//! judge each claim, write `docs/results/`), the claims map ([`sweep`]) and the ablations
+//! ([`ablations`]). What every front end shares (names, recipes, the code fingerprint, the
+//! error type) is `aerotrack-registry`'s; the command-line dialect is `aerotrack-cli`'s.
 //!
 //! # Example
 //! ```
-//! use aerotrack_repro::registry;
-//! use aerotrack_sim::{Env, Scenario, World};
+//! use aerotrack_repro::{Plan, ReproduceArgs};
 //!
-//! // a controller by name, for episodes of the paper's world
-//! let world = registry::world(None, "default")?;
-//! let factory = registry::controller_factory("pid", &world, false)?;
-//! let config = world.config("s-curve")?;
-//! let mut pid = factory(config.get()).expect("pid builds");
-//! let mut env = Env::new(&config);
-//! let last = env.episode(pid.as_mut(), 7, 50).last().expect("51 frames");
-//! assert_eq!(last.step, 50);
-//! assert!(registry::controller_factory("nobody", &world, false).is_err());
-//! # let _ = Scenario::builtin_names();
-//! # Ok::<(), aerotrack_repro::ReproError>(())
+//! // the quick plan: small sizes, written under target/, never into docs/results
+//! let args = ReproduceArgs { quick: true, ..Default::default() };
+//! let plan = Plan::new(&args, std::path::Path::new("."))?;
+//! assert!(plan.out.starts_with("./target"));
+//! assert_eq!(plan.sizes.seeds, 2);
+//! # Ok::<(), aerotrack_repro::ToolError>(())
 //! ```
 //!
 //! # References
@@ -31,22 +24,15 @@
 pub mod ablations;
 pub mod check;
 pub mod claims;
-pub mod cli;
-pub mod error;
 pub mod folder;
 pub mod pipeline;
-pub mod progress;
 pub mod quickstart;
-pub mod recipes;
-pub mod registry;
 pub mod report;
 pub mod samples;
 pub mod sweep;
 pub mod targets;
 pub mod train;
 
-pub use error::{ReproError, Result};
-pub use pipeline::{CODE_HASH, Plan, ReproduceArgs, reproduce};
-
-/// The compiler that built this crate (for the run record).
-pub const RUSTC_VERSION: &str = env!("AEROTRACK_RUSTC_VERSION");
+pub use aerotrack_registry::CODE_HASH;
+pub use aerotrack_registry::{Result, ToolError};
+pub use pipeline::{Plan, ReproduceArgs, reproduce};

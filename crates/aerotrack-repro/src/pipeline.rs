@@ -9,18 +9,19 @@ use std::time::Instant;
 use aerotrack_eval::{
     ControllerFactory, EpisodeRecord, EvalConfig, Protocol, run_robustness, run_stability,
 };
+use aerotrack_files::{Reuse, fnv_hex};
 use aerotrack_ppo::run::{self, BestRecord, RunSpec};
 use aerotrack_ppo::{RewardModel, TrainConfig};
 use aerotrack_recognition::PipelineConfig;
-use aerotrack_sim::files::{Reuse, fnv_hex};
+use aerotrack_registry::CODE_HASH;
 use aerotrack_sim::{Action, Controller, Env, Observation, StepInfo, World};
 
 use crate::claims::Analysis;
-use crate::error::{ReproError, Result, io};
-use crate::progress::Progress;
-use crate::recipes::Recipe;
-use crate::registry;
 use crate::targets::{SeedTargets, seed_targets};
+use aerotrack_cli::progress::Progress;
+use aerotrack_registry as registry;
+use aerotrack_registry::error::{Result, ToolError, io};
+use aerotrack_registry::recipes::Recipe;
 
 /// The options of `cargo xtask reproduce` (and of any front end of [`reproduce`]).
 #[derive(clap::Args, Clone, Debug, Default)]
@@ -33,10 +34,6 @@ pub struct ReproduceArgs {
     /// (default docs/results) would change. RUN.md is not compared.
     #[arg(long)]
     pub check: bool,
-    /// Train the SRM and the agent again even when matching checkpoints exist (a checkpoint
-    /// matches when its config, its world and the code that trained it are this run's).
-    #[arg(long)]
-    pub fresh: bool,
     /// PPO training episodes instead of the default (8,000; --quick: 300), for trial runs;
     /// writes under target/ unless --out is given.
     #[arg(long)]
@@ -50,9 +47,6 @@ pub struct ReproduceArgs {
     /// target/aerotrack/trial with --episodes or --world).
     #[arg(long)]
     pub out: Option<PathBuf>,
-    /// Where checkpoints are kept and looked for (default target/aerotrack).
-    #[arg(long)]
-    pub checkpoints: Option<PathBuf>,
     /// Root seed of the SRM, the agent and the evaluation episodes.
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
@@ -61,10 +55,9 @@ pub struct ReproduceArgs {
     /// 95 % stratified-bootstrap interval; the verdicts use the aggregate.
     #[arg(long, value_name = "N")]
     pub seeds: Option<u32>,
-    /// Worker threads of the evaluation (default: all cores). The results do not depend
-    /// on it; training uses its config's own `threads`.
-    #[arg(long)]
-    pub threads: Option<usize>,
+    /// Checkpoint reuse and the evaluation's threads.
+    #[command(flatten)]
+    pub run: aerotrack_cli::options::RunOptions,
 }
 
 /// Agents trained by default (issue: five seeds; the whole run stays ≤ 15 minutes on two
@@ -236,10 +229,10 @@ pub(crate) fn absolute(path: &Path) -> PathBuf {
 
 impl Plan {
     /// Checks the options for the workspace at `root` (where `docs/results`, the README
-    /// and `target/` are); the error ([`ReproError::Usage`]) is one line naming the option
+    /// and `target/` are); the error ([`ToolError::Usage`]) is one line naming the option
     /// and what it expects.
     pub fn new(args: &ReproduceArgs, root: &Path) -> Result<Self> {
-        let usage = |m: String| ReproError::Usage(m);
+        let usage = |m: String| ToolError::Usage(m);
         let root = absolute(root);
         let world = match &args.world {
             None => World::paper(),
@@ -257,7 +250,7 @@ impl Plan {
         if args.episodes == Some(0) {
             return Err(usage("--episodes must be at least 1, got 0".into()));
         }
-        let threads = match args.threads {
+        let threads = match args.run.threads {
             Some(t) if !(1..=1024).contains(&t) => {
                 return Err(usage(format!("--threads must be in [1, 1024], got {t}")));
             }
@@ -265,6 +258,7 @@ impl Plan {
             None => std::thread::available_parallelism().map_or(1, |n| n.get()),
         };
         let checkpoints = args
+            .run
             .checkpoints
             .as_deref()
             .map_or_else(|| root.join("target/aerotrack"), absolute);
@@ -323,7 +317,7 @@ impl Plan {
             out,
             write_dir,
             check: args.check,
-            fresh: args.fresh,
+            fresh: args.run.fresh,
             checkpoints,
             seed: args.seed,
             world,
@@ -361,14 +355,14 @@ pub struct StageTime {
 impl Stages {
     fn run<T>(&mut self, name: &str, f: impl FnOnce() -> Result<(T, String)>) -> Result<T> {
         let k = self.done.len() + 1;
-        crate::cli::say(format_args!("[{k}/{}] {name} ...", self.total));
+        aerotrack_cli::cli::say(format_args!("[{k}/{}] {name} ...", self.total));
         let t0 = Instant::now();
-        let (value, detail) = f().map_err(|e| ReproError::Stage {
+        let (value, detail) = f().map_err(|e| ToolError::Stage {
             stage: name.to_string(),
             source: Box::new(e),
         })?;
         let seconds = t0.elapsed().as_secs_f64();
-        crate::cli::say(format_args!(
+        aerotrack_cli::cli::say(format_args!(
             "[{k}/{}] {name}: {detail} ({seconds:.1} s)",
             self.total
         ));
@@ -405,7 +399,7 @@ pub struct SrmOutcome {
 /// One trained agent.
 #[derive(Clone, Debug)]
 pub struct PpoOutcome {
-    /// Its recipe ([`crate::recipes::RECIPES`]).
+    /// Its recipe ([`aerotrack_registry::recipes::RECIPES`]).
     pub recipe: &'static str,
     /// Its training seed (`TrainConfig::seed`).
     pub seed: u64,
@@ -556,11 +550,6 @@ impl Outcome<'_> {
     }
 }
 
-/// The fingerprint of the code that trains the networks (see `build.rs`): recorded in
-/// every checkpoint and part of every checkpoint directory's name, so checkpoints of other
-/// code are never reused.
-pub const CODE_HASH: &str = env!("AEROTRACK_CODE_HASH");
-
 /// A checkpoint directory's name: `kind-` and the hash of the run's identity and the code.
 fn checkpoint_dir(plan: &Plan, kind: &str, identity: &str) -> PathBuf {
     let h = fnv_hex(format!("{identity}\ncode {CODE_HASH}").as_bytes());
@@ -587,7 +576,7 @@ fn srm_config(plan: &Plan) -> Result<PipelineConfig> {
     let s = &plan.sizes;
     let base = PipelineConfig::new(s.srm_samples, s.srm_epochs, plan.seed, &plan.world, "");
     let identity = serde_json::to_string(&(&base.data, &base.train, plan.world.hash()))
-        .map_err(|e| ReproError::Inconsistent(e.to_string()))?;
+        .map_err(|e| ToolError::Inconsistent(e.to_string()))?;
     Ok(PipelineConfig {
         out: checkpoint_dir(plan, "srm", &identity),
         ..base
@@ -603,7 +592,7 @@ pub(crate) fn stage_srm(plan: &Plan) -> Result<(SrmOutcome, String)> {
     let ensured =
         aerotrack_recognition::pipeline::ensure(&cfg, CODE_HASH, reuse(plan), |_| bar.inc(1));
     bar.finish();
-    let ensured = ensured.map_err(|e| ReproError::from(e).naming_folder("--checkpoints"))?;
+    let ensured = ensured.map_err(|e| ToolError::from(e).naming_folder("--checkpoints"))?;
     let meta = ensured.meta;
     let provenance = if ensured.trained.is_some() {
         Provenance::Trained
@@ -662,7 +651,7 @@ pub(crate) fn stage_families(
                     let Some(&(r, k)) = jobs.get(j) else { break };
                     let out = stage_ppo(plan, srm, &recipes[r], plan.seed + k);
                     if let Ok((agent, detail)) = &out {
-                        crate::cli::say(format_args!(
+                        aerotrack_cli::cli::say(format_args!(
                             "  {} seed {}: {detail}",
                             recipes[r].name, agent.seed
                         ));
@@ -676,7 +665,7 @@ pub(crate) fn stage_families(
     });
     let done = done
         .into_inner()
-        .map_err(|_| ReproError::Inconsistent("a training worker panicked".into()))?;
+        .map_err(|_| ToolError::Inconsistent("a training worker panicked".into()))?;
     let mut results = done.into_iter();
     let mut families = Vec::new();
     for recipe in recipes {
@@ -686,7 +675,7 @@ pub(crate) fn stage_families(
             let (agent, _) = results
                 .next()
                 .flatten()
-                .ok_or_else(|| ReproError::Inconsistent("a training did not finish".into()))??;
+                .ok_or_else(|| ToolError::Inconsistent("a training did not finish".into()))??;
             details.push(format!(
                 "seed {}: {}",
                 agent.seed,
@@ -955,12 +944,12 @@ pub(crate) fn train_and_analyse(
     let recipe = recipe_or_err(recipe)?;
     let (srm, _) = stage_srm(plan)?;
     let (agent, detail) = stage_ppo(plan, &srm, &recipe, plan.seed)?;
-    crate::cli::say(format_args!("  {detail}"));
+    aerotrack_cli::cli::say(format_args!("  {detail}"));
     let (mut runs, _) = stage_eval(plan, &[std::slice::from_ref(&agent)])?;
     let runs = runs
         .pop()
         .and_then(|mut r| r.pop())
-        .ok_or_else(|| ReproError::Inconsistent("the evaluation returned no records".into()))?;
+        .ok_or_else(|| ToolError::Inconsistent("the evaluation returned no records".into()))?;
     Ok((Analysis::new(&runs)?, agent.selected, agent.provenance))
 }
 
@@ -972,7 +961,7 @@ pub fn reproduction_agent(root: &Path, world: &World) -> Option<PathBuf> {
         world: world.clone(),
         ..plan
     };
-    let ours = crate::recipes::recipe(crate::recipes::OURS)?;
+    let ours = aerotrack_registry::recipes::recipe(aerotrack_registry::recipes::OURS)?;
     let (spec, reward) = agent_spec(&plan, &srm_config(&plan).ok()?.out, &ours, plan.seed).ok()?;
     let dir = checkpoint_dir(&plan, "ppo", &spec.hash(&reward).ok()?);
     let state = aerotrack_ppo::checkpoint::load_state(&dir).ok()?;
@@ -999,12 +988,12 @@ pub(crate) fn tool_out_dir(
         (None, true) => results.clone(),
     };
     if !committed && dir == results {
-        return Err(ReproError::Usage(format!(
+        return Err(ToolError::Usage(format!(
             "--out docs/results holds the committed {what}, which only the default run writes"
         )));
     }
     if dir.is_file() {
-        return Err(ReproError::Usage(format!(
+        return Err(ToolError::Usage(format!(
             "--out {} is a file, expected a directory",
             dir.display()
         )));
@@ -1013,8 +1002,8 @@ pub(crate) fn tool_out_dir(
 }
 
 fn recipe_or_err(name: &str) -> Result<Recipe> {
-    crate::recipes::recipe(name)
-        .ok_or_else(|| ReproError::Inconsistent(format!("no recipe named {name}")))
+    aerotrack_registry::recipes::recipe(name)
+        .ok_or_else(|| ToolError::Inconsistent(format!("no recipe named {name}")))
 }
 
 /// Runs the plan. `Ok(false)`: `--check` found differences.
@@ -1022,13 +1011,13 @@ pub fn reproduce(plan: &Plan) -> Result<bool> {
     let start = Instant::now();
     // before any work: both output folders must be writable (exit 2 naming the option),
     // and the results folder is locked and staged (replaced as a whole at the end)
-    crate::cli::writable_dir(&plan.checkpoints, "--checkpoints")?;
+    aerotrack_cli::cli::writable_dir(&plan.checkpoints, "--checkpoints")?;
     if plan.check {
         remove_dir(&plan.write_dir)?;
     }
-    crate::cli::writable_dir(&plan.write_dir, "--out")?;
+    aerotrack_cli::cli::writable_dir(&plan.write_dir, "--out")?;
     let folder = crate::folder::begin(&plan.write_dir, "--out", crate::folder::Tool::Reproduce)?;
-    crate::cli::say(format_args!(
+    aerotrack_cli::cli::say(format_args!(
         "cargo xtask reproduce: {} (seed {}, {} evaluation threads) → {}",
         plan.kind.describe(),
         plan.seed,
@@ -1040,8 +1029,8 @@ pub fn reproduce(plan: &Plan) -> Result<bool> {
         done: Vec::new(),
     };
     let srm = stages.run("state recognition model", || stage_srm(plan))?;
-    let ours = recipe_or_err(crate::recipes::OURS)?;
-    let paper = recipe_or_err(crate::recipes::PAPER)?;
+    let ours = recipe_or_err(aerotrack_registry::recipes::OURS)?;
+    let paper = recipe_or_err(aerotrack_registry::recipes::PAPER)?;
     let (agents, paper_agents) = stages.run("PPO agents", || {
         let mut f = stage_families(plan, &srm, &[ours, paper])?;
         let (b, db) = f.pop().unwrap_or_default();
@@ -1104,16 +1093,16 @@ pub fn reproduce(plan: &Plan) -> Result<bool> {
     let readme = plan.readme.then(|| crate::report::readme_block(&outcome));
     if plan.check {
         let ok = crate::check::run(plan, &files, readme.as_deref())?;
-        crate::cli::say(format_args!("total {total:.1} s"));
+        aerotrack_cli::cli::say(format_args!("total {total:.1} s"));
         return Ok(ok);
     }
     if let Some(block) = readme {
         crate::report::update_readme(&plan.root.join("README.md"), &block)?;
-        crate::cli::say(format_args!("updated the results block of README.md"));
+        aerotrack_cli::cli::say(format_args!("updated the results block of README.md"));
     }
-    crate::cli::say(format_args!("total {total:.1} s"));
+    aerotrack_cli::cli::say(format_args!("total {total:.1} s"));
     if plan.kind != Kind::Full {
-        crate::cli::say(format_args!(
+        aerotrack_cli::cli::say(format_args!(
             "note: {} — not the committed results",
             plan.kind.describe()
         ));
@@ -1131,31 +1120,6 @@ mod tests {
 
     /// The code fingerprint was taken over this checkout's training sources: as many files
     /// as are there now (every `src` file and `Cargo.toml` of the training crates).
-    #[test]
-    fn the_code_fingerprint_covers_this_checkouts_sources() {
-        fn count(dir: &Path) -> usize {
-            std::fs::read_dir(dir)
-                .unwrap()
-                .flatten()
-                .map(|e| {
-                    let p = e.path();
-                    if p.is_dir() { count(&p) } else { 1 }
-                })
-                .sum()
-        }
-        let crates = root().join("crates");
-        let names: Vec<&str> = env!("AEROTRACK_CODE_CRATES").split(',').collect();
-        assert!(names.contains(&"aerotrack-sim") && names.contains(&"aerotrack-kernels"));
-        let here: usize = names
-            .iter()
-            .map(|n| 1 + count(&crates.join(n).join("src")))
-            .sum();
-        let hashed: usize = env!("AEROTRACK_CODE_FILES").parse().unwrap();
-        assert_eq!(hashed, here);
-        assert!(here > 2 * names.len(), "{here} files");
-        assert_eq!(CODE_HASH.len(), 16);
-    }
-
     fn plan(extra: &[&str]) -> Result<Plan> {
         use clap::Parser;
         #[derive(Parser)]

@@ -10,8 +10,8 @@ use aerotrack_eval::{EvalConfig, image_quality, no_progress, run_scenarios, summ
 use aerotrack_ppo::{PpoController, RewardModel, TrainConfig, Trainer};
 use aerotrack_sim::{Controller, World};
 
-use crate::error::Result;
-use crate::registry;
+use aerotrack_registry as registry;
+use aerotrack_registry::error::Result;
 
 /// Where `train_ppo` writes by default; its `best/` is the second choice of agent.
 pub const TRAIN_PPO_DEFAULT: &str = "target/aerotrack/ppo";

@@ -5,13 +5,13 @@
 use std::fmt::Write as _;
 use std::path::Path;
 
-use crate::error::{ReproError, Result, io, write_atomic};
 use aerotrack_eval::csv::{episodes_csv, image_quality_csv, robustness_runs_csv};
 use aerotrack_eval::plot::{cle_boxes, ground_track, image_quality_curves, ro_violins};
 use aerotrack_eval::table::{
     image_quality_markdown, ranks_markdown, robustness_markdown, stability_markdown,
 };
 use aerotrack_eval::{CleUnit, EpisodeRecord, IMAGE_QUALITY_TARGET};
+use aerotrack_registry::error::{Result, ToolError, io, write_atomic};
 
 use crate::claims::{
     ALPHA, Analysis, COUNT_TOL_PCT, FIG4_RATIO, LARGE_DELTA, Level, P_REL_PARTLY, P_REL_TOL,
@@ -871,7 +871,7 @@ fn copy(from: &Path, to: &Path) -> Result<()> {
         (Some(d), Some(n)) => (d, n.to_string_lossy()),
         _ => return Err(io(from, std::io::Error::other("not a file path"))),
     };
-    let bytes = aerotrack_sim::files::resolve(dir)
+    let bytes = aerotrack_files::resolve(dir)
         .and_then(|r| r.read(&name))
         .map_err(|e| io(from, e))?;
     write_atomic(to, &bytes)?;
@@ -1036,7 +1036,7 @@ pub fn write_run_page(o: &Outcome, stages: &[StageTime], total: f64, dir: &Path)
         std::fs::read_to_string("/proc/sys/kernel/osrelease")
             .map(|v| v.trim().to_string())
             .unwrap_or_default(),
-        crate::RUSTC_VERSION,
+        aerotrack_registry::RUSTC_VERSION,
         p.threads,
         o.ppo().config.threads,
         commit.unwrap_or_else(|| "unknown".into()),
@@ -1045,7 +1045,7 @@ pub fn write_run_page(o: &Outcome, stages: &[StageTime], total: f64, dir: &Path)
         } else {
             ""
         },
-        crate::pipeline::CODE_HASH
+        aerotrack_registry::CODE_HASH
     );
     let how = |pr: &Provenance| match pr {
         Provenance::Trained => "trained in this run".to_string(),
@@ -1170,7 +1170,7 @@ pub fn readme_block(o: &Outcome) -> String {
 pub fn update_readme(path: &Path, block: &str) -> Result<()> {
     let text = std::fs::read_to_string(path).map_err(|e| io(path, e))?;
     let Some(old) = crate::check::readme_block_of(&text) else {
-        return Err(ReproError::Inconsistent(format!(
+        return Err(ToolError::Inconsistent(format!(
             "{} has no results block: add the lines {README_BEGIN} and {README_END} where it \
              should go",
             path.display()

@@ -4,9 +4,9 @@
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
 
-use crate::error::{ReproError, Result};
 use aerotrack_eval::EpisodeRecord;
 use aerotrack_eval::csv::{number_field, text_field};
+use aerotrack_registry::error::{Result, ToolError};
 
 /// The CSV of frames 1..=N of every stability episode of `sets` (one controller each, all
 /// with the same episodes): `scenario,episode,seed,frame`, then `NAME_cle_px,NAME_cle_deg`
@@ -14,7 +14,7 @@ use aerotrack_eval::csv::{number_field, text_field};
 /// Floats in the shortest form that reads back to the same bits.
 pub fn cle_samples_csv(names: &[&str], sets: &[&[EpisodeRecord]]) -> Result<String> {
     let Some(first) = sets.first() else {
-        return Err(ReproError::Inconsistent("no records".into()));
+        return Err(ToolError::Inconsistent("no records".into()));
     };
     let mut out = String::from("scenario,episode,seed,frame");
     for n in names {
@@ -39,7 +39,7 @@ pub fn cle_samples_csv(names: &[&str], sets: &[&[EpisodeRecord]]) -> Result<Stri
                     .all(|o| o.seed == e.seed && o.steps.len() == e.steps.len())
             })
             .ok_or_else(|| {
-                ReproError::Inconsistent(format!(
+                ToolError::Inconsistent(format!(
                     "episode {} of '{}' is not the same for every controller",
                     e.episode, e.scenario
                 ))

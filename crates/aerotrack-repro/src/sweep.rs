@@ -22,9 +22,9 @@ use crate::claims::{
     Analysis, COUNT_TOL_PCT, FIG4_RATIO, Level, P_REL_TOL, PAPER_P_PID_END, RO_EQUAL, range_text,
     zoom_level,
 };
-use crate::error::{ReproError, Result, io, write_atomic};
 use crate::pipeline::{self, Plan, ReproduceArgs};
-use crate::registry;
+use aerotrack_registry as registry;
+use aerotrack_registry::error::{Result, ToolError, io, write_atomic};
 
 /// The fields of view of the map (K in tan(hfov/2) = K/z); the first is the calibrated one.
 pub const KS: [f64; 4] = [8.0, 6.0, 10.0, 20.0];
@@ -52,18 +52,12 @@ pub struct SweepArgs {
     /// docs/results).
     #[arg(long)]
     pub quick: bool,
-    /// Train again even when matching checkpoints exist.
-    #[arg(long)]
-    pub fresh: bool,
     /// Results directory (default docs/results; target/aerotrack/sweep-quick with --quick).
     #[arg(long)]
     pub out: Option<PathBuf>,
-    /// Where checkpoints are kept and looked for (default target/aerotrack).
-    #[arg(long)]
-    pub checkpoints: Option<PathBuf>,
-    /// Worker threads of the evaluation (default: all cores).
-    #[arg(long)]
-    pub threads: Option<usize>,
+    /// Checkpoint reuse and the evaluation's threads.
+    #[command(flatten)]
+    pub run: aerotrack_cli::options::RunOptions,
 }
 
 /// One world of the map.
@@ -102,7 +96,7 @@ pub fn world(k: f64, mode: UavMode) -> Result<World> {
     let d = SimConfig::default();
     let c = d.camera;
     let camera = Intrinsics::new(c.width(), c.height(), c.zoom_min(), c.zoom_max(), k)
-        .map_err(|e| ReproError::Usage(format!("K = {k}: {e}")))?;
+        .map_err(|e| ToolError::Usage(format!("K = {k}: {e}")))?;
     let scale = c.k() / k;
     Ok(World::paper().with_base(|b| {
         b.camera = camera;
@@ -204,15 +198,6 @@ pub const CLAIMS: [(&str, &str, &str); 9] = [
     ),
 ];
 
-fn threads(args: &SweepArgs) -> Result<Option<usize>> {
-    match args.threads {
-        Some(t) if !(1..=1024).contains(&t) => Err(ReproError::Usage(format!(
-            "--threads must be in [1, 1024], got {t}"
-        ))),
-        t => Ok(t),
-    }
-}
-
 /// Runs the map for the workspace at `root`.
 ///
 /// # Errors
@@ -222,9 +207,7 @@ pub fn sweep(args: &SweepArgs, root: &Path) -> Result<()> {
     let start = Instant::now();
     let base_args = ReproduceArgs {
         quick: args.quick,
-        fresh: args.fresh,
-        checkpoints: args.checkpoints.clone(),
-        threads: threads(args)?,
+        run: args.run.clone(),
         seeds: Some(1),
         ..ReproduceArgs::default()
     };
@@ -238,7 +221,7 @@ pub fn sweep(args: &SweepArgs, root: &Path) -> Result<()> {
     )?;
     // before any work: the checkpoints writable (exit 2 naming the option), the results
     // folder locked and staged (replaced as a whole at the end)
-    crate::cli::writable_dir(&base.checkpoints, "--checkpoints")?;
+    aerotrack_cli::cli::writable_dir(&base.checkpoints, "--checkpoints")?;
     let folder = crate::folder::begin(&out, "--out", crate::folder::Tool::Sweep)?;
     let mut results = Vec::new();
     let cells: Vec<Cell> = MODES
@@ -255,7 +238,7 @@ pub fn sweep(args: &SweepArgs, root: &Path) -> Result<()> {
     let mut timings = Vec::new();
     for (i, cell) in cells.into_iter().enumerate() {
         let t0 = Instant::now();
-        crate::cli::say(format_args!(
+        aerotrack_cli::cli::say(format_args!(
             "[{}/{}] {} ...",
             i + 1,
             KS.len() * MODES.len(),
@@ -264,7 +247,7 @@ pub fn sweep(args: &SweepArgs, root: &Path) -> Result<()> {
         let plan = pipeline::plan_in_world(&base, cell.world.clone());
         let result = run_cell(&plan, cell)?;
         let secs = t0.elapsed().as_secs_f64();
-        crate::cli::say(format_args!(
+        aerotrack_cli::cli::say(format_args!(
             "[{}/{}] {}: done ({secs:.1} s)",
             i + 1,
             KS.len() * MODES.len(),
@@ -284,7 +267,7 @@ pub fn sweep(args: &SweepArgs, root: &Path) -> Result<()> {
         start.elapsed().as_secs_f64(),
     )?;
     crate::folder::commit(folder, &out)?;
-    crate::cli::say(format_args!(
+    aerotrack_cli::cli::say(format_args!(
         "claims map: {} cells × {} cut lengths → {} (total {:.1} s)",
         results.len(),
         CUTS.len(),
@@ -295,7 +278,8 @@ pub fn sweep(args: &SweepArgs, root: &Path) -> Result<()> {
 }
 
 fn run_cell(plan: &Plan, cell: Cell) -> Result<CellResult> {
-    let (analysis, agent, provenance) = pipeline::train_and_analyse(plan, crate::recipes::PAPER)?;
+    let (analysis, agent, provenance) =
+        pipeline::train_and_analyse(plan, aerotrack_registry::recipes::PAPER)?;
     let mut factories: Vec<(String, Box<ControllerFactory<'static>>)> = Vec::new();
     factories.push((
         "ppo".into(),
@@ -325,7 +309,7 @@ fn run_cell(plan: &Plan, cell: Cell) -> Result<CellResult> {
                         end_step: first + length,
                     });
                     let cfg = cfg.validate()?;
-                    let mut controller = factory(cfg.get()).map_err(ReproError::Inconsistent)?;
+                    let mut controller = factory(cfg.get()).map_err(ToolError::Inconsistent)?;
                     let mut env = Env::new(&cfg);
                     let seed = scenario.episode_seed(plan.seed, u64::from(r));
                     let visible: Vec<bool> = env
@@ -603,7 +587,7 @@ pub fn summary_csv(verdicts: &[Verdict]) -> String {
 pub fn parse_summary(text: &str) -> Result<Vec<Verdict>> {
     let mut out = Vec::new();
     for (i, line) in text.lines().enumerate().skip(1) {
-        let bad = || ReproError::Inconsistent(format!("{SUMMARY} line {}: {line}", i + 1));
+        let bad = || ToolError::Inconsistent(format!("{SUMMARY} line {}: {line}", i + 1));
         let f: Vec<&str> = line.split(',').collect();
         if f.len() != 7 {
             return Err(bad());

@@ -9,8 +9,8 @@ use aerotrack_eval::EpisodeRecord;
 use aerotrack_stats::{CliffOptions, WilcoxonOptions, cliff_delta, wilcoxon};
 
 use crate::claims::{ALPHA, Analysis, LARGE_DELTA, P_STEPS};
-use crate::error::{ReproError, Result};
 use crate::pipeline::Runs;
+use aerotrack_registry::error::{Result, ToolError};
 
 /// The agent's CLE may be at most this multiple of `predictive`'s in every scenario.
 pub const PREDICTIVE_RATIO: f64 = 1.5;
@@ -96,7 +96,7 @@ fn index(runs: &Runs, name: &str) -> Result<usize> {
     runs.names
         .iter()
         .position(|n| n == name)
-        .ok_or_else(|| ReproError::Inconsistent(format!("no records of {name}")))
+        .ok_or_else(|| ToolError::Inconsistent(format!("no records of {name}")))
 }
 
 /// Each episode's mean CLE in degrees over its frames with the vehicle in view, by

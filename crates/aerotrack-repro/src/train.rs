@@ -5,14 +5,14 @@
 
 use std::path::PathBuf;
 
+use aerotrack_files::Reuse;
 use aerotrack_ppo::run::{self, BestRecord, Provenance, RunSpec};
 use aerotrack_ppo::{PpoController, TrainConfig};
-use aerotrack_sim::files::Reuse;
 
-use crate::CODE_HASH;
-use crate::error::Result;
-use crate::progress::Progress;
-use crate::registry::{self, RECOGNIZERS};
+use aerotrack_cli::progress::Progress;
+use aerotrack_registry::CODE_HASH;
+use aerotrack_registry::error::Result;
+use aerotrack_registry::{self as registry, RECOGNIZERS};
 
 /// The options of a training run (`train_ppo`).
 #[derive(clap::Args, Clone, Debug)]
@@ -138,15 +138,15 @@ impl std::fmt::Display for TrainSummary {
 /// Trains (or resumes, or reuses) the agent `args` describe, with a progress report.
 ///
 /// # Errors
-/// Bad options or files ([`crate::ReproError::is_usage`]), an output directory holding
+/// Bad options or files ([`crate::ToolError::is_usage`]), an output directory holding
 /// another run, or a failure of the training.
 pub fn train_agent(args: &TrainArgs) -> Result<TrainSummary> {
     let a = args;
-    crate::cli::writable_dir(&a.out, "--out")?;
+    aerotrack_cli::cli::writable_dir(&a.out, "--out")?;
     let world = registry::world(a.world.as_deref(), "default")?;
     let mut config = match (&a.config, a.paper) {
         (Some(p), _) => {
-            TrainConfig::load(p).map_err(|e| crate::ReproError::Usage(format!("--config: {e}")))?
+            TrainConfig::load(p).map_err(|e| crate::ToolError::Usage(format!("--config: {e}")))?
         }
         (None, true) => TrainConfig::paper(),
         (None, false) => TrainConfig::default(),

@@ -257,7 +257,7 @@ impl SimConfig {
     /// Reads and validates a TOML config file.
     pub fn load(path: &std::path::Path) -> Result<ValidConfig> {
         let text =
-            crate::files::read_config(path).map_err(|source| SimError::read(path, source))?;
+            aerotrack_files::read_config(path).map_err(|source| SimError::read(path, source))?;
         Self::from_toml_str(&text, &path.display().to_string())
     }
 

@@ -77,7 +77,7 @@ pub(crate) fn check_open_closed(field: &str, value: f64, lo: f64, hi: f64) -> Re
 }
 
 impl SimError {
-    /// The error of reading the file `path` ([`crate::files::read_config`]): a file too large
+    /// The error of reading the file `path` ([`aerotrack_files::read_config`]): a file too large
     /// or not UTF-8 is a [`SimError::Parse`] (a bad file, exit code 2 in the tools), any
     /// other failure a [`SimError::Io`].
     pub(crate) fn read(path: &std::path::Path, source: std::io::Error) -> SimError {

@@ -42,7 +42,6 @@ pub mod controllers;
 pub mod env;
 pub mod episode;
 pub mod error;
-pub mod files;
 mod handoff;
 pub mod scenario;
 pub mod seed;

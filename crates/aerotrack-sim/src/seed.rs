@@ -18,7 +18,7 @@ pub fn derive_seed(root: u64, stream: u64) -> u64 {
 
 /// A stable 64-bit hash of a name (FNV-1a), for name-keyed sub-streams.
 pub fn name_hash(name: &str) -> u64 {
-    let mut h = crate::files::Fnv64::new();
+    let mut h = aerotrack_files::Fnv64::new();
     h.write(name.as_bytes());
     h.finish()
 }

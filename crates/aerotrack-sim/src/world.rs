@@ -12,8 +12,8 @@ use std::path::Path;
 
 use crate::config::{SimConfig, ValidConfig};
 use crate::error::{Result, SimError};
-use crate::files::fnv_hex;
 use crate::scenario::Scenario;
+use aerotrack_files::fnv_hex;
 
 /// The base configuration and the scenarios, validated.
 #[derive(Clone, Debug, PartialEq)]
@@ -112,7 +112,7 @@ impl World {
     /// [`SimError::Io`] for a file that cannot be read, else as [`World::from_toml_str`].
     pub fn load(path: &Path) -> Result<World> {
         let text =
-            crate::files::read_config(path).map_err(|source| SimError::read(path, source))?;
+            aerotrack_files::read_config(path).map_err(|source| SimError::read(path, source))?;
         Self::from_toml_str(&text, &path.display().to_string())
     }
 

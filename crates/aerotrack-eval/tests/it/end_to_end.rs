@@ -185,7 +185,7 @@ fn evaluate_writes_every_table_record_and_figure() {
         .unwrap()
         .filter_map(|d| d.ok())
         .map(|d| d.file_name().to_string_lossy().into_owned())
-        .filter(|n| n.starts_with('.') && n != aerotrack_sim::files::LOCK)
+        .filter(|n| n.starts_with('.') && n != aerotrack_files::LOCK)
         .collect();
     assert!(leftovers.is_empty(), "{leftovers:?}");
     // The CSV holds every frame of both controllers.

@@ -7,7 +7,7 @@ use std::collections::BTreeMap;
 use std::path::Path;
 
 use aerotrack_eval::{ControllerFactory, EvalConfig, EvalError, Protocol, evaluate};
-use aerotrack_sim::files::{fault, lock_dir};
+use aerotrack_files::{fault, lock_dir};
 use aerotrack_sim::{Controller, HoldController, SimConfig};
 
 use crate::helpers::temp_dir;

@@ -25,7 +25,7 @@ fn a_tiny_pipeline_writes_everything() {
     let report = pipeline::run(&cfg, |_| rows += 1).unwrap();
     assert_eq!(rows, 3);
     // the output is committed as a whole: the folder's live generation holds every file
-    let live = aerotrack_sim::files::resolve(&dir).unwrap();
+    let live = aerotrack_files::resolve(&dir).unwrap();
     assert!(live.is_committed());
     live.verify_all().unwrap();
     let dir = live.dir;
@@ -81,8 +81,8 @@ fn too_few_samples_for_a_split_is_an_error() {
 /// holds another SRM, and trains afresh over it when told.
 #[test]
 fn ensure_trains_reuses_and_refuses_by_settings_world_and_code() {
+    use aerotrack_files::Reuse;
     use aerotrack_sim::World;
-    use aerotrack_sim::files::Reuse;
     let dir = scratch("pipeline-ensure");
     let cfg = PipelineConfig::new(600, 1, 4, &World::paper(), dir.to_path_buf());
     let first = pipeline::ensure(&cfg, "code-a", Reuse::Matching, |_| {}).unwrap();
@@ -120,7 +120,7 @@ fn ensure_trains_reuses_and_refuses_by_settings_world_and_code() {
     let fresh = pipeline::ensure(&other_seed, "code-a", Reuse::Fresh, |_| {}).unwrap();
     assert!(fresh.trained.is_some());
     assert_ne!(fresh.meta.weights_hash, first.meta.weights_hash);
-    let live = aerotrack_sim::files::resolve(&dir).unwrap().dir;
+    let live = aerotrack_files::resolve(&dir).unwrap().dir;
     assert_eq!(
         aerotrack_sim::World::load(&live.join(pipeline::WORLD_FILE)).unwrap(),
         World::paper()
@@ -132,8 +132,8 @@ fn ensure_trains_reuses_and_refuses_by_settings_world_and_code() {
 /// edited `srm.json` (its normalisation block) is refused.
 #[test]
 fn an_srm_killed_at_any_write_is_whole_or_absent_and_edits_are_refused() {
+    use aerotrack_files::{Reuse, fault, lock_dir, resolve};
     use aerotrack_sim::World;
-    use aerotrack_sim::files::{Reuse, fault, lock_dir, resolve};
     let full = scratch("pipeline-full");
     let cfg = PipelineConfig::new(600, 1, 4, &World::paper(), full.to_path_buf());
     let want = pipeline::ensure(&cfg, "c", Reuse::Matching, |_| {})

@@ -1,10 +1,10 @@
-//! Records, for the reproduction: the compiler's version (for `RUN.md`) and a fingerprint
-//! of the code that trains the networks — every file under `src` of the crates that decide
-//! a trained weight or a selected checkpoint, each one's `Cargo.toml`, and the entries of
+//! Records, for every tool: the compiler's version (for `RUN.md`) and a fingerprint of the
+//! code that trains the networks — every file under `src` of the crates that decide a
+//! trained weight or a selected checkpoint, each one's `Cargo.toml`, and the entries of
 //! `Cargo.lock` those crates reach (their dependencies at their locked versions) — so that a
-//! checkpoint trained by other code is never reused or resumed. The crates that
-//! only evaluate or report (`aerotrack-pid`, this one) are left out, so editing a page's
-//! text does not retrain anything.
+//! checkpoint trained by other code is never reused or resumed. The crates that only
+//! evaluate, name or report (`aerotrack-pid`, this one, the reproduction, the command line)
+//! are left out, so editing a page's text does not retrain anything.
 
 use std::path::{Path, PathBuf};
 
@@ -23,8 +23,10 @@ fn files(dir: &Path, out: &mut Vec<PathBuf>) {
 }
 
 /// The crates whose code decides what training produces: the world, the kernels, the two
-/// learners, and the evaluation and statistics behind the validation score.
-const TRAINING_CRATES: [&str; 8] = [
+/// learners, the evaluation and statistics behind the validation score, and the file layer
+/// whose hash derives the seeds.
+const TRAINING_CRATES: [&str; 9] = [
+    "aerotrack-files",
     "aerotrack-geometry",
     "aerotrack-dynamics",
     "aerotrack-sim",
@@ -47,7 +49,7 @@ fn main() {
     println!("cargo:rustc-env=AEROTRACK_RUSTC_VERSION={version}");
     println!("cargo:rerun-if-env-changed=RUSTC");
 
-    // this crate is crates/aerotrack-repro: the workspace root is two levels up. Read at
+    // this crate is crates/aerotrack-registry: the workspace root is two levels up. Read at
     // run time: `env!` would bake in the directory the build script was compiled in, and
     // cargo reuses a compiled build script for another checkout of the same package that
     // shares the target directory, which would then hash the first checkout's files (or

@@ -8,7 +8,7 @@
 
 use std::process::ExitCode;
 
-use crate::error::ReproError;
+use aerotrack_registry::ToolError;
 
 /// Parses the command line; on a bad option prints a one-line error and exits with code 2
 /// (`--help` still prints the full help and exits 0). A forced SIMD level
@@ -115,17 +115,17 @@ pub fn say(text: impl std::fmt::Display) {
 /// write: created if missing, and a probe file written and removed.
 ///
 /// # Errors
-/// [`ReproError::Usage`] naming the option, the path and the cause (exit code 2: the
+/// [`ToolError::Usage`] naming the option, the path and the cause (exit code 2: the
 /// option names a place the tool cannot write).
-pub fn writable_dir(dir: &std::path::Path, option: &str) -> Result<(), ReproError> {
+pub fn writable_dir(dir: &std::path::Path, option: &str) -> Result<(), ToolError> {
     let bad = |e: std::io::Error| {
-        ReproError::Usage(format!(
+        ToolError::Usage(format!(
             "{option} {}: not a writable folder ({e})",
             dir.display()
         ))
     };
     if dir.is_file() {
-        return Err(ReproError::Usage(format!(
+        return Err(ToolError::Usage(format!(
             "{option} {}: a file, not a folder",
             dir.display()
         )));
@@ -138,8 +138,8 @@ pub fn writable_dir(dir: &std::path::Path, option: &str) -> Result<(), ReproErro
 }
 
 /// The exit for `e`: [`usage_error`] when it is a usage or config error
-/// ([`ReproError::is_usage`]), else [`failure`].
-pub fn exit_with(e: &ReproError) -> ExitCode {
+/// ([`ToolError::is_usage`]), else [`failure`].
+pub fn exit_with(e: &ToolError) -> ExitCode {
     if e.is_usage() {
         usage_error(e)
     } else {

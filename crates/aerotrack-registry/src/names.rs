@@ -14,7 +14,7 @@ use aerotrack_sim::{
     SimConfig, World,
 };
 
-use crate::error::{ReproError, Result};
+use crate::error::{Result, ToolError};
 
 /// The controllers every tool knows by name.
 pub const CONTROLLERS: &str = "pid, pid-reset, pid-corner, pid-literal, predictive, quantized-truth, ground-truth, ground-truth-hold, hold, ppo:DIR";
@@ -29,17 +29,17 @@ pub const SENSORS: &str = "default, ideal";
 /// `sensor` (`default`, the detector, or `ideal`, the ground truth).
 ///
 /// # Errors
-/// [`ReproError::Usage`] naming `--world`, the file and the field, or an unknown sensor.
+/// [`ToolError::Usage`] naming `--world`, the file and the field, or an unknown sensor.
 pub fn world(path: Option<&Path>, sensor: &str) -> Result<World> {
     let world = match path {
         None => World::paper(),
-        Some(p) => World::load(p).map_err(|e| ReproError::Usage(format!("--world: {e}")))?,
+        Some(p) => World::load(p).map_err(|e| ToolError::Usage(format!("--world: {e}")))?,
     };
     let mode = match sensor {
         "default" => return Ok(world),
         "ideal" => SensorMode::Ideal,
         other => {
-            return Err(ReproError::Usage(format!(
+            return Err(ToolError::Usage(format!(
                 "unknown sensor '{other}'; expected one of {SENSORS}"
             )));
         }
@@ -50,12 +50,12 @@ pub fn world(path: Option<&Path>, sensor: &str) -> Result<World> {
 /// Checks that something trained in the world of hash `trained_in` is used in `world`.
 ///
 /// # Errors
-/// [`ReproError::Usage`] naming both worlds, unless `allow_other`.
+/// [`ToolError::Usage`] naming both worlds, unless `allow_other`.
 pub fn check_world(what: &str, trained_in: &str, world: &World, allow_other: bool) -> Result<()> {
     if allow_other || trained_in == world.hash() {
         return Ok(());
     }
-    Err(ReproError::Usage(format!(
+    Err(ToolError::Usage(format!(
         "{what} was trained in world {trained_in}, this run's world is {}; pass \
          --allow-other-world to use it anyway",
         world.hash()
@@ -98,7 +98,7 @@ pub fn agent_factory(
 /// (and checked) once and cloned per call; the others are built per call.
 ///
 /// # Errors
-/// [`ReproError::Usage`] for an unknown name; a `ppo:DIR` that does not load or was trained
+/// [`ToolError::Usage`] for an unknown name; a `ppo:DIR` that does not load or was trained
 /// in another world (unless `allow_other_world`).
 pub fn controller_factory(
     name: &str,
@@ -125,7 +125,7 @@ pub fn controller_factory(
         "ground-truth" => |c| Box::new(GroundTruthController::new(c)),
         "ground-truth-hold" => |c| Box::new(GroundTruthController::new(c).holding_when_lost()),
         other => {
-            return Err(ReproError::Usage(format!(
+            return Err(ToolError::Usage(format!(
                 "unknown controller '{other}'; expected one of {CONTROLLERS}"
             )));
         }
@@ -137,14 +137,14 @@ pub fn controller_factory(
 /// recognition model checkpoint, checked against `world`.
 ///
 /// # Errors
-/// [`ReproError::Usage`] for an unknown name; an SRM that does not load or was trained in
+/// [`ToolError::Usage`] for an unknown name; an SRM that does not load or was trained in
 /// another world (unless `allow_other_world`).
 pub fn recognizer(name: &str, world: &World, allow_other_world: bool) -> Result<RewardModel> {
     if name == "teacher" {
         return Ok(RewardModel::teacher());
     }
     let Some(dir) = name.strip_prefix("srm:") else {
-        return Err(ReproError::Usage(format!(
+        return Err(ToolError::Usage(format!(
             "unknown recognizer '{name}'; expected one of {RECOGNIZERS}"
         )));
     };
@@ -168,7 +168,7 @@ pub fn ensure_srm(
     dir: &Path,
     seed: u64,
     world: &World,
-    reuse: aerotrack_sim::files::Reuse,
+    reuse: aerotrack_files::Reuse,
 ) -> Result<RewardModel> {
     let config = aerotrack_recognition::PipelineConfig::paper(seed, world, dir);
     aerotrack_recognition::pipeline::ensure(&config, crate::CODE_HASH, reuse, |_| {})?;

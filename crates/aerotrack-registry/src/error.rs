@@ -1,8 +1,8 @@
-//! The one error type of `aerotrack-repro`.
+//! The one error type of the tools: what the reproduction, the examples and the binding report.
 
 /// What can stop a reproduction or a tool built on this crate.
 #[derive(Debug, thiserror::Error)]
-pub enum ReproError {
+pub enum ToolError {
     /// A bad option or setting: the message names it and what it expects (exit code 2).
     #[error("{0}")]
     Usage(String),
@@ -25,7 +25,7 @@ pub enum ReproError {
         stage: String,
         /// What went wrong.
         #[source]
-        source: Box<ReproError>,
+        source: Box<ToolError>,
     },
     /// From the simulator (a world file, a scenario).
     #[error(transparent)]
@@ -41,7 +41,7 @@ pub enum ReproError {
     Eval(#[from] aerotrack_eval::EvalError),
 }
 
-impl ReproError {
+impl ToolError {
     /// Whether it is a usage or configuration error (exit code 2) rather than a failure of
     /// the work (exit code 1).
     pub fn is_usage(&self) -> bool {
@@ -49,30 +49,30 @@ impl ReproError {
         use aerotrack_recognition::SrmError as S;
         use aerotrack_sim::SimError as W;
         match self {
-            ReproError::Usage(_) => true,
-            ReproError::Sim(e) => matches!(
+            ToolError::Usage(_) => true,
+            ToolError::Sim(e) => matches!(
                 e,
                 W::Invalid { .. } | W::UnknownScenario { .. } | W::Parse { .. } | W::Model(_)
             ),
             // a folder holding another SRM: the options point at the wrong folder
-            ReproError::Srm(e) => matches!(e, S::Invalid { .. } | S::OtherSrm { .. }),
+            ToolError::Srm(e) => matches!(e, S::Invalid { .. } | S::OtherSrm { .. }),
             // a folder holding another run than the options ask for (another seed, envs or
             // config on a rerun): the options contradict the folder
-            ReproError::Ppo(e) => {
+            ToolError::Ppo(e) => {
                 matches!(e, P::Invalid { .. } | P::Parse { .. } | P::OtherRun { .. })
             }
-            ReproError::Eval(e) => matches!(
+            ToolError::Eval(e) => matches!(
                 e,
                 aerotrack_eval::EvalError::InvalidParameter { .. }
                     | aerotrack_eval::EvalError::OutputDir { .. }
             ),
-            ReproError::Stage { source, .. } => source.is_usage(),
+            ToolError::Stage { source, .. } => source.is_usage(),
             _ => false,
         }
     }
 }
 
-impl ReproError {
+impl ToolError {
     /// The error with the option that named its folder, for an error about what the
     /// folder holds (another SRM, another run): one line, `OPTION PATH holds another …`,
     /// with what to do; a usage error (exit code 2). Any other error is returned as it is.
@@ -80,18 +80,18 @@ impl ReproError {
         use aerotrack_ppo::PpoError as P;
         use aerotrack_recognition::SrmError as S;
         let (path, what, message) = match self {
-            ReproError::Srm(S::OtherSrm { path, message })
-            | ReproError::Ppo(P::Srm(S::OtherSrm { path, message })) => (path, "SRM", message),
-            ReproError::Ppo(P::OtherRun { path, message }) => (path, "run", message),
-            ReproError::Stage { stage, source } => {
-                return ReproError::Stage {
+            ToolError::Srm(S::OtherSrm { path, message })
+            | ToolError::Ppo(P::Srm(S::OtherSrm { path, message })) => (path, "SRM", message),
+            ToolError::Ppo(P::OtherRun { path, message }) => (path, "run", message),
+            ToolError::Stage { stage, source } => {
+                return ToolError::Stage {
                     stage,
                     source: Box::new(source.naming_folder(option)),
                 };
             }
             other => return other,
         };
-        ReproError::Usage(format!(
+        ToolError::Usage(format!(
             "{option}: {path} holds another {what}: {message}; choose another {option}, or \
              pass --fresh to train afresh over it"
         ))
@@ -99,17 +99,17 @@ impl ReproError {
 }
 
 /// The crate's result type.
-pub type Result<T> = std::result::Result<T, ReproError>;
+pub type Result<T> = std::result::Result<T, ToolError>;
 
 /// An I/O error naming `path`.
-pub(crate) fn io(path: &std::path::Path, source: std::io::Error) -> ReproError {
-    ReproError::Io {
+pub fn io(path: &std::path::Path, source: std::io::Error) -> ToolError {
+    ToolError::Io {
         path: path.display().to_string(),
         source,
     }
 }
 
-/// [`aerotrack_sim::files::write_atomic`], its error naming `path`.
-pub(crate) fn write_atomic(path: &std::path::Path, bytes: &[u8]) -> Result<()> {
-    aerotrack_sim::files::write_atomic(path, bytes).map_err(|e| io(path, e))
+/// [`aerotrack_files::write_atomic`], its error naming `path`.
+pub fn write_atomic(path: &std::path::Path, bytes: &[u8]) -> Result<()> {
+    aerotrack_files::write_atomic(path, bytes).map_err(|e| io(path, e))
 }
