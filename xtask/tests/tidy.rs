@@ -6,6 +6,9 @@
 //! The files are the ones git knows (tracked, or new and not ignored); without git, the
 //! tree from the workspace root without `target/` and `.git/`.
 
+#[path = "tidy/graph.rs"]
+mod graph;
+
 use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::sync::OnceLock;

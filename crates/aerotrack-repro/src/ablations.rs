@@ -14,16 +14,14 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use crate::claims::Analysis;
-use crate::pipeline::{self, Plan, PpoOutcome, ReproduceArgs};
-use crate::report::{interval, interval_text, text_table};
+use crate::analysis::claims::Analysis;
+use crate::names::{ABLATIONS_DIR as DIR, ABLATIONS_PAGE as PAGE};
+use crate::pages::text::{interval, interval_text, text_table};
+use crate::plan::{self, Plan, ReproduceArgs};
+use crate::stages::{self, PpoOutcome};
 use aerotrack_registry::error::{Result, write_atomic};
 use aerotrack_registry::recipes::{OURS, PAPER, RECIPES, Recipe};
 
-/// The page.
-pub const PAGE: &str = "ABLATIONS.md";
-/// The folder of its figures and CSV, beside it.
-pub const DIR: &str = "ablations";
 /// The frame counted for "never reaches p̄ ≥ 0.9" (the episode's length).
 pub const NEVER: f64 = 400.0;
 
@@ -115,17 +113,18 @@ pub fn ablations(args: &AblationArgs, root: &Path) -> Result<()> {
         },
         root,
     )?;
-    let out = pipeline::tool_out_dir(
+    let out = plan::tool_out_dir(
         &base.root,
         args.out.as_deref(),
-        base.kind == pipeline::Kind::Full,
+        base.kind == plan::Kind::Full,
         "ablations-quick",
         "ablations",
     )?;
     // before any work: the checkpoints writable (exit 2 naming the option), the results
     // folder locked and staged (replaced as a whole at the end)
     aerotrack_cli::cli::writable_dir(&base.checkpoints, "--checkpoints")?;
-    let folder = crate::folder::begin(&out, "--out", crate::folder::Tool::Ablations)?;
+    let folder =
+        crate::output::folder::begin(&out, "--out", crate::output::folder::Tool::Ablations)?;
     aerotrack_cli::cli::say(format_args!(
         "cargo xtask ablations: {} recipes × {} seeds ({}) → {}",
         RECIPES.len(),
@@ -133,19 +132,19 @@ pub fn ablations(args: &AblationArgs, root: &Path) -> Result<()> {
         base.kind.describe(),
         base.show(&out.join(PAGE))
     ));
-    let (srm, _) = pipeline::stage_srm(&base)?;
+    let (srm, _) = stages::stage_srm(&base)?;
     let train_start = Instant::now();
     let mut families = Vec::new();
     for (recipe, (agents, detail)) in RECIPES
         .into_iter()
-        .zip(pipeline::stage_families(&base, &srm, &RECIPES)?)
+        .zip(stages::stage_families(&base, &srm, &RECIPES)?)
     {
         aerotrack_cli::cli::say(format_args!("{detail}"));
         families.push((recipe, agents));
     }
     let train_secs = train_start.elapsed().as_secs_f64();
     let refs: Vec<&[PpoOutcome]> = families.iter().map(|(_, a)| a.as_slice()).collect();
-    let (runs, _) = pipeline::stage_eval(&base, &refs)?;
+    let (runs, _) = stages::stage_eval(&base, &refs)?;
     let mut rows = Vec::new();
     for ((recipe, agents), runs) in families.into_iter().zip(runs) {
         let figures = runs
@@ -160,7 +159,7 @@ pub fn ablations(args: &AblationArgs, root: &Path) -> Result<()> {
     }
     let total = start.elapsed().as_secs_f64();
     write_page(folder.path(), &base, &rows, train_secs, total)?;
-    crate::folder::commit(folder, &out)?;
+    crate::output::folder::commit(folder, &out)?;
     aerotrack_cli::cli::say(format_args!(
         "ablations: {} → {} (total {total:.1} s)",
         rows.len(),
@@ -357,7 +356,7 @@ fn write_page(out: &Path, base: &Plan, rows: &[Row], train_secs: f64, total: f64
         base.sizes.train.episodes,
         base.sizes.eval.stability_episodes,
         base.sizes.eval.robustness_runs,
-        pipeline::BOOTSTRAP_REPS,
+        plan::BOOTSTRAP_REPS,
     );
     let mut headers = vec!["recipe", "what"];
     headers.extend(COLUMNS.iter().map(|c| c.0));
@@ -400,7 +399,7 @@ fn write_page(out: &Path, base: &Plan, rows: &[Row], train_secs: f64, total: f64
     let agents: Vec<&PpoOutcome> = rows.iter().flat_map(|r| &r.agents).collect();
     let trained = agents
         .iter()
-        .filter(|a| a.provenance != pipeline::Provenance::Reused)
+        .filter(|a| a.provenance != stages::Provenance::Reused)
         .count();
     let _ = write!(
         page,

@@ -12,7 +12,7 @@
 //! // the quick plan: small sizes, written under target/, never into docs/results
 //! let args = ReproduceArgs { quick: true, ..Default::default() };
 //! let plan = Plan::new(&args, std::path::Path::new("."))?;
-//! assert!(plan.out.starts_with("./target"));
+//! assert!(plan.out.ends_with("target/aerotrack/quick"));
 //! assert_eq!(plan.sizes.seeds, 2);
 //! # Ok::<(), aerotrack_repro::ToolError>(())
 //! ```
@@ -21,18 +21,22 @@
 //! - The paper's §4 (protocols, Fig. 4, Tables 1–3, Fig. 5) as `docs/results/REPRODUCTION.md`
 //!   lays them out; the rules of each verdict are printed on that page.
 
+// The layers, each importing only those above it in this list (`xtask/tests/tidy/graph.rs`
+// fails on a cycle): names → plan → train → stages → analysis → pages → output, then the
+// commands (reproduce, sweep, ablations, quickstart), which may use any layer.
 pub mod ablations;
-pub mod check;
-pub mod claims;
-pub mod folder;
-pub mod pipeline;
+pub mod analysis;
+pub mod names;
+pub mod output;
+pub mod pages;
+pub mod plan;
 pub mod quickstart;
-pub mod report;
-pub mod samples;
+pub mod reproduce;
+pub mod stages;
 pub mod sweep;
-pub mod targets;
 pub mod train;
 
 pub use aerotrack_registry::CODE_HASH;
 pub use aerotrack_registry::{Result, ToolError};
-pub use pipeline::{Plan, ReproduceArgs, reproduce};
+pub use plan::{Plan, ReproduceArgs};
+pub use reproduce::reproduce;

@@ -25,7 +25,7 @@ pub fn agent(
 ) -> Result<(PpoController, String)> {
     let found = match asked {
         Some(d) => Some((d.to_path_buf(), "the checkpoint asked for")),
-        None => crate::pipeline::reproduction_agent(root, world)
+        None => crate::stages::reproduction_agent(root, world)
             .map(|d| (d, "the default `cargo xtask reproduce` agent"))
             .or_else(|| {
                 let d = root

@@ -13,20 +13,15 @@ use aerotrack_eval::table::{
 use aerotrack_eval::{CleUnit, EpisodeRecord, IMAGE_QUALITY_TARGET};
 use aerotrack_registry::error::{Result, ToolError, io, write_atomic};
 
-use crate::claims::{
+use crate::analysis::Outcome;
+use crate::analysis::claims::{
     ALPHA, Analysis, COUNT_TOL_PCT, FIG4_RATIO, LARGE_DELTA, Level, P_REL_PARTLY, P_REL_TOL,
     P_STEPS, RO_ABS_TOL, RO_REL_TOL, ro_text,
 };
-use crate::pipeline::{Kind, Outcome, Provenance, StageTime};
-
-/// The page `--check` skips.
-pub const RUN_PAGE: &str = "RUN.md";
-/// The results page.
-pub const PAGE: &str = "REPRODUCTION.md";
-/// The README's results block starts with this line …
-pub const README_BEGIN: &str = "<!-- results: written by `cargo xtask reproduce`, do not edit -->";
-/// … and ends with this one.
-pub const README_END: &str = "<!-- end of results -->";
+use crate::names::{PAGE, README_BEGIN, README_END, RUN_PAGE};
+use crate::pages::text::{interval, interval_text, opt, text_table};
+use crate::plan::Kind;
+use crate::stages::{Provenance, StageTime};
 
 /// The scenario of the ground-track figure (as `evaluate`).
 const TRACK_SCENARIO: &str = "s-curve";
@@ -37,24 +32,6 @@ const TRACK_EVERY: u32 = 40;
 pub const UE_FPS: f64 = 100.0;
 /// The paper's speed-up of training with the UE-free simulator over the UE one.
 pub const PAPER_SPEEDUP: f64 = 9.0;
-
-/// A table with left-aligned, unpadded cells (for text; numbers use eval's padded tables).
-pub(crate) fn text_table(headers: &[&str], rows: &[Vec<String>]) -> String {
-    let mut s = format!(
-        "| {} |\n|{}\n",
-        headers.join(" | "),
-        "---|".repeat(headers.len())
-    );
-    for r in rows {
-        let cells: Vec<String> = r.iter().map(|c| c.replace('|', "\\|")).collect();
-        let _ = writeln!(s, "| {} |", cells.join(" | "));
-    }
-    s
-}
-
-pub(crate) fn opt(v: Option<f64>, digits: usize) -> String {
-    v.map_or_else(|| "—".into(), |v| format!("{v:.digits$}"))
-}
 
 fn pvalue(p: Option<f64>) -> String {
     match p {
@@ -105,7 +82,8 @@ fn versions(root: &Path) -> Vec<(String, String)> {
 /// Where in the claims map (`cargo xtask sweep`, its summary in the results directory) each
 /// claim holds and fails, in sentences; a pointer to the command when the map is not there.
 fn claims_map(o: &Outcome) -> String {
-    use crate::sweep::{SUMMARY, SWEEP_DIR, SWEEP_PAGE, parse_summary, sentences};
+    use crate::names::{SUMMARY, SWEEP_DIR, SWEEP_PAGE};
+    use crate::pages::map::{parse_summary, sentences};
     let path = o.plan.out.join(SWEEP_DIR).join(SUMMARY);
     let intro = format!(
         "The verdicts above are for one world, the calibrated one. `cargo xtask sweep` judges \
@@ -230,19 +208,19 @@ fn verdicts_table(o: &Outcome) -> String {
     )
 }
 
-/// [`crate::targets::section`] for ours and the paper's training, with the cut behaviour of
+/// [`crate::pages::targets::section`] for ours and the paper's training, with the cut behaviour of
 /// the baselines that see the observation (`predictive`, `pid`) and of the held camera.
 fn targets_section(o: &Outcome) -> String {
     let runs = o.runs();
     let cut = aerotrack_sim::SignalCut::PAPER;
-    let baselines: Vec<(String, crate::targets::CutBehaviour)> =
+    let baselines: Vec<(String, crate::analysis::targets::CutBehaviour)> =
         ["predictive", "pid", "ground-truth-hold"]
             .iter()
             .filter_map(|n| {
                 let i = runs.names.iter().position(|x| x == n)?;
                 Some((
                     (*n).to_string(),
-                    crate::targets::cut_behaviour(
+                    crate::analysis::targets::cut_behaviour(
                         &runs.robustness[i],
                         cut.start_step,
                         cut.end_step,
@@ -251,28 +229,13 @@ fn targets_section(o: &Outcome) -> String {
             })
             .collect();
     let seeds: Vec<u64> = o.agents.iter().map(|g| g.seed).collect();
-    crate::targets::section(&o.targets, &o.paper.targets, &seeds, &baselines)
+    crate::pages::targets::section(&o.targets, &o.paper.targets, &seeds, &baselines)
 }
 
 /// The mean CLE in degrees of controller `name` in scenario row `k` (the first seed's
 /// summary; every baseline is the same in every seed).
 fn mean_deg(a: &Analysis, name: &str, k: usize) -> Option<f64> {
     a.cle_deg_means(name).get(k).copied().flatten()
-}
-
-/// An IQM with its interval, `0.1234 [0.1100, 0.1300]`.
-pub(crate) fn interval_text(i: Option<aerotrack_stats::Interval>, digits: usize) -> String {
-    i.map_or("—".into(), |i| {
-        format!(
-            "{:.digits$} [{:.digits$}, {:.digits$}]",
-            i.estimate, i.lo, i.hi
-        )
-    })
-}
-
-/// The IQM and 95 % stratified-bootstrap interval of `scores` (tasks × seeds).
-pub(crate) fn interval(scores: &[Vec<f64>], salt: u64) -> Option<aerotrack_stats::Interval> {
-    aerotrack_stats::stratified_bootstrap_iqm(scores, crate::pipeline::BOOTSTRAP_REPS, salt).ok()
 }
 
 /// Fig. 4 in degrees for every controller: the agent (IQM over seeds, with its interval),
@@ -391,7 +354,7 @@ fn seeds_section(o: &Outcome) -> String {
             .map(|g| g.seed.to_string())
             .collect::<Vec<_>>()
             .join(", "),
-        crate::pipeline::BOOTSTRAP_REPS
+        crate::plan::BOOTSTRAP_REPS
     );
     s += &text_table(&refs, &rows);
     s += "\nEach seed's verdicts:\n\n";
@@ -879,7 +842,7 @@ fn copy(from: &Path, to: &Path) -> Result<()> {
 }
 
 /// Writes every compared file into `dir` (the new content of the plan's write directory,
-/// [`crate::folder::begin`]); returns their names.
+/// [`crate::output::folder::begin`]); returns their names.
 pub fn write_results(o: &Outcome, dir: &Path) -> Result<Vec<String>> {
     let a = &o.analysis;
     let st: Vec<&[EpisodeRecord]> = o
@@ -954,7 +917,7 @@ pub fn write_results(o: &Outcome, dir: &Path) -> Result<Vec<String>> {
     )?;
     copy(&o.srm.dir.join("epochs.csv"), &file("srm_epochs.csv"))?;
     let names3: Vec<&str> = a.names.iter().take(3).map(String::as_str).collect();
-    let samples = crate::samples::cle_samples_csv(&names3, &st)?;
+    let samples = crate::pages::samples::cle_samples_csv(&names3, &st)?;
     write_atomic(&file("cle_samples.csv"), samples.as_bytes())?;
     let all: Vec<EpisodeRecord> = o
         .runs()
@@ -1169,7 +1132,7 @@ pub fn readme_block(o: &Outcome) -> String {
 /// Replaces the README's results block with `block`.
 pub fn update_readme(path: &Path, block: &str) -> Result<()> {
     let text = std::fs::read_to_string(path).map_err(|e| io(path, e))?;
-    let Some(old) = crate::check::readme_block_of(&text) else {
+    let Some(old) = crate::names::readme_block_of(&text) else {
         return Err(ToolError::Inconsistent(format!(
             "{} has no results block: add the lines {README_BEGIN} and {README_END} where it \
              should go",

@@ -23,7 +23,7 @@ pub enum Tool {
 }
 
 /// What `cargo xtask reproduce` writes: the pages, figures and CSV of
-/// [`crate::report::write_results`] and the run record.
+/// [`crate::pages::report::write_results`] and the run record.
 pub const REPRODUCE_ENTRIES: [&str; 15] = [
     "fig4_cle_px.svg",
     "fig4_cle_deg.svg",
@@ -38,15 +38,15 @@ pub const REPRODUCE_ENTRIES: [&str; 15] = [
     "stability_episodes.csv",
     "image_quality.csv",
     "robustness_runs.csv",
-    crate::report::PAGE,
-    crate::report::RUN_PAGE,
+    crate::names::PAGE,
+    crate::names::RUN_PAGE,
 ];
 
 /// What `cargo xtask sweep` writes.
-pub const SWEEP_ENTRIES: [&str; 2] = [crate::sweep::SWEEP_PAGE, crate::sweep::SWEEP_DIR];
+pub const SWEEP_ENTRIES: [&str; 2] = [crate::names::SWEEP_PAGE, crate::names::SWEEP_DIR];
 
 /// What `cargo xtask ablations` writes.
-pub const ABLATION_ENTRIES: [&str; 2] = [crate::ablations::PAGE, crate::ablations::DIR];
+pub const ABLATION_ENTRIES: [&str; 2] = [crate::names::ABLATIONS_PAGE, crate::names::ABLATIONS_DIR];
 
 impl Tool {
     /// The entries this tool writes.

@@ -10,8 +10,9 @@ use std::path::Path;
 
 use aerotrack_registry::error::{Result, io};
 
-use crate::pipeline::Plan;
-use crate::report::{README_BEGIN, README_END, RUN_PAGE};
+use crate::names::readme_block_of;
+use crate::names::{README_BEGIN, README_END, RUN_PAGE};
+use crate::plan::Plan;
 
 /// Lines shown per differing file.
 const SHOWN: usize = 3;
@@ -33,8 +34,8 @@ fn listing(dir: &Path) -> Result<BTreeSet<String>> {
             .is_file()
             && !name.starts_with('.')
             && name != RUN_PAGE
-            && name != crate::sweep::SWEEP_PAGE
-            && name != crate::ablations::PAGE
+            && name != crate::names::SWEEP_PAGE
+            && name != crate::names::ABLATIONS_PAGE
         {
             names.insert(name);
         }
@@ -72,13 +73,6 @@ pub fn line_diff(old: &str, new: &str) -> (usize, usize, Vec<String>) {
         }
     }
     (differing, n, shown)
-}
-
-/// The README's results block, if it has one.
-pub fn readme_block_of(text: &str) -> Option<&str> {
-    let start = text.find(README_BEGIN)?;
-    let end = text[start..].find(README_END)? + start + README_END.len();
-    Some(&text[start..end])
 }
 
 /// Compares `plan.out` (committed) with `plan.write_dir` (regenerated); prints the

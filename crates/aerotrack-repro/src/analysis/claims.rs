@@ -10,7 +10,7 @@ use aerotrack_eval::{
 use aerotrack_registry::error::{Result, ToolError};
 use aerotrack_sim::{DISTURBANCE_SCENARIOS, MOTION_SCENARIOS};
 
-use crate::pipeline::Runs;
+use crate::stages::Runs;
 
 /// Fig. 4: PID's mean CLE over PPO's at which "≈ 2× smaller" counts as met.
 pub const FIG4_RATIO: f64 = 1.5;
@@ -1022,7 +1022,7 @@ mod tests {
         }
     }
 
-    fn small_runs() -> crate::pipeline::Runs {
+    fn small_runs() -> crate::stages::Runs {
         use aerotrack_eval::{EvalConfig, run_robustness, run_stability};
         let config = EvalConfig {
             stability_episodes: 2,
@@ -1043,7 +1043,7 @@ mod tests {
                 run_robustness(&config, f.as_ref(), &|| {}).unwrap(),
             ));
         }
-        crate::pipeline::Runs {
+        crate::stages::Runs {
             config,
             names: names.map(String::from).to_vec(),
             stability,
