@@ -2,7 +2,8 @@
 # Runs, in one sitting, aerotrack's benchmarks and their Python peers, then writes the
 # ratio table of docs/PERFORMANCE.md to target/perf/table.md. Everything it runs is in
 # this repository: the criterion benches and the scripts beside this file.
-#   python3 -m venv target/venv && target/venv/bin/pip install torch numpy gymnasium
+#   python3 -m venv target/venv && target/venv/bin/pip install torch numpy gymnasium ./python
+#   (./python: the aerotrack wheel, for bench_step.py; without it that script is skipped)
 #   bash bench/run_all.sh            (PYTHON=... picks another interpreter)
 #   AEROTRACK_SIMD=avx2 ATEN_CPU_CAPABILITY=avx2 MKL_ENABLE_INSTRUCTIONS=AVX2 \
 #     ONEDNN_MAX_CPU_ISA=AVX2 PERF_OUT=target/perf-avx2 bash bench/run_all.sh
@@ -35,6 +36,11 @@ cargo bench -p aerotrack-sim --bench sim 2>&1 | tee "$out/bench_sim.txt" | grep 
 "$py" bench/peer_torch.py --threads 1 --json "$out/torch_1.json" | tee "$out/torch_1.txt"
 "$py" bench/torch_aerotrack.py --threads 1 --json "$out/torch_ours_1.json" | tee "$out/torch_ours_1.txt"
 "$py" bench/torch_aerotrack.py --threads 2 --json "$out/torch_ours_2.json" | tee "$out/torch_ours_2.txt"
-"$py" bench/peer_env.py --steps 50000 --json "$out/env_peer.json" | tee "$out/env_peer.txt"
+if "$py" -c "import aerotrack" 2>/dev/null; then
+  "$py" bench/bench_step.py --seconds 1 --rounds 3 --json "$out/env_step.json" | tee "$out/env_step.txt"
+else
+  echo "bench/bench_step.py skipped: aerotrack is not installed for $py (pip install ./python)" \
+    | tee "$out/env_step.txt"
+fi
 "$py" bench/table.py "$out" > "$out/table.md"
 cat "$out/table.md"

@@ -4,8 +4,9 @@
 Usage: python3 bench/table.py target/perf > target/perf/table.md
 Reads criterion's medians (target/criterion/<group>/<case>/new/estimates.json) and the
 JSON of the peer scripts beside this file (median per call): bench/peer_torch.py
-(torch_1.json), bench/torch_aerotrack.py (torch_ours_*.json) and bench/peer_env.py
-(env_peer.json). Ratio = peer time / aerotrack time (> 1: ours is faster).
+(torch_1.json), bench/torch_aerotrack.py (torch_ours_*.json) and bench/bench_step.py
+(env_step.json: per env-step, the pure-Python peer of bench/pure_python_env.py).
+Ratio = peer time / aerotrack time (> 1: ours is faster).
 """
 import json
 import os
@@ -49,7 +50,7 @@ def fmt(us):
     return f"{us:.2f} µs"
 
 
-T1, TO1, TO2, ENV = "torch_1.json", "torch_ours_1.json", "torch_ours_2.json", "env_peer.json"
+T1, TO1, TO2, ENV = "torch_1.json", "torch_ours_1.json", "torch_ours_2.json", "env_step.json"
 rows = [
     # (work, pytorch (file, name) or None, ours (group, case), per, target µs or None)
     ("act, batch 1: actor + critic + GRU (our network)", (TO1, "ours act_b1"),
@@ -100,13 +101,17 @@ rows = [
 ]
 
 ENV_ROWS = [
-    # (work, peer (file, name), ours (group, case), target µs or None)
-    ("simulator step: plain Python (PurePTZ) vs Env::step, random scenario",
-     (ENV, "plain Python PurePTZ.step"), ("env", "step/random"), 0.2),
-    ("simulator step: numpy (NumpyPTZ) vs Env::step, random scenario",
-     (ENV, "numpy NumpyPTZ.step"), ("env", "step/random"), None),
-    ("simulator step: gym.make (pure core) vs Env::step, random scenario",
-     (ENV, "gymnasium gym.make('AeroTrackPTZ-v0').step"), ("env", "step/random"), None),
+    # (work, peer (file, name), ours (group, case), per, target µs or None); the peer is
+    # bench/pure_python_env.py (the Rust step in plain Python, held to it by
+    # python/tests/test_pure_python_env.py), 256 environments, µs per env-step
+    ("simulator step: pure Python, the same step, vs Env::step, random scenario",
+     (ENV, "pure Python, the same step, 256 environments"), ("env", "step/random"), 1, 0.2),
+    ("… vs VecEnv, 256 environments, 1 thread (per env-step)",
+     (ENV, "pure Python, the same step, 256 environments"), ("vec_env", "batch256/threads1"),
+     256, None),
+    ("… vs VecEnv, 256 environments, 2 threads (per env-step)",
+     (ENV, "pure Python, the same step, 256 environments"), ("vec_env", "batch256/threads2"),
+     256, None),
 ]
 
 
@@ -135,4 +140,4 @@ def table(header, rows):
 
 table("PyTorch, 1 thread", rows)
 print()
-table("Python peer", [(w, p, m, 1, t) for w, p, m, t in ENV_ROWS])
+table("Python peer", ENV_ROWS)

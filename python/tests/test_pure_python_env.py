@@ -1,4 +1,4 @@
-"""The benchmark's pure-Python peer (python/benchmarks/pure_python_env.py) computes the Rust
+"""The benchmarks' pure-Python peer (bench/pure_python_env.py) computes the Rust
 step: fed a Python port of the Rust random generator, it gives the Rust environment's
 observations, rewards, time limits and ground truth, noise included, across auto-resets."""
 
@@ -12,7 +12,7 @@ import pytest
 
 import aerotrack
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "benchmarks"))
+sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "bench"))
 import pure_python_env as pp  # noqa: E402
 
 MASK32 = (1 << 32) - 1
