@@ -69,7 +69,8 @@ def cases(n: int) -> List[Case]:
         v = aerotrack.AeroTrackVectorEnv(n, scenario="random", threads=threads, copy=False)
         v.reset(seed=0)
         out.append((f"AeroTrackVectorEnv({n}).step, threads={threads}", cycling(v.step, actions), n))
-        b = aerotrack._aerotrack.VecEnv(n, scenario="random", threads=threads)
+        proto = aerotrack._aerotrack.Env(scenario="random")
+        b = aerotrack._aerotrack.VecEnv(n, proto, threads=threads)
         b.reset(0)
         out.append(
             (f"the binding's VecEnv({n}).step alone, threads={threads}", cycling(b.step, actions), n)
@@ -118,7 +119,7 @@ def main() -> None:
     for _ in range(a.rounds):
         for name, step, per_call in all_cases:
             rates[name].append(rate(step, per_call, a.seconds))
-    per_call = {name: k for name, _, k in all_cases}
+    calls = {name: k for name, _, k in all_cases}
     width = max(len(name) for name in rates)
     print(f"{'what':<{width}}  {'env-steps/s':>12}  {'us/call':>9}  range over {a.rounds} rounds")
     median = {}
@@ -127,14 +128,14 @@ def main() -> None:
         m = float(np.median(rs))
         median[name] = m
         print(
-            f"{name:<{width}}  {m:>12,.0f}  {per_call[name] / m * 1e6:>9.2f}  "
+            f"{name:<{width}}  {m:>12,.0f}  {calls[name] / m * 1e6:>9.2f}  "
             f"{min(rs):,.0f} .. {max(rs):,.0f}"
         )
         results.append(
             {
                 "name": name,
                 "median_us": 1e6 / m,
-                "env_steps_per_call": per_call[name],
+                "env_steps_per_call": calls[name],
                 "env_steps_per_s": rs,
             }
         )

@@ -40,6 +40,8 @@ camera's sine and cosine in degrees, the vehicle's small turns), which can diffe
 last bit.
 """
 
+from __future__ import annotations
+
 import math
 import random
 from math import atan2, cos, exp, log, pi, sin, sqrt
@@ -491,12 +493,12 @@ class PurePythonEnv:
             a2 = (HALF_H * rz, HALF_H * dnz, HALF_H * fz)
             min_depth = ccz - abs(a0[2]) - abs(a1[2]) - abs(a2[2])
             if min_depth > MIN_DEPTH:
-                hull = []
+                hull: list[tuple[float, float]] = []
                 for i in silhouette:
                     s0, s1, s2 = CORNER_SIGNS[i]
                     qz = ccz + a0[2] * s0 + a1[2] * s1 + a2[2] * s2
                     if not qz > MIN_DEPTH:
-                        hull = None
+                        hull = []  # a corner behind the camera: no box
                         break
                     kq = focal / qz
                     hull.append(((ccx + a0[0] * s0 + a1[0] * s1 + a2[0] * s2) * kq,
@@ -548,7 +550,8 @@ class PurePythonEnv:
 
         # the detector: a miss, jitter, one frame of latency
         if self.ideal:
-            report = (centre[0], centre[1], area) if visible else None
+            # (visible implies a centre)
+            report = (centre[0], centre[1], area) if visible and centre is not None else None
         else:
             r = self.r_sensor.random
             u = r()

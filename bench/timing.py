@@ -16,8 +16,11 @@ the median of those per-call times (p10, p90 and the mean come with it).
 Load is read from /proc/stat (busy jiffies of all cores). Where /proc/stat does not exist
 (not Linux) the waiting and the accounting are skipped and every try counts as quiet.
 """
+from __future__ import annotations
+
 import os
 import time
+from typing import Any
 
 import numpy as np
 
@@ -28,7 +31,7 @@ _TICKS = os.sysconf("SC_CLK_TCK") if _HAVE_PROC else 100
 # How long one case may wait, over all its tries, for a quiet machine before it measures
 # anyway, and how many tries a case gets; the scripts' --max-wait-s sets the first (see
 # add_wait_option).
-SETTINGS = dict(max_wait_s=600.0, tries=6)
+SETTINGS: dict[str, Any] = dict(max_wait_s=600.0, tries=6)
 
 
 def add_wait_option(parser):
@@ -149,7 +152,7 @@ def machine_info():
     """A few facts about the machine, for the JSON files."""
     import platform
 
-    info = dict(python=platform.python_version(), machine=platform.machine(),
+    info: dict[str, Any] = dict(python=platform.python_version(), machine=platform.machine(),
                 system=platform.system(), cpus=os.cpu_count())
     try:
         with open("/proc/cpuinfo") as fh:

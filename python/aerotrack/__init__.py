@@ -13,16 +13,22 @@ Example::
 
 from __future__ import annotations
 
-from typing import Any
+from typing import TYPE_CHECKING, Any, Optional
 
 import gymnasium as gym
+import numpy as np
+from gymnasium.vector import VectorEnv
+from numpy.typing import ArrayLike, NDArray
 
 from . import _aerotrack
-from ._aerotrack import episode_seed, rollout, world_hash
+from ._aerotrack import episode_seed, world_hash
 from .control import PID, PPO, Evaluation, evaluate, stability_table
-from .envs import AeroTrackEnv
-from .training import recipes, train
+from .envs import AeroTrackEnv, EnvOptions, WorldOptions
+from .training import TrainConfig, recipes, train, train_config
 from .vector import AeroTrackVectorEnv
+
+if TYPE_CHECKING:
+    from typing_extensions import Unpack
 
 __version__ = _aerotrack.__version__
 
@@ -34,7 +40,10 @@ __all__ = [
     "PPO",
     "AeroTrackEnv",
     "AeroTrackVectorEnv",
+    "EnvOptions",
     "Evaluation",
+    "TrainConfig",
+    "WorldOptions",
     "episode_seed",
     "evaluate",
     "make",
@@ -44,13 +53,24 @@ __all__ = [
     "scenario_names",
     "stability_table",
     "train",
+    "train_config",
     "world_hash",
 ]
 
 
-def scenario_names(world: Any = None) -> list:
+def scenario_names(world: Optional[str] = None) -> list[str]:
     """The scenarios of a world (the paper's world when None)."""
     return list(_aerotrack.scenario_names(world))
+
+
+def rollout(
+    scenario: str, seed: int, actions: ArrayLike, **options: Unpack[WorldOptions]
+) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.bool_]]:
+    """The reference run: episode ``seed`` of ``scenario`` (``options`` as ``AeroTrackEnv``)
+    stepped in Rust alone with the T x 4 action indices ``actions``; returns the T + 1
+    observations (the reset's first), the T rewards and the T time-limit flags."""
+    env = _aerotrack.Env(scenario=scenario, **options)
+    return _aerotrack.rollout(env, seed, np.ascontiguousarray(actions, dtype=np.int64))
 
 
 def _register() -> None:
@@ -69,15 +89,16 @@ def _register() -> None:
 _register()
 
 
-def make(env_id: str = ENV_ID, **kwargs: Any) -> gym.Env:
+def make(env_id: str = ENV_ID, **kwargs: Any) -> gym.Env[Any, Any]:
     """``gymnasium.make`` of ``AeroTrack-v0`` (keyword arguments as ``AeroTrackEnv``)."""
     if env_id != ENV_ID:
         raise ValueError(f"env_id: expected {ENV_ID!r}, got {env_id!r}")
     return gym.make(env_id, **kwargs)
 
 
-def make_vec(num_envs: int = 1, env_id: str = ENV_ID, **kwargs: Any):
-    """``gymnasium.make_vec`` of ``AeroTrack-v0``: the Rust vector environment."""
+def make_vec(num_envs: int = 1, env_id: str = ENV_ID, **kwargs: Any) -> VectorEnv[Any, Any, Any]:
+    """``gymnasium.make_vec`` of ``AeroTrack-v0``: the Rust vector environment (keyword
+    arguments as ``AeroTrackVectorEnv``)."""
     if env_id != ENV_ID:
         raise ValueError(f"env_id: expected {ENV_ID!r}, got {env_id!r}")
     return gym.make_vec(env_id, num_envs=num_envs, vectorization_mode="vector_entry_point", **kwargs)

@@ -13,30 +13,34 @@ import json
 import os
 import tempfile
 from dataclasses import dataclass, field
-from typing import Any, Callable, List, Optional, Union
+from typing import Any, Callable, Optional, Union
 
 import numpy as np
+from numpy.typing import ArrayLike, NDArray
 
 from . import _aerotrack
 
 PID = _aerotrack.Pid
 
+Record = dict[str, Any]
+"""One episode's record, or one scenario's summary, as a dict of the Rust fields."""
+
 
 class PPO:
     """A trained agent: ``PPO.load(dir)`` (a training run's directory or its ``best/``)."""
 
-    def __init__(self, rust: "_aerotrack.Ppo"):
+    def __init__(self, rust: _aerotrack.Ppo):
         self._rust = rust
 
     @classmethod
     def load(
         cls,
-        dir: Union[str, os.PathLike],
+        dir: Union[str, os.PathLike[str]],
         world: Optional[str] = None,
         sensor: str = "default",
         allow_other_world: bool = False,
         sampling_seed: Optional[int] = None,
-    ) -> "PPO":
+    ) -> PPO:
         """Loads the checkpoint in ``dir``, checked against ``world`` (the paper's when None)."""
         return cls(
             _aerotrack.Ppo.load(
@@ -52,14 +56,22 @@ class PPO:
         """Clears the recurrent state (at an episode's start)."""
         self._rust.reset(seed)
 
-    def act(self, obs) -> np.ndarray:
+    def act(self, obs: ArrayLike) -> NDArray[np.int64]:
         """The action (four indices in 0..4) for one observation; advances the memory."""
         return self._rust.act([float(v) for v in np.asarray(obs, dtype=np.float64)])
 
     __call__ = act
 
-    def predict(self, obs, state=None, episode_start=None, deterministic: bool = True):
-        """Stable-Baselines3's signature, for code written for SB3 models (one observation)."""
+    def predict(
+        self,
+        obs: ArrayLike,
+        state: object = None,
+        episode_start: object = None,
+        deterministic: bool = True,
+    ) -> tuple[NDArray[np.int64], None]:
+        """Stable-Baselines3's signature, for code written for SB3 models (one observation);
+        ``state``, ``episode_start`` and ``deterministic`` are ignored (the agent keeps its own
+        recurrent state and acts greedily unless loaded with a ``sampling_seed``)."""
         return self.act(obs), None
 
     @property
@@ -76,13 +88,13 @@ class _Callable:
 
     def __init__(self, policy: Any):
         self.policy = policy
-        self.reset = getattr(policy, "reset", None)
-        self.predict = getattr(policy, "predict", None)
+        self.reset: Optional[Callable[..., object]] = getattr(policy, "reset", None)
+        self.predict: Optional[Callable[..., Any]] = getattr(policy, "predict", None)
         # an SB3 model's predict takes a batch or one observation and returns (action, state)
         self.sb3 = self.predict is not None and not callable(getattr(policy, "act", None))
 
-    def __call__(self, obs):
-        if self.sb3:
+    def __call__(self, obs: NDArray[np.float64]) -> tuple[int, ...]:
+        if self.sb3 and self.predict is not None:
             action, _ = self.predict(obs, deterministic=True)
         elif callable(getattr(self.policy, "act", None)):
             action = self.policy.act(obs)
@@ -103,22 +115,22 @@ class Evaluation:
     """What ``evaluate`` returns: the Markdown tables, the files written, the records."""
 
     markdown: str
-    files: List[str]
+    files: list[str]
     out: str
     #: per controller, its stability episodes: dicts of the Rust ``EpisodeRecord`` fields
     #: (``controller``, ``scenario``, ``episode``, ``seed``, ``steps``: one dict per frame)
-    stability: List[List[dict]] = field(default_factory=list)
+    stability: list[list[Record]] = field(default_factory=list)
     #: per controller, its robustness runs (same form)
-    robustness: List[List[dict]] = field(default_factory=list)
+    robustness: list[list[Record]] = field(default_factory=list)
     #: per controller, the stability summary of each scenario (CLE, lost share, AR, EL, ...)
-    summaries: List[List[dict]] = field(default_factory=list)
+    summaries: list[list[Record]] = field(default_factory=list)
 
     def table(self) -> str:
         """The stability table of every controller (``aerotrack-eval``'s Markdown)."""
         return _aerotrack.stability_table(json.dumps(self.summaries))
 
 
-def _entry(policy: Any, name: Optional[str]):
+def _entry(policy: Any, name: Optional[str]) -> tuple[str, Any]:
     if isinstance(policy, PPO):
         return (name or "ppo", policy._rust)
     if isinstance(policy, _aerotrack.Pid):
@@ -140,7 +152,7 @@ def evaluate(
     baseline: Any = None,
     name: Optional[str] = None,
     baseline_name: Optional[str] = None,
-    out: Optional[Union[str, os.PathLike]] = None,
+    out: Optional[Union[str, os.PathLike[str]]] = None,
     world: Optional[str] = None,
     sensor: str = "default",
     seed: int = 0,
@@ -188,10 +200,8 @@ def evaluate(
     )
 
 
-def stability_table(summaries: List[List[dict]]) -> str:
+def stability_table(summaries: list[list[Record]]) -> str:
     """The stability table of summaries as ``Evaluation.summaries`` holds them (e.g. gathered
     from several runs)."""
     return _aerotrack.stability_table(json.dumps(summaries))
 
-
-Policy = Union[str, Callable[[np.ndarray], Any], Any]

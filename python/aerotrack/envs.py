@@ -9,72 +9,96 @@ limit (``truncated``); tracking has no terminal state. ``info`` holds the ground
 
 from __future__ import annotations
 
-from typing import Any, Optional
+from typing import TYPE_CHECKING, Any, Optional, SupportsFloat, TypedDict
 
 import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
+from numpy.typing import ArrayLike, NDArray
 
 from . import _aerotrack
 from .render import draw_frame
+
+if TYPE_CHECKING:
+    from typing_extensions import Unpack
 
 # the observation's bounds: centre offsets within the image (|x/w|, |y/h| <= 0.5, kept
 # at 1 for margin), zoom and area fractions, the found flag
 OBS_LOW = np.array([-1.0, -1.0, 0.0, 0.0, 0.0])
 OBS_HIGH = np.array([1.0, 1.0, 1.0, 1.0, 1.0])
 
+Observation = NDArray[np.float64]
+"""One observation: five float64 values."""
 
-def observation_space() -> spaces.Box:
+
+class WorldOptions(TypedDict, total=False):
+    """Where an environment runs, as keyword arguments (each optional): ``world`` (a world
+    file, the paper's world when None), ``sensor`` (``default`` or ``ideal``),
+    ``recognizer`` (``teacher`` or ``srm:DIR``: what p_t in the reward is),
+    ``episode_steps`` (the time limit, the world's 400 when None), ``allow_other_world``
+    (accept an SRM trained in another world).
+
+    The defaults are the Rust binding's (``aerotrack._aerotrack.Env``), the one place they
+    are written; ``docs/PYTHON.md`` lists them."""
+
+    world: Optional[str]
+    sensor: str
+    recognizer: str
+    episode_steps: Optional[int]
+    allow_other_world: bool
+
+
+class EnvOptions(WorldOptions, total=False):
+    """``WorldOptions`` and ``scenario`` (a name of ``aerotrack.scenario_names()``,
+    ``s-curve`` by default): the keyword arguments of every environment class."""
+
+    scenario: str
+
+
+def observation_space() -> spaces.Box[np.float64]:
     """The paper's observation space (five float64 values)."""
     return spaces.Box(OBS_LOW, OBS_HIGH, shape=(5,), dtype=np.float64)
 
 
-def action_space() -> spaces.MultiDiscrete:
+def action_space() -> spaces.MultiDiscrete[np.int64]:
     """Four axes (pitch, yaw, roll, zoom), five levels each."""
     return spaces.MultiDiscrete([5, 5, 5, 5])
 
 
-class AeroTrackEnv(gym.Env):
+def indices(action: ArrayLike, field: str = "action") -> list[int]:
+    """Four action indices as a list of ints, or a ``ValueError`` naming ``field``."""
+    a = np.asarray(action)
+    if a.shape != (4,):
+        raise ValueError(
+            f"{field}: expected four indices in 0..4 (MultiDiscrete([5, 5, 5, 5])), "
+            f"got shape {a.shape}"
+        )
+    return [int(v) for v in a]
+
+
+class AeroTrackEnv(gym.Env[Observation, NDArray[np.int64]]):
     """One environment of one scenario of a world (see the module docstring).
 
-    Arguments: ``scenario`` (a name of ``aerotrack.scenario_names()``), ``world`` (a world
-    file, the paper's world when None), ``sensor`` (``default`` or ``ideal``), ``recognizer``
-    (``teacher`` or ``srm:DIR``: what p_t in the reward is), ``episode_steps`` (the time
-    limit, the world's 400 when None), ``render_mode`` (None or ``rgb_array``).
+    Keyword arguments: ``render_mode`` (None or ``rgb_array``) and ``EnvOptions``:
+    ``scenario``, ``world``, ``sensor``, ``recognizer``, ``episode_steps``,
+    ``allow_other_world``.
 
     ``reset(seed=s)`` runs the episode of seed ``s``, bitwise the Rust
     ``aerotrack_sim::Env::reset(s)``; without a seed the next episode's seed is drawn from
     the generator seeded by the last given seed.
     """
 
-    metadata = {"render_modes": ["rgb_array"], "render_fps": 10}
+    # gym.Env declares metadata as an instance attribute, so it cannot be a ClassVar here
+    metadata: dict[str, Any] = {"render_modes": ["rgb_array"], "render_fps": 10}  # noqa: RUF012
 
-    def __init__(
-        self,
-        scenario: str = "s-curve",
-        world: Optional[str] = None,
-        sensor: str = "default",
-        recognizer: str = "teacher",
-        episode_steps: Optional[int] = None,
-        render_mode: Optional[str] = None,
-        allow_other_world: bool = False,
-    ):
+    def __init__(self, *, render_mode: Optional[str] = None, **options: Unpack[EnvOptions]):
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
-            raise ValueError(
-                f"render_mode: expected None or 'rgb_array', got {render_mode!r}"
-            )
-        self._env = _aerotrack.Env(
-            scenario=scenario,
-            world=world,
-            sensor=sensor,
-            recognizer=recognizer,
-            episode_steps=episode_steps,
-            allow_other_world=allow_other_world,
-        )
+            raise ValueError(f"render_mode: expected None or 'rgb_array', got {render_mode!r}")
+        self._env = _aerotrack.Env(**options)
         self.observation_space = observation_space()
         self.action_space = action_space()
         self.render_mode = render_mode
-        self.scenario = scenario
+        self.scenario = self._env.scenario
 
     @property
     def episode_steps(self) -> int:
@@ -82,11 +106,13 @@ class AeroTrackEnv(gym.Env):
         return self._env.episode_steps
 
     @property
-    def rust(self) -> "_aerotrack.Env":
+    def rust(self) -> _aerotrack.Env:
         """The Rust environment underneath (footprint, image size, zoom range)."""
         return self._env
 
-    def reset(self, *, seed: Optional[int] = None, options: Optional[dict] = None):
+    def reset(
+        self, *, seed: Optional[int] = None, options: Optional[dict[str, Any]] = None
+    ) -> tuple[Observation, dict[str, Any]]:
         super().reset(seed=seed)
         if options:
             raise ValueError(f"options: expected none, got {sorted(options)}")
@@ -99,19 +125,15 @@ class AeroTrackEnv(gym.Env):
         info["seed"] = seed
         return obs, info
 
-    def _action(self, action: Any) -> list:
-        a = np.asarray(action)
-        if a.shape != (4,):
-            raise ValueError(
-                f"action: expected four indices in 0..4 (MultiDiscrete([5, 5, 5, 5])), got shape {a.shape}"
-            )
-        return [int(v) for v in a]
-
-    def step(self, action):
-        obs, reward, truncated = self._env.step(self._action(action))
+    def step(
+        self, action: ArrayLike
+    ) -> tuple[Observation, SupportsFloat, bool, bool, dict[str, Any]]:
+        obs, reward, truncated = self._env.step(indices(action))
         return obs, float(reward), False, bool(truncated), self._env.info()
 
-    def step_command(self, command):
+    def step_command(
+        self, command: ArrayLike
+    ) -> tuple[Observation, SupportsFloat, bool, bool, dict[str, Any]]:
         """Steps with a continuous command [pitch, yaw, roll (degrees), zoom increments],
         as the PID baseline gives (``aerotrack.PID().act(obs)``)."""
         c = np.asarray(command, dtype=np.float64)
@@ -120,7 +142,8 @@ class AeroTrackEnv(gym.Env):
         obs, reward, truncated = self._env.step_command([float(v) for v in c])
         return obs, float(reward), False, bool(truncated), self._env.info()
 
-    def render(self):
+    def render(self) -> Optional[NDArray[np.uint8]]:
+        """The ``rgb_array`` picture (``docs/PYTHON.md``), None in another render mode."""
         if self.render_mode != "rgb_array":
             return None
         return draw_frame(self._env)

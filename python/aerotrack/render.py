@@ -9,12 +9,22 @@ during a signal cut.
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
+from numpy.typing import NDArray
+
+if TYPE_CHECKING:
+    from ._aerotrack import Env
 
 SIZE = 240  # pixels of each panel (square)
 
+Image = NDArray[np.uint8]
+Point = tuple[float, float]
+Colour = tuple[int, int, int]
 
-def _line(img: np.ndarray, p0, p1, colour) -> None:
+
+def _line(img: Image, p0: Point, p1: Point, colour: Colour) -> None:
     (x0, y0), (x1, y1) = p0, p1
     n = int(max(abs(x1 - x0), abs(y1 - y0), 1)) + 1
     xs = np.linspace(x0, x1, n).round().astype(int)
@@ -23,14 +33,14 @@ def _line(img: np.ndarray, p0, p1, colour) -> None:
     img[ys[ok], xs[ok]] = colour
 
 
-def _disc(img: np.ndarray, centre, radius: float, colour) -> None:
+def _disc(img: Image, centre: Point, radius: float, colour: Colour) -> None:
     h, w = img.shape[:2]
     yy, xx = np.ogrid[:h, :w]
     mask = (xx - centre[0]) ** 2 + (yy - centre[1]) ** 2 <= radius**2
     img[mask] = colour
 
 
-def top_down(env) -> np.ndarray:
+def top_down(env: Env) -> Image:
     """The top-down map of the Rust environment ``env`` as a SIZE x SIZE x 3 uint8 array."""
     info = env.info()
     img = np.full((SIZE, SIZE, 3), 235, dtype=np.uint8)
@@ -42,7 +52,7 @@ def top_down(env) -> np.ndarray:
         extent = max(extent, float(np.abs(fp - vehicle).max()))
     scale = 0.45 * SIZE / extent  # pixels per metre
 
-    def px(p):
+    def px(p: NDArray[np.float64]) -> Point:
         return (SIZE / 2 + (p[0] - vehicle[0]) * scale, SIZE / 2 - (p[1] - vehicle[1]) * scale)
 
     if fp is not None:
@@ -58,7 +68,7 @@ def top_down(env) -> np.ndarray:
     return img
 
 
-def camera_frame(env) -> np.ndarray:
+def camera_frame(env: Env) -> Image:
     """The camera frame of ``env`` (the image scaled to SIZE wide, padded to SIZE high)."""
     info = env.info()
     width, height = env.image_size
@@ -83,6 +93,6 @@ def camera_frame(env) -> np.ndarray:
     return out
 
 
-def draw_frame(env) -> np.ndarray:
+def draw_frame(env: Env) -> Image:
     """Both panels side by side: a SIZE x 2*SIZE x 3 uint8 RGB array."""
     return np.concatenate([top_down(env), camera_frame(env)], axis=1)

@@ -20,20 +20,20 @@ import csv
 import json
 import os
 import sys
-from typing import Any, Dict, List, Optional
+from typing import Any, Optional
 
 import aerotrack
 
 METRICS = ("cle_px_median", "lost_share", "accumulated_reward", "success_rate")
 
 
-def trial(config: Dict[str, Any]) -> Dict[str, Any]:
+def trial(config: dict[str, Any]) -> dict[str, Any]:
     """One trial: train, evaluate, and return the metrics (also reported to Tune)."""
     out = os.path.join(config["root"], f"{config['recipe']}-{config['world_name']}-seed{config['seed']}")
-    train_config = dict(config.get("train", {}))
-    train_config.update(seed=config["seed"])
+    fields: dict[str, Any] = dict(config.get("train") or {})
+    fields.update(seed=config["seed"])
     dir_ = aerotrack.train(
-        train_config,
+        aerotrack.TrainConfig(**fields),
         out=out,
         recipe=config["recipe"],
         world=config["world"],
@@ -41,7 +41,8 @@ def trial(config: Dict[str, Any]) -> Dict[str, Any]:
         validation_episodes=config.get("validation_episodes"),
         progress=False,
     )
-    best = (aerotrack.training.last_training or {}).get("best") or dir_
+    summary = aerotrack.training.last_training
+    best = (summary["best"] if summary is not None else None) or dir_
     ev = aerotrack.evaluate(
         aerotrack.PPO.load(best, world=config["world"]),
         "stability",
@@ -65,7 +66,7 @@ def trial(config: Dict[str, Any]) -> Dict[str, Any]:
     return metrics
 
 
-def _tune_trial(config: Dict[str, Any]) -> None:
+def _tune_trial(config: dict[str, Any]) -> None:
     metrics = trial(config)
     try:
         from ray import tune
@@ -77,9 +78,10 @@ def _tune_trial(config: Dict[str, Any]) -> None:
         ray_train.report(metrics)
 
 
-def run(args: argparse.Namespace) -> List[Dict[str, Any]]:
+def run(args: argparse.Namespace) -> list[dict[str, Any]]:
     """Runs the sweep of ``args`` on Ray Tune; returns one dict per trial (config and
     metrics) and writes ``SWEEP.md`` and ``sweep.csv`` into ``args.out``."""
+    # Ray is followed as Any by mypy (python/pyproject.toml): not installed in every run
     import ray
     from ray import tune
 
@@ -87,7 +89,7 @@ def run(args: argparse.Namespace) -> List[Dict[str, Any]]:
     os.makedirs(root, exist_ok=True)
     worlds = args.worlds or ["paper"]
     world_of = {w: (None if w == "paper" else os.path.abspath(w)) for w in worlds}
-    train_cfg: Dict[str, Any] = {"episodes": args.episodes}
+    train_cfg: dict[str, Any] = {"episodes": args.episodes}
     for key in ("envs", "hidden", "max_steps", "checkpoint_every", "minibatch", "seq_len"):
         v = getattr(args, key)
         if v is not None:
@@ -105,7 +107,7 @@ def run(args: argparse.Namespace) -> List[Dict[str, Any]]:
         "worlds": {os.path.splitext(os.path.basename(w))[0]: world_of[w] for w in worlds},
     }
 
-    def trainable(config):
+    def trainable(config: dict[str, Any]) -> None:
         config = dict(config)
         config["world"] = config["worlds"][config["world_name"]]
         _tune_trial(config)
@@ -129,7 +131,7 @@ def run(args: argparse.Namespace) -> List[Dict[str, Any]]:
     finally:
         if not args.address:
             ray.shutdown()
-    trials = []
+    trials: list[dict[str, Any]] = []
     for result in grid:
         if result.error:
             raise RuntimeError(f"a trial failed: {result.error}")
@@ -150,7 +152,7 @@ def run(args: argparse.Namespace) -> List[Dict[str, Any]]:
     return trials
 
 
-def write(trials: List[Dict[str, Any]], root: str) -> None:
+def write(trials: list[dict[str, Any]], root: str) -> None:
     """``SWEEP.md`` (the trials' metrics and their stability table) and ``sweep.csv``."""
     with open(os.path.join(root, "sweep.csv"), "w", newline="") as f:
         w = csv.writer(f)
@@ -172,7 +174,7 @@ def write(trials: List[Dict[str, Any]], root: str) -> None:
 
 
 def parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(prog="python -m aerotrack.sweep", description=__doc__.split("\n")[0])
+    p = argparse.ArgumentParser(prog="python -m aerotrack.sweep", description=(__doc__ or "").split("\n")[0])
     p.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2])
     p.add_argument("--recipes", nargs="+", default=["ours"], help="training recipes (aerotrack.recipes())")
     p.add_argument("--worlds", nargs="+", default=None, help="world files; 'paper' is the paper's world")
@@ -193,7 +195,7 @@ def parser() -> argparse.ArgumentParser:
     return p
 
 
-def main(argv: Optional[List[str]] = None) -> int:
+def main(argv: Optional[list[str]] = None) -> int:
     args = parser().parse_args(argv)
     for name in args.recipes:
         if name not in aerotrack.recipes():

@@ -91,7 +91,7 @@ for update in range(args.total_steps // (N * T)):
     b_obs, b_act = obs_buf.reshape(-1, 5)[keep], act_buf.reshape(-1, HEADS)[keep]
     b_logp, b_adv, b_ret = logp_buf.reshape(-1)[keep], adv.reshape(-1)[keep], ret.reshape(-1)[keep]
     size = b_obs.shape[0]
-    for _ in range(args.epochs):
+    for _epoch in range(args.epochs):
         for mb in torch.randperm(size).chunk(args.minibatches):
             _, logp, ent, v = agent.act(b_obs[mb], b_act[mb])
             ratio = (logp - b_logp[mb]).exp()

@@ -1,8 +1,10 @@
 """Controllers and protocols: PID and PPO from Python, evaluate on Rust and Python policies
 against the Rust side's records and tables, training from Python."""
 
+import dataclasses
 import json
 import os
+from typing import Any
 
 import numpy as np
 import pytest
@@ -10,7 +12,7 @@ import pytest
 import aerotrack
 from conftest import TINY
 
-SMALL = dict(episodes=1, runs=1, steps=130, threads=1)
+SMALL: dict[str, Any] = dict(episodes=1, runs=1, steps=130, threads=1)
 
 
 def test_evaluate_by_name_and_by_object_give_the_same_records(tmp_path):
@@ -101,17 +103,19 @@ def test_train_reuses_a_finished_run_and_reports_progress(tiny_agent):
         progress=lambda done, total, msg: seen.append((done, total)),
     )
     assert out == tiny_agent
-    assert aerotrack.training.last_training["provenance"] == "reused"
-    assert aerotrack.training.last_training["episodes"] == TINY["episodes"]
+    summary = aerotrack.training.last_training
+    assert summary is not None
+    assert summary["provenance"] == "reused"
+    assert summary["episodes"] == TINY.episodes
     # OUT/best names the selected checkpoint inside the folder's live generation (the
     # folder is committed as a whole), so it is loaded, not listed
-    assert aerotrack.PPO.load(aerotrack.training.last_training["best"]) is not None
+    assert summary["best"] is not None and aerotrack.PPO.load(summary["best"]) is not None
 
 
 def test_train_reports_each_episode(tmp_path):
     seen = []
     aerotrack.train(
-        dict(TINY, episodes=2),
+        dataclasses.replace(TINY, episodes=2),
         out=str(tmp_path),
         recognizer="teacher",
         validation_episodes=0,
@@ -121,10 +125,40 @@ def test_train_reports_each_episode(tmp_path):
 
 
 def test_train_rejects_a_bad_config_by_name(tmp_path):
-    with pytest.raises(ValueError, match="no_such_field"):
-        aerotrack.train({"no_such_field": 1}, out=str(tmp_path), recognizer="teacher")
+    # the wrong types below are what mypy catches statically; here the run-time checks
+    with pytest.raises(TypeError, match="no_such_field"):
+        aerotrack.TrainConfig(**{"no_such_field": 1})  # type: ignore[arg-type]
+    with pytest.raises(TypeError, match="episodes"):
+        aerotrack.TrainConfig(episodes="300")  # type: ignore[arg-type]
+    with pytest.raises(TypeError, match="anneal_lr"):
+        aerotrack.TrainConfig(anneal_lr=1)  # type: ignore[arg-type]
+    with pytest.raises(TypeError, match="obs_scale"):
+        aerotrack.TrainConfig(obs_scale=(1.0, 2.0))  # type: ignore[arg-type]
+    with pytest.raises(TypeError, match="inputs"):
+        aerotrack.TrainConfig(inputs="pixels")  # type: ignore[arg-type]
+    with pytest.raises(TypeError, match="config: expected an aerotrack.TrainConfig"):
+        aerotrack.train({"episodes": 4}, out=str(tmp_path))  # type: ignore[arg-type]
     with pytest.raises(ValueError, match="recipe"):
         aerotrack.train(TINY, out=str(tmp_path), recipe="magic", recognizer="teacher")
     with pytest.raises(ValueError, match="episodes"):
-        aerotrack.train(dict(TINY, episodes=0), out=str(tmp_path), recognizer="teacher")
+        bad = dataclasses.replace(TINY, episodes=0)
+        aerotrack.train(bad, out=str(tmp_path), recognizer="teacher")
     assert "ours" in aerotrack.recipes() and "paper" in aerotrack.recipes()
+
+
+def test_train_config_has_every_rust_field_and_the_recipes_values():
+    """TrainConfig's fields are the Rust TrainConfig's (the dataclass holds no defaults of
+    its own: an unset field takes the recipe's value)."""
+    rust = aerotrack.train_config()
+    assert [f.name for f in dataclasses.fields(aerotrack.TrainConfig)] == list(rust)
+    assert all(v is None for v in dataclasses.astuple(aerotrack.TrainConfig()))
+    ours = aerotrack.train_config("ours")
+    assert ours["inputs"] == "observation-action" and rust["inputs"] == "observation"
+    tiny = aerotrack.train_config("ours", TINY)
+    assert tiny["episodes"] == 4 and tiny["hidden"] == 8 and tiny["anneal_lr"] is False
+    # an unset field keeps the recipe's value, a set one wins over it
+    mixed = aerotrack.train_config("ours", aerotrack.TrainConfig(inputs="observation"))
+    assert mixed["inputs"] == "observation"
+    assert {k: v for k, v in mixed.items() if k != "inputs"} == {
+        k: v for k, v in ours.items() if k != "inputs"
+    }

@@ -83,8 +83,10 @@ def test_pid_commands_step_through_step_command():
     obs, info = env.reset(seed=4)
     pid.reset()
     visible = 0
+    unwrapped = env.unwrapped
+    assert isinstance(unwrapped, aerotrack.AeroTrackEnv)
     for _ in range(100):
-        obs, r, term, trunc, info = env.unwrapped.step_command(pid.act(obs))
+        obs, r, term, trunc, info = unwrapped.step_command(pid.act(obs))
         visible += info["visible"]
     assert trunc
     assert visible > 50, "the PID keeps the vehicle in view most of an easy episode"
@@ -94,6 +96,7 @@ def test_render_gives_both_pictures():
     env = aerotrack.make("AeroTrack-v0", render_mode="rgb_array")
     env.reset(seed=0)
     img = env.render()
+    assert isinstance(img, np.ndarray)
     assert img.dtype == np.uint8 and img.ndim == 3 and img.shape[2] == 3
     h, w, _ = img.shape
     assert w == 2 * h
@@ -115,6 +118,13 @@ def test_render_gives_both_pictures():
 def test_bad_arguments_name_the_field(kwargs, word):
     with pytest.raises(ValueError, match=word):
         aerotrack.AeroTrackEnv(**kwargs)
+
+
+def test_an_unknown_option_is_refused_by_name():
+    with pytest.raises(TypeError, match="scenery"):
+        aerotrack.AeroTrackEnv(scenery="random")  # type: ignore[call-arg]
+    with pytest.raises(TypeError, match="scenery"):
+        aerotrack.AeroTrackVectorEnv(2, scenery="random")  # type: ignore[call-arg]
 
 
 def test_bad_action_names_the_field():

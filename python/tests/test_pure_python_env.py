@@ -117,7 +117,7 @@ def test_the_port_steps_as_the_rust_environment(scenario, sensor, limit, steps):
     rng = np.random.default_rng(5)
     port = pp.PurePythonEnv(root, index, scenario=scenario, sensor=sensor, episode_steps=limit, rng=RustRng)
     rust = aerotrack._aerotrack.Env(scenario, sensor=sensor, episode_steps=limit)
-    worst = {}
+    worst: dict[str, float] = {}
     episode = 0
     compare(port, rust, port.obs, rust.reset(aerotrack.episode_seed(root, index, 0)), worst)
     ended, resets = False, 0
@@ -159,9 +159,10 @@ def test_the_port_is_the_rust_vector_environment():
     `AeroTrackVectorEnv(n, scenario="random")` steps them."""
     n, limit, root = 6, 30, 4
     envs = [pp.PurePythonEnv(root, i, episode_steps=limit, rng=RustRng) for i in range(n)]
-    vec = aerotrack._aerotrack.VecEnv(n, scenario="random", seed=root, episode_steps=limit)
+    proto = aerotrack._aerotrack.Env(scenario="random", episode_steps=limit)
+    vec = aerotrack._aerotrack.VecEnv(n, proto, seed=root)
     obs = vec.reset(root)
-    worst = {}
+    worst: dict[str, float] = {}
     for i, e in enumerate(envs):
         close("obs", e.obs, obs[i], worst)
     rng = np.random.default_rng(1)

@@ -17,6 +17,7 @@ EXAMPLE = Path(__file__).resolve().parents[1] / "examples" / "rllib_ppo.py"
 
 def load_example():
     spec = importlib.util.spec_from_file_location("rllib_ppo_example", EXAMPLE)
+    assert spec is not None and spec.loader is not None
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)
     return module
@@ -39,7 +40,7 @@ def test_rllib_ppo_trains_on_the_rust_vector_env():
         "--hidden", "16",
         "--seed", "5",
     ]
-    lines = []
+    lines: list[str] = []
     algo, results = example.main(argv, log=lines.append)
     try:
         assert len(results) == 2 and len(lines) == 2

@@ -17,7 +17,7 @@ STEPS = 100  # steps per episode in these tests
 # a sweep's trials as small as a test allows: tiny trainings, one evaluation episode
 TINY_SWEEP = [
     "--recipes", "paper",
-    "--episodes", str(TINY["episodes"]),
+    "--episodes", str(TINY.episodes),
     "--envs", "2", "--hidden", "8", "--max-steps", "30",
     "--checkpoint-every", "2", "--minibatch", "16", "--seq-len", "8",
     "--recognizer", "teacher",
@@ -35,7 +35,7 @@ def mean_return(model, seeds):
         while not done:
             action, _ = model.predict(obs, deterministic=True)
             obs, r, term, trunc, _ = env.step(action)
-            total += r
+            total += float(r)
             done = term or trunc
     return total / len(seeds)
 

@@ -43,8 +43,8 @@ def test_registered_as_the_vector_entry_point():
     assert v.observation_space.contains(obs)
 
 
-def test_buffers_are_reused_and_written_in_place():
-    v = make()
+def test_with_copy_false_buffers_are_reused_and_written_in_place():
+    v = make(copy=False)
     obs0, _ = v.reset(seed=1)
     first = obs0.copy()
     obs1, rew1, term1, trunc1, _ = v.step(v.action_space.sample())
@@ -113,8 +113,11 @@ def test_same_step_is_bitwise_the_rust_episodes_with_final_obs():
     assert finals == 2 * N
 
 
-def test_copy_gives_fresh_arrays_of_the_same_episodes():
-    v, c = make(), make(copy=True)
+def test_by_default_fresh_arrays_of_the_same_episodes_as_the_buffers():
+    """Gymnasium's semantics by default (``copy=True``, as ``SyncVectorEnv``): what a step
+    returned is never overwritten, so ``prev = obs`` keeps the earlier step."""
+    v, c = make(copy=False), make()
+    assert c.copy and not v.copy
     obs, _ = v.reset(seed=2)
     cobs, _ = c.reset(seed=2)
     assert c.root_seed == v.root_seed == 2

@@ -4,66 +4,12 @@
 
 use aerotrack_repro::{ReproError, registry};
 use aerotrack_sim::geometry::{CameraView, PtzPose};
-use aerotrack_sim::{Action, Command, StepInfo, ValidConfig, World};
+use aerotrack_sim::{Action, Command, StepInfo};
 use numpy::{PyArray1, PyArray2, PyReadonlyArray2, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
 use crate::{bad, to_py};
-
-/// Everything an environment of the bindings is built from.
-pub struct Built {
-    /// The world (with the sensor and episode length applied).
-    pub world: World,
-    /// The scenario's validated config.
-    pub config: ValidConfig,
-    /// An environment of it (reset with seed 0), its reward from the named recogniser.
-    pub env: aerotrack_sim::Env,
-}
-
-/// Builds scenario `scenario` of the world file `world` (the paper's when `None`) with
-/// `sensor`, episodes of `episode_steps` steps (the world's own when `None`) and the
-/// reward's recogniser `recognizer` (`teacher` or `srm:DIR`).
-///
-/// # Errors
-/// `ValueError` naming the bad argument; `RuntimeError` for an SRM that does not load.
-pub fn build(
-    scenario: &str,
-    world: Option<&str>,
-    sensor: &str,
-    recognizer: &str,
-    episode_steps: Option<u32>,
-    allow_other_world: bool,
-) -> PyResult<Built> {
-    let w = crate::world(world, sensor)?;
-    let usage =
-        |field: &str, e: aerotrack_sim::SimError| to_py(ReproError::Usage(format!("{field}: {e}")));
-    let sc = w.scenario(scenario).map_err(|e| usage("scenario", e))?;
-    let mut base = w.base().clone();
-    if let Some(n) = episode_steps {
-        base.episode_steps = n;
-    }
-    let config = sc.apply(&base).map_err(|e| {
-        usage(
-            if episode_steps.is_some() {
-                "episode_steps"
-            } else {
-                "world"
-            },
-            e,
-        )
-    })?;
-    let reward = registry::recognizer(recognizer, &w, allow_other_world).map_err(to_py)?;
-    let env = match reward.recognizer() {
-        None => aerotrack_sim::Env::new(&config),
-        Some(r) => aerotrack_sim::Env::with_recognizer(&config, r),
-    };
-    Ok(Built {
-        world: w,
-        config,
-        env,
-    })
-}
 
 /// A discrete action from four indices in 0..=4 (the Gymnasium action, value k − 2).
 ///
@@ -141,12 +87,27 @@ pub struct Env {
     world_hash: String,
 }
 
+impl Env {
+    /// The Rust environment (the prototype a [`crate::vec_env::VecEnv`] copies).
+    pub fn inner(&self) -> &aerotrack_sim::Env {
+        &self.env
+    }
+}
+
 #[pymethods]
 impl Env {
-    /// A new environment (see [`build`] for the arguments).
+    /// Scenario `scenario` of the world file `world` (the paper's when `None`) with
+    /// `sensor`, episodes of `episode_steps` steps (the world's own when `None`) and the
+    /// reward's recogniser `recognizer` (`teacher` or `srm:DIR`, an SRM refused in another
+    /// world than its own unless `allow_other_world`). These six arguments and their
+    /// defaults are written here only: [`crate::vec_env::VecEnv`] copies an `Env`, and the
+    /// Python classes pass their keyword arguments through (`aerotrack.envs.EnvOptions`).
+    ///
+    /// # Errors
+    /// `ValueError` naming the bad argument; `RuntimeError` for an SRM that does not load.
     #[new]
     #[pyo3(signature = (scenario="s-curve", world=None, sensor="default", recognizer="teacher", episode_steps=None, allow_other_world=false))]
-    fn new(
+    pub fn new(
         scenario: &str,
         world: Option<&str>,
         sensor: &str,
@@ -154,18 +115,34 @@ impl Env {
         episode_steps: Option<u32>,
         allow_other_world: bool,
     ) -> PyResult<Self> {
-        let b = build(
-            scenario,
-            world,
-            sensor,
-            recognizer,
-            episode_steps,
-            allow_other_world,
-        )?;
+        let w = crate::world(world, sensor)?;
+        let usage = |field: &str, e: aerotrack_sim::SimError| {
+            to_py(ReproError::Usage(format!("{field}: {e}")))
+        };
+        let sc = w.scenario(scenario).map_err(|e| usage("scenario", e))?;
+        let mut base = w.base().clone();
+        if let Some(n) = episode_steps {
+            base.episode_steps = n;
+        }
+        let config = sc.apply(&base).map_err(|e| {
+            usage(
+                if episode_steps.is_some() {
+                    "episode_steps"
+                } else {
+                    "world"
+                },
+                e,
+            )
+        })?;
+        let reward = registry::recognizer(recognizer, &w, allow_other_world).map_err(to_py)?;
+        let env = match reward.recognizer() {
+            None => aerotrack_sim::Env::new(&config),
+            Some(r) => aerotrack_sim::Env::with_recognizer(&config, r),
+        };
         Ok(Self {
-            env: b.env,
+            env,
             scenario: scenario.to_string(),
-            world_hash: b.world.hash().to_string(),
+            world_hash: w.hash().to_string(),
         })
     }
 
@@ -286,20 +263,17 @@ impl Env {
     }
 }
 
-/// The reference: episode `seed` of `scenario` run in Rust alone (no binding class in the
-/// loop) with the discrete actions `actions` (T × 4 indices); returns the T + 1
-/// observations (the reset's first), the T rewards and the T time-limit flags.
+/// The reference: episode `seed` of a copy of `env`'s Rust environment, run in Rust alone
+/// (no binding class in the loop) with the discrete actions `actions` (T × 4 indices);
+/// returns the T + 1 observations (the reset's first), the T rewards and the T time-limit
+/// flags. `env` itself is left as it was.
 #[pyfunction]
 #[allow(clippy::type_complexity)]
-#[pyo3(signature = (scenario, seed, actions, world=None, sensor="default", episode_steps=None))]
 pub fn rollout<'py>(
     py: Python<'py>,
-    scenario: &str,
+    env: PyRef<'py, Env>,
     seed: u64,
     actions: PyReadonlyArray2<'py, i64>,
-    world: Option<&str>,
-    sensor: &str,
-    episode_steps: Option<u32>,
 ) -> PyResult<(
     Bound<'py, PyArray2<f64>>,
     Bound<'py, PyArray1<f64>>,
@@ -315,7 +289,7 @@ pub fn rollout<'py>(
         .into_iter()
         .map(|r| action_of([r[0], r[1], r[2], r[3]], "actions"))
         .collect::<PyResult<Vec<_>>>()?;
-    let mut env = build(scenario, world, sensor, "teacher", episode_steps, false)?.env;
+    let mut env = env.env.clone();
     let mut obs = vec![env.reset(seed).0.to_vec()];
     let mut rewards = Vec::with_capacity(acts.len());
     let mut truncated = Vec::with_capacity(acts.len());

@@ -35,3 +35,14 @@ fn a_training_config_is_the_recipe_with_the_overrides() {
     let e = message(config_of(None, r#"{"episodes": 0}"#).expect_err("out of range"));
     assert!(e.contains("episodes"), "{e}");
 }
+
+#[test]
+fn the_shown_training_config_is_the_one_a_run_uses() {
+    Python::initialize();
+    let shown = crate::train::train_config(Some("paper"), r#"{"episodes": 12}"#).expect("valid");
+    let (c, _) = config_of(Some("paper"), r#"{"episodes": 12}"#).expect("valid");
+    let back: aerotrack_ppo::TrainConfig = serde_json::from_str(&shown).expect("a TrainConfig");
+    assert_eq!(back, c);
+    let e = message(crate::train::train_config(None, r#"{"hidden": 0}"#).expect_err("range"));
+    assert!(e.contains("hidden"), "{e}");
+}

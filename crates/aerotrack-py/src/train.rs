@@ -1,7 +1,8 @@
 //! Training from Python: [`train`] runs the agent's training
 //! ([`aerotrack_ppo::run::ensure`], the one owner of "train, resume or reuse") with the
-//! interpreter released, reporting each episode to a Python callback, and [`recipes`] lists
-//! the reproduction's training recipes.
+//! interpreter released, reporting each episode to a Python callback, [`recipe_names`]
+//! lists the reproduction's training recipes and [`train_config`] shows the config a run
+//! would use.
 
 use std::path::PathBuf;
 
@@ -21,6 +22,20 @@ pub fn recipe_names() -> Vec<(String, String)> {
         .iter()
         .map(|r| (r.name.to_string(), r.what.to_string()))
         .collect()
+}
+
+/// The training config that `train` would run, as a JSON object of every `TrainConfig`
+/// field: recipe `recipe` (`TrainConfig`'s defaults when `None`) with the fields of the JSON
+/// object `overrides` on top (the Python `aerotrack.TrainConfig` is checked against its
+/// keys).
+///
+/// # Errors
+/// `ValueError` naming an unknown recipe, an unknown field or a value out of range.
+#[pyfunction]
+#[pyo3(signature = (recipe=None, overrides="{}"))]
+pub fn train_config(recipe: Option<&str>, overrides: &str) -> PyResult<String> {
+    let (config, _) = config_of(recipe, overrides)?;
+    serde_json::to_string(&config).map_err(|e| bad("config", "a training config", e))
 }
 
 /// The training config: recipe `recipe` (`ours`, `paper` or an ablation; `TrainConfig`'s

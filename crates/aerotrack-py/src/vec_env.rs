@@ -11,7 +11,7 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
 use crate::bad;
-use crate::env::{action_of, build};
+use crate::env::{Env, action_of};
 
 /// The auto-reset rule by its Gymnasium name.
 fn autoreset_of(name: &str) -> PyResult<AutoReset> {
@@ -74,37 +74,26 @@ fn make_inner(
 
 #[pymethods]
 impl VecEnv {
-    /// `num_envs` environments of `scenario` (the other arguments as for `Env`), auto-reset
-    /// by `autoreset` (`next-step`, `same-step` or `disabled`), stepped on `threads` threads.
+    /// `num_envs` copies of `env`'s environment (its world, scenario, sensor, recogniser
+    /// and episode length: `Env`'s arguments are not repeated here), auto-reset by
+    /// `autoreset` (`next-step`, `same-step` or `disabled`), stepped on `threads` threads,
+    /// environment i's episode k seeded by `episode_seed(seed, i, k)`.
     #[new]
-    #[pyo3(signature = (num_envs, scenario="s-curve", world=None, sensor="default", recognizer="teacher", seed=0, autoreset="next-step", threads=1, episode_steps=None, allow_other_world=false))]
-    #[allow(clippy::too_many_arguments)]
+    #[pyo3(signature = (num_envs, env, seed=0, autoreset="next-step", threads=1))]
     fn new(
         py: Python<'_>,
         num_envs: usize,
-        scenario: &str,
-        world: Option<&str>,
-        sensor: &str,
-        recognizer: &str,
+        env: PyRef<'_, Env>,
         seed: u64,
         autoreset: &str,
         threads: usize,
-        episode_steps: Option<u32>,
-        allow_other_world: bool,
     ) -> PyResult<Self> {
         if num_envs == 0 {
             return Err(bad("num_envs", "at least 1", 0));
         }
         let mode = autoreset_of(autoreset)?;
-        let b = build(
-            scenario,
-            world,
-            sensor,
-            recognizer,
-            episode_steps,
-            allow_other_world,
-        )?;
-        let inner = make_inner(&b.env, num_envs, seed, threads, mode)?;
+        let proto = env.inner().clone();
+        let inner = make_inner(&proto, num_envs, seed, threads, mode)?;
         let n = num_envs;
         let buffers = Buffers {
             observations: PyArray2::zeros(py, [n, 5], false).unbind(),
@@ -115,7 +104,7 @@ impl VecEnv {
         };
         Ok(Self {
             inner,
-            proto: b.env,
+            proto,
             threads,
             root: seed,
             mode,
