@@ -28,16 +28,18 @@ from __future__ import annotations
 
 import argparse
 import time
-from typing import Any, Callable, Dict, List, Sequence, Tuple
+from collections.abc import Sequence
+from typing import Any, Callable
 
 import gymnasium as gym
 import numpy as np
-from pure_python_env import PurePythonEnv
-from timing import machine_info, write_results
 
 import aerotrack
 
-Case = Tuple[str, Callable[[], object], int]
+from pure_python_env import PurePythonEnv
+from timing import machine_info, write_results
+
+Case = tuple[str, Callable[[], object], int]
 
 SAME = "pure Python, the same step"
 
@@ -58,22 +60,28 @@ def cycling(f: Callable[[Any], object], items: Sequence[Any]) -> Callable[[], ob
     return lambda: f(items[next(k) % len(items)])
 
 
-def cases(n: int) -> List[Case]:
+def cases(n: int) -> list[Case]:
     """(name, step, env-steps per call) of every case, built before any clock starts."""
     rng = np.random.default_rng(0)
     actions = [rng.integers(0, 5, size=(n, 4)) for _ in range(16)]
-    out: List[Case] = []
+    out: list[Case] = []
     for threads in (1, 2):
         # copy=False: the step hands back its reused buffers (the benchmark keeps nothing),
         # as a learner that copies what it stores would run it
         v = aerotrack.AeroTrackVectorEnv(n, scenario="random", threads=threads, copy=False)
         v.reset(seed=0)
-        out.append((f"AeroTrackVectorEnv({n}).step, threads={threads}", cycling(v.step, actions), n))
+        out.append(
+            (f"AeroTrackVectorEnv({n}).step, threads={threads}", cycling(v.step, actions), n)
+        )
         proto = aerotrack._aerotrack.Env(scenario="random")
         b = aerotrack._aerotrack.VecEnv(n, proto, threads=threads)
         b.reset(0)
         out.append(
-            (f"the binding's VecEnv({n}).step alone, threads={threads}", cycling(b.step, actions), n)
+            (
+                f"the binding's VecEnv({n}).step alone, threads={threads}",
+                cycling(b.step, actions),
+                n,
+            )
         )
     sync = gym.vector.SyncVectorEnv(
         [lambda: aerotrack.AeroTrackEnv(scenario="random") for _ in range(n)]
@@ -83,7 +91,7 @@ def cases(n: int) -> List[Case]:
     lists = [a.tolist() for a in actions]
     envs = [PurePythonEnv(0, i) for i in range(n)]  # the vector env's seeds under root 0
 
-    def pure_step(acts: List[List[int]]) -> None:
+    def pure_step(acts: list[list[int]]) -> None:
         for e, act in zip(envs, acts):
             e.step(act)
 
@@ -98,7 +106,9 @@ def cases(n: int) -> List[Case]:
     rust = aerotrack._aerotrack.Env(scenario="random")
     rust.reset(0)
     indices = [[int(k) for k in r] for r in one]
-    out.append(("aerotrack._aerotrack.Env.step (the binding alone)", cycling(rust.step, indices), 1))
+    out.append(
+        ("aerotrack._aerotrack.Env.step (the binding alone)", cycling(rust.step, indices), 1)
+    )
     return out
 
 
@@ -113,7 +123,7 @@ def main() -> None:
     meta = machine_info()
     meta.update(aerotrack=aerotrack.__version__, gymnasium=gym.__version__, envs=n)
     all_cases = cases(n)
-    rates: Dict[str, List[float]] = {name: [] for name, _, _ in all_cases}
+    rates: dict[str, list[float]] = {name: [] for name, _, _ in all_cases}
     # round-robin: every case is timed once per round, so a change in the machine's load
     # shows in every figure of that round rather than in one figure
     for _ in range(a.rounds):

@@ -28,6 +28,7 @@ Usage: python3 bench/peer_torch.py --threads 1 --json target/perf/torch_1.json [
        [--only SUBSTRING]
 Timing: bench/timing.py (idle-machine wait, warm-up, median of per-call perf_counter_ns).
 """
+
 import argparse
 import os
 import sys
@@ -37,8 +38,7 @@ import torch.nn as nn
 import torch.nn.functional as F
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from timing import (add_wait_option, apply_wait_option, machine_info, time_calls,  # noqa: E402
-                    write_results)
+from timing import add_wait_option, apply_wait_option, machine_info, time_calls, write_results
 
 HIDDEN = 128
 HEADS, CHOICES = 4, 5
@@ -99,13 +99,22 @@ def build_cases():
     # a: MLP train step at batch 256
     policy = tanh_mlp([5, HIDDEN, HIDDEN, 20])
     x256, y256 = torch.rand(256, 5) * 2 - 1, torch.rand(256, 20) * 2 - 1
-    add("a_policy_mlp_train_b256",
-        supervised_step(policy.parameters(), lambda: F.mse_loss(policy(x256), y256),
-                        lr=3e-4, eps=1e-8))
+    add(
+        "a_policy_mlp_train_b256",
+        supervised_step(
+            policy.parameters(), lambda: F.mse_loss(policy(x256), y256), lr=3e-4, eps=1e-8
+        ),
+    )
     fused_policy = tanh_mlp([5, HIDDEN, HIDDEN, 20])
-    add("x_policy_mlp_train_b256_fused",
-        supervised_step(fused_policy.parameters(),
-                        lambda: F.mse_loss(fused_policy(x256), y256), lr=3e-4, fused=True))
+    add(
+        "x_policy_mlp_train_b256_fused",
+        supervised_step(
+            fused_policy.parameters(),
+            lambda: F.mse_loss(fused_policy(x256), y256),
+            lr=3e-4,
+            fused=True,
+        ),
+    )
 
     # b: MLP forward without gradients
     for batch in (1, 16, 64, 256):
@@ -202,14 +211,19 @@ def main():
             continue
         r = dict(name=name, threads=args.threads, **time_calls(fn, target_s=args.target_s))
         results.append(r)
-        print(f"{name:<40s} median {r['median_us']:10.2f} µs  p10 {r['p10_us']:10.2f}  "
-              f"p90 {r['p90_us']:10.2f}  n {r['reps']:7d}  other load {r['other_load']:.2f}",
-              flush=True)
+        print(
+            f"{name:<40s} median {r['median_us']:10.2f} µs  p10 {r['p10_us']:10.2f}  "
+            f"p90 {r['p90_us']:10.2f}  n {r['reps']:7d}  other load {r['other_load']:.2f}",
+            flush=True,
+        )
 
     meta = machine_info()
-    meta.update(torch=torch.__version__, threads=torch.get_num_threads(),
-                interop_threads=torch.get_num_interop_threads(),
-                cpu_capability=torch.backends.cpu.get_cpu_capability())
+    meta.update(
+        torch=torch.__version__,
+        threads=torch.get_num_threads(),
+        interop_threads=torch.get_num_interop_threads(),
+        cpu_capability=torch.backends.cpu.get_cpu_capability(),
+    )
     write_results(meta, results, args.json)
 
 

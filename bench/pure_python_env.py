@@ -125,13 +125,48 @@ CORNER_SIGNS = (
 # by the region code (bits 0/1: behind/ahead along the heading, 2/3: right/left, 4/5:
 # below/above); empty for impossible codes and the inside (Schmalstieg & Tobler, 1999).
 SILHOUETTE = (
-    (), (2, 3, 7, 6), (0, 1, 5, 4), (), (1, 2, 6, 5), (1, 2, 3, 7, 6, 5), (0, 1, 2, 6, 5, 4), (),
-    (0, 3, 7, 4), (0, 3, 2, 6, 7, 4), (0, 1, 5, 4, 7, 3), (), (), (), (), (),
-    (0, 1, 2, 3), (0, 1, 2, 6, 7, 3), (0, 3, 2, 1, 5, 4), (), (0, 1, 5, 6, 2, 3),
-    (0, 1, 5, 6, 7, 3), (0, 3, 2, 6, 5, 4), (), (0, 1, 2, 3, 7, 4), (0, 1, 2, 6, 7, 4),
-    (1, 2, 3, 7, 4, 5), (), (), (), (), (),
-    (4, 5, 6, 7), (2, 3, 7, 4, 5, 6), (0, 1, 5, 6, 7, 4), (), (1, 2, 6, 7, 4, 5),
-    (1, 2, 3, 7, 4, 5), (0, 1, 2, 6, 7, 4), (), (0, 3, 7, 6, 5, 4), (0, 3, 2, 6, 5, 4),
+    (),
+    (2, 3, 7, 6),
+    (0, 1, 5, 4),
+    (),
+    (1, 2, 6, 5),
+    (1, 2, 3, 7, 6, 5),
+    (0, 1, 2, 6, 5, 4),
+    (),
+    (0, 3, 7, 4),
+    (0, 3, 2, 6, 7, 4),
+    (0, 1, 5, 4, 7, 3),
+    (),
+    (),
+    (),
+    (),
+    (),
+    (0, 1, 2, 3),
+    (0, 1, 2, 6, 7, 3),
+    (0, 3, 2, 1, 5, 4),
+    (),
+    (0, 1, 5, 6, 2, 3),
+    (0, 1, 5, 6, 7, 3),
+    (0, 3, 2, 6, 5, 4),
+    (),
+    (0, 1, 2, 3, 7, 4),
+    (0, 1, 2, 6, 7, 4),
+    (1, 2, 3, 7, 4, 5),
+    (),
+    (),
+    (),
+    (),
+    (),
+    (4, 5, 6, 7),
+    (2, 3, 7, 4, 5, 6),
+    (0, 1, 5, 6, 7, 4),
+    (),
+    (1, 2, 6, 7, 4, 5),
+    (1, 2, 3, 7, 4, 5),
+    (0, 1, 2, 6, 7, 4),
+    (),
+    (0, 3, 7, 6, 5, 4),
+    (0, 3, 2, 6, 5, 4),
     (0, 1, 5, 6, 7, 3),
 )
 
@@ -244,17 +279,70 @@ class PurePythonEnv:
     of ``episode_seed(root, index, k + 1)`` (built at episode 0 of ``(root, index)``)."""
 
     __slots__ = (
-        "rng", "root", "index", "episode", "episode_steps", "random_motion", "vib_sigma",
-        "vib_a", "vib_b", "vib_bound", "cut", "ideal", "ended", "steps", "seed",
-        "r_vehicle", "r_uav", "r_vib", "r_sensor",
-        "vx", "vy", "dx", "dy", "heading", "speed", "turn", "ou", "time",
-        "ux", "uy", "uvx", "uvy", "bx", "by", "bearing", "standoff", "orbit", "bsc", "bss",
-        "gx", "gy", "vib_t", "vib_r", "pan", "tilt", "roll", "zoom", "pfx", "pfy", "pfz",
-        "pending", "obs", "truth",
+        "bearing",
+        "bsc",
+        "bss",
+        "bx",
+        "by",
+        "cut",
+        "dx",
+        "dy",
+        "ended",
+        "episode",
+        "episode_steps",
+        "gx",
+        "gy",
+        "heading",
+        "ideal",
+        "index",
+        "obs",
+        "orbit",
+        "ou",
+        "pan",
+        "pending",
+        "pfx",
+        "pfy",
+        "pfz",
+        "r_sensor",
+        "r_uav",
+        "r_vehicle",
+        "r_vib",
+        "random_motion",
+        "rng",
+        "roll",
+        "root",
+        "seed",
+        "speed",
+        "standoff",
+        "steps",
+        "tilt",
+        "time",
+        "truth",
+        "turn",
+        "uvx",
+        "uvy",
+        "ux",
+        "uy",
+        "vib_a",
+        "vib_b",
+        "vib_bound",
+        "vib_r",
+        "vib_sigma",
+        "vib_t",
+        "vx",
+        "vy",
+        "zoom",
     )
 
-    def __init__(self, root=0, index=0, scenario="random", sensor="default",
-                 episode_steps=EPISODE_STEPS, rng=random.Random):
+    def __init__(
+        self,
+        root=0,
+        index=0,
+        scenario="random",
+        sensor="default",
+        episode_steps=EPISODE_STEPS,
+        rng=random.Random,
+    ):
         if scenario not in SCENARIOS:
             raise ValueError(f"scenario: expected one of {sorted(SCENARIOS)}, got {scenario!r}")
         if sensor not in ("default", "ideal"):
@@ -366,8 +454,13 @@ class PurePythonEnv:
         # the vehicle: turn-rate command, slew limits, the exact arc of the step
         if self.random_motion:
             self.ou = ou = OU_A * self.ou + OU_B * normal_pair(self.r_vehicle.random)[0]
-            command = (-MAX_TURN_RATE if ou < -MAX_TURN_RATE
-                       else MAX_TURN_RATE if ou > MAX_TURN_RATE else ou)
+            command = (
+                -MAX_TURN_RATE
+                if ou < -MAX_TURN_RATE
+                else MAX_TURN_RATE
+                if ou > MAX_TURN_RATE
+                else ou
+            )
         else:
             command = 0.0
         v0 = self.speed
@@ -482,8 +575,14 @@ class PurePythonEnv:
         lx = -wx * dx + -wy * dy
         ly = -wx * -dy + -wy * dx
         lz = -wz
-        code = ((lx < -HALF_L) | (lx > HALF_L) << 1 | (ly < -HALF_W) << 2 | (ly > HALF_W) << 3
-                | (lz < -HALF_H) << 4 | (lz > HALF_H) << 5)
+        code = (
+            (lx < -HALF_L)
+            | (lx > HALF_L) << 1
+            | (ly < -HALF_W) << 2
+            | (ly > HALF_W) << 3
+            | (lz < -HALF_H) << 4
+            | (lz > HALF_H) << 5
+        )
         silhouette = SILHOUETTE[code] if code < len(SILHOUETTE) else ()
         if silhouette:
             ax, ay = dx * HALF_L, dy * HALF_L
@@ -501,8 +600,12 @@ class PurePythonEnv:
                         hull = []  # a corner behind the camera: no box
                         break
                     kq = focal / qz
-                    hull.append(((ccx + a0[0] * s0 + a1[0] * s1 + a2[0] * s2) * kq,
-                                 (ccy + a0[1] * s0 + a1[1] * s1 + a2[1] * s2) * kq))
+                    hull.append(
+                        (
+                            (ccx + a0[0] * s0 + a1[0] * s1 + a2[0] * s2) * kq,
+                            (ccy + a0[1] * s0 + a1[1] * s1 + a2[1] * s2) * kq,
+                        )
+                    )
                 full = polygon_area(hull) if hull else 0.0
                 if full > 0.0:
                     xs = [q[0] for q in hull]
@@ -534,13 +637,20 @@ class PurePythonEnv:
         teacher = detect = 0.0
         if full > 0.0:
             turb = TURBULENCE_RAD * focal
-            n = 0.5 * sqrt(full) * exp(-EXTINCTION * range_m) / sqrt(1.0 + (turb * turb + blur * blur))
+            n = (
+                0.5
+                * sqrt(full)
+                * exp(-EXTINCTION * range_m)
+                / sqrt(1.0 + (turb * turb + blur * blur))
+            )
             if n > 0.0 and fraction > 0.0:
                 ln_n = log(n)
                 ratio = n / N50
                 teacher = min(max(ttpf(ratio, ln_n - LN_N50, E0 + E1 * ratio) * fraction, 0.0), 1.0)
                 ratio = n / DETECT_N50
-                detect = min(max(ttpf(ratio, ln_n - LN_DETECT_N50, E0 + E1 * ratio) * fraction, 0.0), 1.0)
+                detect = min(
+                    max(ttpf(ratio, ln_n - LN_DETECT_N50, E0 + E1 * ratio) * fraction, 0.0), 1.0
+                )
 
         # the aspect: the UAV's bearing from the vehicle relative to its heading
         tx, ty = -wx, -wy
@@ -564,9 +674,11 @@ class PurePythonEnv:
                 y = 0.5 * (lo_y + hi_y) + jy * (hi_y - lo_y) * JITTER
                 k = 1.0 + JITTER * js
                 k = k if k > 0.0 else 0.0
-                now = (-HALF_X if x < -HALF_X else HALF_X if x > HALF_X else x,
-                       -HALF_Y if y < -HALF_Y else HALF_Y if y > HALF_Y else y,
-                       area * k * k)
+                now = (
+                    -HALF_X if x < -HALF_X else HALF_X if x > HALF_X else x,
+                    -HALF_Y if y < -HALF_Y else HALF_Y if y > HALF_Y else y,
+                    area * k * k,
+                )
             if at_reset:
                 report = now
             else:
@@ -579,7 +691,19 @@ class PurePythonEnv:
         else:
             obs = [0.0, 0.0, zf, 0.0, 0.0]
         self.obs = obs
-        self.truth = (centre, visible, area, teacher, range_m, aspect, tilt, roll, focal, cut, fraction)
+        self.truth = (
+            centre,
+            visible,
+            area,
+            teacher,
+            range_m,
+            aspect,
+            tilt,
+            roll,
+            focal,
+            cut,
+            fraction,
+        )
         return obs
 
     def info(self):

@@ -16,6 +16,7 @@ the median of those per-call times (p10, p90 and the mean come with it).
 Load is read from /proc/stat (busy jiffies of all cores). Where /proc/stat does not exist
 (not Linux) the waiting and the accounting are skipped and every try counts as quiet.
 """
+
 from __future__ import annotations
 
 import os
@@ -36,9 +37,12 @@ SETTINGS: dict[str, Any] = dict(max_wait_s=600.0, tries=6)
 
 def add_wait_option(parser):
     """Adds --max-wait-s to an argparse parser; call apply_wait_option(args) after parsing."""
-    parser.add_argument("--max-wait-s", type=float, default=SETTINGS["max_wait_s"],
-                        help="longest wait, per case, for an idle machine (default "
-                             "%(default)s s)")
+    parser.add_argument(
+        "--max-wait-s",
+        type=float,
+        default=SETTINGS["max_wait_s"],
+        help="longest wait, per case, for an idle machine (default %(default)s s)",
+    )
 
 
 def apply_wait_option(args):
@@ -53,7 +57,7 @@ def machine_busy_s():
     with open(_PROC_STAT) as fh:
         # "cpu  user nice system idle iowait irq softirq steal guest guest_nice"
         fields = fh.readline().split()[1:9]
-    user, nice, system, idle, iowait, irq, softirq, steal = (int(v) for v in fields)
+    user, nice, system, _idle, _iowait, irq, softirq, steal = (int(v) for v in fields)
     return (user + nice + system + irq + softirq + steal) / _TICKS
 
 
@@ -124,8 +128,7 @@ def measure_quietly(run, max_other=0.15, tries=None):
     return best
 
 
-def time_calls(fn, target_s=1.5, warmup_s=0.5, min_reps=50, max_reps=200_000,
-               max_other=0.15):
+def time_calls(fn, target_s=1.5, warmup_s=0.5, min_reps=50, max_reps=200_000, max_other=0.15):
     """Times `fn()` per call (see the module's docstring) on a quiet machine and returns
     the statistics of `summarise` plus the load figures of `measure_quietly`."""
 
@@ -152,8 +155,12 @@ def machine_info():
     """A few facts about the machine, for the JSON files."""
     import platform
 
-    info: dict[str, Any] = dict(python=platform.python_version(), machine=platform.machine(),
-                system=platform.system(), cpus=os.cpu_count())
+    info: dict[str, Any] = dict(
+        python=platform.python_version(),
+        machine=platform.machine(),
+        system=platform.system(),
+        cpus=os.cpu_count(),
+    )
     try:
         with open("/proc/cpuinfo") as fh:
             for line in fh:

@@ -15,6 +15,7 @@ Usage: python3 bench/torch_aerotrack.py --threads 1 [--json out.json] [--target-
 Timing and the idle-machine wait come from bench/timing.py (median of per-call
 perf_counter_ns after a warm-up), as in bench/peer_torch.py.
 """
+
 import argparse
 import os
 import sys
@@ -24,8 +25,7 @@ import torch.nn as nn
 import torch.nn.functional as F
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from timing import (add_wait_option, apply_wait_option, machine_info, time_calls,  # noqa: E402
-                    write_results)
+from timing import add_wait_option, apply_wait_option, machine_info, time_calls, write_results
 
 p = argparse.ArgumentParser()
 p.add_argument("--threads", type=int, required=True)
@@ -42,9 +42,11 @@ RESULTS = []
 def bench(name, fn):
     r = dict(name=name, threads=args.threads, **time_calls(fn, target_s=args.target_s))
     RESULTS.append(r)
-    print(f"{name:<40s} thr={args.threads} med={r['median_us']:10.2f}us "
-          f"p10={r['p10_us']:10.2f} p90={r['p90_us']:10.2f} other={r['other_load']:.2f}",
-          flush=True)
+    print(
+        f"{name:<40s} thr={args.threads} med={r['median_us']:10.2f}us "
+        f"p10={r['p10_us']:10.2f} p90={r['p90_us']:10.2f} other={r['other_load']:.2f}",
+        flush=True,
+    )
 
 
 class Net(nn.Module):
@@ -61,16 +63,22 @@ class Net(nn.Module):
     def step(self, x, h):
         """One step: x (B, 5), h (B, h) -> head (B, out), h'."""
         a = self.body_in(x)
-        h2 = torch._VF.gru_cell(a, h, self.gru.weight_ih_l0, self.gru.weight_hh_l0,
-                                self.gru.bias_ih_l0, self.gru.bias_hh_l0)
+        h2 = torch._VF.gru_cell(
+            a,
+            h,
+            self.gru.weight_ih_l0,
+            self.gru.weight_hh_l0,
+            self.gru.bias_ih_l0,
+            self.gru.bias_hh_l0,
+        )
         return self.head(F.mish(h2)), h2
 
     def seq(self, x, h0):
         """Sequences: x (B, L, 5), h0 (B, h) -> head (B*L, out)."""
-        b, l, _ = x.shape
+        b, length, _ = x.shape
         a = self.body_in(x)
         hs, _ = self.gru(a, h0.unsqueeze(0))
-        return self.head(F.mish(hs)).reshape(b * l, -1)
+        return self.head(F.mish(hs)).reshape(b * length, -1)
 
 
 H = 128
@@ -150,6 +158,9 @@ def update_256():
 bench("ours update_256 (16x16, both nets)", update_256)
 
 meta = machine_info()
-meta.update(torch=torch.__version__, threads=torch.get_num_threads(),
-            cpu_capability=torch.backends.cpu.get_cpu_capability())
+meta.update(
+    torch=torch.__version__,
+    threads=torch.get_num_threads(),
+    cpu_capability=torch.backends.cpu.get_cpu_capability(),
+)
 write_results(meta, RESULTS, args.json)

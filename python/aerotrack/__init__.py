@@ -101,4 +101,6 @@ def make_vec(num_envs: int = 1, env_id: str = ENV_ID, **kwargs: Any) -> VectorEn
     arguments as ``AeroTrackVectorEnv``)."""
     if env_id != ENV_ID:
         raise ValueError(f"env_id: expected {ENV_ID!r}, got {env_id!r}")
-    return gym.make_vec(env_id, num_envs=num_envs, vectorization_mode="vector_entry_point", **kwargs)
+    return gym.make_vec(
+        env_id, num_envs=num_envs, vectorization_mode="vector_entry_point", **kwargs
+    )

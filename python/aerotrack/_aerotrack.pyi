@@ -11,20 +11,20 @@ from numpy.typing import NDArray
 
 __all__ = [
     "Env",
-    "VecEnv",
     "Pid",
     "Ppo",
+    "VecEnv",
+    "__version__",
     "episode_seed",
-    "scenario_names",
-    "world_hash",
-    "names",
-    "rollout",
     "evaluate",
+    "names",
+    "recipes",
+    "rollout",
+    "scenario_names",
     "stability_table",
     "train",
-    "recipes",
     "train_config",
-    "__version__",
+    "world_hash",
 ]
 
 __version__: str

@@ -142,7 +142,10 @@ def _entry(policy: Any, name: Optional[str]) -> tuple[str, Any]:
             "policy: expected a controller name, aerotrack.PID, aerotrack.PPO, an object "
             f"with act(obs) or predict(obs), or a callable; got {type(policy).__name__}"
         )
-    return (name or getattr(policy, "name", None) or type(policy).__name__.lower(), _Callable(policy))
+    return (
+        name or getattr(policy, "name", None) or type(policy).__name__.lower(),
+        _Callable(policy),
+    )
 
 
 def evaluate(
@@ -204,4 +207,3 @@ def stability_table(summaries: list[list[Record]]) -> str:
     """The stability table of summaries as ``Evaluation.summaries`` holds them (e.g. gathered
     from several runs)."""
     return _aerotrack.stability_table(json.dumps(summaries))
-

@@ -73,7 +73,7 @@ def camera_frame(env: Env) -> Image:
     info = env.info()
     width, height = env.image_size
     s = SIZE / width
-    h = max(1, int(round(height * s)))
+    h = max(1, round(height * s))
     frame = np.full((h, SIZE, 3), 90, dtype=np.uint8)
     c = info["centre_px"]
     if c is not None and info["area_px"] > 0:

@@ -40,7 +40,9 @@ class AeroTrackSB3VecEnv(VecEnv):  # type: ignore[misc]  # VecEnv is Any to mypy
     """``num_envs`` environments of ``EnvOptions`` (as ``AeroTrackEnv``), root seed
     ``seed``, stepped on ``threads`` threads."""
 
-    def __init__(self, num_envs: int, seed: int = 0, threads: int = 1, **options: Unpack[EnvOptions]):
+    def __init__(
+        self, num_envs: int, seed: int = 0, threads: int = 1, **options: Unpack[EnvOptions]
+    ):
         self.venv = AeroTrackVectorEnv(
             num_envs,
             autoreset_mode=AutoresetMode.SAME_STEP,
@@ -49,7 +51,9 @@ class AeroTrackSB3VecEnv(VecEnv):  # type: ignore[misc]  # VecEnv is Any to mypy
             copy=False,  # step_wait copies what it returns
             **options,
         )
-        super().__init__(num_envs, self.venv.single_observation_space, self.venv.single_action_space)
+        super().__init__(
+            num_envs, self.venv.single_observation_space, self.venv.single_action_space
+        )
         self._seed: Optional[int] = seed
         self._actions: Optional[NDArray[np.int64]] = None
 
@@ -90,7 +94,9 @@ class AeroTrackSB3VecEnv(VecEnv):  # type: ignore[misc]  # VecEnv is Any to mypy
     def env_method(
         self, method_name: str, *args: Any, indices: Indices = None, **kwargs: Any
     ) -> list[Any]:
-        raise AttributeError(f"{method_name}: the environments are in Rust and have no Python methods")
+        raise AttributeError(
+            f"{method_name}: the environments are in Rust and have no Python methods"
+        )
 
     def env_is_wrapped(self, wrapper_class: type, indices: Indices = None) -> list[bool]:
         return [False] * len(self._indices(indices))

@@ -29,7 +29,9 @@ METRICS = ("cle_px_median", "lost_share", "accumulated_reward", "success_rate")
 
 def trial(config: dict[str, Any]) -> dict[str, Any]:
     """One trial: train, evaluate, and return the metrics (also reported to Tune)."""
-    out = os.path.join(config["root"], f"{config['recipe']}-{config['world_name']}-seed{config['seed']}")
+    out = os.path.join(
+        config["root"], f"{config['recipe']}-{config['world_name']}-seed{config['seed']}"
+    )
     fields: dict[str, Any] = dict(config.get("train") or {})
     fields.update(seed=config["seed"])
     dir_ = aerotrack.train(
@@ -168,16 +170,27 @@ def write(trials: list[dict[str, Any]], root: str) -> None:
     for t in trials:
         vals = " | ".join(f"{t[k]:.4g}" for k in METRICS)
         lines.append(f"| {t['world']} | {t['recipe']} | {t['seed']} | {vals} |")
-    lines += ["", "## Stability of every trial", "", aerotrack.stability_table([t["summaries"] for t in trials])]
+    lines += [
+        "",
+        "## Stability of every trial",
+        "",
+        aerotrack.stability_table([t["summaries"] for t in trials]),
+    ]
     with open(os.path.join(root, "SWEEP.md"), "w") as f:
         f.write("\n".join(lines) + "\n")
 
 
 def parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(prog="python -m aerotrack.sweep", description=(__doc__ or "").split("\n")[0])
+    p = argparse.ArgumentParser(
+        prog="python -m aerotrack.sweep", description=(__doc__ or "").split("\n")[0]
+    )
     p.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2])
-    p.add_argument("--recipes", nargs="+", default=["ours"], help="training recipes (aerotrack.recipes())")
-    p.add_argument("--worlds", nargs="+", default=None, help="world files; 'paper' is the paper's world")
+    p.add_argument(
+        "--recipes", nargs="+", default=["ours"], help="training recipes (aerotrack.recipes())"
+    )
+    p.add_argument(
+        "--worlds", nargs="+", default=None, help="world files; 'paper' is the paper's world"
+    )
     p.add_argument("--episodes", type=int, default=8000, help="training episodes per trial")
     p.add_argument("--envs", type=int, default=None)
     p.add_argument("--hidden", type=int, default=None)
@@ -199,14 +212,18 @@ def main(argv: Optional[list[str]] = None) -> int:
     args = parser().parse_args(argv)
     for name in args.recipes:
         if name not in aerotrack.recipes():
-            print(f"--recipes: unknown recipe '{name}'; expected one of {', '.join(aerotrack.recipes())}", file=sys.stderr)
+            known = ", ".join(aerotrack.recipes())
+            print(
+                f"--recipes: unknown recipe '{name}'; expected one of {known}",
+                file=sys.stderr,
+            )
             return 2
     try:
         trials = run(args)
     except ValueError as e:
         print(f"sweep: {e}", file=sys.stderr)
         return 2
-    except Exception as e:  # noqa: BLE001 -- one line for any failure, exit code 1
+    except Exception as e:
         print(f"sweep: {e}", file=sys.stderr)
         return 1
     print(f"{len(trials)} trials; {os.path.join(os.path.abspath(args.out), 'SWEEP.md')}")

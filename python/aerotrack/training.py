@@ -12,7 +12,17 @@ import json
 import os
 import sys
 from collections.abc import Mapping
-from typing import Any, Callable, Literal, Optional, TypedDict, Union, get_args, get_origin, get_type_hints
+from typing import (
+    Any,
+    Callable,
+    Literal,
+    Optional,
+    TypedDict,
+    Union,
+    get_args,
+    get_origin,
+    get_type_hints,
+)
 
 from . import _aerotrack
 
@@ -219,13 +229,19 @@ def _overrides(config: object) -> dict[str, Any]:
             "aerotrack.TrainConfig(**d) (the dict form was dropped in issue 26) and pass the "
             "run's settings (out, recipe, world, recognizer, ...) as keyword arguments"
         )
-    raise TypeError(f"config: expected an aerotrack.TrainConfig or None, got {type(config).__name__}")
+    raise TypeError(
+        f"config: expected an aerotrack.TrainConfig or None, got {type(config).__name__}"
+    )
 
 
-def train_config(recipe: Optional[str] = None, config: Optional[TrainConfig] = None) -> dict[str, Any]:
+def train_config(
+    recipe: Optional[str] = None, config: Optional[TrainConfig] = None
+) -> dict[str, Any]:
     """The full training config a run of ``recipe`` with ``config`` would use (every field
     of the Rust ``TrainConfig``; its defaults when neither is given)."""
-    resolved: dict[str, Any] = json.loads(_aerotrack.train_config(recipe, json.dumps(_overrides(config))))
+    resolved: dict[str, Any] = json.loads(
+        _aerotrack.train_config(recipe, json.dumps(_overrides(config)))
+    )
     return resolved
 
 

@@ -41,7 +41,9 @@ if TYPE_CHECKING:
 Observations = NDArray[np.float64]
 """N observations: an N x 5 float64 array."""
 
-StepResult = tuple[Observations, NDArray[np.float64], NDArray[np.bool_], NDArray[np.bool_], dict[str, Any]]
+StepResult = tuple[
+    Observations, NDArray[np.float64], NDArray[np.bool_], NDArray[np.bool_], dict[str, Any]
+]
 """What ``step`` returns: observations, rewards, terminated, truncated, infos."""
 
 _RUST_NAMES = {
@@ -90,10 +92,14 @@ class AeroTrackVectorEnv(VectorEnv[Observations, NDArray[np.int64], NDArray[Any]
         **options: Unpack[EnvOptions],
     ):
         if render_mode is not None:
-            raise ValueError(f"render_mode: the vector environment renders nothing, got {render_mode!r}")
+            raise ValueError(
+                f"render_mode: the vector environment renders nothing, got {render_mode!r}"
+            )
         mode = _mode(autoreset_mode)
         proto = _aerotrack.Env(**options)
-        self._rust = _aerotrack.VecEnv(num_envs, proto, seed=seed, autoreset=_RUST_NAMES[mode], threads=threads)
+        self._rust = _aerotrack.VecEnv(
+            num_envs, proto, seed=seed, autoreset=_RUST_NAMES[mode], threads=threads
+        )
         self.num_envs = num_envs
         self.single_observation_space = observation_space()
         self.single_action_space = action_space()
@@ -124,7 +130,11 @@ class AeroTrackVectorEnv(VectorEnv[Observations, NDArray[np.int64], NDArray[Any]
             for k, v in self._rust.ground_truth().items():
                 infos[k] = v
                 infos["_" + k] = mask
-        if truncated is not None and self.autoreset_mode == AutoresetMode.SAME_STEP and truncated.any():
+        if (
+            truncated is not None
+            and self.autoreset_mode == AutoresetMode.SAME_STEP
+            and truncated.any()
+        ):
             finals = self._rust.final_observations
             final_obs = np.empty(self.num_envs, dtype=object)
             for i in np.flatnonzero(truncated):
@@ -141,7 +151,9 @@ class AeroTrackVectorEnv(VectorEnv[Observations, NDArray[np.int64], NDArray[Any]
         if seed is None:
             seed = int(np.random.default_rng(self._root).integers(0, 2**63 - 1))
         elif not isinstance(seed, (int, np.integer)):
-            raise ValueError(f"seed: expected one integer (the root of every environment's seeds), got {seed!r}")
+            raise ValueError(
+                f"seed: expected one integer (the root of every environment's seeds), got {seed!r}"
+            )
         if not 0 <= int(seed) < 2**64:
             raise ValueError(f"seed: expected an integer in [0, 2**64), got {seed}")
         self._root = int(seed)
@@ -152,7 +164,9 @@ class AeroTrackVectorEnv(VectorEnv[Observations, NDArray[np.int64], NDArray[Any]
         a = np.ascontiguousarray(actions, dtype=np.int64)
         if a.shape != (self.num_envs, 4):
             if a.size != self.num_envs * 4:
-                raise ValueError(f"actions: expected {self.num_envs} x 4 indices in 0..4, got shape {a.shape}")
+                raise ValueError(
+                    f"actions: expected {self.num_envs} x 4 indices in 0..4, got shape {a.shape}"
+                )
             a = a.reshape(self.num_envs, 4)
         obs, rewards, terminated, truncated = self._rust.step(a)
         infos = self._infos(truncated)

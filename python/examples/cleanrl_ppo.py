@@ -40,14 +40,23 @@ N, T, HEADS, LEVELS = args.num_envs, args.num_steps, 4, 5
 class Agent(nn.Module):
     def __init__(self):
         super().__init__()
-        self.critic = nn.Sequential(nn.Linear(5, 64), nn.Tanh(), nn.Linear(64, 64), nn.Tanh(), nn.Linear(64, 1))
-        self.actor = nn.Sequential(nn.Linear(5, 64), nn.Tanh(), nn.Linear(64, 64), nn.Tanh(), nn.Linear(64, HEADS * LEVELS))
+        self.critic = nn.Sequential(
+            nn.Linear(5, 64), nn.Tanh(), nn.Linear(64, 64), nn.Tanh(), nn.Linear(64, 1)
+        )
+        self.actor = nn.Sequential(
+            nn.Linear(5, 64), nn.Tanh(), nn.Linear(64, 64), nn.Tanh(), nn.Linear(64, HEADS * LEVELS)
+        )
 
     def act(self, x, action=None):
         dist = Categorical(logits=self.actor(x).view(-1, HEADS, LEVELS))
         if action is None:
             action = dist.sample()
-        return action, dist.log_prob(action).sum(1), dist.entropy().sum(1), self.critic(x).squeeze(1)
+        return (
+            action,
+            dist.log_prob(action).sum(1),
+            dist.entropy().sum(1),
+            self.critic(x).squeeze(1),
+        )
 
 
 agent = Agent()
@@ -75,7 +84,10 @@ for update in range(args.total_steps // (N * T)):
             returns.append(ep_ret[i])
             ep_ret[i] = 0.0
         # NEXT_STEP: an environment that ended resets on the next call, ignoring that action
-        next_obs, next_reset = torch.tensor(o, dtype=torch.float32), torch.tensor(trunc, dtype=torch.float32)
+        next_obs, next_reset = (
+            torch.tensor(o, dtype=torch.float32),
+            torch.tensor(trunc, dtype=torch.float32),
+        )
         steps += N
     with torch.no_grad():
         next_v = agent.act(next_obs)[3]
@@ -103,6 +115,7 @@ for update in range(args.total_steps // (N * T)):
             nn.utils.clip_grad_norm_(agent.parameters(), 0.5)
             opt.step()
     recent = np.mean(returns[-50:]) if returns else float("nan")
-    print(f"update {update + 1}: {steps} steps, {steps / (time.time() - t0):.0f} steps/s, return {recent:.2f}")
+    rate = steps / (time.time() - t0)
+    print(f"update {update + 1}: {steps} steps, {rate:.0f} steps/s, return {recent:.2f}")
 
 torch.save(agent.state_dict(), "target/cleanrl_aerotrack.pt")

@@ -1,6 +1,6 @@
 """The paper's protocols on an SB3 model (from sb3_ppo.py), beside the PID baseline.
 
-    python python/examples/evaluate_sb3.py --model target/sb3_aerotrack.zip --episodes 30
+python python/examples/evaluate_sb3.py --model target/sb3_aerotrack.zip --episodes 30
 """
 
 import argparse

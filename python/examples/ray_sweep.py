@@ -12,11 +12,20 @@ import sys
 from aerotrack import sweep
 
 defaults = [
-    "--seeds", "0", "1", "2",
-    "--recipes", "ours", "paper",
-    "--episodes", "300",
-    "--recognizer", "teacher",
-    "--eval-episodes", "5",
-    "--out", "target/aerotrack/ray-sweep",
+    "--seeds",
+    "0",
+    "1",
+    "2",
+    "--recipes",
+    "ours",
+    "paper",
+    "--episodes",
+    "300",
+    "--recognizer",
+    "teacher",
+    "--eval-episodes",
+    "5",
+    "--out",
+    "target/aerotrack/ray-sweep",
 ]
 sys.exit(sweep.main(defaults + sys.argv[1:]))

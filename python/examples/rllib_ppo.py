@@ -48,16 +48,18 @@ def parser():
     p = argparse.ArgumentParser(description="RLlib PPO on the aerotrack vector environment")
     p.add_argument("--iterations", type=int, default=2, help="training iterations (default 2)")
     p.add_argument("--envs", type=int, default=16, help="environments per env runner")
-    p.add_argument("--env-runners", type=int, default=1,
-                   help="remote env runners (0: sample in the driver)")
+    p.add_argument(
+        "--env-runners", type=int, default=1, help="remote env runners (0: sample in the driver)"
+    )
     p.add_argument("--batch", type=int, default=1024, help="env steps per iteration")
     p.add_argument("--minibatch", type=int, default=256)
     p.add_argument("--epochs", type=int, default=4, help="passes over each batch")
     p.add_argument("--lr", type=float, default=3e-4)
     p.add_argument("--hidden", type=int, default=64, help="width of the two hidden layers")
     p.add_argument("--scenario", default="random")
-    p.add_argument("--episode-steps", type=int, default=64,
-                   help="the time limit (the paper's is 400)")
+    p.add_argument(
+        "--episode-steps", type=int, default=64, help="the time limit (the paper's is 400)"
+    )
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--cpus", type=int, default=2, help="CPUs of the local Ray")
     p.add_argument("--address", default=None, help="a running Ray cluster (ray.init(address=...))")
@@ -93,7 +95,16 @@ def ppo_config(args):
 
 def main(argv=None, log=print):
     args = parser().parse_args(argv)
-    for name in ("iterations", "envs", "batch", "minibatch", "epochs", "hidden", "episode_steps", "cpus"):
+    for name in (
+        "iterations",
+        "envs",
+        "batch",
+        "minibatch",
+        "epochs",
+        "hidden",
+        "episode_steps",
+        "cpus",
+    ):
         if getattr(args, name) < 1:
             parser().error(f"--{name.replace('_', '-')}: expected a positive integer")
     if args.env_runners < 0:

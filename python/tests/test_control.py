@@ -2,7 +2,6 @@
 against the Rust side's records and tables, training from Python."""
 
 import dataclasses
-import json
 import os
 from typing import Any
 
@@ -10,6 +9,7 @@ import numpy as np
 import pytest
 
 import aerotrack
+
 from conftest import TINY
 
 SMALL: dict[str, Any] = dict(episodes=1, runs=1, steps=130, threads=1)
@@ -29,7 +29,9 @@ def test_evaluate_by_name_and_by_object_give_the_same_records(tmp_path):
 
 
 def test_a_python_policy_is_evaluated_exactly_as_the_rust_agent(tiny_agent, tmp_path):
-    rust = aerotrack.evaluate(aerotrack.PPO.load(tiny_agent), "stability", out=tmp_path / "r", **SMALL)
+    rust = aerotrack.evaluate(
+        aerotrack.PPO.load(tiny_agent), "stability", out=tmp_path / "r", **SMALL
+    )
 
     class Mine:
         """The same agent, but acting through Python calls one observation at a time."""
@@ -136,7 +138,7 @@ def test_train_rejects_a_bad_config_by_name(tmp_path):
         aerotrack.TrainConfig(obs_scale=(1.0, 2.0))  # type: ignore[arg-type]
     with pytest.raises(TypeError, match="inputs"):
         aerotrack.TrainConfig(inputs="pixels")  # type: ignore[arg-type]
-    with pytest.raises(TypeError, match="config: expected an aerotrack.TrainConfig"):
+    with pytest.raises(TypeError, match=r"config: expected an aerotrack\.TrainConfig"):
         aerotrack.train({"episodes": 4}, out=str(tmp_path))  # type: ignore[arg-type]
     with pytest.raises(ValueError, match="recipe"):
         aerotrack.train(TINY, out=str(tmp_path), recipe="magic", recognizer="teacher")

@@ -11,7 +11,9 @@ import aerotrack
 
 
 def test_check_env_passes_without_warnings():
-    env = aerotrack.make("AeroTrack-v0", scenario="s-curve", episode_steps=50, render_mode="rgb_array")
+    env = aerotrack.make(
+        "AeroTrack-v0", scenario="s-curve", episode_steps=50, render_mode="rgb_array"
+    )
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         check_env(env.unwrapped)  # the render check included
@@ -61,7 +63,7 @@ def test_reset_without_seed_follows_the_seeded_generator():
     o1, i1 = e1.reset()
     o2, i2 = e2.reset()
     assert i1["seed"] == i2["seed"] and np.array_equal(o1, o2)
-    o3, i3 = e1.reset()
+    _, i3 = e1.reset()
     assert i3["seed"] != i1["seed"]
 
 
@@ -86,7 +88,7 @@ def test_pid_commands_step_through_step_command():
     unwrapped = env.unwrapped
     assert isinstance(unwrapped, aerotrack.AeroTrackEnv)
     for _ in range(100):
-        obs, r, term, trunc, info = unwrapped.step_command(pid.act(obs))
+        obs, _, _, trunc, info = unwrapped.step_command(pid.act(obs))
         visible += info["visible"]
     assert trunc
     assert visible > 50, "the PID keeps the vehicle in view most of an easy episode"

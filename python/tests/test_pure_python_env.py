@@ -13,7 +13,7 @@ import pytest
 import aerotrack
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "bench"))
-import pure_python_env as pp  # noqa: E402
+import pure_python_env as pp
 
 MASK32 = (1 << 32) - 1
 MASK64 = (1 << 64) - 1
@@ -66,10 +66,23 @@ class RustRng:
 # frames of long episodes with other actions.
 RTOL = 1e-11
 SCALE = {
-    "obs": 1.0, "reward": 1.0, "centre_px": 1e3, "cle_px": 1e3, "cle_deg": 1.0,
-    "area_px": 1e3, "teacher_p": 1.0, "reward_p": 1.0, "range_m": 1e3, "aspect_deg": 180.0,
-    "camera": 180.0, "commanded": 180.0, "zoom": 100.0, "uav_position": 1e3,
-    "uav_velocity": 10.0, "vehicle_position": 1e3, "vehicle_velocity": 10.0,
+    "obs": 1.0,
+    "reward": 1.0,
+    "centre_px": 1e3,
+    "cle_px": 1e3,
+    "cle_deg": 1.0,
+    "area_px": 1e3,
+    "teacher_p": 1.0,
+    "reward_p": 1.0,
+    "range_m": 1e3,
+    "aspect_deg": 180.0,
+    "camera": 180.0,
+    "commanded": 180.0,
+    "zoom": 100.0,
+    "uav_position": 1e3,
+    "uav_velocity": 10.0,
+    "vehicle_position": 1e3,
+    "vehicle_velocity": 10.0,
     "vehicle_heading_rad": 1.0,
 }
 EXACT = ("step", "visible", "detected", "signal_cut")
@@ -115,7 +128,9 @@ def test_seed_derivation_matches_rust():
 def test_the_port_steps_as_the_rust_environment(scenario, sensor, limit, steps):
     root, index = 11, 3
     rng = np.random.default_rng(5)
-    port = pp.PurePythonEnv(root, index, scenario=scenario, sensor=sensor, episode_steps=limit, rng=RustRng)
+    port = pp.PurePythonEnv(
+        root, index, scenario=scenario, sensor=sensor, episode_steps=limit, rng=RustRng
+    )
     rust = aerotrack._aerotrack.Env(scenario, sensor=sensor, episode_steps=limit)
     worst: dict[str, float] = {}
     episode = 0
@@ -128,7 +143,11 @@ def test_the_port_steps_as_the_rust_environment(scenario, sensor, limit, steps):
         if ended:
             episode += 1
             resets += 1
-            want, want_reward, want_truncated = rust.reset(aerotrack.episode_seed(root, index, episode)), 0.0, False
+            want, want_reward, want_truncated = (
+                rust.reset(aerotrack.episode_seed(root, index, episode)),
+                0.0,
+                False,
+            )
         else:
             want, want_reward, want_truncated = rust.step(a)
         ended = want_truncated

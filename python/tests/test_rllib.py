@@ -31,14 +31,22 @@ def test_rllib_ppo_trains_on_the_rust_vector_env():
     example = load_example()
     envs, steps, batch = 8, 20, 320
     argv = [
-        "--iterations", "2",
-        "--envs", str(envs),
-        "--episode-steps", str(steps),
-        "--batch", str(batch),
-        "--minibatch", "160",
-        "--epochs", "2",
-        "--hidden", "16",
-        "--seed", "5",
+        "--iterations",
+        "2",
+        "--envs",
+        str(envs),
+        "--episode-steps",
+        str(steps),
+        "--batch",
+        str(batch),
+        "--minibatch",
+        "160",
+        "--epochs",
+        "2",
+        "--hidden",
+        "16",
+        "--seed",
+        "5",
     ]
     lines: list[str] = []
     algo, results = example.main(argv, log=lines.append)
@@ -62,7 +70,11 @@ def test_rllib_ppo_trains_on_the_rust_vector_env():
         def probe(runner):
             episodes = runner.sample(num_timesteps=runner.num_envs * k, force_reset=True)
             return runner.env.unwrapped.root_seed, [
-                (np.asarray(e.get_observations()), np.asarray(e.get_actions()), np.asarray(e.get_rewards()))
+                (
+                    np.asarray(e.get_observations()),
+                    np.asarray(e.get_actions()),
+                    np.asarray(e.get_rewards()),
+                )
                 for e in episodes
             ]
 

@@ -10,19 +10,37 @@ import numpy as np
 import pytest
 
 import aerotrack
+
 from conftest import TINY
 
 STEPS = 100  # steps per episode in these tests
 
 # a sweep's trials as small as a test allows: tiny trainings, one evaluation episode
 TINY_SWEEP = [
-    "--recipes", "paper",
-    "--episodes", str(TINY.episodes),
-    "--envs", "2", "--hidden", "8", "--max-steps", "30",
-    "--checkpoint-every", "2", "--minibatch", "16", "--seq-len", "8",
-    "--recognizer", "teacher",
-    "--validation-episodes", "1",
-    "--eval-episodes", "1", "--eval-steps", "40",
+    "--recipes",
+    "paper",
+    "--episodes",
+    str(TINY.episodes),
+    "--envs",
+    "2",
+    "--hidden",
+    "8",
+    "--max-steps",
+    "30",
+    "--checkpoint-every",
+    "2",
+    "--minibatch",
+    "16",
+    "--seq-len",
+    "8",
+    "--recognizer",
+    "teacher",
+    "--validation-episodes",
+    "1",
+    "--eval-episodes",
+    "1",
+    "--eval-steps",
+    "40",
 ]
 
 
@@ -48,9 +66,14 @@ def test_sb3_ppo_raises_the_return_and_is_evaluated(tmp_path):
     from stable_baselines3.common.env_util import make_vec_env
 
     venv = make_vec_env(
-        "AeroTrack-v0", n_envs=4, seed=0, env_kwargs={"scenario": "rectilinear", "episode_steps": STEPS}
+        "AeroTrack-v0",
+        n_envs=4,
+        seed=0,
+        env_kwargs={"scenario": "rectilinear", "episode_steps": STEPS},
     )
-    model = sb3.PPO("MlpPolicy", venv, n_steps=256, batch_size=256, learning_rate=1e-3, seed=0, verbose=0)
+    model = sb3.PPO(
+        "MlpPolicy", venv, n_steps=256, batch_size=256, learning_rate=1e-3, seed=0, verbose=0
+    )
     seeds = list(range(1000, 1008))
     before = mean_return(model, seeds)
     model.learn(total_timesteps=int(os.environ.get("AEROTRACK_SB3_STEPS", "8192")))
@@ -66,7 +89,9 @@ def test_sb3_vec_env_adapter_is_the_same_step_vector_env():
 
     n, t = 3, 12
     venv = AeroTrackSB3VecEnv(n, seed=4, scenario="random", episode_steps=t)
-    ref = aerotrack.AeroTrackVectorEnv(n, scenario="random", episode_steps=t, autoreset_mode="same-step")
+    ref = aerotrack.AeroTrackVectorEnv(
+        n, scenario="random", episode_steps=t, autoreset_mode="same-step"
+    )
     obs = venv.reset()
     ref_obs, _ = ref.reset(seed=4)
     assert np.array_equal(obs, ref_obs) and obs is not ref_obs
@@ -115,8 +140,13 @@ def test_ray_sweep_joins_a_running_cluster(tmp_path):
         port = s.getsockname()[1]
     address = f"127.0.0.1:{port}"
     start = [
-        ray_cli, "start", "--head", f"--port={port}", "--num-cpus=1",
-        "--include-dashboard=false", "--disable-usage-stats",
+        ray_cli,
+        "start",
+        "--head",
+        f"--port={port}",
+        "--num-cpus=1",
+        "--include-dashboard=false",
+        "--disable-usage-stats",
     ]
     subprocess.run(start, check=True, capture_output=True, timeout=180)
     try:

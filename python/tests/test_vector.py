@@ -38,7 +38,7 @@ def test_registered_as_the_vector_entry_point():
     assert v.single_observation_space.shape == (5,)
     assert v.observation_space.shape == (N, 5)
     assert v.action_space.shape == (N, 4)
-    obs, infos = v.reset(seed=0)
+    obs, _ = v.reset(seed=0)
     assert obs.shape == (N, 5) and obs.dtype == np.float64
     assert v.observation_space.contains(obs)
 
@@ -48,7 +48,7 @@ def test_with_copy_false_buffers_are_reused_and_written_in_place():
     obs0, _ = v.reset(seed=1)
     first = obs0.copy()
     obs1, rew1, term1, trunc1, _ = v.step(v.action_space.sample())
-    obs2, rew2, term2, trunc2, _ = v.step(v.action_space.sample())
+    obs2, rew2, _, trunc2, _ = v.step(v.action_space.sample())
     assert obs1 is obs2 and rew1 is rew2 and trunc1 is trunc2 and obs0 is obs1
     assert not np.array_equal(first, obs2), "the buffer now holds a later step"
     assert rew1.dtype == np.float64 and trunc1.dtype == np.bool_ and not term1.any()
@@ -97,7 +97,7 @@ def test_same_step_is_bitwise_the_rust_episodes_with_final_obs():
     finals = 0
     for _ in range(2 * T + 3):
         a = rng.integers(0, 5, size=(N, 4))
-        obs, rew, term, trunc, infos = v.step(a)
+        obs, rew, _, trunc, infos = v.step(a)
         for i, e in enumerate(envs):
             o, r, t = e.step(list(a[i]))
             assert rew[i] == r and trunc[i] == t
