@@ -107,7 +107,7 @@ impl Env {
     /// `ValueError` naming the bad argument; `RuntimeError` for an SRM that does not load.
     #[new]
     #[pyo3(signature = (scenario="s-curve", world=None, sensor="default", recognizer="teacher", episode_steps=None, allow_other_world=false))]
-    pub fn new(
+    fn new(
         scenario: &str,
         world: Option<&str>,
         sensor: &str,
