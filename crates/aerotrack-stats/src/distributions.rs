@@ -358,42 +358,63 @@ pub fn t_isf(q: f64, df: f64) -> f64 {
     }
 }
 
-/// t > 0 with P(T > t) = q, q < ½: Newton on the survival function inside a shrinking
-/// bracket, bisecting whenever Newton would leave it.
+/// t > 0 with P(T > t) = q, q < ½.
 fn t_isf_upper(q: f64, df: f64) -> f64 {
     if q == 0.0 {
         return f64::INFINITY;
     }
     // The t quantile exceeds the normal one; grow an upper bracket from there.
     let z = normal_isf(q);
+    solve_isf(
+        q,
+        z.max(1.0),
+        |t| t_sf(t, df),
+        |t| t_pdf(t, df),
+        |lo, hi| z.clamp(lo, hi),
+        200,
+    )
+}
+
+/// x > 0 with `sf(x)` = q for a decreasing survival function `sf` of density `pdf`: an
+/// upper bracket grown by doubling from `hi` (lower end 0), then at most `iterations`
+/// Newton steps from `start(lo, hi)` inside the shrinking bracket, bisecting whenever
+/// Newton would leave it. The t and chi-square inverse survival functions share it.
+fn solve_isf(
+    q: f64,
+    hi: f64,
+    sf: impl Fn(f64) -> f64,
+    pdf: impl Fn(f64) -> f64,
+    start: impl FnOnce(f64, f64) -> f64,
+    iterations: usize,
+) -> f64 {
     let mut lo = 0.0_f64;
-    let mut hi = z.max(1.0);
+    let mut hi = hi;
     let mut guard = 0;
-    while t_sf(hi, df) > q && guard < 2000 {
+    while sf(hi) > q && guard < 2000 {
         lo = hi;
         hi *= 2.0;
         guard += 1;
     }
-    let mut t = z.clamp(lo, hi);
-    for _ in 0..200 {
-        let f = t_sf(t, df) - q;
+    let mut x = start(lo, hi);
+    for _ in 0..iterations {
+        let f = sf(x) - q;
         if f > 0.0 {
-            lo = t;
+            lo = x;
         } else {
-            hi = t;
+            hi = x;
         }
-        let pdf = t_pdf(t, df);
-        let mut next = if pdf > 0.0 { t + f / pdf } else { f64::NAN };
+        let d = pdf(x);
+        let mut next = if d > 0.0 { x + f / d } else { f64::NAN };
         if !(next > lo && next < hi) {
             next = 0.5 * (lo + hi);
         }
-        let step = (next - t).abs();
-        t = next;
-        if step <= 4.0 * f64::EPSILON * t.abs() || hi - lo <= 4.0 * f64::EPSILON * hi {
+        let step = (next - x).abs();
+        x = next;
+        if step <= 4.0 * f64::EPSILON * x.abs() || hi - lo <= 4.0 * f64::EPSILON * hi {
             break;
         }
     }
-    t
+    x
 }
 
 /// Chi-square survival function P(X > x) (`scipy.stats.chi2.sf`, R `pchisq(lower.tail =
@@ -434,42 +455,25 @@ pub fn chi2_isf(q: f64, df: f64) -> f64 {
     if q == 0.0 {
         return f64::INFINITY;
     }
-    let mut lo = 0.0_f64;
-    let mut hi = df.max(1.0);
-    let mut guard = 0;
-    while chi2_sf(hi, df) > q && guard < 2000 {
-        lo = hi;
-        hi *= 2.0;
-        guard += 1;
-    }
     // Wilson–Hilferty start.
-    let z = normal_isf(q);
-    let h = 2.0 / (9.0 * df);
-    let wh = df * (1.0 - h + z * h.sqrt()).powi(3);
-    let mut x = if wh > lo && wh < hi {
-        wh
-    } else {
-        0.5 * (lo + hi)
-    };
-    for _ in 0..300 {
-        let f = chi2_sf(x, df) - q;
-        if f > 0.0 {
-            lo = x;
+    let start = |lo: f64, hi: f64| {
+        let z = normal_isf(q);
+        let h = 2.0 / (9.0 * df);
+        let wh = df * (1.0 - h + z * h.sqrt()).powi(3);
+        if wh > lo && wh < hi {
+            wh
         } else {
-            hi = x;
+            0.5 * (lo + hi)
         }
-        let pdf = chi2_pdf(x, df);
-        let mut next = if pdf > 0.0 { x + f / pdf } else { f64::NAN };
-        if !(next > lo && next < hi) {
-            next = 0.5 * (lo + hi);
-        }
-        let step = (next - x).abs();
-        x = next;
-        if step <= 4.0 * f64::EPSILON * x.abs() || hi - lo <= 4.0 * f64::EPSILON * hi {
-            break;
-        }
-    }
-    x
+    };
+    solve_isf(
+        q,
+        df.max(1.0),
+        |x| chi2_sf(x, df),
+        |x| chi2_pdf(x, df),
+        start,
+        300,
+    )
 }
 
 /// Chi-square quantile (`scipy.stats.chi2.ppf`, R `qchisq`).

@@ -290,6 +290,33 @@ impl Treat<'_> {
     }
 }
 
+impl<'a> Treat<'a> {
+    /// The treatment `name` of `values`, checked: finite, at least two, with a
+    /// representable mean and variance.
+    fn new(name: &'a str, values: &'a [f64]) -> Result<Self> {
+        let field = format!("treatments[{name:?}]");
+        check_finite(&field, values)?;
+        check_len(&field, values, 2)?;
+        let (m, ss) = mean_ss(values);
+        if !m.is_finite() || !ss.is_finite() {
+            return Err(Error::InvalidParameter {
+                field,
+                expected: "values whose mean and variance are representable".into(),
+                got: "sums that overflow f64".into(),
+            });
+        }
+        Ok(Treat {
+            name,
+            values,
+            median: median(values),
+            sorted: std::cell::OnceCell::new(),
+            mean: m,
+            variance: ss / (values.len() as f64 - 1.0),
+            ss,
+        })
+    }
+}
+
 /// Scott-Knott ESD ranking of named treatments, as `ScottKnottESD::sk_esd(x, version)`
 /// where `x` is a data frame with one column per treatment (unequal lengths allowed).
 ///
@@ -322,26 +349,7 @@ pub fn sk_esd<N: AsRef<str>, V: AsRef<[f64]>>(
         if !seen.insert(name) {
             return Err(Error::DuplicateName { name: name.into() });
         }
-        let field = format!("treatments[{name:?}]");
-        check_finite(&field, values)?;
-        check_len(&field, values, 2)?;
-        let (m, ss) = mean_ss(values);
-        if !m.is_finite() || !ss.is_finite() {
-            return Err(Error::InvalidParameter {
-                field,
-                expected: "values whose mean and variance are representable".into(),
-                got: "sums that overflow f64".into(),
-            });
-        }
-        treats.push(Treat {
-            name,
-            values,
-            median: median(values),
-            sorted: std::cell::OnceCell::new(),
-            mean: m,
-            variance: ss / (values.len() as f64 - 1.0),
-            ss,
-        });
+        treats.push(Treat::new(name, values)?);
     }
     let by_median = options.version == SkVersion::Np;
     treats.sort_by(|a, b| {
@@ -356,32 +364,7 @@ pub fn sk_esd<N: AsRef<str>, V: AsRef<[f64]>>(
             .then_with(|| a.name.cmp(b.name))
     });
     let algo = Algorithm::new(&treats, options)?;
-    let mut groups = vec![0usize; treats.len()];
-    let mut trace = Vec::new();
-    let mut next_group = 0usize;
-    // Pre-order walk with an explicit stack of half-open ranges (right pushed first).
-    let mut stack = vec![(0usize, treats.len())];
-    while let Some((lo, hi)) = stack.pop() {
-        if hi - lo == 1 {
-            next_group += 1;
-            groups[lo] = next_group;
-            continue;
-        }
-        let node = algo.visit(lo, hi);
-        let cut = lo + node_best(&node.split_scores) + 1;
-        let decision = node.decision;
-        trace.push(node);
-        match decision {
-            SkDecision::Split => {
-                stack.push((cut, hi));
-                stack.push((lo, cut));
-            }
-            SkDecision::Merge => {
-                next_group += 1;
-                groups[lo..hi].fill(next_group);
-            }
-        }
-    }
+    let (groups, trace) = algo.groups(treats.len());
     let name = |t: &Treat| t.name.to_owned();
     Ok(SkResult {
         version: options.version,
@@ -473,6 +456,38 @@ impl<'t, 'a> Algorithm<'t, 'a> {
             .iter()
             .map(|t| t.name.to_owned())
             .collect()
+    }
+
+    /// The group of each of the `n` treatments (1 for the best) and the nodes visited:
+    /// R's recursion as a pre-order walk with an explicit stack of half-open ranges
+    /// (right pushed first).
+    fn groups(&self, n: usize) -> (Vec<usize>, Vec<SkNode>) {
+        let mut groups = vec![0usize; n];
+        let mut trace = Vec::new();
+        let mut next_group = 0usize;
+        let mut stack = vec![(0usize, n)];
+        while let Some((lo, hi)) = stack.pop() {
+            if hi - lo == 1 {
+                next_group += 1;
+                groups[lo] = next_group;
+                continue;
+            }
+            let node = self.visit(lo, hi);
+            let cut = lo + node_best(&node.split_scores) + 1;
+            let decision = node.decision;
+            trace.push(node);
+            match decision {
+                SkDecision::Split => {
+                    stack.push((cut, hi));
+                    stack.push((lo, cut));
+                }
+                SkDecision::Merge => {
+                    next_group += 1;
+                    groups[lo..hi].fill(next_group);
+                }
+            }
+        }
+        (groups, trace)
     }
 
     /// Scores, best cut and decision for the node `lo..hi` (at least two treatments).

@@ -278,43 +278,12 @@ fn signed_rank(d: &[f64], options: &WilcoxonOptions) -> Result<WilcoxonResult> {
     // answer for each method (see `wilcoxon`), including the NaN of `asymptotic` when the
     // null variance is zero.
     let ranked = rank_differences(d, options.zero_method);
-    let method = match options.method {
-        Method::Auto => {
-            if n > 50 {
-                ResolvedMethod::Asymptotic
-            } else if !ranked.has_ties && ranked.n_zero == 0 {
-                ResolvedMethod::Exact
-            } else if n <= 13 {
-                ResolvedMethod::Permutation
-            } else {
-                ResolvedMethod::Asymptotic
-            }
-        }
-        Method::Exact => ResolvedMethod::Exact,
-        Method::Asymptotic => ResolvedMethod::Asymptotic,
-        Method::Permutation => ResolvedMethod::Permutation,
-    };
+    let method = resolve(options.method, n, &ranked);
     let alt = options.alternative;
     let mut z = None;
     let pvalue = match method {
         ResolvedMethod::Asymptotic => {
-            let mut zz = (ranked.r_plus - ranked.mean) / ranked.se;
-            if options.correction {
-                let sign = match alt {
-                    Alternative::Greater => 1.0,
-                    Alternative::Less => -1.0,
-                    Alternative::TwoSided => {
-                        if zz > 0.0 {
-                            1.0
-                        } else if zz < 0.0 {
-                            -1.0
-                        } else {
-                            0.0
-                        }
-                    }
-                };
-                zz -= sign * 0.5 / ranked.se;
-            }
+            let zz = z_statistic(&ranked, alt, options.correction);
             z = Some(zz);
             match alt {
                 Alternative::Less => normal_cdf(zz),
@@ -322,38 +291,8 @@ fn signed_rank(d: &[f64], options: &WilcoxonOptions) -> Result<WilcoxonResult> {
                 Alternative::TwoSided => at_most_one(2.0 * normal_sf(zz.abs())),
             }
         }
-        ResolvedMethod::Exact => {
-            let count = ranked.count as u64;
-            let total = count * (count + 1) / 2;
-            // cdf(ceil W⁺) for the lower tail, sf(floor W⁺) = cdf(total − floor W⁺) upper.
-            let lower_k = ranked.r_plus.ceil() as u64;
-            let upper_k = total.saturating_sub(ranked.r_plus.floor() as u64);
-            let need = match alt {
-                Alternative::Less => lower_k,
-                Alternative::Greater => upper_k,
-                Alternative::TwoSided => lower_k.min(upper_k),
-            };
-            let weights: Vec<u64> = (1..=count).collect();
-            let dist = NullDistribution::new(&weights, need, "exact")?;
-            let less = dist.cdf(lower_k);
-            let greater = dist.cdf(upper_k);
-            tail_pvalue(alt, less, greater)
-        }
-        ResolvedMethod::Permutation => {
-            let weights: Vec<u64> = ranked.signed.iter().map(|&(r, _)| r).collect();
-            let total: u64 = weights.iter().sum();
-            let obs = ranked.r_plus2;
-            let lower_k = obs;
-            let upper_k = total - obs;
-            let need = match alt {
-                Alternative::Less => lower_k,
-                Alternative::Greater => upper_k,
-                Alternative::TwoSided => lower_k.min(upper_k),
-            };
-            let dist = NullDistribution::new(&weights, need, "permutation")?;
-            // P(S ≤ obs) and P(S ≥ obs) = P(S ≤ total − obs) by symmetry of sign flips.
-            tail_pvalue(alt, dist.cdf(lower_k), dist.cdf(upper_k))
-        }
+        ResolvedMethod::Exact => exact_pvalue(&ranked, alt)?,
+        ResolvedMethod::Permutation => permutation_pvalue(&ranked, alt)?,
     };
     let statistic = match alt {
         Alternative::TwoSided => ranked.r_plus.min(ranked.r_minus),
@@ -371,6 +310,87 @@ fn signed_rank(d: &[f64], options: &WilcoxonOptions) -> Result<WilcoxonResult> {
         se_null: ranked.se,
         z,
     })
+}
+
+/// The method that `method` picks for `n` differences ranked as `ranked` (scipy's `auto`:
+/// exact up to 50 without ties or zeros, permutation up to 13, asymptotic otherwise).
+fn resolve(method: Method, n: usize, ranked: &Ranked) -> ResolvedMethod {
+    match method {
+        Method::Auto => {
+            if n > 50 {
+                ResolvedMethod::Asymptotic
+            } else if !ranked.has_ties && ranked.n_zero == 0 {
+                ResolvedMethod::Exact
+            } else if n <= 13 {
+                ResolvedMethod::Permutation
+            } else {
+                ResolvedMethod::Asymptotic
+            }
+        }
+        Method::Exact => ResolvedMethod::Exact,
+        Method::Asymptotic => ResolvedMethod::Asymptotic,
+        Method::Permutation => ResolvedMethod::Permutation,
+    }
+}
+
+/// The normal approximation's z of W⁺, with the continuity correction toward the
+/// alternative when `correction` is set.
+fn z_statistic(ranked: &Ranked, alt: Alternative, correction: bool) -> f64 {
+    let mut zz = (ranked.r_plus - ranked.mean) / ranked.se;
+    if correction {
+        let sign = match alt {
+            Alternative::Greater => 1.0,
+            Alternative::Less => -1.0,
+            Alternative::TwoSided => {
+                if zz > 0.0 {
+                    1.0
+                } else if zz < 0.0 {
+                    -1.0
+                } else {
+                    0.0
+                }
+            }
+        };
+        zz -= sign * 0.5 / ranked.se;
+    }
+    zz
+}
+
+/// The exact p-value: W⁺'s null distribution over ranks 1…n.
+fn exact_pvalue(ranked: &Ranked, alt: Alternative) -> Result<f64> {
+    let count = ranked.count as u64;
+    let total = count * (count + 1) / 2;
+    // cdf(ceil W⁺) for the lower tail, sf(floor W⁺) = cdf(total − floor W⁺) upper.
+    let lower_k = ranked.r_plus.ceil() as u64;
+    let upper_k = total.saturating_sub(ranked.r_plus.floor() as u64);
+    let need = match alt {
+        Alternative::Less => lower_k,
+        Alternative::Greater => upper_k,
+        Alternative::TwoSided => lower_k.min(upper_k),
+    };
+    let weights: Vec<u64> = (1..=count).collect();
+    let dist = NullDistribution::new(&weights, need, "exact")?;
+    let less = dist.cdf(lower_k);
+    let greater = dist.cdf(upper_k);
+    Ok(tail_pvalue(alt, less, greater))
+}
+
+/// The permutation p-value: the null distribution of the doubled W⁺ over every sign flip
+/// of the (tied, doubled) ranks.
+fn permutation_pvalue(ranked: &Ranked, alt: Alternative) -> Result<f64> {
+    let weights: Vec<u64> = ranked.signed.iter().map(|&(r, _)| r).collect();
+    let total: u64 = weights.iter().sum();
+    let obs = ranked.r_plus2;
+    let lower_k = obs;
+    let upper_k = total - obs;
+    let need = match alt {
+        Alternative::Less => lower_k,
+        Alternative::Greater => upper_k,
+        Alternative::TwoSided => lower_k.min(upper_k),
+    };
+    let dist = NullDistribution::new(&weights, need, "permutation")?;
+    // P(S ≤ obs) and P(S ≥ obs) = P(S ≤ total − obs) by symmetry of sign flips.
+    Ok(tail_pvalue(alt, dist.cdf(lower_k), dist.cdf(upper_k)))
 }
 
 fn tail_pvalue(alt: Alternative, less: f64, greater: f64) -> f64 {
