@@ -627,12 +627,7 @@ impl CustomOp3 for GruLayer {
         let (wih, _, whh, _) = self.split(p, k);
         // h_{t−1} of every (sequence, step), row-major (B·L, h); it and the two gate
         // gradients below are written whole, so they come from the scratch pool unzeroed
-        let mut hprev = scratch(b * l * h);
-        for s in 0..b {
-            hprev[s * l * h..(s * l + 1) * h].copy_from_slice(&h0[s * h..(s + 1) * h]);
-            hprev[(s * l + 1) * h..(s + 1) * l * h]
-                .copy_from_slice(&hs[s * l * h..((s + 1) * l - 1) * h]);
-        }
+        let hprev = previous_states(h0, hs, (b, l, h));
         let mut dgi = scratch(b * l * 3 * h);
         let mut dgh = scratch(b * l * 3 * h);
         let mut carry = vec![0.0f32; b * h];
@@ -655,39 +650,7 @@ impl CustomOp3 for GruLayer {
             gemm_packed(b, &mut carry, h, Start::C, d, (l * 3 * h, 1), &whh_p);
         }
         let n = b * l;
-        let mut dp = vec![0.0f32; p.len()];
-        {
-            let (dwih, rest) = dp.split_at_mut(3 * h * k);
-            let (dbih, rest) = rest.split_at_mut(3 * h);
-            let (dwhh, dbhh) = rest.split_at_mut(3 * h * h);
-            // dW_ih = dgiᵀ·x, dW_hh = dghᵀ·h_prev, the biases the column sums
-            sgemm(
-                (3 * h, k, n),
-                dwih,
-                k,
-                Start::Zero,
-                &dgi,
-                (1, 3 * h),
-                xv,
-                (k, 1),
-            );
-            sgemm(
-                (3 * h, h, n),
-                dwhh,
-                h,
-                Start::Zero,
-                &dgh,
-                (1, 3 * h),
-                &hprev,
-                (h, 1),
-            );
-            for (ri, rh) in dgi.chunks_exact(3 * h).zip(dgh.chunks_exact(3 * h)) {
-                for j in 0..3 * h {
-                    dbih[j] += ri[j];
-                    dbhh[j] += rh[j];
-                }
-            }
-        }
+        let dp = weight_grads((n, h, k), p.len(), &dgi, &dgh, xv, &hprev);
         // dx = dgi·W_ih, (B·L × 3h)·(3h × k)
         let mut dx = vec![0.0f32; n * k];
         sgemm(
@@ -709,6 +672,65 @@ impl CustomOp3 for GruLayer {
             Some(tensor(dp, params.dims())?),
         ))
     }
+}
+
+/// h_{t−1} of every (sequence, step) of a GRU layer's `(B, L, h)` states `hs` from `h0`,
+/// row-major (B·L, h), in an unzeroed scratch buffer (every entry is written).
+fn previous_states(h0: &[f32], hs: &[f32], (b, l, h): (usize, usize, usize)) -> Vec<f32> {
+    let mut hprev = scratch(b * l * h);
+    for s in 0..b {
+        hprev[s * l * h..(s * l + 1) * h].copy_from_slice(&h0[s * h..(s + 1) * h]);
+        hprev[(s * l + 1) * h..(s + 1) * l * h]
+            .copy_from_slice(&hs[s * l * h..((s + 1) * l - 1) * h]);
+    }
+    hprev
+}
+
+/// The gradient of a GRU layer's `len` parameters (W_ih, b_ih, W_hh, b_hh, PyTorch's
+/// layout) from the gate gradients `dgi`, `dgh` of its `n` = B·L rows of `k` inputs `x`
+/// and previous states `hprev` of `h` values.
+fn weight_grads(
+    (n, h, k): (usize, usize, usize),
+    len: usize,
+    dgi: &[f32],
+    dgh: &[f32],
+    xv: &[f32],
+    hprev: &[f32],
+) -> Vec<f32> {
+    let mut dp = vec![0.0f32; len];
+    {
+        let (dwih, rest) = dp.split_at_mut(3 * h * k);
+        let (dbih, rest) = rest.split_at_mut(3 * h);
+        let (dwhh, dbhh) = rest.split_at_mut(3 * h * h);
+        // dW_ih = dgiᵀ·x, dW_hh = dghᵀ·h_prev, the biases the column sums
+        sgemm(
+            (3 * h, k, n),
+            dwih,
+            k,
+            Start::Zero,
+            dgi,
+            (1, 3 * h),
+            xv,
+            (k, 1),
+        );
+        sgemm(
+            (3 * h, h, n),
+            dwhh,
+            h,
+            Start::Zero,
+            dgh,
+            (1, 3 * h),
+            hprev,
+            (h, 1),
+        );
+        for (ri, rh) in dgi.chunks_exact(3 * h).zip(dgh.chunks_exact(3 * h)) {
+            for j in 0..3 * h {
+                dbih[j] += ri[j];
+                dbhh[j] += rh[j];
+            }
+        }
+    }
+    dp
 }
 
 /// Every hidden state `(B, L, h)` of a GRU layer (PyTorch's `nn.GRU` layout and gate
