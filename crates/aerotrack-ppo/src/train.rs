@@ -8,12 +8,12 @@
 use std::sync::Arc;
 
 use aerotrack_sim::seed::derive_seed;
-use aerotrack_sim::{Action, Env, Observation, Recognizer, StepBuffers, VecEnv, World};
+use aerotrack_sim::{Action, Env, Observation, Recognizer, StepBuffers, StepInfo, VecEnv, World};
 use rand::{Rng, SeedableRng};
 use rand_pcg::Pcg64Mcg;
 use serde::{Deserialize, Serialize};
 
-use crate::config::TrainConfig;
+use crate::config::{Inputs, TrainConfig};
 use crate::error::{PpoError, Result, invalid};
 use crate::inputs::{NO_ACTION, TrainingReward, input_row};
 use crate::net::{ActorCritic, HEADS};
@@ -190,6 +190,88 @@ struct Slot {
     active: bool,
     done: bool,
     stopped: bool,
+}
+
+impl Slot {
+    /// A slot before its first episode (`Trainer::start` fills it) with hidden states of
+    /// `h` values.
+    fn idle(h: usize) -> Self {
+        Slot {
+            episode: 0,
+            scenario: 0,
+            traj: Trajectory::default(),
+            ha: vec![0.0; h],
+            hc: vec![0.0; h],
+            pre_ha: vec![0.0; h],
+            pre_hc: vec![0.0; h],
+            obs: Observation::lost(0.0),
+            last: NO_ACTION,
+            rsum: 0.0,
+            ret: 0.0,
+            psum: 0.0,
+            visible: 0,
+            steps: 0,
+            rng: Pcg64Mcg::seed_from_u64(0),
+            active: false,
+            done: false,
+            stopped: false,
+        }
+    }
+}
+
+/// What every step of a segment reads: the config, the input scaling and row width, the
+/// training reward, and the zero critic state of the ablation without memory.
+struct Stepping {
+    scale: [f32; 5],
+    width: usize,
+    reward: TrainingReward,
+    zero_h: Vec<f32>,
+    cfg: TrainConfig,
+}
+
+/// The lock-step buffers of a segment of `n` slots: the batched frozen forward's inputs
+/// and outputs, one row per active slot (`active` lists their slots), and the batch
+/// step's actions (HOLD for a slot whose last episode is over) and outputs, one per slot.
+struct Batch {
+    scratch: PolicyScratch,
+    active: Vec<usize>,
+    rows: Vec<[f32; Inputs::MAX]>,
+    obs: Vec<f32>,
+    ha: Vec<f32>,
+    hc: Vec<f32>,
+    outs: Vec<PolicyOut>,
+    actions: Vec<Action>,
+    chosen: Vec<[u8; HEADS]>,
+    obs_out: Vec<[f64; 5]>,
+    rewards: Vec<f64>,
+    truncated: Vec<bool>,
+}
+
+impl Batch {
+    /// The buffers for `n` slots with hidden states of `h` values and input rows of
+    /// `width`.
+    fn new(n: usize, h: usize, width: usize) -> Self {
+        Batch {
+            scratch: PolicyScratch::with_batch(h, n),
+            active: Vec::with_capacity(n),
+            rows: vec![[0.0f32; Inputs::MAX]; n],
+            obs: vec![0.0f32; n * width],
+            ha: vec![0.0f32; n * h],
+            hc: vec![0.0f32; n * h],
+            outs: vec![
+                PolicyOut {
+                    log_probs: [0.0; HEADS * crate::net::CHOICES],
+                    value: 0.0
+                };
+                n
+            ],
+            actions: vec![Action::HOLD; n],
+            chosen: vec![[0u8; HEADS]; n],
+            obs_out: vec![[0.0f64; 5]; n],
+            rewards: vec![0.0f64; n],
+            truncated: vec![false; n],
+        }
+    }
 }
 
 /// The trainer: networks, optimisers, counters and the world.
@@ -456,156 +538,42 @@ impl Trainer {
     pub fn segment(&mut self, on_episode: &mut dyn FnMut(&EpisodeRecord)) -> Result<()> {
         let cfg = self.cfg.clone();
         let seg_end = cfg.episodes.min(self.episodes_done + cfg.checkpoint_every);
-        let mut next = self.episodes_done;
-        let n = cfg.envs.min((seg_end - next) as usize);
-        let h = cfg.hidden;
-        let l = cfg.seq_len;
+        // the episodes not yet started
+        let mut episodes = self.episodes_done..seg_end;
+        let n = cfg.envs.min((seg_end - episodes.start) as usize);
         let mut venv = VecEnv::with_worlds(self.protos.clone(), n, 0)?;
-        let mut slots: Vec<Slot> = (0..n)
-            .map(|_| Slot {
-                episode: 0,
-                scenario: 0,
-                traj: Trajectory::default(),
-                ha: vec![0.0; h],
-                hc: vec![0.0; h],
-                pre_ha: vec![0.0; h],
-                pre_hc: vec![0.0; h],
-                obs: Observation::lost(0.0),
-                last: NO_ACTION,
-                rsum: 0.0,
-                ret: 0.0,
-                psum: 0.0,
-                visible: 0,
-                steps: 0,
-                rng: Pcg64Mcg::seed_from_u64(0),
-                active: false,
-                done: false,
-                stopped: false,
-            })
-            .collect();
+        let mut slots: Vec<Slot> = (0..n).map(|_| Slot::idle(cfg.hidden)).collect();
         for (k, slot) in slots.iter_mut().enumerate() {
-            self.start(slot, k, &mut venv, next)?;
-            next += 1;
+            self.start(slot, k, &mut venv, episodes.start)?;
+            episodes.start += 1;
         }
-        let scale = cfg.obs_scale.map(|v| v as f32);
-        let width = cfg.inputs.width();
-        let train_reward = TrainingReward::new(&cfg, self.world.base());
+        let mut batch = Batch::new(n, cfg.hidden, cfg.inputs.width());
+        let rule = Stepping {
+            scale: cfg.obs_scale.map(|v| v as f32),
+            width: cfg.inputs.width(),
+            reward: TrainingReward::new(&cfg, self.world.base()),
+            zero_h: vec![0.0f32; cfg.hidden],
+            cfg,
+        };
         let mut waiting: Vec<Trajectory> = Vec::new();
-        let mut scratch = PolicyScratch::with_batch(h, n);
-        // the batched frozen forward's inputs and outputs, one row per active slot
-        let mut active: Vec<usize> = Vec::with_capacity(n);
-        let mut rows = vec![[0.0f32; crate::config::Inputs::MAX]; n];
-        let mut obs_b = vec![0.0f32; n * width];
-        let (mut ha_b, mut hc_b) = (vec![0.0f32; n * h], vec![0.0f32; n * h]);
-        let mut outs = vec![
-            PolicyOut {
-                log_probs: [0.0; HEADS * crate::net::CHOICES],
-                value: 0.0
-            };
-            n
-        ];
-        // the batch step's actions (HOLD for a slot whose last episode is over) and outputs
-        let mut actions = vec![Action::HOLD; n];
-        let mut chosen = vec![[0u8; HEADS]; n];
-        let (mut obs_out, mut rewards, mut truncated) =
-            (vec![[0.0f64; 5]; n], vec![0.0f64; n], vec![false; n]);
         let mut clock: u64 = 0;
-        let zero_h = vec![0.0f32; h];
         while slots.iter().any(|s| s.active) {
-            let mut stopped_now = false;
-            active.clear();
-            active.extend((0..n).filter(|&k| slots[k].active));
-            for (r, &k) in active.iter().enumerate() {
-                let slot = &mut slots[k];
-                if !cfg.memory {
-                    // the ablation without memory: every step starts from a zero state
-                    slot.ha.fill(0.0);
-                    slot.hc.fill(0.0);
-                }
-                if slot.traj.len().is_multiple_of(l) {
-                    slot.pre_ha.copy_from_slice(&slot.ha);
-                    slot.pre_hc.copy_from_slice(&slot.hc);
-                }
-                rows[r] = input_row(cfg.inputs, &slot.obs, &scale, slot.last);
-                obs_b[r * width..(r + 1) * width].copy_from_slice(&rows[r][..width]);
-                ha_b[r * h..(r + 1) * h].copy_from_slice(&slot.ha);
-                hc_b[r * h..(r + 1) * h].copy_from_slice(&slot.hc);
-            }
-            let na = active.len();
-            self.frozen.step_batch(
-                &obs_b[..na * width],
-                &mut ha_b[..na * h],
-                &mut hc_b[..na * h],
-                &mut scratch,
-                &mut outs[..na],
-            );
-            for (r, &k) in active.iter().enumerate() {
-                let slot = &mut slots[k];
-                slot.ha.copy_from_slice(&ha_b[r * h..(r + 1) * h]);
-                slot.hc.copy_from_slice(&hc_b[r * h..(r + 1) * h]);
-                let u: [f64; HEADS] = std::array::from_fn(|_| slot.rng.random::<f64>());
-                chosen[k] = choose(&outs[r].log_probs, Some(u));
-                actions[k] = Action::from_indices(chosen[k]);
-            }
-            for (k, slot) in slots.iter().enumerate() {
-                if !slot.active {
-                    actions[k] = Action::HOLD;
-                }
-            }
+            self.act(&rule, &mut slots, &mut batch);
             venv.step(
-                &actions,
+                &batch.actions,
                 &mut StepBuffers {
-                    observations: &mut obs_out,
-                    rewards: &mut rewards,
-                    truncated: &mut truncated,
+                    observations: &mut batch.obs_out,
+                    rewards: &mut batch.rewards,
+                    truncated: &mut batch.truncated,
                     final_observations: None,
                 },
             )?;
-            for (r, &k) in active.iter().enumerate() {
-                let slot = &mut slots[k];
-                let (row, out, a) = (rows[r], outs[r], chosen[k]);
-                let t = slot.traj.len();
-                let info = venv.info(k);
-                let observation = Observation(obs_out[k]);
-                slot.steps += 1;
-                let r = train_reward.reward(rewards[k], info.reward_p, &observation);
-                slot.ret += r;
-                slot.psum += info.teacher_p;
-                slot.visible += u32::from(info.visible);
-                slot.rsum = rsum_update(slot.rsum, r, cfg.rsum_pos_cap, cfg.rsum_neg_cap);
-                if rsum_stops(slot.rsum, cfg.rsum_stop) {
-                    // Algorithm 1: break before the transition is collected
-                    slot.traj.bootstrap = if cfg.rsum_bootstrap { out.value } else { 0.0 };
-                    slot.traj.finished = true;
-                    slot.done = true;
-                    slot.stopped = true;
-                    stopped_now = true;
-                } else {
-                    if t.is_multiple_of(l) {
-                        slot.traj
-                            .chunk_hidden
-                            .push((slot.pre_ha.clone(), slot.pre_hc.clone()));
-                    }
-                    slot.traj.obs.push(row);
-                    slot.traj.actions.push(a);
-                    slot.traj.rewards.push(r as f32);
-                    slot.traj.values.push(out.value);
-                    if truncated[k] || slot.steps >= cfg.max_steps {
-                        let next = input_row(cfg.inputs, &observation, &scale, a);
-                        let hc = if cfg.memory {
-                            &slot.hc[..]
-                        } else {
-                            &zero_h[..]
-                        };
-                        slot.traj.bootstrap =
-                            self.frozen.peek_value(&next[..width], hc, &mut scratch);
-                        slot.traj.finished = true;
-                        slot.done = true;
-                    }
-                }
-                slot.obs = observation;
-                slot.last = a;
+            let mut stopped_now = false;
+            for r in 0..batch.active.len() {
+                let k = batch.active[r];
+                stopped_now |= self.collect(&rule, &mut slots[k], venv.info(k), &mut batch, r);
             }
+            let cfg = &rule.cfg;
             clock = if cfg.envs == 1 {
                 u64::from(slots[0].steps)
             } else {
@@ -613,60 +581,210 @@ impl Trainer {
             };
             let skip = cfg.envs == 1 && stopped_now;
             if clock.is_multiple_of(u64::from(cfg.update_every)) && !skip {
-                let size: usize = waiting.iter().map(Trajectory::len).sum::<usize>()
-                    + slots
-                        .iter()
-                        .filter(|s| s.active)
-                        .map(|s| s.traj.len())
-                        .sum::<usize>();
-                if size >= cfg.minibatch {
-                    for slot in slots.iter_mut().filter(|s| s.active && !s.done) {
-                        let o = input_row(cfg.inputs, &slot.obs, &scale, slot.last);
-                        let hc = if cfg.memory {
-                            &slot.hc[..]
-                        } else {
-                            &zero_h[..]
-                        };
-                        slot.traj.bootstrap = self.frozen.peek_value(&o[..width], hc, &mut scratch);
-                    }
-                    self.run_update(&slots, &waiting)?;
-                }
+                self.update_if_full(&rule, &mut slots, &waiting, &mut batch.scratch)?;
                 waiting.clear();
             }
-            for (k, slot) in slots.iter_mut().enumerate() {
-                if !(slot.active && slot.done) {
-                    continue;
-                }
-                let steps = slot.steps.max(1);
-                let rec = EpisodeRecord {
-                    episode: slot.episode,
-                    scenario: cfg.scenarios[slot.scenario].clone(),
-                    steps: slot.steps,
-                    ret: slot.ret,
-                    rsum_stop: slot.stopped,
-                    mean_p: slot.psum / f64::from(steps),
-                    visible: f64::from(slot.visible) / f64::from(steps),
-                    updates: self.updates,
-                    policy_loss: self.last.policy_loss,
-                    value_loss: self.last.value_loss,
-                    entropy: self.last.entropy,
-                    approx_kl: self.last.approx_kl,
-                    clip_fraction: self.last.clip_fraction,
-                };
-                on_episode(&rec);
-                self.log.push(rec);
-                self.episodes_done += 1;
-                let traj = std::mem::take(&mut slot.traj);
-                if cfg.envs > 1 && !traj.is_empty() {
-                    waiting.push(traj);
-                }
-                if next < seg_end {
-                    let e = next;
-                    next += 1;
-                    self.start(slot, k, &mut venv, e)?;
-                } else {
-                    slot.active = false;
-                }
+            self.finish_episodes(
+                cfg,
+                &mut slots,
+                &mut venv,
+                &mut waiting,
+                &mut episodes,
+                on_episode,
+            )?;
+        }
+        Ok(())
+    }
+
+    /// Chooses the actions of one lock-step: every active slot's input row and hidden
+    /// states into the batch, one batched frozen forward, and an action per active slot
+    /// from its own stream (HOLD for a slot whose last episode is over).
+    fn act(&self, rule: &Stepping, slots: &mut [Slot], b: &mut Batch) {
+        let (cfg, width) = (&rule.cfg, rule.width);
+        let (h, l) = (cfg.hidden, cfg.seq_len);
+        b.active.clear();
+        b.active
+            .extend((0..slots.len()).filter(|&k| slots[k].active));
+        for (r, &k) in b.active.iter().enumerate() {
+            let slot = &mut slots[k];
+            if !cfg.memory {
+                // the ablation without memory: every step starts from a zero state
+                slot.ha.fill(0.0);
+                slot.hc.fill(0.0);
+            }
+            if slot.traj.len().is_multiple_of(l) {
+                slot.pre_ha.copy_from_slice(&slot.ha);
+                slot.pre_hc.copy_from_slice(&slot.hc);
+            }
+            b.rows[r] = input_row(cfg.inputs, &slot.obs, &rule.scale, slot.last);
+            b.obs[r * width..(r + 1) * width].copy_from_slice(&b.rows[r][..width]);
+            b.ha[r * h..(r + 1) * h].copy_from_slice(&slot.ha);
+            b.hc[r * h..(r + 1) * h].copy_from_slice(&slot.hc);
+        }
+        let na = b.active.len();
+        self.frozen.step_batch(
+            &b.obs[..na * width],
+            &mut b.ha[..na * h],
+            &mut b.hc[..na * h],
+            &mut b.scratch,
+            &mut b.outs[..na],
+        );
+        for (r, &k) in b.active.iter().enumerate() {
+            let slot = &mut slots[k];
+            slot.ha.copy_from_slice(&b.ha[r * h..(r + 1) * h]);
+            slot.hc.copy_from_slice(&b.hc[r * h..(r + 1) * h]);
+            let u: [f64; HEADS] = std::array::from_fn(|_| slot.rng.random::<f64>());
+            b.chosen[k] = choose(&b.outs[r].log_probs, Some(u));
+            b.actions[k] = Action::from_indices(b.chosen[k]);
+        }
+        for (k, slot) in slots.iter().enumerate() {
+            if !slot.active {
+                b.actions[k] = Action::HOLD;
+            }
+        }
+    }
+
+    /// Takes the step of `slot` (row `r` of the batch, environment `b.active[r]`, whose
+    /// step left `info`): the training reward and the counters, then the transition into
+    /// its trajectory unless the r_sum rule stops the episode first (Algorithm 1); true
+    /// when that rule stopped it.
+    fn collect(
+        &self,
+        rule: &Stepping,
+        slot: &mut Slot,
+        info: &StepInfo,
+        b: &mut Batch,
+        r: usize,
+    ) -> bool {
+        let cfg = &rule.cfg;
+        let k = b.active[r];
+        let (row, out, a) = (b.rows[r], b.outs[r], b.chosen[k]);
+        let t = slot.traj.len();
+        let observation = Observation(b.obs_out[k]);
+        slot.steps += 1;
+        let r = rule
+            .reward
+            .reward(b.rewards[k], info.reward_p, &observation);
+        slot.ret += r;
+        slot.psum += info.teacher_p;
+        slot.visible += u32::from(info.visible);
+        slot.rsum = rsum_update(slot.rsum, r, cfg.rsum_pos_cap, cfg.rsum_neg_cap);
+        let stopped = rsum_stops(slot.rsum, cfg.rsum_stop);
+        if stopped {
+            // Algorithm 1: break before the transition is collected
+            slot.traj.bootstrap = if cfg.rsum_bootstrap { out.value } else { 0.0 };
+            slot.traj.finished = true;
+            slot.done = true;
+            slot.stopped = true;
+        } else {
+            if t.is_multiple_of(cfg.seq_len) {
+                slot.traj
+                    .chunk_hidden
+                    .push((slot.pre_ha.clone(), slot.pre_hc.clone()));
+            }
+            slot.traj.obs.push(row);
+            slot.traj.actions.push(a);
+            slot.traj.rewards.push(r as f32);
+            slot.traj.values.push(out.value);
+            if b.truncated[k] || slot.steps >= cfg.max_steps {
+                slot.traj.bootstrap =
+                    self.bootstrap(rule, &observation, a, &slot.hc, &mut b.scratch);
+                slot.traj.finished = true;
+                slot.done = true;
+            }
+        }
+        slot.obs = observation;
+        slot.last = a;
+        stopped
+    }
+
+    /// The critic's value of the input row of `obs` after the action `last`, from the
+    /// critic state `hc` (a zero state without memory): an unfinished trajectory's
+    /// bootstrap.
+    fn bootstrap(
+        &self,
+        rule: &Stepping,
+        obs: &Observation,
+        last: [u8; HEADS],
+        hc: &[f32],
+        scratch: &mut PolicyScratch,
+    ) -> f32 {
+        let next = input_row(rule.cfg.inputs, obs, &rule.scale, last);
+        let hc = if rule.cfg.memory {
+            hc
+        } else {
+            &rule.zero_h[..]
+        };
+        self.frozen.peek_value(&next[..rule.width], hc, scratch)
+    }
+
+    /// An update point: when the pool (the waiting trajectories and the active slots')
+    /// holds at least a minibatch, every unfinished trajectory is bootstrapped from the
+    /// critic and the networks are updated.
+    fn update_if_full(
+        &mut self,
+        rule: &Stepping,
+        slots: &mut [Slot],
+        waiting: &[Trajectory],
+        scratch: &mut PolicyScratch,
+    ) -> Result<()> {
+        let size: usize = waiting.iter().map(Trajectory::len).sum::<usize>()
+            + slots
+                .iter()
+                .filter(|s| s.active)
+                .map(|s| s.traj.len())
+                .sum::<usize>();
+        if size >= rule.cfg.minibatch {
+            for slot in slots.iter_mut().filter(|s| s.active && !s.done) {
+                slot.traj.bootstrap = self.bootstrap(rule, &slot.obs, slot.last, &slot.hc, scratch);
+            }
+            self.run_update(slots, waiting)?;
+        }
+        Ok(())
+    }
+
+    /// Logs the episode of every slot that finished one, pools its trajectory
+    /// (`envs > 1`) and starts the next of `episodes` in the slot, or retires the slot
+    /// when none is left.
+    fn finish_episodes(
+        &mut self,
+        cfg: &TrainConfig,
+        slots: &mut [Slot],
+        venv: &mut VecEnv,
+        waiting: &mut Vec<Trajectory>,
+        episodes: &mut std::ops::Range<u64>,
+        on_episode: &mut dyn FnMut(&EpisodeRecord),
+    ) -> Result<()> {
+        for (k, slot) in slots.iter_mut().enumerate() {
+            if !(slot.active && slot.done) {
+                continue;
+            }
+            let steps = slot.steps.max(1);
+            let rec = EpisodeRecord {
+                episode: slot.episode,
+                scenario: cfg.scenarios[slot.scenario].clone(),
+                steps: slot.steps,
+                ret: slot.ret,
+                rsum_stop: slot.stopped,
+                mean_p: slot.psum / f64::from(steps),
+                visible: f64::from(slot.visible) / f64::from(steps),
+                updates: self.updates,
+                policy_loss: self.last.policy_loss,
+                value_loss: self.last.value_loss,
+                entropy: self.last.entropy,
+                approx_kl: self.last.approx_kl,
+                clip_fraction: self.last.clip_fraction,
+            };
+            on_episode(&rec);
+            self.log.push(rec);
+            self.episodes_done += 1;
+            let traj = std::mem::take(&mut slot.traj);
+            if cfg.envs > 1 && !traj.is_empty() {
+                waiting.push(traj);
+            }
+            match episodes.next() {
+                Some(e) => self.start(slot, k, venv, e)?,
+                None => slot.active = false,
             }
         }
         Ok(())

@@ -238,6 +238,54 @@ fn critic_step(ac: &ActorCritic, adam: &mut Adam, batch: &Batch, cfg: &TrainConf
     Ok(lv)
 }
 
+/// The actor's and the critic's steps on one minibatch. They are independent: with two
+/// threads the critic's runs beside the actor's (each single-threaded, so the bits do not
+/// depend on it).
+fn both_steps(
+    ac: &ActorCritic,
+    (adam_actor, adam_critic): (&mut Adam, &mut Adam),
+    batch: &Batch,
+    old: Option<&Tensor>,
+    cfg: &TrainConfig,
+) -> (Result<ActorStep>, Result<f64>) {
+    match (cfg.threads >= 2).then(critic_pool).flatten() {
+        Some(pool) => {
+            let mut critic = None;
+            let mut actor = None;
+            pool.in_place_scope(|s| {
+                s.spawn(|_| critic = Some(critic_step(ac, adam_critic, batch, cfg)));
+                actor = Some(actor_step(ac, adam_actor, batch, old, cfg));
+            });
+            let lost = || PpoError::Other("an update step did not run".into());
+            (
+                actor.unwrap_or_else(|| Err(lost())),
+                critic.unwrap_or_else(|| Err(lost())),
+            )
+        }
+        None => (
+            actor_step(ac, adam_actor, batch, old, cfg),
+            critic_step(ac, adam_critic, batch, cfg),
+        ),
+    }
+}
+
+/// Over a minibatch's valid samples (by `batch.mask`): the sum of the KL estimates
+/// (r − 1) − ln r, the number of ratios r clipped (|r − 1| > `clip`), and the largest
+/// |r − 1|.
+fn ratio_sums(batch: &Batch, ratio: &[f32], log_ratio: &[f32], clip: f64) -> (f64, f64, f64) {
+    let (mut kl, mut clipped, mut dev) = (0.0f64, 0.0f64, 0.0f64);
+    for i in 0..ratio.len() {
+        let m = f64::from(batch.mask[i]);
+        let ri = f64::from(ratio[i]);
+        kl += m * ((ri - 1.0) - f64::from(log_ratio[i]));
+        if (ri - 1.0).abs() > clip {
+            clipped += m;
+        }
+        dev = dev.max(m * (ri - 1.0).abs());
+    }
+    (kl, clipped, dev)
+}
+
 /// One update point: GAE over `pool`, then `cfg.updates_per_point` minibatch updates of
 /// both networks. θ_old is the policy at the start of the update point: the old
 /// log-probabilities of every later minibatch are computed, with the same replay, before
@@ -296,27 +344,7 @@ pub fn update_point(
         ..UpdateStats::default()
     };
     for (k, (batch, old)) in batches.iter().enumerate() {
-        // the two networks' steps are independent: with two threads the critic's runs beside
-        // the actor's (each single-threaded, so the bits do not depend on it)
-        let (actor, critic) = match (cfg.threads >= 2).then(critic_pool).flatten() {
-            Some(pool) => {
-                let mut critic = None;
-                let mut actor = None;
-                pool.in_place_scope(|s| {
-                    s.spawn(|_| critic = Some(critic_step(ac, adam_critic, batch, cfg)));
-                    actor = Some(actor_step(ac, adam_actor, batch, old.as_ref(), cfg));
-                });
-                let lost = || PpoError::Other("an update step did not run".into());
-                (
-                    actor.unwrap_or_else(|| Err(lost())),
-                    critic.unwrap_or_else(|| Err(lost())),
-                )
-            }
-            None => (
-                actor_step(ac, adam_actor, batch, old.as_ref(), cfg),
-                critic_step(ac, adam_critic, batch, cfg),
-            ),
-        };
+        let (actor, critic) = both_steps(ac, (adam_actor, adam_critic), batch, old.as_ref(), cfg);
         let ActorStep {
             loss: lp,
             ratio,
@@ -324,16 +352,7 @@ pub fn update_point(
             entropy,
         } = actor?;
         let lv = critic?;
-        let (mut kl, mut clipped, mut dev) = (0.0f64, 0.0f64, 0.0f64);
-        for i in 0..ratio.len() {
-            let m = f64::from(batch.mask[i]);
-            let ri = f64::from(ratio[i]);
-            kl += m * ((ri - 1.0) - f64::from(log_ratio[i]));
-            if (ri - 1.0).abs() > cfg.clip {
-                clipped += m;
-            }
-            dev = dev.max(m * (ri - 1.0).abs());
-        }
+        let (kl, clipped, dev) = ratio_sums(batch, &ratio, &log_ratio, cfg.clip);
         let n = f64::from(batch.count.max(1.0));
         if k == 0 {
             st.first_ratio_dev = dev;
