@@ -125,22 +125,7 @@ pub fn evaluate(
         dir: folder.path(),
         names: Vec::new(),
     };
-    // Name the controllers first: two with the same name would overwrite each other.
-    let mut names: Vec<String> = Vec::new();
-    for f in controllers {
-        let c = f(&config.base()).map_err(|message| EvalError::Controller {
-            context: "controller".into(),
-            message,
-        })?;
-        if names.iter().any(|n| n == c.name()) {
-            return Err(invalid(
-                "controllers",
-                "two different controllers",
-                format!("'{}' twice", c.name()),
-            ));
-        }
-        names.push(c.name().to_string());
-    }
+    let names = controller_names(config, controllers)?;
     let mut stability = Vec::new();
     let mut robust = Vec::new();
     for f in controllers {
@@ -167,91 +152,13 @@ pub fn evaluate(
         w.text("stability.csv", &steps_csv(&all, config.root_seed))?;
     }
     if protocol.stability() {
-        let mut s = String::new();
-        for records in &stability {
-            let name = controller_of(records)?;
-            let _ = write!(
-                s,
-                "\n## Stability: {name}\n\n{}",
-                stability_markdown(&summarize_all(records)?)
-            );
-            for (title, scenarios) in [
-                ("Table 1: ranks of the motions", &MOTION_SCENARIOS[..]),
-                (
-                    "Table 2: ranks of the disturbance modes",
-                    &DISTURBANCE_SCENARIOS[..],
-                ),
-            ] {
-                let _ = write!(s, "\n### {title} (Scott-Knott ESD on {name}'s CLE)\n\n");
-                match (
-                    scott_knott_ranks(records, scenarios, CleUnit::Px),
-                    scott_knott_ranks(records, scenarios, CleUnit::Deg),
-                ) {
-                    (Ok(px), Ok(deg)) => s += &ranks_markdown(&px, &deg),
-                    (Err(e), _) | (_, Err(e)) => {
-                        let _ = writeln!(s, "not ranked: {e}");
-                    }
-                }
-            }
-        }
-        if let [a, b] = &stability[..] {
-            let _ = write!(
-                s,
-                "\n## Comparison on the stability episodes\n\n{}",
-                compare(a, b)?.to_markdown()
-            );
-        }
-        let all: Vec<EpisodeRecord> = stability.iter().flatten().cloned().collect();
-        w.text("stability_episodes.csv", &episodes_csv(&all))?;
-        w.text("stability.md", s.trim_start())?;
-        md += &s;
-        let sets: Vec<&[EpisodeRecord]> = stability.iter().map(Vec::as_slice).collect();
-        let p = w.path("fig4_cle_px.svg");
-        cle_boxes(&p, &sets, CleUnit::Px)?;
-        let p = w.path("fig4_cle_deg.svg");
-        cle_boxes(&p, &sets, CleUnit::Deg)?;
-        let track: Vec<&EpisodeRecord> = stability
-            .iter()
-            .filter_map(|r| {
-                r.iter()
-                    .find(|e| e.scenario == GROUND_TRACK_SCENARIO)
-                    .or(r.first())
-            })
-            .collect();
-        let p = w.path("ground_track.svg");
-        ground_track(&p, &track, &config.world.base().camera, GROUND_TRACK_EVERY)?;
+        md += &write_stability(&mut w, config, &stability)?;
     }
     if protocol.image_quality() {
-        let results = stability
-            .iter()
-            .map(|r| image_quality(r, IMAGE_QUALITY_TAIL, IMAGE_QUALITY_TARGET))
-            .collect::<Result<Vec<_>>>()?;
-        let s = format!(
-            "\n## Image quality (mean p̄ over the stability episodes)\n\n{}",
-            image_quality_markdown(&results)
-        );
-        w.text("image_quality.csv", &image_quality_csv(&results))?;
-        w.text("image_quality.md", s.trim_start())?;
-        md += &s;
-        let p = w.path("image_quality.svg");
-        image_quality_curves(&p, &results)?;
+        md += &write_image_quality(&mut w, &stability)?;
     }
     if protocol.robustness() {
-        let results = robust
-            .iter()
-            .map(|r| robustness(r, config.return_frame()))
-            .collect::<Result<Vec<_>>>()?;
-        let s = format!(
-            "\n## Robustness (Table 3)\n\n{}",
-            robustness_markdown(&results)
-        );
-        let all: Vec<EpisodeRecord> = robust.iter().flatten().cloned().collect();
-        w.text("robustness.csv", &steps_csv(&all, config.root_seed))?;
-        w.text("robustness_runs.csv", &robustness_runs_csv(&results))?;
-        w.text("robustness.md", s.trim_start())?;
-        md += &s;
-        let p = w.path("fig5_ro.svg");
-        ro_violins(&p, &results)?;
+        md += &write_robustness(&mut w, config, &robust)?;
     }
     let names = w.names;
     folder.commit().map_err(|e| io(out_dir, e))?;
@@ -261,4 +168,133 @@ pub fn evaluate(
         stability,
         robustness: robust,
     })
+}
+
+/// The controllers' names, each made once by its factory; two with the same name would
+/// overwrite each other's files, so they are refused.
+fn controller_names(
+    config: &EvalConfig,
+    controllers: &[&ControllerFactory],
+) -> Result<Vec<String>> {
+    let mut names: Vec<String> = Vec::new();
+    for f in controllers {
+        let c = f(&config.base()).map_err(|message| EvalError::Controller {
+            context: "controller".into(),
+            message,
+        })?;
+        if names.iter().any(|n| n == c.name()) {
+            return Err(invalid(
+                "controllers",
+                "two different controllers",
+                format!("'{}' twice", c.name()),
+            ));
+        }
+        names.push(c.name().to_string());
+    }
+    Ok(names)
+}
+
+/// The stability section: per controller its summary and the Scott-Knott ranks of Tables 1
+/// and 2, the comparison of two controllers, `stability_episodes.csv`, `stability.md`,
+/// the Fig. 4 box plots and the ground track. Returns the section's Markdown.
+fn write_stability(
+    w: &mut Writer<'_>,
+    config: &EvalConfig,
+    stability: &[Vec<EpisodeRecord>],
+) -> Result<String> {
+    let mut s = String::new();
+    for records in stability {
+        let name = controller_of(records)?;
+        let _ = write!(
+            s,
+            "\n## Stability: {name}\n\n{}",
+            stability_markdown(&summarize_all(records)?)
+        );
+        for (title, scenarios) in [
+            ("Table 1: ranks of the motions", &MOTION_SCENARIOS[..]),
+            (
+                "Table 2: ranks of the disturbance modes",
+                &DISTURBANCE_SCENARIOS[..],
+            ),
+        ] {
+            let _ = write!(s, "\n### {title} (Scott-Knott ESD on {name}'s CLE)\n\n");
+            match (
+                scott_knott_ranks(records, scenarios, CleUnit::Px),
+                scott_knott_ranks(records, scenarios, CleUnit::Deg),
+            ) {
+                (Ok(px), Ok(deg)) => s += &ranks_markdown(&px, &deg),
+                (Err(e), _) | (_, Err(e)) => {
+                    let _ = writeln!(s, "not ranked: {e}");
+                }
+            }
+        }
+    }
+    if let [a, b] = stability {
+        let _ = write!(
+            s,
+            "\n## Comparison on the stability episodes\n\n{}",
+            compare(a, b)?.to_markdown()
+        );
+    }
+    let all: Vec<EpisodeRecord> = stability.iter().flatten().cloned().collect();
+    w.text("stability_episodes.csv", &episodes_csv(&all))?;
+    w.text("stability.md", s.trim_start())?;
+    let sets: Vec<&[EpisodeRecord]> = stability.iter().map(Vec::as_slice).collect();
+    let p = w.path("fig4_cle_px.svg");
+    cle_boxes(&p, &sets, CleUnit::Px)?;
+    let p = w.path("fig4_cle_deg.svg");
+    cle_boxes(&p, &sets, CleUnit::Deg)?;
+    let track: Vec<&EpisodeRecord> = stability
+        .iter()
+        .filter_map(|r| {
+            r.iter()
+                .find(|e| e.scenario == GROUND_TRACK_SCENARIO)
+                .or(r.first())
+        })
+        .collect();
+    let p = w.path("ground_track.svg");
+    ground_track(&p, &track, &config.world.base().camera, GROUND_TRACK_EVERY)?;
+    Ok(s)
+}
+
+/// The image-quality section on the stability episodes: `image_quality.csv`,
+/// `image_quality.md` and the p̄ curves. Returns the section's Markdown.
+fn write_image_quality(w: &mut Writer<'_>, stability: &[Vec<EpisodeRecord>]) -> Result<String> {
+    let results = stability
+        .iter()
+        .map(|r| image_quality(r, IMAGE_QUALITY_TAIL, IMAGE_QUALITY_TARGET))
+        .collect::<Result<Vec<_>>>()?;
+    let s = format!(
+        "\n## Image quality (mean p̄ over the stability episodes)\n\n{}",
+        image_quality_markdown(&results)
+    );
+    w.text("image_quality.csv", &image_quality_csv(&results))?;
+    w.text("image_quality.md", s.trim_start())?;
+    let p = w.path("image_quality.svg");
+    image_quality_curves(&p, &results)?;
+    Ok(s)
+}
+
+/// The robustness section (Table 3): `robustness.csv`, `robustness_runs.csv`,
+/// `robustness.md` and the Fig. 5 violins. Returns the section's Markdown.
+fn write_robustness(
+    w: &mut Writer<'_>,
+    config: &EvalConfig,
+    robust: &[Vec<EpisodeRecord>],
+) -> Result<String> {
+    let results = robust
+        .iter()
+        .map(|r| robustness(r, config.return_frame()))
+        .collect::<Result<Vec<_>>>()?;
+    let s = format!(
+        "\n## Robustness (Table 3)\n\n{}",
+        robustness_markdown(&results)
+    );
+    let all: Vec<EpisodeRecord> = robust.iter().flatten().cloned().collect();
+    w.text("robustness.csv", &steps_csv(&all, config.root_seed))?;
+    w.text("robustness_runs.csv", &robustness_runs_csv(&results))?;
+    w.text("robustness.md", s.trim_start())?;
+    let p = w.path("fig5_ro.svg");
+    ro_violins(&p, &results)?;
+    Ok(s)
 }
