@@ -11,10 +11,11 @@
 use std::collections::BTreeSet;
 use std::path::Path;
 
+use aerotrack_figures::{Canvas, DrawResult};
 use aerotrack_sim::geometry::glam::DVec3;
 use aerotrack_sim::geometry::{CameraView, Intrinsics, PtzPose};
-use aerotrack_stats::{Bandwidth, GaussianKde, box_stats};
-use plotters::coord::Shift;
+use aerotrack_stats::{Bandwidth, BoxStats, GaussianKde, box_stats};
+use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 
 use crate::error::{EvalError, Result};
@@ -43,23 +44,14 @@ fn colour(i: usize) -> RGBColor {
 /// A polygon on the ground (east, north).
 type Quad = Vec<(f64, f64)>;
 
-type DrawResult = std::result::Result<(), Box<dyn std::error::Error>>;
-
-/// Renders with `draw` into a white SVG canvas of `size` and writes it to `path`.
+/// Renders with `draw` into a white SVG canvas of `size` ([`aerotrack_figures::svg`]) and
+/// writes it to `path`.
 fn render(
     path: &Path,
     size: (u32, u32),
-    draw: impl FnOnce(&DrawingArea<SVGBackend, Shift>) -> DrawResult,
+    draw: impl FnOnce(&Canvas<'_>) -> DrawResult,
 ) -> Result<()> {
-    let mut svg = String::new();
-    let drawn: DrawResult = (|| {
-        let root = SVGBackend::with_string(&mut svg, size).into_drawing_area();
-        root.fill(&WHITE)?;
-        draw(&root)?;
-        root.present()?;
-        Ok(())
-    })();
-    drawn.map_err(|e| plot_error(path, e.to_string()))?;
+    let svg = aerotrack_figures::svg(size, draw).map_err(|e| plot_error(path, e))?;
     write_atomic(path, svg.as_bytes())
 }
 
@@ -107,35 +99,17 @@ pub fn cle_boxes(path: &Path, sets: &[&[EpisodeRecord]], unit: CleUnit) -> Resul
         CleUnit::Deg => "centre location error (degrees)",
     };
     render(path, (1100, 560), |root| {
-        let mut chart = ChartBuilder::on(root)
-            .caption(
-                format!(
-                    "CLE on visible frames ({}): box quartiles, bar median, × mean, whiskers 1.5·IQR",
-                    unit.as_str()
-                ),
-                (FONT, 20),
-            )
-            .margin(12)
-            .margin_right(36)
-            .x_label_area_size(40)
-            .y_label_area_size(80)
-            .build_cartesian_2d(-0.5f64..(labels.len() as f64 - 0.5), 0f64..y_max)?;
-        chart
-            .configure_mesh()
-            .disable_x_mesh()
-            .x_labels(labels.len())
-            .x_label_formatter(&|x| {
-                let i = x.round();
-                if (x - i).abs() < 1e-6 && i >= 0.0 {
-                    labels.get(i as usize).cloned().unwrap_or_default()
-                } else {
-                    String::new()
-                }
-            })
-            .y_desc(y_desc)
-            .label_style((FONT, 15))
-            .axis_desc_style((FONT, 16))
-            .draw()?;
+        let caption = format!(
+            "CLE on visible frames ({}): box quartiles, bar median, × mean, whiskers 1.5·IQR",
+            unit.as_str()
+        );
+        let axes = CategoryAxes {
+            caption: (caption, 20),
+            y_label_area: 80,
+            y: 0f64..y_max,
+            y_desc,
+        };
+        let mut chart = axes.draw(root, &labels)?;
         for (c, name) in names.iter().enumerate() {
             let col = colour(c);
             let offset = (c as f64 - (k - 1.0) / 2.0) * slot;
@@ -143,37 +117,7 @@ pub fn cle_boxes(path: &Path, sets: &[&[EpisodeRecord]], unit: CleUnit) -> Resul
             let mut elements: Vec<DynElement<SVGBackend, (f64, f64)>> = Vec::new();
             for (i, row) in boxes.iter().enumerate() {
                 let Some(b) = &row[c] else { continue };
-                let x = i as f64 + offset;
-                let (l, r) = (x - half, x + half);
-                elements
-                    .push(Rectangle::new([(l, b.q1), (r, b.q3)], col.mix(0.3).filled()).into_dyn());
-                elements
-                    .push(Rectangle::new([(l, b.q1), (r, b.q3)], col.stroke_width(1)).into_dyn());
-                elements.push(
-                    PathElement::new(vec![(l, b.median), (r, b.median)], BLACK.stroke_width(2))
-                        .into_dyn(),
-                );
-                for (from, to) in [(b.q1, b.whisker_low), (b.q3, b.whisker_high)] {
-                    elements.push(
-                        PathElement::new(vec![(x, from), (x, to)], col.stroke_width(1)).into_dyn(),
-                    );
-                    elements.push(
-                        PathElement::new(
-                            vec![(x - half / 2.0, to), (x + half / 2.0, to)],
-                            col.stroke_width(1),
-                        )
-                        .into_dyn(),
-                    );
-                }
-                // Outliers: one marker per distinct 1/1000 of the axis (thousands of
-                // samples would otherwise bloat the SVG without changing the picture).
-                let mut seen = BTreeSet::new();
-                for v in &b.outliers {
-                    if seen.insert((v / y_max * 1000.0).round() as i64) {
-                        elements.push(Circle::new((x, *v), 2, col.stroke_width(1)).into_dyn());
-                    }
-                }
-                elements.push(Cross::new((x, b.mean), 3, BLACK.stroke_width(1)).into_dyn());
+                box_elements(&mut elements, b, i as f64 + offset, half, col, y_max);
             }
             chart
                 .draw_series(elements)?
@@ -220,85 +164,24 @@ pub fn ro_violins(path: &Path, results: &[Robustness]) -> Result<()> {
     }
     let labels: Vec<String> = groups.iter().map(|g| g.1.clone()).collect();
     render(path, (1000, 560), |root| {
-        let mut chart = ChartBuilder::on(root)
-            .caption(
+        let axes = CategoryAxes {
+            caption: (
                 format!(
                     "Ro after the signal returns (frame {})",
                     results[0].return_frame
                 ),
-                (FONT, 22),
-            )
-            .margin(12)
-            .margin_right(36)
-            .x_label_area_size(40)
-            .y_label_area_size(70)
-            .build_cartesian_2d(-0.5f64..(labels.len() as f64 - 0.5), -2f64..102f64)?;
-        chart
-            .configure_mesh()
-            .disable_x_mesh()
-            .x_labels(labels.len())
-            .x_label_formatter(&|x| {
-                let i = x.round();
-                if (x - i).abs() < 1e-6 && i >= 0.0 {
-                    labels.get(i as usize).cloned().unwrap_or_default()
-                } else {
-                    String::new()
-                }
-            })
-            .y_desc("Ro: % of frames out of view")
-            .label_style((FONT, 15))
-            .axis_desc_style((FONT, 16))
-            .draw()?;
+                22,
+            ),
+            y_label_area: 70,
+            y: -2f64..102f64,
+            y_desc: "Ro: % of frames out of view",
+        };
+        let mut chart = axes.draw(root, &labels)?;
         for (g, (c, _, values)) in groups.iter().enumerate() {
             let col = colour(*c);
             let x = g as f64;
-            let width = 0.4;
             let mut elements: Vec<DynElement<SVGBackend, (f64, f64)>> = Vec::new();
-            match GaussianKde::new(values, Bandwidth::Scott) {
-                Ok(kde) => {
-                    // seaborn's cut = 2 bandwidths beyond the data, but never beyond the
-                    // range Ro can take.
-                    let (lo, hi) = values
-                        .iter()
-                        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
-                            (a.min(*v), b.max(*v))
-                        });
-                    let h = kde.bandwidth();
-                    let (lo, hi) = ((lo - 2.0 * h).max(0.0), (hi + 2.0 * h).min(100.0));
-                    let pts: Vec<(f64, f64)> = (0..=200)
-                        .map(|i| {
-                            let y = lo + (hi - lo) * f64::from(i) / 200.0;
-                            (y, kde.evaluate(y))
-                        })
-                        .collect();
-                    let d_max = pts.iter().map(|p| p.1).fold(0.0, f64::max);
-                    if d_max > 0.0 {
-                        let mut outline: Vec<(f64, f64)> = pts
-                            .iter()
-                            .map(|(y, d)| (x - width * d / d_max, *y))
-                            .collect();
-                        outline.extend(pts.iter().rev().map(|(y, d)| (x + width * d / d_max, *y)));
-                        elements
-                            .push(Polygon::new(outline.clone(), col.mix(0.35).filled()).into_dyn());
-                        outline.push(outline[0]);
-                        elements.push(PathElement::new(outline, col.stroke_width(1)).into_dyn());
-                    }
-                }
-                Err(_) if !values.is_empty() => {
-                    // One run, or all runs equal: no density; a bar at the value.
-                    let v = values[0];
-                    elements.push(
-                        PathElement::new(
-                            vec![(x - width, v), (x + width, v)],
-                            col.mix(0.6).stroke_width(3),
-                        )
-                        .into_dyn(),
-                    );
-                }
-                Err(_) => elements.push(
-                    Text::new("no runs", (x - 0.08, 50.0), (FONT, 15).into_font()).into_dyn(),
-                ),
-            }
+            violin_elements(&mut elements, values, x, col);
             for (i, v) in values.iter().enumerate() {
                 // Deterministic jitter (golden-ratio sequence) so points do not overlap.
                 let j = ((i as f64 * 0.618_034).fract() - 0.5) * 0.2;
@@ -317,6 +200,147 @@ pub fn ro_violins(path: &Path, results: &[Robustness]) -> Result<()> {
         }
         Ok(())
     })
+}
+
+/// The axes of a figure with one category per x position (labelled by `labels`): its
+/// caption and caption font size, the width of the y labels' area, the y range and its
+/// description.
+struct CategoryAxes<'a> {
+    caption: (String, u32),
+    y_label_area: u32,
+    y: std::ops::Range<f64>,
+    y_desc: &'a str,
+}
+
+impl CategoryAxes<'_> {
+    /// The chart on `root` with these axes and its mesh drawn, x from −½ to `labels.len()`
+    /// − ½.
+    fn draw<'a, 'b>(
+        self,
+        root: &'a Canvas<'b>,
+        labels: &[String],
+    ) -> std::result::Result<
+        ChartContext<'a, SVGBackend<'b>, Cartesian2d<RangedCoordf64, RangedCoordf64>>,
+        Box<dyn std::error::Error>,
+    > {
+        let (caption, size) = self.caption;
+        let mut chart = ChartBuilder::on(root)
+            .caption(caption, (FONT, size))
+            .margin(12)
+            .margin_right(36)
+            .x_label_area_size(40)
+            .y_label_area_size(self.y_label_area)
+            .build_cartesian_2d(-0.5f64..(labels.len() as f64 - 0.5), self.y)?;
+        chart
+            .configure_mesh()
+            .disable_x_mesh()
+            .x_labels(labels.len())
+            .x_label_formatter(&|x| {
+                let i = x.round();
+                if (x - i).abs() < 1e-6 && i >= 0.0 {
+                    labels.get(i as usize).cloned().unwrap_or_default()
+                } else {
+                    String::new()
+                }
+            })
+            .y_desc(self.y_desc)
+            .label_style((FONT, 15))
+            .axis_desc_style((FONT, 16))
+            .draw()?;
+        Ok(chart)
+    }
+}
+
+/// One box of a box plot at `x`, `half` wide on each side, in colour `col`, on an axis up
+/// to `y_max`: the quartile box, the median bar, the whiskers, the outliers and the mean.
+fn box_elements<DB: DrawingBackend>(
+    elements: &mut Vec<DynElement<'static, DB, (f64, f64)>>,
+    b: &BoxStats,
+    x: f64,
+    half: f64,
+    col: RGBColor,
+    y_max: f64,
+) {
+    let (l, r) = (x - half, x + half);
+    elements.push(Rectangle::new([(l, b.q1), (r, b.q3)], col.mix(0.3).filled()).into_dyn());
+    elements.push(Rectangle::new([(l, b.q1), (r, b.q3)], col.stroke_width(1)).into_dyn());
+    elements.push(
+        PathElement::new(vec![(l, b.median), (r, b.median)], BLACK.stroke_width(2)).into_dyn(),
+    );
+    for (from, to) in [(b.q1, b.whisker_low), (b.q3, b.whisker_high)] {
+        elements.push(PathElement::new(vec![(x, from), (x, to)], col.stroke_width(1)).into_dyn());
+        elements.push(
+            PathElement::new(
+                vec![(x - half / 2.0, to), (x + half / 2.0, to)],
+                col.stroke_width(1),
+            )
+            .into_dyn(),
+        );
+    }
+    // Outliers: one marker per distinct 1/1000 of the axis (thousands of samples would
+    // otherwise bloat the SVG without changing the picture).
+    let mut seen = BTreeSet::new();
+    for v in &b.outliers {
+        if seen.insert((v / y_max * 1000.0).round() as i64) {
+            elements.push(Circle::new((x, *v), 2, col.stroke_width(1)).into_dyn());
+        }
+    }
+    elements.push(Cross::new((x, b.mean), 3, BLACK.stroke_width(1)).into_dyn());
+}
+
+/// The violin of `values` at `x` in colour `col`: the density's outline, or a bar where
+/// there is no density (one run, or all runs equal), or a note without runs.
+fn violin_elements<DB: DrawingBackend>(
+    elements: &mut Vec<DynElement<'static, DB, (f64, f64)>>,
+    values: &[f64],
+    x: f64,
+    col: RGBColor,
+) {
+    let width = 0.4;
+    match GaussianKde::new(values, Bandwidth::Scott) {
+        Ok(kde) => {
+            // seaborn's cut = 2 bandwidths beyond the data, but never beyond the
+            // range Ro can take.
+            let (lo, hi) = values
+                .iter()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+                    (a.min(*v), b.max(*v))
+                });
+            let h = kde.bandwidth();
+            let (lo, hi) = ((lo - 2.0 * h).max(0.0), (hi + 2.0 * h).min(100.0));
+            let pts: Vec<(f64, f64)> = (0..=200)
+                .map(|i| {
+                    let y = lo + (hi - lo) * f64::from(i) / 200.0;
+                    (y, kde.evaluate(y))
+                })
+                .collect();
+            let d_max = pts.iter().map(|p| p.1).fold(0.0, f64::max);
+            if d_max > 0.0 {
+                let mut outline: Vec<(f64, f64)> = pts
+                    .iter()
+                    .map(|(y, d)| (x - width * d / d_max, *y))
+                    .collect();
+                outline.extend(pts.iter().rev().map(|(y, d)| (x + width * d / d_max, *y)));
+                elements.push(Polygon::new(outline.clone(), col.mix(0.35).filled()).into_dyn());
+                outline.push(outline[0]);
+                elements.push(PathElement::new(outline, col.stroke_width(1)).into_dyn());
+            }
+        }
+        Err(_) if !values.is_empty() => {
+            // One run, or all runs equal: no density; a bar at the value.
+            let v = values[0];
+            elements.push(
+                PathElement::new(
+                    vec![(x - width, v), (x + width, v)],
+                    col.mix(0.6).stroke_width(3),
+                )
+                .into_dyn(),
+            );
+        }
+        Err(_) => {
+            elements.push(Text::new("no runs", (x - 0.08, 50.0), (FONT, 15).into_font()).into_dyn())
+        }
+    }
 }
 
 /// The mean p̄ curve of each controller over the frames, with the target as a dashed line.
@@ -416,70 +440,106 @@ pub fn ground_track(
             ),
         ));
     }
-    let vehicle: Vec<(f64, f64)> = first
-        .steps
-        .iter()
-        .map(|s| (s.vehicle[0], s.vehicle[1]))
-        .collect();
-    let uav: Vec<(f64, f64)> = first.steps.iter().map(|s| (s.uav[0], s.uav[1])).collect();
-    // footprints[controller] = the quadrilaterals, every `every` frames.
-    let footprints: Vec<Vec<Quad>> = episodes
-        .iter()
-        .map(|e| {
-            e.steps
-                .iter()
-                .filter(|s| s.step % every == 0)
-                .filter_map(|s| {
-                    let view = CameraView::new(
-                        camera,
-                        DVec3::from_array(s.uav),
-                        &PtzPose {
-                            pan_deg: s.pan_deg,
-                            tilt_deg: s.tilt_deg,
-                            roll_deg: s.roll_deg,
-                            zoom: s.zoom,
-                        },
-                    );
-                    view.footprint(0.0)
-                        .map(|q| q.iter().map(|p| (p.x, p.y)).collect())
-                })
-                .collect()
-        })
-        .collect();
-    let all = vehicle
-        .iter()
-        .chain(&uav)
-        .chain(footprints.iter().flatten().flatten());
-    let (mut x0, mut x1, mut y0, mut y1) = (
-        f64::INFINITY,
-        f64::NEG_INFINITY,
-        f64::INFINITY,
-        f64::NEG_INFINITY,
-    );
-    for (x, y) in all {
-        x0 = x0.min(*x);
-        x1 = x1.max(*x);
-        y0 = y0.min(*y);
-        y1 = y1.max(*y);
-    }
-    let span = (x1 - x0).max(y1 - y0).max(10.0) * 1.08;
-    let (cx, cy) = (0.5 * (x0 + x1), 0.5 * (y0 + y1));
-    let (xr, yr) = (
-        cx - span / 2.0..cx + span / 2.0,
-        cy - span / 2.0..cy + span / 2.0,
-    );
-    let marks: Vec<(f64, f64)> = first
-        .steps
-        .iter()
-        .filter(|s| s.step % every == 0)
-        .map(|s| (s.vehicle[0], s.vehicle[1]))
-        .collect();
-    let names: Vec<String> = episodes.iter().map(|e| e.controller.clone()).collect();
+    let track = Track::of(episodes, camera, every);
     let title = format!(
         "Ground track: {} episode {} (seed {}), footprint every {every} frames",
         first.scenario, first.episode, first.seed
     );
-    render(path, (900, 960), |root| {
+    render(path, (900, 960), |root| track.draw(root, title))
+}
+
+/// What the ground-track figure draws: the vehicle's and the UAV's paths, the vehicle's
+/// position every `every` frames, and each controller's footprints at those frames.
+struct Track {
+    vehicle: Vec<(f64, f64)>,
+    uav: Vec<(f64, f64)>,
+    marks: Vec<(f64, f64)>,
+    /// footprints[controller] = the quadrilaterals, every `every` frames.
+    footprints: Vec<Vec<Quad>>,
+    names: Vec<String>,
+}
+
+impl Track {
+    /// The track of `episodes` (the same episode run by each controller), seen by
+    /// `camera`, with footprints every `every` frames.
+    fn of(episodes: &[&EpisodeRecord], camera: &Intrinsics, every: u32) -> Self {
+        let first = episodes[0];
+        let vehicle: Vec<(f64, f64)> = first
+            .steps
+            .iter()
+            .map(|s| (s.vehicle[0], s.vehicle[1]))
+            .collect();
+        let uav: Vec<(f64, f64)> = first.steps.iter().map(|s| (s.uav[0], s.uav[1])).collect();
+        let footprints: Vec<Vec<Quad>> = episodes
+            .iter()
+            .map(|e| {
+                e.steps
+                    .iter()
+                    .filter(|s| s.step % every == 0)
+                    .filter_map(|s| {
+                        let view = CameraView::new(
+                            camera,
+                            DVec3::from_array(s.uav),
+                            &PtzPose {
+                                pan_deg: s.pan_deg,
+                                tilt_deg: s.tilt_deg,
+                                roll_deg: s.roll_deg,
+                                zoom: s.zoom,
+                            },
+                        );
+                        view.footprint(0.0)
+                            .map(|q| q.iter().map(|p| (p.x, p.y)).collect())
+                    })
+                    .collect()
+            })
+            .collect();
+        let marks: Vec<(f64, f64)> = first
+            .steps
+            .iter()
+            .filter(|s| s.step % every == 0)
+            .map(|s| (s.vehicle[0], s.vehicle[1]))
+            .collect();
+        let names: Vec<String> = episodes.iter().map(|e| e.controller.clone()).collect();
+        Track {
+            vehicle,
+            uav,
+            marks,
+            footprints,
+            names,
+        }
+    }
+
+    /// A square view (equal scales) of everything drawn, with a margin: (east, north).
+    fn ranges(&self) -> (std::ops::Range<f64>, std::ops::Range<f64>) {
+        let all = self
+            .vehicle
+            .iter()
+            .chain(&self.uav)
+            .chain(self.footprints.iter().flatten().flatten());
+        let (mut x0, mut x1, mut y0, mut y1) = (
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+        );
+        for (x, y) in all {
+            x0 = x0.min(*x);
+            x1 = x1.max(*x);
+            y0 = y0.min(*y);
+            y1 = y1.max(*y);
+        }
+        let span = (x1 - x0).max(y1 - y0).max(10.0) * 1.08;
+        let (cx, cy) = (0.5 * (x0 + x1), 0.5 * (y0 + y1));
+        (
+            cx - span / 2.0..cx + span / 2.0,
+            cy - span / 2.0..cy + span / 2.0,
+        )
+    }
+
+    /// Draws the track on `root` under `title`.
+    fn draw(&self, root: &Canvas<'_>, title: String) -> DrawResult {
+        let (xr, yr) = self.ranges();
+        let (vehicle, uav, names) = (&self.vehicle, &self.uav, &self.names);
         let mut chart = ChartBuilder::on(root)
             .caption(title, (FONT, 19))
             .margin(14)
@@ -496,7 +556,7 @@ pub fn ground_track(
             .label_style((FONT, 14))
             .axis_desc_style((FONT, 16))
             .draw()?;
-        for (c, fps) in footprints.iter().enumerate() {
+        for (c, fps) in self.footprints.iter().enumerate() {
             let col = colour(c);
             let mut elements: Vec<DynElement<SVGBackend, (f64, f64)>> = Vec::new();
             for q in fps {
@@ -519,7 +579,11 @@ pub fn ground_track(
             ))?
             .label("vehicle")
             .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], BLACK.stroke_width(2)));
-        chart.draw_series(marks.iter().map(|p| Circle::new(*p, 3, BLACK.filled())))?;
+        chart.draw_series(
+            self.marks
+                .iter()
+                .map(|p| Circle::new(*p, 3, BLACK.filled())),
+        )?;
         let uav_col = RGBColor(120, 120, 120);
         chart
             .draw_series(DashedLineSeries::new(
@@ -546,5 +610,5 @@ pub fn ground_track(
             .border_style(BLACK)
             .draw()?;
         Ok(())
-    })
+    }
 }

@@ -25,11 +25,7 @@ pub fn moving_average(x: &[f64], window: usize) -> Vec<f64> {
 
 /// Draws the learning curve of `log` to `path` (atomically).
 pub fn learning_curve(log: &[EpisodeRecord], path: &Path) -> Result<()> {
-    let mut svg = String::new();
-    let err = |e: String| PpoError::Other(format!("figure {}: {e}", path.display()));
-    {
-        let root = SVGBackend::with_string(&mut svg, (900, 640)).into_drawing_area();
-        root.fill(&WHITE).map_err(|e| err(e.to_string()))?;
+    let svg = aerotrack_figures::svg((900, 640), |root| {
         let (top, bottom) = root.split_vertically(320);
         let n = log.len().max(1) as f64;
         let ret: Vec<f64> = log.iter().map(|r| r.ret).collect();
@@ -44,18 +40,15 @@ pub fn learning_curve(log: &[EpisodeRecord], path: &Path) -> Result<()> {
             .margin(10)
             .x_label_area_size(30)
             .y_label_area_size(50)
-            .build_cartesian_2d(0f64..n, lo..hi)
-            .map_err(|e| err(e.to_string()))?;
+            .build_cartesian_2d(0f64..n, lo..hi)?;
         c.configure_mesh()
             .x_desc("episode")
             .y_desc("return")
-            .draw()
-            .map_err(|e| err(e.to_string()))?;
+            .draw()?;
         c.draw_series(LineSeries::new(
             ma.iter().enumerate().map(|(i, v)| (i as f64, *v)),
             BLUE.stroke_width(2),
-        ))
-        .map_err(|e| err(e.to_string()))?;
+        ))?;
         let mut c = ChartBuilder::on(&bottom)
             .caption(
                 "mean p̄ and share of frames in view (moving average over 100)",
@@ -64,12 +57,8 @@ pub fn learning_curve(log: &[EpisodeRecord], path: &Path) -> Result<()> {
             .margin(10)
             .x_label_area_size(30)
             .y_label_area_size(50)
-            .build_cartesian_2d(0f64..n, 0f64..1.05)
-            .map_err(|e| err(e.to_string()))?;
-        c.configure_mesh()
-            .x_desc("episode")
-            .draw()
-            .map_err(|e| err(e.to_string()))?;
+            .build_cartesian_2d(0f64..n, 0f64..1.05)?;
+        c.configure_mesh().x_desc("episode").draw()?;
         let p: Vec<f64> = log.iter().map(|r| r.mean_p).collect();
         let v: Vec<f64> = log.iter().map(|r| r.visible).collect();
         let colour_p = RGBColor(214, 96, 77);
@@ -80,8 +69,7 @@ pub fn learning_curve(log: &[EpisodeRecord], path: &Path) -> Result<()> {
                 .enumerate()
                 .map(|(i, v)| (i as f64, v)),
             colour_p.stroke_width(2),
-        ))
-        .map_err(|e| err(e.to_string()))?
+        ))?
         .label("mean p̄")
         .legend(move |(x, y)| PathElement::new([(x, y), (x + 10, y)], colour_p.stroke_width(2)));
         c.draw_series(LineSeries::new(
@@ -90,17 +78,16 @@ pub fn learning_curve(log: &[EpisodeRecord], path: &Path) -> Result<()> {
                 .enumerate()
                 .map(|(i, v)| (i as f64, v)),
             colour_v.stroke_width(2),
-        ))
-        .map_err(|e| err(e.to_string()))?
+        ))?
         .label("in view")
         .legend(move |(x, y)| PathElement::new([(x, y), (x + 10, y)], colour_v.stroke_width(2)));
         c.configure_series_labels()
             .position(SeriesLabelPosition::LowerRight)
             .background_style(WHITE.mix(0.8))
             .border_style(BLACK)
-            .draw()
-            .map_err(|e| err(e.to_string()))?;
-        root.present().map_err(|e| err(e.to_string()))?;
-    }
+            .draw()?;
+        Ok(())
+    })
+    .map_err(|e| PpoError::Other(format!("figure {}: {e}", path.display())))?;
     crate::error::write_atomic(path, svg.as_bytes())
 }

@@ -4,6 +4,7 @@
 
 use std::path::Path;
 
+use aerotrack_figures::{Canvas, DrawResult};
 use plotters::prelude::*;
 
 use crate::data::SrmSample;
@@ -21,20 +22,10 @@ fn fig_err(path: &Path, e: impl std::fmt::Display) -> SrmError {
     }
 }
 
-/// Draws into an SVG string with `draw`, then writes it to `path` atomically.
-fn render(
-    path: &Path,
-    draw: impl FnOnce(
-        &DrawingArea<SVGBackend<'_>, plotters::coord::Shift>,
-    ) -> std::result::Result<(), String>,
-) -> Result<()> {
-    let mut svg = String::new();
-    {
-        let root = SVGBackend::with_string(&mut svg, SIZE).into_drawing_area();
-        root.fill(&WHITE).map_err(|e| fig_err(path, e))?;
-        draw(&root).map_err(|e| fig_err(path, e))?;
-        root.present().map_err(|e| fig_err(path, e))?;
-    }
+/// Draws with `draw` on a white SVG canvas ([`aerotrack_figures::svg`]), then writes it to
+/// `path` atomically.
+fn render(path: &Path, draw: impl FnOnce(&Canvas<'_>) -> DrawResult) -> Result<()> {
+    let svg = aerotrack_figures::svg(SIZE, draw).map_err(|e| fig_err(path, e))?;
     write_atomic(path, svg.as_bytes())
 }
 
@@ -70,8 +61,7 @@ pub fn label_histogram(samples: &[SrmSample], seed: u64, path: &Path) -> Result<
             .margin(12)
             .x_label_area_size(40)
             .y_label_area_size(60)
-            .build_cartesian_2d(0f64..1f64, 0f64..top)
-            .map_err(|e| e.to_string())?;
+            .build_cartesian_2d(0f64..1f64, 0f64..top)?;
         chart
             .configure_mesh()
             .x_desc("teacher p̄")
@@ -79,16 +69,14 @@ pub fn label_histogram(samples: &[SrmSample], seed: u64, path: &Path) -> Result<
             .y_label_formatter(&|v| format!("{v:.0}"))
             .light_line_style(WHITE)
             .disable_x_mesh()
-            .draw()
-            .map_err(|e| e.to_string())?;
+            .draw()?;
         let lost = RGBColor(214, 96, 77);
         let found = RGBColor(67, 147, 195);
         chart
             .draw_series(counts.iter().enumerate().map(|(i, (f0, _))| {
                 let x0 = i as f64 / n;
                 Rectangle::new([(x0, 0.0), (x0 + 1.0 / n, *f0 as f64)], lost.filled())
-            }))
-            .map_err(|e| e.to_string())?
+            }))?
             .label("f = 0 (not reported)")
             .legend(move |(x, y)| Rectangle::new([(x, y - 5), (x + 10, y + 5)], lost.filled()));
         chart
@@ -98,8 +86,7 @@ pub fn label_histogram(samples: &[SrmSample], seed: u64, path: &Path) -> Result<
                     [(x0, *f0 as f64), (x0 + 1.0 / n, (*f0 + *f1) as f64)],
                     found.filled(),
                 )
-            }))
-            .map_err(|e| e.to_string())?
+            }))?
             .label("f = 1 (reported)")
             .legend(move |(x, y)| Rectangle::new([(x, y - 5), (x + 10, y + 5)], found.filled()));
         chart
@@ -108,8 +95,8 @@ pub fn label_histogram(samples: &[SrmSample], seed: u64, path: &Path) -> Result<
             .background_style(WHITE.mix(0.8))
             .border_style(BLACK)
             .label_font((FONT, 14))
-            .draw()
-            .map_err(|e| e.to_string())
+            .draw()?;
+        Ok(())
     })
 }
 
@@ -142,15 +129,13 @@ pub fn calibration(predictions: &[f32], samples: &[SrmSample], path: &Path) -> R
             .margin(12)
             .x_label_area_size(40)
             .y_label_area_size(50)
-            .build_cartesian_2d(-0.02f64..1.02f64, -0.02f64..1.02f64)
-            .map_err(|e| e.to_string())?;
+            .build_cartesian_2d(-0.02f64..1.02f64, -0.02f64..1.02f64)?;
         chart
             .configure_mesh()
             .x_desc("teacher p̄")
             .y_desc("SRM p")
             .light_line_style(WHITE)
-            .draw()
-            .map_err(|e| e.to_string())?;
+            .draw()?;
         let dots = RGBColor(67, 147, 195).mix(0.25);
         chart
             .draw_series(
@@ -158,13 +143,11 @@ pub fn calibration(predictions: &[f32], samples: &[SrmSample], path: &Path) -> R
                     .iter()
                     .zip(samples)
                     .map(|(p, s)| Circle::new((s.label, f64::from(*p)), 2, dots.filled())),
-            )
-            .map_err(|e| e.to_string())?
+            )?
             .label("sample")
             .legend(move |(x, y)| Circle::new((x + 5, y), 3, RGBColor(67, 147, 195).filled()));
         chart
-            .draw_series(LineSeries::new([(0.0, 0.0), (1.0, 1.0)], BLACK.mix(0.6)))
-            .map_err(|e| e.to_string())?
+            .draw_series(LineSeries::new([(0.0, 0.0), (1.0, 1.0)], BLACK.mix(0.6)))?
             .label("p = p̄")
             .legend(|(x, y)| PathElement::new([(x, y), (x + 10, y)], BLACK.mix(0.6)));
         let mean = RGBColor(214, 96, 77);
@@ -172,8 +155,7 @@ pub fn calibration(predictions: &[f32], samples: &[SrmSample], path: &Path) -> R
             .draw_series(LineSeries::new(
                 binned.iter().copied(),
                 mean.stroke_width(2),
-            ))
-            .map_err(|e| e.to_string())?
+            ))?
             .label("mean p per p̄ bin")
             .legend(move |(x, y)| PathElement::new([(x, y), (x + 10, y)], mean.stroke_width(2)));
         chart
@@ -182,8 +164,8 @@ pub fn calibration(predictions: &[f32], samples: &[SrmSample], path: &Path) -> R
             .background_style(WHITE.mix(0.8))
             .border_style(BLACK)
             .label_font((FONT, 14))
-            .draw()
-            .map_err(|e| e.to_string())
+            .draw()?;
+        Ok(())
     })
 }
 
@@ -205,16 +187,14 @@ pub fn learning_curve(log: &[EpochLog], target: f64, path: &Path) -> Result<()> 
             .margin(12)
             .x_label_area_size(40)
             .y_label_area_size(60)
-            .build_cartesian_2d(0f64..last, (0.005f64..top).log_scale())
-            .map_err(|e| e.to_string())?;
+            .build_cartesian_2d(0f64..last, (0.005f64..top).log_scale())?;
         chart
             .configure_mesh()
             .x_desc("epoch")
             .y_desc("MAE")
             .y_label_formatter(&|v| format!("{v:.3}"))
             .light_line_style(WHITE)
-            .draw()
-            .map_err(|e| e.to_string())?;
+            .draw()?;
         let series = [
             ("train", RGBColor(67, 147, 195), true),
             ("validation", RGBColor(214, 96, 77), false),
@@ -231,8 +211,7 @@ pub fn learning_curve(log: &[EpochLog], target: f64, path: &Path) -> Result<()> 
                 .filter(|(_, v)| v.is_finite() && *v > 0.0)
                 .collect();
             chart
-                .draw_series(LineSeries::new(pts, colour.stroke_width(2)))
-                .map_err(|e| e.to_string())?
+                .draw_series(LineSeries::new(pts, colour.stroke_width(2)))?
                 .label(name)
                 .legend(move |(x, y)| {
                     PathElement::new([(x, y), (x + 10, y)], colour.stroke_width(2))
@@ -242,8 +221,7 @@ pub fn learning_curve(log: &[EpochLog], target: f64, path: &Path) -> Result<()> 
             .draw_series(LineSeries::new(
                 [(0.0, target), (last, target)],
                 BLACK.mix(0.5),
-            ))
-            .map_err(|e| e.to_string())?
+            ))?
             .label(format!("target {target}"))
             .legend(|(x, y)| PathElement::new([(x, y), (x + 10, y)], BLACK.mix(0.5)));
         chart
@@ -252,7 +230,7 @@ pub fn learning_curve(log: &[EpochLog], target: f64, path: &Path) -> Result<()> 
             .background_style(WHITE.mix(0.8))
             .border_style(BLACK)
             .label_font((FONT, 14))
-            .draw()
-            .map_err(|e| e.to_string())
+            .draw()?;
+        Ok(())
     })
 }
