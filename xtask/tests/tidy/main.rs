@@ -1,10 +1,13 @@
 //! Tidy checks of the repository's own files, in the manner of rust-analyzer's `tidy.rs`:
 //! every Rust file opens with a module doc, no file names a path outside the repository,
-//! the examples stay short, and a missing doc on a public item fails CI. Each check lists
-//! every offending file and line.
+//! the examples stay short, a missing doc on a public item fails CI, and no library
+//! function is over 100 lines (`functions.rs`). Each check lists every offending file and
+//! line.
 //!
 //! The files are the ones git knows (tracked, or new and not ignored); without git, the
 //! tree from the workspace root without `target/` and `.git/`.
+
+mod functions;
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
