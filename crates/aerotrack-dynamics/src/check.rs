@@ -1,5 +1,7 @@
 //! Range checks shared by the configs' `validate()` methods.
 
+use aerotrack_geometry::Num;
+
 use crate::error::{DynamicsError, Result};
 
 /// A real interval with open or closed ends; rejects NaN and (for finite ends) infinities.
@@ -55,7 +57,7 @@ impl Interval {
         }
         let open = if self.lo_closed { '[' } else { '(' };
         let close = if self.hi_closed { ']' } else { ')' };
-        let mut expected = format!("in {open}{}, {}{close}", self.lo, self.hi);
+        let mut expected = format!("in {open}{}, {}{close}", Num(self.lo), Num(self.hi));
         if let Some(note) = note {
             expected.push_str(" (");
             expected.push_str(note);
@@ -64,7 +66,7 @@ impl Interval {
         Err(DynamicsError::Invalid {
             field: field.to_owned(),
             expected,
-            got: format!("{value}"),
+            got: Num(value).to_string(),
         })
     }
 }

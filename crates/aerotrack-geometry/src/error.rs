@@ -12,7 +12,7 @@ pub enum GeometryError {
     ///
     /// The message names the field and the allowed range, e.g.
     /// `zoom_max must be in (zoom_min = 1, 10000], got 0`.
-    #[error("{field} must be {expected}, got {got}")]
+    #[error("{field} must be {expected}, got {}", crate::Num(.got))]
     OutOfRange {
         /// Name of the offending field, as spelled in the config file.
         field: &'static str,

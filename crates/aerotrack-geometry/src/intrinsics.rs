@@ -8,6 +8,7 @@
 use glam::DVec2;
 use serde::{Deserialize, Serialize};
 
+use crate::Num;
 use crate::error::{Result, check_range};
 
 /// Smallest accepted image side, pixels (chosen: below this nothing can be detected).
@@ -107,7 +108,7 @@ impl Intrinsics {
         check_range("width", f64::from(width), lo, false, hi, false, side)?;
         check_range("height", f64::from(height), lo, false, hi, false, side)?;
         check_range("zoom_min", zoom_min, 0.0, true, MAX_ZOOM, true, || {
-            format!("in (0, {MAX_ZOOM})")
+            format!("in (0, {})", Num(MAX_ZOOM))
         })?;
         check_range(
             "zoom_max",
@@ -116,10 +117,10 @@ impl Intrinsics {
             true,
             MAX_ZOOM,
             false,
-            || format!("in (zoom_min = {zoom_min}, {MAX_ZOOM}]"),
+            || format!("in (zoom_min = {}, {}]", Num(zoom_min), Num(MAX_ZOOM)),
         )?;
         check_range("k", k, 0.0, true, MAX_K, false, || {
-            format!("in (0, {MAX_K}]")
+            format!("in (0, {}]", Num(MAX_K))
         })?;
         let half_extent = DVec2::new(f64::from(width) / 2.0, f64::from(height) / 2.0);
         Ok(Self {

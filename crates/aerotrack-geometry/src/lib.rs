@@ -78,12 +78,14 @@ mod trig;
 
 mod camera;
 mod intrinsics;
+mod num;
 mod polygon;
 mod vehicle;
 
 pub use camera::{CameraView, MIN_DEPTH, PtzPose, aim_at, wrap_deg};
 pub use error::{GeometryError, Result};
 pub use intrinsics::{Intrinsics, IntrinsicsSpec, MAX_K, MAX_SIDE_PX, MAX_ZOOM, MIN_SIDE_PX};
+pub use num::Num;
 pub use polygon::{CLIP_CAP, bounding_box, clip_polygon_to_rect, convex_hull, polygon_area};
 pub use trig::sin_cos_deg;
 pub use vehicle::{

@@ -74,7 +74,7 @@ impl Default for VehicleBox {
 impl VehicleBox {
     /// Validates and builds a box; the error names the first offending field.
     pub fn new(length: f64, width: f64, height: f64) -> Result<Self> {
-        let expected = || format!("in (0, {MAX_BOX_SIDE_M}] metres");
+        let expected = || format!("in (0, {}] metres", crate::Num(MAX_BOX_SIDE_M));
         check_range("length", length, 0.0, true, MAX_BOX_SIDE_M, false, expected)?;
         check_range("width", width, 0.0, true, MAX_BOX_SIDE_M, false, expected)?;
         check_range("height", height, 0.0, true, MAX_BOX_SIDE_M, false, expected)?;

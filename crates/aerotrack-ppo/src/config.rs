@@ -1,6 +1,7 @@
 //! The training configuration: every hyperparameter of Algorithm 1 and of the `--envs N`
 //! fast path, with the paper's values as defaults, loadable from TOML and validated.
 
+use aerotrack_sim::geometry::Num;
 use serde::{Deserialize, Serialize};
 
 use crate::error::{PpoError, Result, invalid};
@@ -235,7 +236,11 @@ fn check_f(field: &str, v: f64, lo: f64, hi: f64, open_lo: bool) -> Result<()> {
         Ok(())
     } else {
         let b = if open_lo { "(" } else { "[" };
-        Err(invalid(field, format!("in {b}{lo}, {hi}]"), v))
+        Err(invalid(
+            field,
+            format!("in {b}{}, {}]", Num(lo), Num(hi)),
+            Num(v),
+        ))
     }
 }
 

@@ -14,6 +14,7 @@
 //! caller go through [`ensure`], so the checkpoint `train_ppo` writes is the one `cargo
 //! xtask reproduce` evaluates.
 
+use aerotrack_sim::geometry::Num;
 use std::collections::VecDeque;
 use std::path::Path;
 
@@ -95,7 +96,8 @@ fn best_of(r: &Resolved) -> Result<Option<BestRecord>> {
     if !exact.is_finite() || (exact - best.score).abs() > 1e-9 * exact.abs().max(1.0) {
         return Err(bad(format!(
             "score {} and score_bits {:#x} disagree",
-            best.score, best.score_bits
+            Num(best.score),
+            best.score_bits
         )));
     }
     best.score = exact;

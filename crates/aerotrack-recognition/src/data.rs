@@ -26,6 +26,7 @@
 //! f is always the detector's report (`Observation::found`), which is what the reward sees
 //! at run time, so the SRM learns p̄ given what the agent is told.
 
+use aerotrack_sim::geometry::Num;
 use aerotrack_sim::geometry::aim_at;
 use aerotrack_sim::seed::{derive_seed, name_hash};
 use aerotrack_sim::{
@@ -175,14 +176,14 @@ impl DataConfig {
             ("data.band_zoom_share", self.band_zoom_share),
         ] {
             if !(0.0..=1.0).contains(&v) {
-                return Err(invalid(field, "in [0, 1]", v));
+                return Err(invalid(field, "in [0, 1]", Num(v)));
             }
         }
         if self.log_zoom_share + self.band_zoom_share > 1.0 {
             return Err(invalid(
                 "data.log_zoom_share + data.band_zoom_share",
                 "<= 1",
-                self.log_zoom_share + self.band_zoom_share,
+                Num(self.log_zoom_share + self.band_zoom_share),
             ));
         }
         let [lo, hi] = self.band_zoom;
@@ -190,7 +191,7 @@ impl DataConfig {
             return Err(invalid(
                 "data.band_zoom",
                 "[lo, hi] with 0 < lo < hi (clamped to the camera's zoom range)",
-                format!("{:?}", self.band_zoom),
+                format!("[{}, {}]", Num(lo), Num(hi)),
             ));
         }
         let total: f64 = self.probe_shares.iter().sum();
@@ -200,7 +201,10 @@ impl DataConfig {
             return Err(invalid(
                 "data.probe_shares",
                 "four finite shares >= 0 with a positive sum",
-                format!("{:?}", self.probe_shares),
+                format!(
+                    "[{}]",
+                    self.probe_shares.map(|s| Num(s).to_string()).join(", ")
+                ),
             ));
         }
         Ok(())
@@ -409,7 +413,11 @@ impl Dataset {
     /// Samples of one episode are correlated, so a split by sample would leak.
     pub fn split(&self, val_fraction: f64) -> Result<Split> {
         if !(val_fraction > 0.0 && val_fraction < 1.0) {
-            return Err(invalid("train.val_fraction", "in (0, 1)", val_fraction));
+            return Err(invalid(
+                "train.val_fraction",
+                "in (0, 1)",
+                Num(val_fraction),
+            ));
         }
         let episodes = self
             .samples

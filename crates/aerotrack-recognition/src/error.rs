@@ -1,6 +1,8 @@
 //! The recognition crate's error type: invalid settings or samples, a diverging training
 //! run, unreadable or mismatched checkpoints, and file or figure failures.
 
+use aerotrack_sim::geometry::Num;
+
 /// Everything that can go wrong while generating data, training, saving or loading the SRM.
 #[derive(Debug, thiserror::Error)]
 pub enum SrmError {
@@ -15,7 +17,7 @@ pub enum SrmError {
         got: String,
     },
     /// A training sample has a non-finite input or a label outside [0, 1].
-    #[error("sample {index}: {field} must be {expected}, got {got}")]
+    #[error("sample {index}: {field} must be {expected}, got {}", Num(.got))]
     InvalidSample {
         /// Index of the sample in the slice given to training.
         index: usize,

@@ -9,6 +9,7 @@
 //! bounds (U(±1/√fan_in) for weights and biases), because candle's CPU RNG cannot be seeded.
 
 use aerotrack_kernels::ops;
+use aerotrack_sim::geometry::Num;
 use candle_core::{DType, Device, Tensor, Var};
 use rand::{Rng, SeedableRng};
 use rand_pcg::Pcg64Mcg;
@@ -151,10 +152,14 @@ impl Normalization {
     pub fn validate(&self) -> Result<()> {
         for k in 0..4 {
             if !self.mean[k].is_finite() {
-                return Err(invalid("normalization.mean", "finite", self.mean[k]));
+                return Err(invalid("normalization.mean", "finite", Num(self.mean[k])));
             }
             if !(self.std[k].is_finite() && self.std[k] > 0.0) {
-                return Err(invalid("normalization.std", "finite and > 0", self.std[k]));
+                return Err(invalid(
+                    "normalization.std",
+                    "finite and > 0",
+                    Num(self.std[k]),
+                ));
             }
         }
         Ok(())
@@ -220,7 +225,7 @@ impl Srm {
                 return Err(invalid(name, &format!("{n} values {shape:?}"), w.len()));
             }
             if let Some(bad) = w.iter().find(|v| !v.is_finite()) {
-                return Err(invalid(name, "finite values", bad));
+                return Err(invalid(name, "finite values", Num(bad)));
             }
             let t = Tensor::from_vec(w, shape.as_slice(), &Device::Cpu)?;
             vars.push(Var::from_tensor(&t)?);

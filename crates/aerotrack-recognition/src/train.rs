@@ -6,6 +6,7 @@
 //! [`SrmError::NonFinite`]; the network is put back to the weights it had at the end of the
 //! last completed epoch, so the caller still holds a usable model.
 
+use aerotrack_sim::geometry::Num;
 use aerotrack_sim::seed::{derive_seed, name_hash};
 use candle_core::{Device, Tensor};
 use candle_nn::{AdamW, Optimizer, ParamsAdamW};
@@ -67,19 +68,27 @@ impl TrainConfig {
         }
         // Any finite positive lr_0 is accepted: a diverging run is stopped by the NaN check.
         if !(self.lr0.is_finite() && self.lr0 > 0.0) {
-            return Err(invalid("train.lr0", "finite and > 0", self.lr0));
+            return Err(invalid("train.lr0", "finite and > 0", Num(self.lr0)));
         }
         if !(self.lr_decay.is_finite() && self.lr_decay >= 0.0) {
-            return Err(invalid("train.lr_decay", "finite and >= 0", self.lr_decay));
+            return Err(invalid(
+                "train.lr_decay",
+                "finite and >= 0",
+                Num(self.lr_decay),
+            ));
         }
         if !(self.clip_norm.is_finite() && self.clip_norm > 0.0) {
-            return Err(invalid("train.clip_norm", "finite and > 0", self.clip_norm));
+            return Err(invalid(
+                "train.clip_norm",
+                "finite and > 0",
+                Num(self.clip_norm),
+            ));
         }
         if !(self.val_fraction > 0.0 && self.val_fraction < 1.0) {
             return Err(invalid(
                 "train.val_fraction",
                 "in (0, 1)",
-                self.val_fraction,
+                Num(self.val_fraction),
             ));
         }
         Ok(())

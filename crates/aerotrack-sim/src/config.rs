@@ -5,7 +5,7 @@
 //! unknown fields are rejected so a typo is an error, not a silently ignored setting.
 
 use aerotrack_dynamics::{UavConfig, VehicleConfig, VibrationConfig};
-use aerotrack_geometry::{Intrinsics, VehicleBox};
+use aerotrack_geometry::{Intrinsics, Num, VehicleBox};
 use serde::{Deserialize, Serialize};
 
 use crate::error::{Result, SimError, check_open_closed, check_range, invalid};
@@ -277,8 +277,8 @@ impl SimConfig {
         if g.tilt_max_deg <= g.tilt_min_deg {
             return Err(invalid(
                 "gimbal.tilt_max_deg",
-                &format!("greater than gimbal.tilt_min_deg = {}", g.tilt_min_deg),
-                g.tilt_max_deg,
+                &format!("greater than gimbal.tilt_min_deg = {}", Num(g.tilt_min_deg)),
+                Num(g.tilt_max_deg),
             ));
         }
         check_range("gimbal.roll_max_deg", g.roll_max_deg, 0.0, 90.0)?;

@@ -3,6 +3,8 @@
 //! The simulator step itself is infallible; everything a user controls (configs, scenario
 //! names, files) is checked up front and reported here with the field and the allowed range.
 
+use aerotrack_geometry::Num;
+
 /// Everything that can go wrong before a simulation starts.
 #[derive(Debug, thiserror::Error)]
 pub enum SimError {
@@ -63,7 +65,11 @@ pub(crate) fn check_range(field: &str, value: f64, lo: f64, hi: f64) -> Result<(
     if value.is_finite() && value >= lo && value <= hi {
         Ok(())
     } else {
-        Err(invalid(field, &format!("in [{lo}, {hi}]"), value))
+        Err(invalid(
+            field,
+            &format!("in [{}, {}]", Num(lo), Num(hi)),
+            Num(value),
+        ))
     }
 }
 
@@ -72,7 +78,11 @@ pub(crate) fn check_open_closed(field: &str, value: f64, lo: f64, hi: f64) -> Re
     if value.is_finite() && value > lo && value <= hi {
         Ok(())
     } else {
-        Err(invalid(field, &format!("in ({lo}, {hi}]"), value))
+        Err(invalid(
+            field,
+            &format!("in ({}, {}]", Num(lo), Num(hi)),
+            Num(value),
+        ))
     }
 }
 

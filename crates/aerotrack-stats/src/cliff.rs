@@ -17,7 +17,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::distributions::{normal_isf, t_isf};
-use crate::error::{Error, Result, check_finite, check_len};
+use crate::error::{Error, Num, Result, check_finite, check_len};
 use crate::magnitude::Magnitude;
 use crate::numeric::{fsum, sorted};
 
@@ -104,7 +104,7 @@ pub fn cliff_delta(x: &[f64], y: &[f64], options: &CliffOptions) -> Result<Cliff
         return Err(Error::InvalidParameter {
             field: "conf_level".into(),
             expected: "in [0.5, 0.9999]".into(),
-            got: conf.to_string(),
+            got: Num(conf).to_string(),
         });
     }
     let xs = sorted(x);

@@ -20,7 +20,7 @@ pub enum Error {
         right_len: usize,
     },
     /// An input contains NaN or ±∞.
-    #[error("{field}[{index}] must be finite, got {value}")]
+    #[error("{field}[{index}] must be finite, got {}", Num(.value))]
     NonFinite {
         /// Name of the input.
         field: String,
@@ -99,5 +99,18 @@ pub(crate) fn check_len(field: &str, values: &[f64], needed: usize) -> Result<()
         })
     } else {
         Ok(())
+    }
+}
+
+/// A number as an error message prints it: Rust's `{:?}` less a trailing `.0` (`1e-300`,
+/// not three hundred zeros; `-1`, `0.5`, `NaN`). It is the form of every error message of the
+/// workspace (`aerotrack_geometry::Num`, which this crate, depending on no aerotrack crate,
+/// does not use).
+pub(crate) struct Num<T>(pub(crate) T);
+
+impl<T: std::fmt::Debug> std::fmt::Display for Num<T> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let debug = format!("{:?}", self.0);
+        f.pad(debug.strip_suffix(".0").unwrap_or(&debug))
     }
 }

@@ -34,7 +34,7 @@ use serde::{Deserialize, Serialize};
 use crate::cliff::below_above;
 use crate::cohen::d_from_moments;
 use crate::distributions::chi2_isf;
-use crate::error::{Error, Result, check_finite, check_len};
+use crate::error::{Error, Num, Result, check_finite, check_len};
 use crate::kruskal::RankSums;
 use crate::magnitude::Magnitude;
 use crate::numeric::{fsum, mean_ss, median, sorted};
@@ -339,7 +339,7 @@ pub fn sk_esd<N: AsRef<str>, V: AsRef<[f64]>>(
         return Err(Error::InvalidParameter {
             field: "alpha".into(),
             expected: "in (0, 1)".into(),
-            got: options.alpha.to_string(),
+            got: Num(options.alpha).to_string(),
         });
     }
     let mut seen = std::collections::BTreeSet::new();

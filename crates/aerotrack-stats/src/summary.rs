@@ -9,7 +9,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::distributions::positive;
-use crate::error::{Error, Result, check_finite, check_len};
+use crate::error::{Error, Num, Result, check_finite, check_len};
 use crate::numeric::{mean, sorted, variance};
 
 /// The type-7 quantile of an ascending, non-empty slice at probability `p` ∈ [0, 1]
@@ -25,7 +25,7 @@ pub fn quantile(values: &[f64], p: f64) -> Result<f64> {
         return Err(Error::InvalidParameter {
             field: "p".into(),
             expected: "in [0, 1]".into(),
-            got: p.to_string(),
+            got: Num(p).to_string(),
         });
     }
     Ok(quantile_sorted(&sorted(values), p))
@@ -145,7 +145,7 @@ impl GaussianKde {
                     return Err(Error::InvalidParameter {
                         field: "bandwidth factor".into(),
                         expected: "a positive finite number".into(),
-                        got: f.to_string(),
+                        got: Num(f).to_string(),
                     });
                 }
                 f

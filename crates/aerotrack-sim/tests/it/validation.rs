@@ -40,6 +40,37 @@ fn out_of_range_values_name_the_field_and_range() {
     check_rejected("[camera]\nzoom_max = 0.5", &["zoom_max"]);
 }
 
+/// Every error message prints a number in one form, the shortest that reads back
+/// (`aerotrack_geometry::Num`): a tiny or huge value with an exponent, not `0.000…` with
+/// three hundred zeros; an ordinary one as before (`got 0`, `[0.001, 1]`).
+#[test]
+fn tiny_and_huge_numbers_are_printed_short() {
+    for (text, needles) in [
+        ("dt_s = 1e-300", &["dt_s", "[0.001, 1]", "got 1e-300"][..]),
+        ("dt_s = -2.5e300", &["got -2.5e300"]),
+        (
+            "[vehicle.limits]\nmax_accel_mps2 = -1e-300",
+            &["vehicle.limits.max_accel_mps2", "(0, 20]", "got -1e-300"],
+        ),
+        (
+            "[camera]\nzoom_min = 1e-300\nzoom_max = 1e-301",
+            &["zoom_max", "(zoom_min = 1e-300, 10000]", "got 1e-301"],
+        ),
+        (
+            "[gimbal]\ntilt_min_deg = -1e-200\ntilt_max_deg = -1e-100",
+            &["gimbal.tilt_max_deg", "[-1e-200, 0]", "got -1e-100"],
+        ),
+    ] {
+        check_rejected(text, needles);
+        let msg = SimConfig::from_toml_str(text, "test.toml")
+            .map(|_| ())
+            .unwrap_err()
+            .to_string();
+        assert!(msg.len() < 200, "{} bytes: {msg}", msg.len());
+        assert!(!msg.contains("0.0000"), "{msg}");
+    }
+}
+
 #[test]
 fn sub_model_errors_carry_their_path() {
     check_rejected(

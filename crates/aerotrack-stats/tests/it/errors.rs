@@ -133,6 +133,14 @@ fn cliff_too_few_and_bad_level() {
     };
     let e = cliff_delta(&[1.0, 2.0], &[1.0, 2.0], &options).unwrap_err();
     check_message(e, &["conf_level", "[0.5, 0.9999]", "1.5"]);
+    // one number form in every message: the shortest that reads back
+    let options = CliffOptions {
+        conf_level: 1e-300,
+        ..Default::default()
+    };
+    let e = cliff_delta(&[1.0, 2.0], &[1.0, 2.0], &options).unwrap_err();
+    let text = e.to_string();
+    assert!(text.ends_with("got 1e-300"), "{text}");
 }
 
 #[test]
