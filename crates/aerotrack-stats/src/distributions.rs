@@ -116,22 +116,30 @@ fn gamma_cf(a: f64, x: f64) -> f64 {
     for i in 1..MAX_ITER {
         let an = -(i as f64) * (i as f64 - a);
         b += 2.0;
-        d = an * d + b;
-        if d.abs() < FPMIN {
-            d = FPMIN;
-        }
-        c = b + an / c;
-        if c.abs() < FPMIN {
-            c = FPMIN;
-        }
-        d = 1.0 / d;
-        let del = d * c;
+        let del = lentz_step(an, b, &mut c, &mut d);
         h *= del;
         if (del - 1.0).abs() < EPS {
             break;
         }
     }
     libm::exp(-x + a * libm::log(x) - ln_gamma(a)) * h
+}
+
+/// One step of the modified Lentz algorithm for a continued fraction with partial
+/// numerator `an` and denominator `b`: the new D (stored as its reciprocal) and C, each kept
+/// off zero by `FPMIN`; returns the step's factor C·D. The gamma and beta continued fractions
+/// share it (the beta one with `b` = 1).
+fn lentz_step(an: f64, b: f64, c: &mut f64, d: &mut f64) -> f64 {
+    *d = an * *d + b;
+    if d.abs() < FPMIN {
+        *d = FPMIN;
+    }
+    *c = b + an / *c;
+    if c.abs() < FPMIN {
+        *c = FPMIN;
+    }
+    *d = 1.0 / *d;
+    *d * *c
 }
 
 /// Regularized incomplete beta I_x(a, b) given x and y = 1 − x separately, so that callers
@@ -181,27 +189,9 @@ fn beta_cf(a: f64, b: f64, x: f64) -> f64 {
         let m = m as f64;
         let m2 = 2.0 * m;
         let aa = m * (b - m) * x / ((qam + m2) * (a + m2));
-        d = 1.0 + aa * d;
-        if d.abs() < FPMIN {
-            d = FPMIN;
-        }
-        c = 1.0 + aa / c;
-        if c.abs() < FPMIN {
-            c = FPMIN;
-        }
-        d = 1.0 / d;
-        h *= d * c;
+        h *= lentz_step(aa, 1.0, &mut c, &mut d);
         let aa = -(a + m) * (qab + m) * x / ((a + m2) * (qap + m2));
-        d = 1.0 + aa * d;
-        if d.abs() < FPMIN {
-            d = FPMIN;
-        }
-        c = 1.0 + aa / c;
-        if c.abs() < FPMIN {
-            c = FPMIN;
-        }
-        d = 1.0 / d;
-        let del = d * c;
+        let del = lentz_step(aa, 1.0, &mut c, &mut d);
         h *= del;
         if (del - 1.0).abs() < EPS {
             break;
