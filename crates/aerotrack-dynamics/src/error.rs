@@ -51,3 +51,16 @@ impl DynamicsError {
 
 /// `Result` with [`DynamicsError`].
 pub type Result<T> = std::result::Result<T, DynamicsError>;
+
+/// A number as an error message prints it: Rust's `{:?}` less a trailing `.0` (`1e-300`,
+/// not three hundred zeros; `-1`, `0.5`, `NaN`). It is the form of every error message of the
+/// workspace (`aerotrack_geometry::Num`); dynamics depends on no aerotrack crate, so it holds
+/// the same lines.
+pub(crate) struct Num<T>(pub(crate) T);
+
+impl<T: std::fmt::Debug> std::fmt::Display for Num<T> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let debug = format!("{:?}", self.0);
+        f.pad(debug.strip_suffix(".0").unwrap_or(&debug))
+    }
+}
