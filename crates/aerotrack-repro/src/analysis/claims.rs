@@ -487,29 +487,12 @@ impl Analysis {
         };
         // The controllers every seed has (the first seed may add its final checkpoint).
         let common = per_seed.iter().map(|a| a.names.len()).min().unwrap_or(0);
-        let lined_up = per_seed.iter().all(|a| {
-            a.names[..common] == first.names[..common]
-                && a.iq.len() == a.names.len()
-                && a.ro.len() == a.names.len()
-                && a.rows.len() == first.rows.len()
-                && a.table3.len() == first.table3.len()
-                && a.claims.len() == first.claims.len()
-        });
-        if !lined_up {
+        if !lined_up(per_seed, first, common) {
             return Err(ToolError::Inconsistent(
                 "the seeds' analyses do not line up".into(),
             ));
         }
-        let of = |f: &dyn Fn(&Analysis) -> Option<f64>| -> Option<f64> {
-            let v: Vec<f64> = per_seed.iter().filter_map(f).collect();
-            // A value that most seeds lack stays missing.
-            (2 * v.len() > per_seed.len())
-                .then(|| aerotrack_stats::iqm(&v).ok())
-                .flatten()
-        };
-        let count = |f: &dyn Fn(&Analysis) -> usize| -> usize {
-            of(&|a| Some(f(a) as f64)).map_or(0, |v| v.round() as usize)
-        };
+        let seeds = Seeds(per_seed);
         let mut a = Analysis {
             names: first.names.clone(),
             summaries: first.summaries.clone(),
@@ -521,69 +504,11 @@ impl Analysis {
             table3: first.table3.clone(),
             claims: Vec::new(),
         };
-        for (k, r) in a.rows.iter_mut().enumerate() {
-            r.mean_px = (of(&|x| x.rows[k].mean_px.0), of(&|x| x.rows[k].mean_px.1));
-            r.mean_deg = (of(&|x| x.rows[k].mean_deg.0), of(&|x| x.rows[k].mean_deg.1));
-            r.ratio_px = of(&|x| x.rows[k].ratio_px);
-            r.ratio_deg = of(&|x| x.rows[k].ratio_deg);
-            r.fig4 = fig4_level(r.ratio_px);
-            r.pairs = count(&|x| x.rows[k].pairs);
-            r.p = of(&|x| x.rows[k].p);
-            r.median_diff = of(&|x| x.rows[k].median_diff);
-            r.wilcoxon = wilcoxon_level(r.p, r.median_diff);
-            r.delta = of(&|x| x.rows[k].delta);
-            r.cliff = cliff_level(r.delta);
-        }
-        for (i, q) in a.iq.iter_mut().enumerate().take(common) {
-            q.at_start = of(&|x| Some(x.iq[i].at_start)).unwrap_or(f64::NAN);
-            q.tail_mean = of(&|x| Some(x.iq[i].tail_mean)).unwrap_or(f64::NAN);
-            for (t, v) in q.curve.iter_mut().enumerate() {
-                *v = of(&|x| x.iq[i].curve.get(t).copied()).unwrap_or(f64::NAN);
-            }
-            // Never reaching the target counts as one frame past the last.
-            let never = q.curve.len() as f64;
-            q.step_to_target = of(&|x| Some(x.iq[i].step_to_target.map_or(never, f64::from)))
-                .filter(|s| *s < never)
-                .map(|s| s.round() as u32);
-        }
-        for (i, r) in a.ro.iter_mut().enumerate().take(common) {
-            for (class, c) in [(0, &mut r.in_fov), (1, &mut r.out_fov), (2, &mut r.total)] {
-                fn pick(x: &Analysis, i: usize, class: usize) -> &ClassSummary {
-                    match class {
-                        0 => &x.ro[i].in_fov,
-                        1 => &x.ro[i].out_fov,
-                        _ => &x.ro[i].total,
-                    }
-                }
-                c.runs = count(&|x| pick(x, i, class).runs);
-                c.ro_pct = of(&|x| pick(x, i, class).ro_pct);
-                c.miss_pct = of(&|x| pick(x, i, class).miss_pct);
-                c.no_signal_pct = of(&|x| pick(x, i, class).no_signal_pct);
-            }
-        }
-        for (k, c) in a.table3.iter_mut().enumerate() {
-            c.ours = (of(&|x| x.table3[k].ours.0), count(&|x| x.table3[k].ours.1));
-            c.level = ro_level(c.ours.0, c.paper.0);
-        }
-        // PPO's ranks: the first seed whose pixel groupings (motions and modes) most seeds
-        // share.
-        let key = |x: &Analysis| {
-            let g = |r: &std::result::Result<(RankTable, RankTable), String>| match r {
-                Ok((px, _)) => groups_text(&px.grouped()),
-                Err(e) => e.clone(),
-            };
-            (g(&x.ranks[0].motions), g(&x.ranks[0].modes))
-        };
-        let keys: Vec<_> = per_seed.iter().map(key).collect();
-        let modal = (0..keys.len())
-            .max_by_key(|&i| {
-                (
-                    keys.iter().filter(|k| **k == keys[i]).count(),
-                    std::cmp::Reverse(i),
-                )
-            })
-            .unwrap_or(0);
-        a.ranks[0] = per_seed[modal].ranks[0].clone();
+        seeds.rows(&mut a.rows);
+        seeds.image_quality(&mut a.iq, common);
+        seeds.robustness(&mut a.ro, common);
+        seeds.table3(&mut a.table3);
+        a.ranks[0] = per_seed[seeds.modal_ranks()].ranks[0].clone();
         a.claims = a.make_claims();
         Ok(a)
     }
@@ -617,33 +542,56 @@ impl Analysis {
             .collect()
     }
 
+    /// Every claim of the page, in the paper's order.
     fn make_claims(&self) -> Vec<Claim> {
-        let mut claims = Vec::new();
+        let mut claims = vec![self.fig4_claim(), self.wilcoxon_claim(), self.cliff_claim()];
+        claims.extend(self.rank_claims());
+        claims.push(self.start_quality_claim());
+        claims.push(self.zoom_claim());
+        claims.push(self.pid_quality_claim());
+        claims.extend(self.counts_claims());
+        claims.extend(["PID", "Ours"].map(|method| self.ro_claim(method)));
+        claims.push(self.robust_claim());
+        claims
+    }
+
+    /// Fig. 4: PPO's CLE about 2× smaller than PID's in every scenario.
+    fn fig4_claim(&self) -> Claim {
         let n = self.rows.len();
-        // Fig. 4
         let levels: Vec<Level> = self.rows.iter().map(|r| r.fig4).collect();
         let px = range(self.rows.iter().map(|r| r.ratio_px));
         let deg = range(self.rows.iter().map(|r| r.ratio_deg));
-        claims.push(Claim {
+        Claim {
             source: "Fig. 4",
             claim: "PPO's CLE is about 2× smaller than PID's in every scenario".into(),
             paper: "≈ 2× in all 7".into(),
-            ours: format!("PID/PPO mean CLE {}× (px), {}× (°)", range_text(px, 2), range_text(deg, 2)),
+            ours: format!(
+                "PID/PPO mean CLE {}× (px), {}× (°)",
+                range_text(px, 2),
+                range_text(deg, 2)
+            ),
             level: overall(&levels),
             why: format!(
                 "The ratio of mean pixel CLEs is ≥ {FIG4_RATIO} in {} of {n} scenarios and > 1 (PPO lower) in {}.",
                 count(&levels, Level::Reproduced),
-                self.rows.iter().filter(|r| r.ratio_px.is_some_and(|v| v > 1.0)).count()
+                self.rows
+                    .iter()
+                    .filter(|r| r.ratio_px.is_some_and(|v| v > 1.0))
+                    .count()
             ),
-        });
-        // Wilcoxon
+        }
+    }
+
+    /// §4.2's Wilcoxon tests: the difference significant in each scenario, PPO lower.
+    fn wilcoxon_claim(&self) -> Claim {
+        let n = self.rows.len();
         let levels: Vec<Level> = self.rows.iter().map(|r| r.wilcoxon).collect();
         let significant = self
             .rows
             .iter()
             .filter(|r| r.p.is_some_and(|p| p < ALPHA))
             .count();
-        claims.push(Claim {
+        Claim {
             source: "§4.2, Wilcoxon",
             claim: "the difference is significant in each scenario, PPO lower".into(),
             paper: format!("p < {ALPHA} in all 7"),
@@ -657,11 +605,15 @@ impl Analysis {
                 count(&levels, Level::Reproduced),
                 significant - count(&levels, Level::Reproduced)
             ),
-        });
-        // Cliff's delta
+        }
+    }
+
+    /// §4.2's Cliff's δ: the effect large in each scenario, PPO lower.
+    fn cliff_claim(&self) -> Claim {
+        let n = self.rows.len();
         let levels: Vec<Level> = self.rows.iter().map(|r| r.cliff).collect();
         let d = range(self.rows.iter().map(|r| r.delta));
-        claims.push(Claim {
+        Claim {
             source: "§4.2, Cliff's δ",
             claim: "the effect is large in each scenario, PPO lower".into(),
             paper: format!("|δ| > {LARGE_DELTA} in all 7"),
@@ -676,69 +628,38 @@ impl Analysis {
                 count(&levels, Level::Partly),
                 count(&levels, Level::NotReproduced)
             ),
-        });
-        // Tables 1 and 2
+        }
+    }
+
+    /// Tables 1 and 2: the Scott-Knott ESD ranks of PPO's CLE over the motions and the modes.
+    fn rank_claims(&self) -> [Claim; 2] {
         let ppo = &self.ranks[0];
-        for (source, result, paper, level_of, reading) in [
-            (
+        [
+            rank_claim(
                 "Table 1",
                 &ppo.motions,
                 &PAPER_TABLE1[..],
-                table1_level as fn(&RankTable) -> Level,
+                table1_level,
                 "rectilinear motion is tracked more stably than S-curve and random",
             ),
-            (
+            rank_claim(
                 "Table 2",
                 &ppo.modes,
                 &PAPER_TABLE2[..],
-                table2_level as fn(&RankTable) -> Level,
+                table2_level,
                 "vibration has the greatest impact, then speed and direction, then normal",
             ),
-        ] {
-            let paper_text = groups_text(&paper_groups(paper));
-            claims.push(match result {
-                Ok((px, deg)) => {
-                    let level = level_of(px);
-                    let means: Vec<String> = px
-                        .rows
-                        .iter()
-                        .map(|r| format!("{} {:.2}", r.scenario, r.mean))
-                        .collect();
-                    Claim {
-                        source,
-                        claim: format!("Scott-Knott ESD ranks of PPO's CLE: {reading}"),
-                        paper: paper_text,
-                        ours: format!(
-                            "{} (px); {} (°)",
-                            groups_text(&px.grouped()),
-                            groups_text(&deg.grouped())
-                        ),
-                        level,
-                        why: format!(
-                            "{} group{} in pixels; mean CLE px: {}.",
-                            px.groups,
-                            if px.groups == 1 { "" } else { "s" },
-                            means.join(", ")
-                        ),
-                    }
-                }
-                Err(e) => Claim {
-                    source,
-                    claim: format!("Scott-Knott ESD ranks of PPO's CLE: {reading}"),
-                    paper: paper_text,
-                    ours: "not ranked".into(),
-                    level: Level::NotReproduced,
-                    why: format!("Scott-Knott ESD failed: {e}."),
-                },
-            });
-        }
-        // Image quality
+        ]
+    }
+
+    /// §4.2's image quality at the start: the mean p̄ about 0.123 for both.
+    fn start_quality_claim(&self) -> Claim {
         let (q_ppo, q_pid) = (&self.iq[0], &self.iq[1]);
         let start = [
             p_level(q_ppo.at_start, PAPER_P_START),
             p_level(q_pid.at_start, PAPER_P_START),
         ];
-        claims.push(Claim {
+        Claim {
             source: "§4.2, image quality",
             claim: "at the start (50×) the mean p̄ is about 0.123 for both".into(),
             paper: format!("≈ {PAPER_P_START}"),
@@ -749,31 +670,54 @@ impl Analysis {
                 100.0 * P_REL_TOL,
                 100.0 * (q_ppo.at_start - PAPER_P_START) / PAPER_P_START
             ),
-        });
+        }
+    }
+
+    /// §4.2's image quality of PPO: p̄ close to 1 within about 40 steps, held to the end.
+    fn zoom_claim(&self) -> Claim {
+        let q_ppo = &self.iq[0];
         let level = zoom_level(q_ppo);
-        claims.push(Claim {
+        Claim {
             source: "§4.2, image quality",
             claim: "PPO zooms in: p̄ close to 1 within about 40 steps, held to the end".into(),
             paper: format!("≈ 1 after ≈ {PAPER_P_STEPS} steps"),
             ours: format!(
                 "≥ {IMAGE_QUALITY_TARGET} from frame {}, {:.4} over the last {} frames",
-                q_ppo.step_to_target.map_or("never".into(), |s| s.to_string()),
+                q_ppo
+                    .step_to_target
+                    .map_or("never".into(), |s| s.to_string()),
                 q_ppo.tail_mean,
                 q_ppo.tail_steps
             ),
             level,
             why: format!(
                 "The mean p̄ {} {IMAGE_QUALITY_TARGET} by frame {P_STEPS} and {} at least {IMAGE_QUALITY_TARGET} over the last {} frames.",
-                if q_ppo.step_to_target.is_some_and(|s| s <= P_STEPS) { "reaches" } else { "does not reach" },
-                if q_ppo.tail_mean >= IMAGE_QUALITY_TARGET { "stays" } else { "does not stay" },
+                if q_ppo.step_to_target.is_some_and(|s| s <= P_STEPS) {
+                    "reaches"
+                } else {
+                    "does not reach"
+                },
+                if q_ppo.tail_mean >= IMAGE_QUALITY_TARGET {
+                    "stays"
+                } else {
+                    "does not stay"
+                },
                 q_ppo.tail_steps
             ),
-        });
-        claims.push(Claim {
+        }
+    }
+
+    /// §4.2's image quality of PID: it hardly improves p̄ and ends at about 0.124.
+    fn pid_quality_claim(&self) -> Claim {
+        let q_pid = &self.iq[1];
+        Claim {
             source: "§4.2, image quality",
             claim: "PID hardly improves p̄ and ends at about 0.124".into(),
             paper: format!("≈ {PAPER_P_PID_END}"),
-            ours: format!("{:.4} over the last {} frames", q_pid.tail_mean, q_pid.tail_steps),
+            ours: format!(
+                "{:.4} over the last {} frames",
+                q_pid.tail_mean, q_pid.tail_steps
+            ),
             level: p_level(q_pid.tail_mean, PAPER_P_PID_END),
             why: format!(
                 "Ours is {:+.1} % off the paper's (within {:.0} % counts as reproduced); PID's p̄ changes by {:+.4} from the start.",
@@ -781,70 +725,62 @@ impl Analysis {
                 100.0 * P_REL_TOL,
                 q_pid.tail_mean - q_pid.at_start
             ),
-        });
-        // Table 3
+        }
+    }
+
+    /// Table 3's counts, PID's then PPO's: the vehicle mostly out of view when the signal
+    /// returns.
+    fn counts_claims(&self) -> [Claim; 2] {
         let (r_ppo, r_pid) = (&self.ro[0], &self.ro[1]);
-        for (paper, ours, who) in [
-            (&PAPER_TABLE3[0], r_pid, "PID"),
-            (&PAPER_TABLE3[1], r_ppo, "PPO"),
-        ] {
-            claims.push(Claim {
-                source: "Table 3, counts",
-                claim: format!("{who}: the vehicle is mostly out of view when the signal returns"),
-                paper: format!(
-                    "{} inFoV / {} outFoV",
-                    paper.in_fov_runs, paper.out_fov_runs
-                ),
-                ours: format!("{} inFoV / {} outFoV", ours.in_fov.runs, ours.out_fov.runs),
-                level: counts_level(ours, paper),
-                why: format!(
-                    "{:.0} % of our runs are outFoV at frame {}, the paper's {:.0} %.",
-                    100.0 * ours.out_fov.runs as f64 / ours.total.runs.max(1) as f64,
-                    ours.return_frame,
-                    100.0 * paper.out_fov_runs as f64
-                        / (paper.in_fov_runs + paper.out_fov_runs) as f64
-                ),
-            });
-        }
-        for method in ["PID", "Ours"] {
-            let cells: Vec<&Table3Cell> =
-                self.table3.iter().filter(|c| c.method == method).collect();
-            let levels: Vec<Level> = cells.iter().map(|c| c.level).collect();
-            let fmt = |c: &Table3Cell, paper: bool| {
-                if paper {
-                    format!("{:.2} %", c.paper.0)
+        [
+            counts_claim(&PAPER_TABLE3[0], r_pid, "PID"),
+            counts_claim(&PAPER_TABLE3[1], r_ppo, "PPO"),
+        ]
+    }
+
+    /// Table 3's Ro of `method` ("PID" or "Ours") per class and in total.
+    fn ro_claim(&self, method: &str) -> Claim {
+        let cells: Vec<&Table3Cell> = self.table3.iter().filter(|c| c.method == method).collect();
+        let levels: Vec<Level> = cells.iter().map(|c| c.level).collect();
+        let fmt = |c: &Table3Cell, paper: bool| {
+            if paper {
+                format!("{:.2} %", c.paper.0)
+            } else {
+                c.ours.0.map_or("—".into(), |v| format!("{v:.2} %"))
+            }
+        };
+        let join = |paper: bool| {
+            cells
+                .iter()
+                .map(|c| format!("{} {}", c.class, fmt(c, paper)))
+                .collect::<Vec<_>>()
+                .join(", ")
+        };
+        let who = if method == "Ours" { "PPO" } else { "PID" };
+        Claim {
+            source: "Table 3, Ro",
+            claim: format!("{who}'s Ro per class and in total"),
+            paper: join(true),
+            ours: join(false),
+            level: overall(&levels),
+            why: format!(
+                "{} of {} cells within max({RO_ABS_TOL} points, {:.0} %) of the paper's{}.",
+                count(&levels, Level::Reproduced),
+                levels.len(),
+                100.0 * RO_REL_TOL,
+                if cells.iter().any(|c| c.ours.1 == 0) {
+                    "; a class without runs has no Ro"
                 } else {
-                    c.ours.0.map_or("—".into(), |v| format!("{v:.2} %"))
+                    ""
                 }
-            };
-            let join = |paper: bool| {
-                cells
-                    .iter()
-                    .map(|c| format!("{} {}", c.class, fmt(c, paper)))
-                    .collect::<Vec<_>>()
-                    .join(", ")
-            };
-            let who = if method == "Ours" { "PPO" } else { "PID" };
-            claims.push(Claim {
-                source: "Table 3, Ro",
-                claim: format!("{who}'s Ro per class and in total"),
-                paper: join(true),
-                ours: join(false),
-                level: overall(&levels),
-                why: format!(
-                    "{} of {} cells within max({RO_ABS_TOL} points, {:.0} %) of the paper's{}.",
-                    count(&levels, Level::Reproduced),
-                    levels.len(),
-                    100.0 * RO_REL_TOL,
-                    if cells.iter().any(|c| c.ours.1 == 0) {
-                        "; a class without runs has no Ro"
-                    } else {
-                        ""
-                    }
-                ),
-            });
+            ),
         }
-        claims.push(Claim {
+    }
+
+    /// Table 3 and Fig. 5: PPO more robust than PID, especially outFoV.
+    fn robust_claim(&self) -> Claim {
+        let (r_ppo, r_pid) = (&self.ro[0], &self.ro[1]);
+        Claim {
             source: "Table 3, Fig. 5",
             claim: "PPO is more robust than PID, especially outFoV".into(),
             paper: format!(
@@ -878,8 +814,203 @@ impl Analysis {
                 }
                 _ => "No robustness runs.".to_string(),
             },
-        });
-        claims
+        }
+    }
+}
+
+/// Table 1 or 2 (`source`): the Scott-Knott ESD ranks of PPO's CLE (`result`) against the
+/// paper's (`paper`), judged by `level_of`; `reading` is the paper's reading of them.
+fn rank_claim(
+    source: &'static str,
+    result: &std::result::Result<(RankTable, RankTable), String>,
+    paper: &[(&'static str, usize)],
+    level_of: fn(&RankTable) -> Level,
+    reading: &str,
+) -> Claim {
+    let paper_text = groups_text(&paper_groups(paper));
+    match result {
+        Ok((px, deg)) => {
+            let level = level_of(px);
+            let means: Vec<String> = px
+                .rows
+                .iter()
+                .map(|r| format!("{} {:.2}", r.scenario, r.mean))
+                .collect();
+            Claim {
+                source,
+                claim: format!("Scott-Knott ESD ranks of PPO's CLE: {reading}"),
+                paper: paper_text,
+                ours: format!(
+                    "{} (px); {} (°)",
+                    groups_text(&px.grouped()),
+                    groups_text(&deg.grouped())
+                ),
+                level,
+                why: format!(
+                    "{} group{} in pixels; mean CLE px: {}.",
+                    px.groups,
+                    if px.groups == 1 { "" } else { "s" },
+                    means.join(", ")
+                ),
+            }
+        }
+        Err(e) => Claim {
+            source,
+            claim: format!("Scott-Knott ESD ranks of PPO's CLE: {reading}"),
+            paper: paper_text,
+            ours: "not ranked".into(),
+            level: Level::NotReproduced,
+            why: format!("Scott-Knott ESD failed: {e}."),
+        },
+    }
+}
+
+/// Table 3's counts of `who` (`ours`) against the paper's row: the vehicle mostly out of
+/// view when the signal returns.
+fn counts_claim(paper: &PaperTable3, ours: &Robustness, who: &str) -> Claim {
+    Claim {
+        source: "Table 3, counts",
+        claim: format!("{who}: the vehicle is mostly out of view when the signal returns"),
+        paper: format!(
+            "{} inFoV / {} outFoV",
+            paper.in_fov_runs, paper.out_fov_runs
+        ),
+        ours: format!("{} inFoV / {} outFoV", ours.in_fov.runs, ours.out_fov.runs),
+        level: counts_level(ours, paper),
+        why: format!(
+            "{:.0} % of our runs are outFoV at frame {}, the paper's {:.0} %.",
+            100.0 * ours.out_fov.runs as f64 / ours.total.runs.max(1) as f64,
+            ours.return_frame,
+            100.0 * paper.out_fov_runs as f64 / (paper.in_fov_runs + paper.out_fov_runs) as f64
+        ),
+    }
+}
+
+/// Whether the seeds' analyses line up with `first`'s: the same first `common` controllers,
+/// and as many rows, Table 3 cells and claims.
+fn lined_up(per_seed: &[Analysis], first: &Analysis, common: usize) -> bool {
+    per_seed.iter().all(|a| {
+        a.names[..common] == first.names[..common]
+            && a.iq.len() == a.names.len()
+            && a.ro.len() == a.names.len()
+            && a.rows.len() == first.rows.len()
+            && a.table3.len() == first.table3.len()
+            && a.claims.len() == first.claims.len()
+    })
+}
+
+/// Robustness class `class` (0 inFoV, 1 outFoV, else total) of controller `i` of `x`.
+fn class_at(x: &Analysis, i: usize, class: usize) -> &ClassSummary {
+    match class {
+        0 => &x.ro[i].in_fov,
+        1 => &x.ro[i].out_fov,
+        _ => &x.ro[i].total,
+    }
+}
+
+/// The seeds' analyses, whose values [`Analysis::aggregate`] combines.
+struct Seeds<'a>(&'a [Analysis]);
+
+impl Seeds<'_> {
+    /// The interquartile mean of `f` over the seeds that have it; missing when most lack it.
+    fn of(&self, f: &dyn Fn(&Analysis) -> Option<f64>) -> Option<f64> {
+        let v: Vec<f64> = self.0.iter().filter_map(f).collect();
+        // A value that most seeds lack stays missing.
+        (2 * v.len() > self.0.len())
+            .then(|| aerotrack_stats::iqm(&v).ok())
+            .flatten()
+    }
+
+    /// The interquartile mean of the count `f` over the seeds, rounded (0 when missing).
+    fn count(&self, f: &dyn Fn(&Analysis) -> usize) -> usize {
+        self.of(&|a| Some(f(a) as f64))
+            .map_or(0, |v| v.round() as usize)
+    }
+
+    /// Every figure of the PPO-against-PID rows over the seeds, judged again.
+    fn rows(&self, rows: &mut [ScenarioRow]) {
+        for (k, r) in rows.iter_mut().enumerate() {
+            r.mean_px = (
+                self.of(&|x| x.rows[k].mean_px.0),
+                self.of(&|x| x.rows[k].mean_px.1),
+            );
+            r.mean_deg = (
+                self.of(&|x| x.rows[k].mean_deg.0),
+                self.of(&|x| x.rows[k].mean_deg.1),
+            );
+            r.ratio_px = self.of(&|x| x.rows[k].ratio_px);
+            r.ratio_deg = self.of(&|x| x.rows[k].ratio_deg);
+            r.fig4 = fig4_level(r.ratio_px);
+            r.pairs = self.count(&|x| x.rows[k].pairs);
+            r.p = self.of(&|x| x.rows[k].p);
+            r.median_diff = self.of(&|x| x.rows[k].median_diff);
+            r.wilcoxon = wilcoxon_level(r.p, r.median_diff);
+            r.delta = self.of(&|x| x.rows[k].delta);
+            r.cliff = cliff_level(r.delta);
+        }
+    }
+
+    /// The image quality of the first `common` controllers over the seeds.
+    fn image_quality(&self, iq: &mut [ImageQuality], common: usize) {
+        for (i, q) in iq.iter_mut().enumerate().take(common) {
+            q.at_start = self.of(&|x| Some(x.iq[i].at_start)).unwrap_or(f64::NAN);
+            q.tail_mean = self.of(&|x| Some(x.iq[i].tail_mean)).unwrap_or(f64::NAN);
+            for (t, v) in q.curve.iter_mut().enumerate() {
+                *v = self
+                    .of(&|x| x.iq[i].curve.get(t).copied())
+                    .unwrap_or(f64::NAN);
+            }
+            // Never reaching the target counts as one frame past the last.
+            let never = q.curve.len() as f64;
+            q.step_to_target = self
+                .of(&|x| Some(x.iq[i].step_to_target.map_or(never, f64::from)))
+                .filter(|s| *s < never)
+                .map(|s| s.round() as u32);
+        }
+    }
+
+    /// The robustness classes of the first `common` controllers over the seeds.
+    fn robustness(&self, ro: &mut [Robustness], common: usize) {
+        for (i, r) in ro.iter_mut().enumerate().take(common) {
+            for (class, c) in [(0, &mut r.in_fov), (1, &mut r.out_fov), (2, &mut r.total)] {
+                c.runs = self.count(&|x| class_at(x, i, class).runs);
+                c.ro_pct = self.of(&|x| class_at(x, i, class).ro_pct);
+                c.miss_pct = self.of(&|x| class_at(x, i, class).miss_pct);
+                c.no_signal_pct = self.of(&|x| class_at(x, i, class).no_signal_pct);
+            }
+        }
+    }
+
+    /// Table 3's cells over the seeds, judged again.
+    fn table3(&self, table3: &mut [Table3Cell]) {
+        for (k, c) in table3.iter_mut().enumerate() {
+            c.ours = (
+                self.of(&|x| x.table3[k].ours.0),
+                self.count(&|x| x.table3[k].ours.1),
+            );
+            c.level = ro_level(c.ours.0, c.paper.0);
+        }
+    }
+
+    /// PPO's ranks: the first seed whose pixel groupings (motions and modes) most seeds
+    /// share.
+    fn modal_ranks(&self) -> usize {
+        let key = |x: &Analysis| {
+            let g = |r: &std::result::Result<(RankTable, RankTable), String>| match r {
+                Ok((px, _)) => groups_text(&px.grouped()),
+                Err(e) => e.clone(),
+            };
+            (g(&x.ranks[0].motions), g(&x.ranks[0].modes))
+        };
+        let keys: Vec<_> = self.0.iter().map(key).collect();
+        (0..keys.len())
+            .max_by_key(|&i| {
+                (
+                    keys.iter().filter(|k| **k == keys[i]).count(),
+                    std::cmp::Reverse(i),
+                )
+            })
+            .unwrap_or(0)
     }
 }
 
