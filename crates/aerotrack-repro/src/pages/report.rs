@@ -654,8 +654,43 @@ fn training(o: &Outcome) -> String {
 
 /// The results page.
 fn reproduction_page(o: &Outcome) -> String {
+    let mut s = page_intro(o);
+    s += "## Every controller\n\n";
+    s += &controllers_table(o);
+    s += "\n## Verdicts\n\n";
+    s += &verdicts_table(o);
+    s += "\n";
+    s += &rules();
+    s += "\n## The agent's targets\n\n";
+    s += &targets_section(o);
+    s += &stability_text(o);
+    s += "\n## Tables 1 and 2: Scott-Knott ESD ranks\n\nRank 1 is the group with the largest \
+          CLE. The paper ranks its own method only. PPO's ranks are those of the first seed \
+          whose grouping most seeds share.\n";
+    s += &ranks_section(o);
+    s += &image_quality_text(o);
+    s += &robustness_text(o);
+    s += &speed_text();
+    s += &additions_text(o);
+    s += "\n## Seeds\n\n";
+    s += &seeds_section(o);
+    s += "\n## The claims map\n\n";
+    s += &claims_map(o);
+    s += "\n### The selected and the final checkpoint (the first seed)\n\n";
+    s += &final_checkpoint(o);
+    s += "\n### Training\n\n";
+    s += &training(o);
+    s += "\n### Seeds of the streams\n\n";
+    s += &seeds(o);
+    s += "\n### Versions\n\n";
+    s += &versions_text(&o.plan.root);
+    s += &files_text();
+    s
+}
+
+/// The page's title, what wrote it, the controllers and protocols, and the kind of run.
+fn page_intro(o: &Outcome) -> String {
     let p = o.plan;
-    let a = &o.analysis;
     let cfg = &o.runs().config;
     let mut s = String::new();
     let _ = write!(
@@ -709,14 +744,13 @@ fn reproduction_page(o: &Outcome) -> String {
         }
         Kind::Full => {}
     }
-    s += "## Every controller\n\n";
-    s += &controllers_table(o);
-    s += "\n## Verdicts\n\n";
-    s += &verdicts_table(o);
-    s += "\n";
-    s += &rules();
-    s += "\n## The agent's targets\n\n";
-    s += &targets_section(o);
+    s
+}
+
+/// The stability section: Fig. 4, Wilcoxon, Cliff's δ, Fig. 4 in degrees, every comparison.
+fn stability_text(o: &Outcome) -> String {
+    let a = &o.analysis;
+    let mut s = String::new();
     let _ = write!(
         s,
         "\n## Stability: Fig. 4, Wilcoxon and Cliff's δ\n\n\
@@ -742,10 +776,14 @@ fn reproduction_page(o: &Outcome) -> String {
         s += &c.to_markdown();
         s += "\n";
     }
-    s += "\n## Tables 1 and 2: Scott-Knott ESD ranks\n\nRank 1 is the group with the largest \
-          CLE. The paper ranks its own method only. PPO's ranks are those of the first seed \
-          whose grouping most seeds share.\n";
-    s += &ranks_section(o);
+    s
+}
+
+/// The image quality section: the mean p̄ per frame.
+fn image_quality_text(o: &Outcome) -> String {
+    let a = &o.analysis;
+    let cfg = &o.runs().config;
+    let mut s = String::new();
     let _ = write!(
         s,
         "\n## Image quality\n\nMean teacher p̄ (the stand-in for YOLOv4's recognition \
@@ -754,6 +792,13 @@ fn reproduction_page(o: &Outcome) -> String {
         cfg.stability_episodes as usize * aerotrack_sim::STABILITY_SCENARIOS.len(),
         image_quality_markdown(&a.iq)
     );
+    s
+}
+
+/// The robustness section: Table 3 and Fig. 5.
+fn robustness_text(o: &Outcome) -> String {
+    let a = &o.analysis;
+    let mut s = String::new();
     let _ = write!(
         s,
         "\n## Robustness: Table 3 and Fig. 5\n\n\
@@ -763,6 +808,12 @@ fn reproduction_page(o: &Outcome) -> String {
         table3_cells(o),
         robustness_markdown(&a.ro)
     );
+    s
+}
+
+/// The simulator speed section: where the timing is recorded.
+fn speed_text() -> String {
+    let mut s = String::new();
     let _ = write!(
         s,
         "\n## Simulator speed\n\n\
@@ -772,6 +823,13 @@ fn reproduction_page(o: &Outcome) -> String {
          reproducible bit for bit. The criterion benchmark: `cargo bench -p aerotrack-sim \
          --bench sim` (`docs/MODEL.md` §1, Speed).\n"
     );
+    s
+}
+
+/// The additions: AR, EL and success rate per controller, and each one's stability tables.
+fn additions_text(o: &Outcome) -> String {
+    let a = &o.analysis;
+    let mut s = String::new();
     s += "\n## Additions\n\n### The ground-truth upper bound, AR, EL and success rate\n\n\
           AR: accumulated reward of an episode; EL: the step at which Algorithm 1's r_sum \
           rule would stop it (400 if never); success: share of frames in view. Means per \
@@ -785,18 +843,13 @@ fn reproduction_page(o: &Outcome) -> String {
             stability_markdown(sum)
         );
     }
-    s += "\n## Seeds\n\n";
-    s += &seeds_section(o);
-    s += "\n## The claims map\n\n";
-    s += &claims_map(o);
-    s += "\n### The selected and the final checkpoint (the first seed)\n\n";
-    s += &final_checkpoint(o);
-    s += "\n### Training\n\n";
-    s += &training(o);
-    s += "\n### Seeds of the streams\n\n";
-    s += &seeds(o);
-    s += "\n### Versions\n\n";
-    let v = versions(&p.root);
+    s
+}
+
+/// The versions of aerotrack and of the dependencies that decide the numbers.
+fn versions_text(root: &Path) -> String {
+    let mut s = String::new();
+    let v = versions(root);
     let _ = writeln!(
         s,
         "aerotrack {}; from `Cargo.lock`: {}. The compiler and the machine are in [{RUN_PAGE}]({RUN_PAGE}).",
@@ -810,6 +863,12 @@ fn reproduction_page(o: &Outcome) -> String {
                 .join(", ")
         }
     );
+    s
+}
+
+/// The files of the results folder, and the ground-track figure.
+fn files_text() -> String {
+    let mut s = String::new();
     s += "\n### Files\n\n\
           | file | content |\n|---|---|\n\
           | `cle_samples.csv` | every CLE sample of the stability protocol: one row per (scenario, episode, frame ≥ 1), px and ° per controller, empty where it does not see the vehicle |\n\
@@ -964,6 +1023,17 @@ fn command_line(cmd: &str, args: &[&str], dir: &Path) -> Option<String> {
 /// `RUN.md` into `dir` (as [`write_results`]): what the run cost and where it ran (never
 /// compared by `--check`).
 pub fn write_run_page(o: &Outcome, stages: &[StageTime], total: f64, dir: &Path) -> Result<()> {
+    let mut s = stages_text(o, stages, total);
+    s += &machine_text(o);
+    s += &checkpoints_text(o);
+    s += &speed_record(o);
+    s += &training_time(o, stages);
+    write_atomic(&dir.join(RUN_PAGE), s.as_bytes())?;
+    Ok(())
+}
+
+/// The record's title and each stage's wall time, with the total.
+fn stages_text(o: &Outcome, stages: &[StageTime], total: f64) -> String {
     let p = o.plan;
     let mut s = format!(
         "# Run record\n\nThe machine-dependent facts of the `cargo xtask reproduce` run that \
@@ -984,6 +1054,13 @@ pub fn write_run_page(o: &Outcome, stages: &[StageTime], total: f64, dir: &Path)
         .collect();
     rows.push(vec!["total".into(), String::new(), format!("{total:.1} s")]);
     s += &text_table(&["stage", "what", "wall time"], &rows);
+    s
+}
+
+/// The machine section: CPU, cores, memory, OS, compiler, threads, commit, fingerprint.
+fn machine_text(o: &Outcome) -> String {
+    let p = o.plan;
+    let mut s = String::new();
     let cores = std::thread::available_parallelism().map_or(0, |n| n.get());
     let commit = command_line("git", &["rev-parse", "--short", "HEAD"], &p.root);
     let dirty = command_line("git", &["status", "--porcelain"], &p.root).map(|s| !s.is_empty());
@@ -1010,6 +1087,13 @@ pub fn write_run_page(o: &Outcome, stages: &[StageTime], total: f64, dir: &Path)
         },
         aerotrack_registry::CODE_HASH
     );
+    s
+}
+
+/// Where the SRM and the PPO agent came from: trained, resumed or reused.
+fn checkpoints_text(o: &Outcome) -> String {
+    let p = o.plan;
+    let mut s = String::new();
     let how = |pr: &Provenance| match pr {
         Provenance::Trained => "trained in this run".to_string(),
         Provenance::Resumed(k) => format!("resumed after {k} episodes"),
@@ -1023,6 +1107,12 @@ pub fn write_run_page(o: &Outcome, stages: &[StageTime], total: f64, dir: &Path)
         how(&o.ppo().provenance),
         p.show(&o.ppo().dir)
     );
+    s
+}
+
+/// The simulator speed section: the in-process timing and its verdict.
+fn speed_record(o: &Outcome) -> String {
+    let mut s = String::new();
     let sp = &o.speed;
     let median = sp.median();
     let per_s = 1e9 / median;
@@ -1058,6 +1148,12 @@ pub fn write_run_page(o: &Outcome, stages: &[StageTime], total: f64, dir: &Path)
             "does not support"
         }
     );
+    s
+}
+
+/// How long training took against the assumed UE rate (empty when the agent was reused).
+fn training_time(o: &Outcome, stages: &[StageTime]) -> String {
+    let mut s = String::new();
     if let Some(t) = stages.iter().find(|t| t.name == "PPO agent")
         && o.ppo().provenance != Provenance::Reused
     {
@@ -1070,8 +1166,7 @@ pub fn write_run_page(o: &Outcome, stages: &[StageTime], total: f64, dir: &Path)
             o.ppo().steps as f64 / UE_FPS
         );
     }
-    write_atomic(&dir.join(RUN_PAGE), s.as_bytes())?;
-    Ok(())
+    s
 }
 
 /// The README's results block (the summary table and Fig. 4), markers included.
