@@ -1,7 +1,10 @@
 //! The page section of the agent's own targets: per seed and aggregated, with what the agent
 //! and the baselines do while the signal is cut.
 
+use std::fmt::Write as _;
+
 use crate::analysis::targets::*;
+use crate::pages::text::{interval, interval_text, opt, text_table};
 
 fn iqm_of(v: &[f64]) -> Option<f64> {
     let v: Vec<f64> = v.iter().copied().filter(|x| x.is_finite()).collect();
@@ -21,21 +24,36 @@ pub fn section(
     seeds: &[u64],
     baselines: &[(String, CutBehaviour)],
 ) -> String {
-    use crate::pages::text::{interval, interval_text, opt, text_table};
-    use std::fmt::Write as _;
+    let mut s = intro(ours);
+    s += &targets_table(ours, paper, seeds);
+    s += &stability_table(ours, paper);
+    s += &robustness_table(ours, paper, seeds);
+    s += &cut_table(ours, paper, baselines);
+    s
+}
+
+/// The section's opening: when a target is met, and what the per-episode means are.
+fn intro(ours: &[SeedTargets]) -> String {
     let n = ours.len();
     let need = seeds_needed(n);
     let pairs = ours
         .first()
         .and_then(|t| t.stability.first())
         .map_or(0, |c| c.pairs);
-    let runs = ours.first().map_or(0, |t| t.cut.runs);
-    let mut s = format!(
+    format!(
         "Beyond the paper's verdicts, our agent (recipe `ours`) must meet these targets; each \
          is met when at least {need} of the {n} seeds meet it on their own. The per-episode \
          means are each episode's mean CLE in degrees over its frames with the vehicle in \
          view ({pairs} paired episodes per scenario).\n\n"
-    );
+    )
+}
+
+/// Each target per seed of ours, and how many seeds of ours and of the paper's training
+/// meet it.
+fn targets_table(ours: &[SeedTargets], paper: &[SeedTargets], seeds: &[u64]) -> String {
+    let n = ours.len();
+    let need = seeds_needed(n);
+    let mut s = String::new();
     let (mo, mp) = (seeds_meeting(ours), seeds_meeting(paper));
     let mut headers: Vec<String> = vec!["target".into()];
     headers.extend(seeds.iter().map(|k| format!("ours, seed {k}")));
@@ -56,6 +74,14 @@ pub fn section(
         .collect();
     let refs: Vec<&str> = headers.iter().map(String::as_str).collect();
     s += &text_table(&refs, &rows);
+    s
+}
+
+/// The stability cells per scenario: ours over the seeds, the paper's training, the
+/// baselines.
+fn stability_table(ours: &[SeedTargets], paper: &[SeedTargets]) -> String {
+    let n = ours.len();
+    let mut s = String::new();
     s += "\nStability per scenario (ours as the IQM over the seeds with its 95 % interval; the \
           paper's training as the IQM; per-episode means):\n\n";
     let cells = ours.first().map_or(0, |t| t.stability.len());
@@ -103,6 +129,12 @@ pub fn section(
         ],
         &rows,
     );
+    s
+}
+
+/// The total Ro per seed of ours and of the paper's training, and the baselines' Ro.
+fn robustness_table(ours: &[SeedTargets], paper: &[SeedTargets], seeds: &[u64]) -> String {
+    let mut s = String::new();
     s += "\nRobustness, total Ro (%) per seed:\n\n";
     let mut rows = Vec::new();
     for (name, ts) in [("ours", ours), ("the paper's training", paper)] {
@@ -131,6 +163,17 @@ pub fn section(
             t.predictive_ro
         );
     }
+    s
+}
+
+/// What the agents and the baselines do during the cut.
+fn cut_table(
+    ours: &[SeedTargets],
+    paper: &[SeedTargets],
+    baselines: &[(String, CutBehaviour)],
+) -> String {
+    let runs = ours.first().map_or(0, |t| t.cut.runs);
+    let mut s = String::new();
     let _ = write!(
         s,
         "\nDuring the cut (frames 100–119; means over the {runs} robustness runs; the agents \
