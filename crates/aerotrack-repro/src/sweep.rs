@@ -323,130 +323,184 @@ fn mean(v: &[f64]) -> f64 {
 pub fn verdicts(results: &[CellResult]) -> Vec<Verdict> {
     let mut out = Vec::new();
     for r in results {
-        let a = &r.analysis;
-        let v = |claim: &str, cut: Option<u32>, level: Level, value: f64, other: f64| Verdict {
-            claim: claim.to_string(),
-            k: r.cell.k,
-            mode: mode_name(r.cell.mode).to_string(),
-            cut,
-            level,
-            value,
-            other,
+        let ppo_deg = mean(&mean_deg(&r.analysis, "ppo"));
+        out.push(fig4_verdict(r, ppo_deg));
+        out.extend(cut_verdicts(r));
+        out.extend(quality_verdicts(r));
+        out.push(predictive_verdict(r, ppo_deg));
+        out.extend(fact_verdicts(r, ppo_deg));
+    }
+    out
+}
+
+/// Cell `r`'s verdict on `claim` (at cut length `cut`): `level`, resting on `value`, with
+/// `other` beside it.
+fn verdict_in(
+    r: &CellResult,
+    claim: &str,
+    cut: Option<u32>,
+    level: Level,
+    value: f64,
+    other: f64,
+) -> Verdict {
+    Verdict {
+        claim: claim.to_string(),
+        k: r.cell.k,
+        mode: mode_name(r.cell.mode).to_string(),
+        cut,
+        level,
+        value,
+        other,
+    }
+}
+
+/// Fig. 4 in degrees: PID's CLE at least [`FIG4_RATIO`] times PPO's (mean `ppo_deg`) in
+/// every scenario.
+fn fig4_verdict(r: &CellResult, ppo_deg: f64) -> Verdict {
+    let a = &r.analysis;
+    let ratios: Vec<f64> = a.rows.iter().filter_map(|x| x.ratio_deg).collect();
+    let smallest = ratios.iter().copied().fold(f64::INFINITY, f64::min);
+    let levels: Vec<Level> = a
+        .rows
+        .iter()
+        .map(|x| match x.ratio_deg {
+            Some(q) if q >= FIG4_RATIO => Level::Reproduced,
+            Some(q) if q > 1.0 => Level::Partly,
+            _ => Level::NotReproduced,
+        })
+        .collect();
+    let fig4 = if levels.iter().all(|l| *l == Level::Reproduced) {
+        Level::Reproduced
+    } else if levels.iter().any(|l| *l != Level::NotReproduced) {
+        Level::Partly
+    } else {
+        Level::NotReproduced
+    };
+    verdict_in(r, "fig4_deg", None, fig4, smallest, ppo_deg)
+}
+
+/// Per cut length: Table 3's outFoV share of PPO, and PPO's Ro against each of [`RIVALS`].
+fn cut_verdicts(r: &CellResult) -> Vec<Verdict> {
+    let mut out = Vec::new();
+    for (length, per) in &r.cuts {
+        let get = |name: &str| per.iter().find(|(n, _)| n == name).map(|(_, s)| *s);
+        let (Some(ppo), Some(pid)) = (get("ppo"), get("pid")) else {
+            continue;
         };
-        let ratios: Vec<f64> = a.rows.iter().filter_map(|x| x.ratio_deg).collect();
-        let smallest = ratios.iter().copied().fold(f64::INFINITY, f64::min);
-        let levels: Vec<Level> = a
-            .rows
-            .iter()
-            .map(|x| match x.ratio_deg {
-                Some(q) if q >= FIG4_RATIO => Level::Reproduced,
-                Some(q) if q > 1.0 => Level::Partly,
-                _ => Level::NotReproduced,
-            })
-            .collect();
-        let fig4 = if levels.iter().all(|l| *l == Level::Reproduced) {
-            Level::Reproduced
-        } else if levels.iter().any(|l| *l != Level::NotReproduced) {
-            Level::Partly
-        } else {
-            Level::NotReproduced
-        };
-        let ppo_deg = mean(&mean_deg(a, "ppo"));
-        out.push(v("fig4_deg", None, fig4, smallest, ppo_deg));
-        for (length, per) in &r.cuts {
-            let get = |name: &str| per.iter().find(|(n, _)| n == name).map(|(_, s)| *s);
-            let (Some(ppo), Some(pid)) = (get("ppo"), get("pid")) else {
-                continue;
-            };
-            let share = |s: CutStats| 100.0 * s.out_fov as f64 / s.runs.max(1) as f64;
-            out.push(v(
-                "table3_outfov",
-                Some(*length),
-                level_of_outfov(share(ppo)),
-                share(ppo),
-                share(pid),
-            ));
-            for rival in RIVALS {
-                if let Some(x) = get(rival) {
-                    out.push(v(
-                        &format!("ro_vs_{rival}"),
-                        Some(*length),
-                        level_of_ro(ppo.ro_pct, x.ro_pct),
-                        ppo.ro_pct,
-                        x.ro_pct,
-                    ));
-                }
+        let share = |s: CutStats| 100.0 * s.out_fov as f64 / s.runs.max(1) as f64;
+        out.push(verdict_in(
+            r,
+            "table3_outfov",
+            Some(*length),
+            level_of_outfov(share(ppo)),
+            share(ppo),
+            share(pid),
+        ));
+        for rival in RIVALS {
+            if let Some(x) = get(rival) {
+                out.push(verdict_in(
+                    r,
+                    &format!("ro_vs_{rival}"),
+                    Some(*length),
+                    level_of_ro(ppo.ro_pct, x.ro_pct),
+                    ppo.ro_pct,
+                    x.ro_pct,
+                ));
             }
         }
-        let q = &a.iq[0];
-        out.push(v(
-            "iq_ppo",
+    }
+    out
+}
+
+/// The image quality claims: PPO's p̄ reached and held, PID's p̄ at the end.
+fn quality_verdicts(r: &CellResult) -> Vec<Verdict> {
+    let a = &r.analysis;
+    let mut out = Vec::new();
+    let q = &a.iq[0];
+    out.push(verdict_in(
+        r,
+        "iq_ppo",
+        None,
+        zoom_level(q),
+        q.tail_mean,
+        q.step_to_target.map_or(401.0, f64::from),
+    ));
+    let pid = a.names.iter().position(|n| n == "pid").map(|i| &a.iq[i]);
+    if let Some(p) = pid {
+        let rel = (p.tail_mean - PAPER_P_PID_END).abs() / PAPER_P_PID_END;
+        out.push(verdict_in(
+            r,
+            "iq_pid",
             None,
-            zoom_level(q),
-            q.tail_mean,
-            q.step_to_target.map_or(401.0, f64::from),
-        ));
-        let pid = a.names.iter().position(|n| n == "pid").map(|i| &a.iq[i]);
-        if let Some(p) = pid {
-            let rel = (p.tail_mean - PAPER_P_PID_END).abs() / PAPER_P_PID_END;
-            out.push(v(
-                "iq_pid",
-                None,
-                if rel <= P_REL_TOL {
-                    Level::Reproduced
-                } else if rel <= 0.5 {
-                    Level::Partly
-                } else {
-                    Level::NotReproduced
-                },
-                p.tail_mean,
-                p.at_start,
-            ));
-        }
-        let pred = mean_deg(a, "predictive");
-        let ppo = mean_deg(a, "ppo");
-        let worst = pred
-            .iter()
-            .zip(&ppo)
-            .map(|(x, y)| x / y)
-            .fold(f64::NEG_INFINITY, f64::max);
-        out.push(v(
-            "predictive_vs_ppo",
-            None,
-            if worst < 1.0 {
+            if rel <= P_REL_TOL {
                 Level::Reproduced
+            } else if rel <= 0.5 {
+                Level::Partly
             } else {
                 Level::NotReproduced
             },
-            worst,
+            p.tail_mean,
+            p.at_start,
+        ));
+    }
+    out
+}
+
+/// The addition: the predictive baseline's CLE below PPO's (mean `ppo_deg`) in every
+/// scenario.
+fn predictive_verdict(r: &CellResult, ppo_deg: f64) -> Verdict {
+    let a = &r.analysis;
+    let pred = mean_deg(a, "predictive");
+    let ppo = mean_deg(a, "ppo");
+    let worst = pred
+        .iter()
+        .zip(&ppo)
+        .map(|(x, y)| x / y)
+        .fold(f64::NEG_INFINITY, f64::max);
+    verdict_in(
+        r,
+        "predictive_vs_ppo",
+        None,
+        if worst < 1.0 {
+            Level::Reproduced
+        } else {
+            Level::NotReproduced
+        },
+        worst,
+        ppo_deg,
+    )
+}
+
+/// Facts behind the sentences (no verdict of their own; `Level::Partly` as a placeholder,
+/// never counted): the CLE floors and what a held camera does.
+fn fact_verdicts(r: &CellResult, ppo_deg: f64) -> Vec<Verdict> {
+    let a = &r.analysis;
+    let mut out = Vec::new();
+    let idx = |n: &str| a.names.iter().position(|x| x == n);
+    for (fact, name) in [
+        ("fact_cle_pid", "pid"),
+        ("fact_cle_quantized", "quantized-truth"),
+        ("fact_cle_predictive", "predictive"),
+    ] {
+        out.push(verdict_in(
+            r,
+            fact,
+            None,
+            Level::Partly,
+            mean(&mean_deg(a, name)),
             ppo_deg,
         ));
-        // Facts behind the sentences (no verdict of their own; `Level::Partly` as a
-        // placeholder, never counted): the CLE floors and what a held camera does.
-        let idx = |n: &str| a.names.iter().position(|x| x == n);
-        for (fact, name) in [
-            ("fact_cle_pid", "pid"),
-            ("fact_cle_quantized", "quantized-truth"),
-            ("fact_cle_predictive", "predictive"),
-        ] {
-            out.push(v(
-                fact,
-                None,
-                Level::Partly,
-                mean(&mean_deg(a, name)),
-                ppo_deg,
-            ));
-        }
-        if let Some(i) = idx("ground-truth-hold") {
-            let r = &a.ro[i];
-            out.push(v(
-                "fact_hold_outfov",
-                None,
-                Level::Partly,
-                100.0 * r.out_fov.runs as f64 / r.total.runs.max(1) as f64,
-                100.0 * a.ro[0].out_fov.runs as f64 / a.ro[0].total.runs.max(1) as f64,
-            ));
-        }
+    }
+    if let Some(i) = idx("ground-truth-hold") {
+        let h = &a.ro[i];
+        out.push(verdict_in(
+            r,
+            "fact_hold_outfov",
+            None,
+            Level::Partly,
+            100.0 * h.out_fov.runs as f64 / h.total.runs.max(1) as f64,
+            100.0 * a.ro[0].out_fov.runs as f64 / a.ro[0].total.runs.max(1) as f64,
+        ));
     }
     out
 }
@@ -517,6 +571,8 @@ fn escape(s: &str) -> String {
         .replace('>', "&gt;")
 }
 
+/// Writes `SWEEP.md` into `out`, and the summary and one heat map per claim under its
+/// sweep folder.
 fn write_map(
     out: &Path,
     base: &Plan,
@@ -529,7 +585,21 @@ fn write_map(
     std::fs::create_dir_all(&dir).map_err(|e| io(&dir, e))?;
     write_atomic(&dir.join(SUMMARY), summary_csv(verdicts).as_bytes())?;
     let worlds: Vec<String> = results.iter().map(|r| r.cell.label()).collect();
-    let mut page = format!(
+    let mut page = map_intro(base);
+    page += &sentences(verdicts);
+    page += "\n## Per claim\n";
+    for (key, title, meaning) in CLAIMS {
+        page += &claim_section(&dir, &worlds, verdicts, key, title, meaning)?;
+    }
+    page += &world_table(results);
+    page += &cost_table(timings, total);
+    write_atomic(&out.join(SWEEP_PAGE), page.as_bytes())?;
+    Ok(())
+}
+
+/// The page's title and what the map varies, with its rules.
+fn map_intro(base: &Plan) -> String {
+    format!(
         "# The claims map\n\nWritten by `cargo xtask sweep`{}. Each of the paper's claims judged \
          over the unknowns of its world: the field of view (K in tan(hfov/2) = K/z: 8, the \
          value calibrated to the paper's Table 3, and 6, 10 and 20; the recognition and \
@@ -554,51 +624,66 @@ fn write_map(
         base.seed,
         base.sizes.eval.stability_episodes,
         base.sizes.eval.robustness_runs,
-    );
-    page += &sentences(verdicts);
-    page += "\n## Per claim\n";
-    for (key, title, meaning) in CLAIMS {
-        let rows: Vec<&Verdict> = verdicts.iter().filter(|v| v.claim == key).collect();
-        if rows.is_empty() {
-            continue;
-        }
-        let by_cut = rows[0].cut.is_some();
-        let cols: Vec<String> = if by_cut {
-            CUTS.iter().map(|c| format!("cut {c}")).collect()
-        } else {
-            vec!["all".into()]
-        };
-        let cells: Vec<Vec<(Level, String)>> = worlds
-            .iter()
-            .map(|w| {
-                rows.iter()
-                    .filter(|v| &cell_name(v) == w)
-                    .map(|v| (v.level, format!("{:.3} / {:.3}", v.value, v.other)))
-                    .collect()
-            })
-            .collect();
-        let svg = format!("{key}.svg");
-        write_atomic(
-            &dir.join(&svg),
-            heat_map(title, &worlds, &cols, &cells).as_bytes(),
-        )?;
-        let _ = write!(
-            page,
-            "\n### {title}\n\nEach cell: verdict, then {meaning}.\n\n![{title}]({SWEEP_DIR}/{svg})\n\n| world | {} |\n|---|{}\n",
-            cols.join(" | "),
-            "---|".repeat(cols.len())
-        );
-        for (w, row) in worlds.iter().zip(&cells) {
-            let _ = writeln!(
-                page,
-                "| {w} | {} |",
-                row.iter()
-                    .map(|(l, t)| format!("{} {t}", level_key(*l)))
-                    .collect::<Vec<_>>()
-                    .join(" | ")
-            );
-        }
+    )
+}
+
+/// The section of claim `key` (`title`; `meaning`: what its numbers are): its heat map,
+/// written into `dir`, and its table over the `worlds`; empty when no cell judged it.
+fn claim_section(
+    dir: &Path,
+    worlds: &[String],
+    verdicts: &[Verdict],
+    key: &str,
+    title: &str,
+    meaning: &str,
+) -> Result<String> {
+    let rows: Vec<&Verdict> = verdicts.iter().filter(|v| v.claim == key).collect();
+    if rows.is_empty() {
+        return Ok(String::new());
     }
+    let mut page = String::new();
+    let by_cut = rows[0].cut.is_some();
+    let cols: Vec<String> = if by_cut {
+        CUTS.iter().map(|c| format!("cut {c}")).collect()
+    } else {
+        vec!["all".into()]
+    };
+    let cells: Vec<Vec<(Level, String)>> = worlds
+        .iter()
+        .map(|w| {
+            rows.iter()
+                .filter(|v| &cell_name(v) == w)
+                .map(|v| (v.level, format!("{:.3} / {:.3}", v.value, v.other)))
+                .collect()
+        })
+        .collect();
+    let svg = format!("{key}.svg");
+    write_atomic(
+        &dir.join(&svg),
+        heat_map(title, worlds, &cols, &cells).as_bytes(),
+    )?;
+    let _ = write!(
+        page,
+        "\n### {title}\n\nEach cell: verdict, then {meaning}.\n\n![{title}]({SWEEP_DIR}/{svg})\n\n| world | {} |\n|---|{}\n",
+        cols.join(" | "),
+        "---|".repeat(cols.len())
+    );
+    for (w, row) in worlds.iter().zip(&cells) {
+        let _ = writeln!(
+            page,
+            "| {w} | {} |",
+            row.iter()
+                .map(|(l, t)| format!("{} {t}", level_key(*l)))
+                .collect::<Vec<_>>()
+                .join(" | ")
+        );
+    }
+    Ok(page)
+}
+
+/// The per-world table: the mean CLEs, p̄ and the paper's protocol's Table 3.
+fn world_table(results: &[CellResult]) -> String {
+    let mut page = String::new();
     page += "\n## Per world\n\nMean CLE in degrees over the stability scenarios, p̄ over the last 100 frames, and the paper's protocol's Table 3 (cut [100, 120)).\n\n\
              | world | CLE ° ppo | pid | predictive | quantized-truth | ground-truth | p̄ ppo | p̄ pid | outFoV ppo / pid / pid-reset / pid-corner / predictive | Ro total % ppo / pid / pid-reset / pid-corner / predictive |\n|---|---|---|---|---|---|---|---|---|---|\n";
     for r in results {
@@ -631,13 +716,18 @@ fn write_map(
                 .map_or("—".into(), |v| format!("{v:.1}")))
         );
     }
+    page
+}
+
+/// The wall time per world, and in total.
+fn cost_table(timings: &[(String, f64, String)], total: f64) -> String {
+    let mut page = String::new();
     page += "\n## Cost\n\nWall time per world (the SRM and the agent, trained or reused from a matching checkpoint, and every evaluation), on the machine that wrote this page (the only part of it that depends on the machine):\n\n| world | agent | seconds |\n|---|---|---|\n";
     for (w, t, how) in timings {
         let _ = writeln!(page, "| {w} | {how} | {t:.0} |");
     }
     let _ = writeln!(page, "| total | | {total:.0} |");
-    write_atomic(&out.join(SWEEP_PAGE), page.as_bytes())?;
-    Ok(())
+    page
 }
 
 /// The SRM and one agent of `recipe` (training seed `plan.seed`) of `plan`'s world,
