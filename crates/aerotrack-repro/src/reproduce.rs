@@ -3,17 +3,39 @@
 
 use std::time::Instant;
 
+use aerotrack_files::Replace;
 use aerotrack_registry::error::Result;
 
 use crate::analysis::{Family, Outcome};
 use crate::plan::{Kind, Plan, recipe_or_err};
-use crate::stages::{Stages, measure_speed, remove_dir, stage_eval, stage_families, stage_srm};
+use crate::stages::{
+    PpoOutcome, Runs, Speed, Stages, measure_speed, remove_dir, stage_eval, stage_families,
+    stage_srm,
+};
 
 /// Runs the plan. `Ok(false)`: `--check` found differences.
 pub fn reproduce(plan: &Plan) -> Result<bool> {
     let start = Instant::now();
-    // before any work: both output folders must be writable (exit 2 naming the option),
-    // and the results folder is locked and staged (replaced as a whole at the end)
+    let folder = open_results(plan)?;
+    let mut stages = Stages {
+        total: 6,
+        done: Vec::new(),
+    };
+    let outcome = run_stages(plan, &mut stages)?;
+    let files = stages.run("writing results", || {
+        let files = crate::pages::report::write_results(&outcome, folder.path())?;
+        let detail = format!("{} files → {}", files.len(), plan.show(&plan.write_dir));
+        Ok((files, detail))
+    })?;
+    let total = start.elapsed().as_secs_f64();
+    crate::pages::report::write_run_page(&outcome, &stages.done, total, folder.path())?;
+    crate::output::folder::commit(folder, &plan.write_dir)?;
+    finish(plan, &outcome, &files, total)
+}
+
+/// Before any work: both output folders must be writable (exit 2 naming the option),
+/// and the results folder is locked and staged (replaced as a whole at the end).
+fn open_results(plan: &Plan) -> Result<Replace> {
     aerotrack_cli::cli::writable_dir(&plan.checkpoints, "--checkpoints")?;
     if plan.check {
         remove_dir(&plan.write_dir)?;
@@ -31,10 +53,12 @@ pub fn reproduce(plan: &Plan) -> Result<bool> {
         plan.threads,
         plan.show(&plan.write_dir)
     ));
-    let mut stages = Stages {
-        total: 6,
-        done: Vec::new(),
-    };
+    Ok(folder)
+}
+
+/// The stages before the pages: the SRM, the agents of both recipes, the evaluation, the
+/// statistics and the simulator's speed.
+fn run_stages<'a>(plan: &'a Plan, stages: &mut Stages) -> Result<Outcome<'a>> {
     let srm = stages.run("state recognition model", || stage_srm(plan))?;
     let ours = recipe_or_err(aerotrack_registry::recipes::OURS)?;
     let paper = recipe_or_err(aerotrack_registry::recipes::PAPER)?;
@@ -48,17 +72,14 @@ pub fn reproduce(plan: &Plan) -> Result<bool> {
     let paper_runs = families.pop().unwrap_or_default();
     let seed_runs = families.pop().unwrap_or_default();
     let (ours, paper) = stages.run("statistics", || {
-        let ours = Family::new(ours.name, agents, seed_runs)?;
-        let paper = Family::new(paper.name, paper_agents, paper_runs)?;
-        let a = &ours.analysis;
-        let detail = format!(
-            "{} seeds of ours and of the paper's training; per seed {} comparisons, Scott-Knott ESD for {} controllers, {} claims",
-            ours.per_seed.len(),
-            a.comparisons.len(),
-            a.ranks.len(),
-            a.claims.len()
-        );
-        Ok(((ours, paper), detail))
+        statistics_stage(
+            ours.name,
+            agents,
+            seed_runs,
+            paper.name,
+            paper_agents,
+            paper_runs,
+        )
     })?;
     let Family {
         agents,
@@ -68,17 +89,8 @@ pub fn reproduce(plan: &Plan) -> Result<bool> {
         targets,
         ..
     } = ours;
-    let speed = stages.run("simulator speed", || {
-        let s = measure_speed(&plan.world, plan.sizes.speed_steps, plan.sizes.speed_reps)?;
-        let detail = format!(
-            "median {:.0} ns a step ({} × {} steps of whole episodes, in-process; `cargo bench -p aerotrack-sim` for criterion)",
-            s.median(),
-            s.ns_per_step.len(),
-            s.steps
-        );
-        Ok((s, detail))
-    })?;
-    let outcome = Outcome {
+    let speed = stages.run("simulator speed", || speed_stage(plan))?;
+    Ok(Outcome {
         plan,
         srm,
         agents,
@@ -88,20 +100,51 @@ pub fn reproduce(plan: &Plan) -> Result<bool> {
         targets,
         paper,
         speed,
-    };
-    let files = stages.run("writing results", || {
-        let files = crate::pages::report::write_results(&outcome, folder.path())?;
-        let detail = format!("{} files → {}", files.len(), plan.show(&plan.write_dir));
-        Ok((files, detail))
-    })?;
-    let total = start.elapsed().as_secs_f64();
-    crate::pages::report::write_run_page(&outcome, &stages.done, total, folder.path())?;
-    crate::output::folder::commit(folder, &plan.write_dir)?;
+    })
+}
+
+/// The statistics stage: both recipes' families over the seeds, with the stage's detail.
+fn statistics_stage(
+    ours: &'static str,
+    agents: Vec<PpoOutcome>,
+    seed_runs: Vec<Runs>,
+    paper: &'static str,
+    paper_agents: Vec<PpoOutcome>,
+    paper_runs: Vec<Runs>,
+) -> Result<((Family, Family), String)> {
+    let ours = Family::new(ours, agents, seed_runs)?;
+    let paper = Family::new(paper, paper_agents, paper_runs)?;
+    let a = &ours.analysis;
+    let detail = format!(
+        "{} seeds of ours and of the paper's training; per seed {} comparisons, Scott-Knott ESD for {} controllers, {} claims",
+        ours.per_seed.len(),
+        a.comparisons.len(),
+        a.ranks.len(),
+        a.claims.len()
+    );
+    Ok(((ours, paper), detail))
+}
+
+/// The simulator speed stage: the in-process timing, with the stage's detail.
+fn speed_stage(plan: &Plan) -> Result<(Speed, String)> {
+    let s = measure_speed(&plan.world, plan.sizes.speed_steps, plan.sizes.speed_reps)?;
+    let detail = format!(
+        "median {:.0} ns a step ({} × {} steps of whole episodes, in-process; `cargo bench -p aerotrack-sim` for criterion)",
+        s.median(),
+        s.ns_per_step.len(),
+        s.steps
+    );
+    Ok((s, detail))
+}
+
+/// After the results folder is committed: `--check` compares it (and the README block),
+/// or the README block is updated; `Ok(false)`: `--check` found differences.
+fn finish(plan: &Plan, outcome: &Outcome, files: &[String], total: f64) -> Result<bool> {
     let readme = plan
         .readme
-        .then(|| crate::pages::report::readme_block(&outcome));
+        .then(|| crate::pages::report::readme_block(outcome));
     if plan.check {
-        let ok = crate::output::check::run(plan, &files, readme.as_deref())?;
+        let ok = crate::output::check::run(plan, files, readme.as_deref())?;
         aerotrack_cli::cli::say(format_args!("total {total:.1} s"));
         return Ok(ok);
     }
