@@ -153,6 +153,88 @@ fn exchange(_: &Path, _: &Path) -> std::io::Result<bool> {
     Ok(false)
 }
 
+/// Removes what killed runs left in `parent` beside `target` (the staging and fallback
+/// folders named by `prefixes`), first putting the fallback's previous content back into
+/// `target` when `target` is empty.
+fn clear_siblings(parent: &Path, target: &Path, prefixes: &[String; 2]) -> std::io::Result<()> {
+    for entry in std::fs::read_dir(parent)? {
+        let entry = entry?;
+        let n = entry.file_name().to_string_lossy().into_owned();
+        if !entry.file_type()?.is_dir() {
+            continue;
+        }
+        if n.starts_with(&prefixes[1]) && !has_content(target)? {
+            // the fallback's previous content, and the folder was made anew (empty)
+            // before it came back: it comes back now
+            for inner in std::fs::read_dir(entry.path())? {
+                let inner = inner?;
+                let m = inner.file_name();
+                if !transient(&m.to_string_lossy()) {
+                    std::fs::rename(inner.path(), target.join(&m))?;
+                }
+            }
+            sync_dir(target)?;
+        }
+        if prefixes.iter().any(|p| n.starts_with(p.as_str())) {
+            std::fs::remove_dir_all(entry.path())?;
+        }
+    }
+    Ok(())
+}
+
+/// The entries of `target` that `layout` keeps; `InvalidInput` naming the entries outside
+/// `layout` when there are any.
+fn kept_entries(target: &Path, layout: Layout<'_>) -> std::io::Result<Vec<String>> {
+    let mut kept = Vec::new();
+    let mut foreign = Vec::new();
+    for entry in std::fs::read_dir(target)? {
+        let n = entry?.file_name().to_string_lossy().into_owned();
+        if transient(&n) || layout.owned.contains(&n.as_str()) {
+            continue;
+        }
+        if layout.kept.contains(&n.as_str()) {
+            kept.push(n);
+        } else {
+            foreign.push(n);
+        }
+    }
+    if !foreign.is_empty() {
+        foreign.sort();
+        let more = foreign.len().saturating_sub(3);
+        let mut list = foreign
+            .iter()
+            .take(3)
+            .map(|n| format!("'{n}'"))
+            .collect::<Vec<_>>()
+            .join(", ");
+        if more > 0 {
+            list += &format!(" and {more} more");
+        }
+        return Err(std::io::Error::new(
+            std::io::ErrorKind::InvalidInput,
+            format!(
+                "holds {list}, which this tool does not write there; choose an empty \
+                 folder or one this tool wrote (nothing was changed)"
+            ),
+        ));
+    }
+    Ok(kept)
+}
+
+/// Creates the staging folder's lock file in `stage` and takes its lock; `WouldBlock` when
+/// another run holds it.
+fn lock_stage(stage: &Path) -> std::io::Result<std::fs::File> {
+    let file = std::fs::File::create(stage.join(LOCK))?;
+    match file.try_lock() {
+        Ok(()) => Ok(file),
+        Err(std::fs::TryLockError::WouldBlock) => Err(std::io::Error::new(
+            std::io::ErrorKind::WouldBlock,
+            "the staging folder's lock is held by another run",
+        )),
+        Err(std::fs::TryLockError::Error(e)) => Err(e),
+    }
+}
+
 impl Replace {
     /// Locks the result folder `dir` (created if missing) and starts its new content: a
     /// staging folder beside it with a copy of `layout`'s kept entries. What killed runs
@@ -185,61 +267,8 @@ impl Replace {
             .collect();
         // the lock is held: a sibling left beside the folder is a killed run's
         let prefixes = sibling_prefixes(&name);
-        for entry in std::fs::read_dir(&parent)? {
-            let entry = entry?;
-            let n = entry.file_name().to_string_lossy().into_owned();
-            if !entry.file_type()?.is_dir() {
-                continue;
-            }
-            if n.starts_with(&prefixes[1]) && !has_content(&target)? {
-                // the fallback's previous content, and the folder was made anew (empty)
-                // before it came back: it comes back now
-                for inner in std::fs::read_dir(entry.path())? {
-                    let inner = inner?;
-                    let m = inner.file_name();
-                    if !transient(&m.to_string_lossy()) {
-                        std::fs::rename(inner.path(), target.join(&m))?;
-                    }
-                }
-                sync_dir(&target)?;
-            }
-            if prefixes.iter().any(|p| n.starts_with(p.as_str())) {
-                std::fs::remove_dir_all(entry.path())?;
-            }
-        }
-        let mut kept = Vec::new();
-        let mut foreign = Vec::new();
-        for entry in std::fs::read_dir(&target)? {
-            let n = entry?.file_name().to_string_lossy().into_owned();
-            if transient(&n) || layout.owned.contains(&n.as_str()) {
-                continue;
-            }
-            if layout.kept.contains(&n.as_str()) {
-                kept.push(n);
-            } else {
-                foreign.push(n);
-            }
-        }
-        if !foreign.is_empty() {
-            foreign.sort();
-            let more = foreign.len().saturating_sub(3);
-            let mut list = foreign
-                .iter()
-                .take(3)
-                .map(|n| format!("'{n}'"))
-                .collect::<Vec<_>>()
-                .join(", ");
-            if more > 0 {
-                list += &format!(" and {more} more");
-            }
-            return Err(std::io::Error::new(
-                std::io::ErrorKind::InvalidInput,
-                format!(
-                    "holds {list}, which this tool does not write there; choose an empty \
-                     folder or one this tool wrote (nothing was changed)"
-                ),
-            ));
-        }
+        clear_siblings(&parent, &target, &prefixes)?;
+        let kept = kept_entries(&target, layout)?;
         let call = CALLS.fetch_add(1, Ordering::Relaxed);
         let stage = parent.join(format!("{}{}-{call}", prefixes[0], std::process::id()));
         std::fs::create_dir(&stage)?;
@@ -257,18 +286,7 @@ impl Replace {
             copy_tree(&this.target.join(n), &this.stage.join(n))?;
         }
         // the new content's own lock, held from now on: after the switch it is the folder's
-        let file = std::fs::File::create(this.stage.join(LOCK))?;
-        match file.try_lock() {
-            Ok(()) => {}
-            Err(std::fs::TryLockError::WouldBlock) => {
-                return Err(std::io::Error::new(
-                    std::io::ErrorKind::WouldBlock,
-                    "the staging folder's lock is held by another run",
-                ));
-            }
-            Err(std::fs::TryLockError::Error(e)) => return Err(e),
-        }
-        this.stage_lock = Some(file);
+        this.stage_lock = Some(lock_stage(&this.stage)?);
         Ok(this)
     }
 
