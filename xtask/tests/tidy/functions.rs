@@ -16,13 +16,6 @@ const FN_MAX_LINES: usize = 100;
 /// The one way out of the rule, followed by the reason.
 const EXEMPTION: &str = "// tidy: long-fn — bit-exact kernel: ";
 
-/// Library sources not yet held to the rule (a path prefix each): emptied by the lead's
-/// repro split. `aerotrack-sim/src/files.rs` moves into its own crate in that work.
-const PENDING: &[&str] = &[
-    "crates/aerotrack-repro",
-    "crates/aerotrack-sim/src/files.rs",
-];
-
 /// A function found in a source: its name, the 1-based line of its `fn` and its length in
 /// lines (the `fn` line to the closing brace's).
 #[derive(Debug, PartialEq)]
@@ -264,9 +257,6 @@ fn no_library_function_is_over_100_lines() {
     let mut offences = Vec::new();
     let mut seen = 0;
     for file in rust_files().filter(|f| is_library_source(f)) {
-        if PENDING.iter().any(|p| file.starts_with(p)) {
-            continue;
-        }
         let text = read_required(file);
         for f in functions(&text) {
             seen += 1;
