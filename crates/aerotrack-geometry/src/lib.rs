@@ -11,7 +11,8 @@
 //! # Conventions
 //!
 //! - **World frame**: ENU metres, x east, y north, z up; the ground is the plane z = 0 (the
-//!   functions take `ground_z` so that mild terrain can be a per-point height).
+//!   functions take `ground_z` so that mild terrain can be a per-point height). [`Terrain`]
+//!   is the one height function of the ground (flat by default) for every crate that needs it.
 //! - **Camera frame**: x right, y down, z forward (the optical axis). **Pixels** are relative
 //!   to the image centre, x right, y down; the image is `|x| ≤ w/2`, `|y| ≤ h/2`.
 //! - **Pan ψ** (degrees): azimuth of the optical axis, counter-clockwise from +x (east)
@@ -79,12 +80,14 @@ mod trig;
 mod camera;
 mod intrinsics;
 mod polygon;
+mod terrain;
 mod vehicle;
 
 pub use camera::{CameraView, MIN_DEPTH, PtzPose, aim_at, wrap_deg};
 pub use error::{GeometryError, Result};
 pub use intrinsics::{Intrinsics, IntrinsicsSpec, MAX_K, MAX_SIDE_PX, MAX_ZOOM, MIN_SIDE_PX};
 pub use polygon::{CLIP_CAP, bounding_box, clip_polygon_to_rect, convex_hull, polygon_area};
+pub use terrain::{MAX_TERRAIN_AMPLITUDE_M, TERRAIN_WAVELENGTH_RANGE_M, Terrain, TerrainSpec};
 pub use trig::sin_cos_deg;
 pub use vehicle::{
     BoxProjection, MAX_BOX_SIDE_M, VehicleBox, VehicleBoxSpec, project_box, project_box_along,

@@ -5,6 +5,7 @@ mod boxes;
 mod camera;
 mod config;
 mod props;
+mod terrain;
 
 use aerotrack_geometry::{CameraView, Intrinsics, PtzPose};
 use glam::{DVec2, DVec3};
