@@ -20,6 +20,10 @@ use crate::write::{Animation, downscale, png_ids, png_rgb, write_file};
 /// What to write besides the frames' data.
 #[derive(Clone, Debug, PartialEq)]
 pub struct RecordOptions {
+    /// The episode seed (it draws the scene too).
+    pub seed: u64,
+    /// Steps after the reset frame.
+    pub steps: u32,
     /// Write every n-th frame as PNG, with its ids and truth (1: all).
     pub every: u32,
     /// Put every n-th frame into the GIF and APNG.
@@ -31,6 +35,8 @@ pub struct RecordOptions {
 impl Default for RecordOptions {
     fn default() -> Self {
         Self {
+            seed: 0,
+            steps: 400,
             every: 10,
             gif_every: 4,
             gif_shrink: 2,
@@ -51,6 +57,20 @@ pub struct Recorded {
     pub apng_bytes: usize,
     /// The page.
     pub html: PathBuf,
+}
+
+impl std::fmt::Display for Recorded {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "{} frames rendered, {} written as PNG; GIF {} kB, APNG {} kB; page {}",
+            self.frames,
+            self.pngs,
+            self.gif_bytes / 1000,
+            self.apng_bytes / 1000,
+            self.html.display()
+        )
+    }
 }
 
 /// One frame's line of the page's data and of `truth/NNNN.json`.
@@ -87,7 +107,7 @@ fn overlay(info: &StepInfo) -> String {
     )
 }
 
-/// Runs `controller` through the episode `seed` of `env` for `steps` steps, renders every
+/// Runs `controller` through the episode `options.seed` of `env` for `options.steps` steps, renders every
 /// frame with `settings` and writes them to `out` (created if missing):
 /// `frames/NNNN.png`, `ids/NNNN.png` (16-bit ids), `truth/NNNN.json` for every
 /// `options.every`-th frame, `episode.gif`, `episode.apng`, `episode.json` (every frame's
@@ -95,8 +115,6 @@ fn overlay(info: &StepInfo) -> String {
 pub fn record(
     env: &mut Env,
     controller: &mut dyn Controller,
-    seed: u64,
-    steps: u32,
     settings: &RenderSettings,
     options: &RecordOptions,
     out: &Path,
@@ -108,6 +126,7 @@ pub fn record(
     ] {
         crate::error::check(field, f64::from(v), 1.0, 1000.0)?;
     }
+    let (seed, steps) = (options.seed, options.steps);
     let cfg = env.config().clone();
     let scene = Scene::new(seed, settings)?;
     let mut renderer = Renderer::new(&cfg.camera, &cfg.target, settings)?;

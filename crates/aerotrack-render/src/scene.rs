@@ -194,9 +194,9 @@ const PALETTE: [[f32; 3]; 7] = [
 ];
 
 /// Sand, gravel and pale crust: the ground's three albedos (linear).
-const SAND: [f32; 3] = [0.58, 0.46, 0.32];
-const GRAVEL: [f32; 3] = [0.40, 0.35, 0.29];
-const CRUST: [f32; 3] = [0.68, 0.60, 0.48];
+const SAND: [f32; 3] = [0.56, 0.41, 0.25];
+const GRAVEL: [f32; 3] = [0.38, 0.31, 0.23];
+const CRUST: [f32; 3] = [0.66, 0.55, 0.40];
 
 /// The scene of one episode: everything about the picture that the episode seed decides.
 #[derive(Clone, Debug)]
@@ -365,7 +365,7 @@ impl Scene {
             } else if k < 6 {
                 crust += n * 0.4;
             }
-            bright += n * if k < 4 { 0.05 } else { 0.08 };
+            bright += n * if k < 4 { 0.05 } else { 0.09 };
             cell *= 0.5;
         }
         let g = (0.5 + colour).clamp(0.0, 1.0);

@@ -5,6 +5,7 @@ mod bits;
 mod errors;
 mod look;
 mod mask;
+mod page;
 mod physics;
 
 use aerotrack_geometry::{Intrinsics, PtzPose, VehicleBox, aim_at};
