@@ -2,7 +2,9 @@
 //! (target ≥ 25 per core) and 256 × 192 (≥ 100 per core), on one thread and on two, for
 //! frames of a ground-truth episode (50× at the start, 400× from step ≈ 15 on) and for a
 //! 50× and a 400× frame alone; beside them the simulator's own step, the cost the
-//! renderer adds to.
+//! renderer adds to. The group `render-cpu` measures the one-thread cases in the process's
+//! CPU time instead of wall time: on a shared machine that is the per-core cost, whatever
+//! else runs beside it.
 
 // criterion_group! generates an undocumented public function.
 #![allow(missing_docs)]
@@ -12,7 +14,64 @@ use std::time::Duration;
 
 use aerotrack_render::{FrameState, RenderSettings, Renderer, Scene};
 use aerotrack_sim::{Env, GroundTruthController, Scenario, SimConfig, StepInfo};
+use criterion::measurement::{Measurement, ValueFormatter};
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
+
+/// The process's CPU time (all its threads), as a criterion measurement.
+struct CpuTime;
+
+fn cpu_now() -> Duration {
+    let t = rustix::time::clock_gettime(rustix::time::ClockId::ProcessCPUTime);
+    Duration::new(t.tv_sec as u64, t.tv_nsec as u32)
+}
+
+impl Measurement for CpuTime {
+    type Intermediate = Duration;
+    type Value = Duration;
+    fn start(&self) -> Duration {
+        cpu_now()
+    }
+    fn end(&self, i: Duration) -> Duration {
+        cpu_now().saturating_sub(i)
+    }
+    fn add(&self, a: &Duration, b: &Duration) -> Duration {
+        *a + *b
+    }
+    fn zero(&self) -> Duration {
+        Duration::ZERO
+    }
+    fn to_f64(&self, v: &Duration) -> f64 {
+        v.as_nanos() as f64
+    }
+    fn formatter(&self) -> &dyn ValueFormatter {
+        &CpuFormatter
+    }
+}
+
+/// Milliseconds of CPU time, and frames per CPU-second.
+struct CpuFormatter;
+
+impl ValueFormatter for CpuFormatter {
+    fn scale_values(&self, _typical: f64, values: &mut [f64]) -> &'static str {
+        for v in values {
+            *v *= 1e-6;
+        }
+        "ms cpu"
+    }
+    fn scale_throughputs(&self, _typical: f64, t: &Throughput, values: &mut [f64]) -> &'static str {
+        let n = match *t {
+            Throughput::Elements(n) => n as f64,
+            _ => 1.0,
+        };
+        for v in values {
+            *v = n * 1e9 / *v;
+        }
+        "frames/cpu-s"
+    }
+    fn scale_for_machines(&self, _values: &mut [f64]) -> &'static str {
+        "ns"
+    }
+}
 
 fn episode() -> Vec<StepInfo> {
     let cfg = Scenario::builtin("random")
@@ -94,5 +153,39 @@ fn render(c: &mut Criterion) {
     g.finish();
 }
 
+/// The one-thread renders in CPU time.
+fn render_cpu(c: &mut Criterion<CpuTime>) {
+    let infos = episode();
+    let all = states(&infos);
+    let cfg = SimConfig::default();
+    let mut g = c.benchmark_group("render-cpu");
+    g.sample_size(10).measurement_time(Duration::from_secs(4));
+    g.throughput(Throughput::Elements(1));
+    for (w, h) in [(512u32, 384u32), (256, 192)] {
+        let settings = RenderSettings {
+            width: w,
+            height: h,
+            ..RenderSettings::for_config(&cfg)
+        };
+        let scene = Scene::new(3, &settings).expect("scene");
+        let mut r = Renderer::new(&cfg.camera, &cfg.target, &settings).expect("renderer");
+        let mut frame = Default::default();
+        let mut k = 0usize;
+        g.bench_function(format!("{w}x{h}/threads1/episode"), |b| {
+            b.iter(|| {
+                r.render_into(&scene, &all[k % all.len()], &mut frame);
+                k += 1;
+                black_box(frame.truth.vehicle_pixels)
+            })
+        });
+    }
+    g.finish();
+}
+
 criterion_group!(benches, render);
-criterion_main!(benches);
+criterion_group! {
+    name = cpu;
+    config = Criterion::default().with_measurement(CpuTime);
+    targets = render_cpu
+}
+criterion_main!(benches, cpu);

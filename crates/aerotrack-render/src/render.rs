@@ -16,7 +16,7 @@ use crate::error::{RenderError, Result};
 use crate::frame::{
     Frame, FrameState, ID_GROUND, ID_OBJECT0, ID_SKY, ID_VEHICLE, Occluder, Truth, forward_of,
 };
-use crate::hash::{hash, normal4, tag};
+use crate::hash::{hash, mix, normal4, tag};
 use crate::scene::{CELL_M, Object, ObjectKind, Scene};
 use crate::settings::RenderSettings;
 
@@ -701,8 +701,9 @@ fn vehicle_albedo(body: [f32; 3], q: DVec3, kind: ObjectKind) -> [f32; 3] {
 fn sample(img: &[[f32; 3]], w: usize, h: usize, x: f64, y: f64) -> [f32; 3] {
     let x = x.clamp(0.0, (w - 1) as f64);
     let y = y.clamp(0.0, (h - 1) as f64);
-    let x0 = x.floor() as usize;
-    let y0 = y.floor() as usize;
+    // Non-negative after the clamp, so truncation is the floor.
+    let x0 = x as usize;
+    let y0 = y as usize;
     let x1 = (x0 + 1).min(w - 1);
     let y1 = (y0 + 1).min(h - 1);
     let ax = (x - x0 as f64) as f32;
@@ -803,10 +804,12 @@ struct Noise {
 fn quantise(src: &[[f32; 3]], first: usize, noise: Option<&Noise>, lut: &[u8], out: &mut [u8]) {
     let scale = (LUT_SIZE - 1) as f32;
     for (k, (v, o)) in src.iter().zip(out.chunks_mut(3)).enumerate() {
+        // One hash of (seed, frame, pixel), one mix more per channel.
+        let h = noise.map_or(0, |nz| hash(nz.seed, nz.frame, (first + k) as u64, 0));
         for c in 0..3 {
             let mut x = v[c];
             if let Some(nz) = noise {
-                let g = normal4(hash(nz.seed, nz.frame, (first + k) as u64, c as u64));
+                let g = normal4(mix(h ^ (c as u64 + 1).wrapping_mul(0x9e37_79b9_7f4a_7c15)));
                 x += (nz.read2 + nz.shot * x.max(0.0)).sqrt() * g;
             }
             let idx = (x.clamp(0.0, 1.0) * scale + 0.5) as usize;

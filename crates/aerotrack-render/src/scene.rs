@@ -207,10 +207,12 @@ pub struct Scene {
     texture: bool,
     sun: DVec3,
     vehicle_albedo: [f32; 3],
-    table: Vec<f32>,
-    // Per octave: rotation (cos, sin) and offset in table cells.
+    table: Box<[f32; TABLE * TABLE]>,
+    // Per octave: rotation (cos, sin), and the map from ground metres to table cells (the
+    // rotation over the cell size) with its offset, [m00, m01, m10, m11, o0, o1].
     octave_rot: [DVec2; OCTAVES],
     octave_off: [DVec2; OCTAVES],
+    octave_map: [[f64; 6]; OCTAVES],
     placed: Vec<Object>,
 }
 
@@ -230,9 +232,10 @@ impl Scene {
         let pick = ((look(2) * PALETTE.len() as f64) as usize).min(PALETTE.len() - 1);
         let shade = (0.85 + 0.3 * look(3)) as f32;
         let vehicle_albedo = PALETTE[pick].map(|c| (c * shade).min(0.9));
-        let table = (0..TABLE * TABLE)
-            .map(|i| (2.0 * unit(hash(seed, tag::TEXTURE, i as u64, 0)) - 1.0) as f32)
-            .collect();
+        let mut table = Box::new([0.0f32; TABLE * TABLE]);
+        for (i, v) in table.iter_mut().enumerate() {
+            *v = (2.0 * unit(hash(seed, tag::TEXTURE, i as u64, 0)) - 1.0) as f32;
+        }
         let mut octave_rot = [DVec2::X; OCTAVES];
         let mut octave_off = [DVec2::ZERO; OCTAVES];
         for k in 0..OCTAVES {
@@ -244,9 +247,16 @@ impl Scene {
                 TABLE as f64 * look(70 + k as u64),
             );
         }
+        let mut octave_map = [[0.0; 6]; OCTAVES];
+        for k in 0..OCTAVES {
+            let (r, o) = (octave_rot[k], octave_off[k]);
+            let inv = 1.0 / (COARSEST_M / (1u64 << k) as f64);
+            octave_map[k] = [r.x * inv, -r.y * inv, r.y * inv, r.x * inv, o.x, o.y];
+        }
         Ok(Self {
             seed,
             terrain: settings.terrain,
+            octave_map,
             densities: [
                 settings.tree_density_per_ha,
                 settings.bush_density_per_ha,
@@ -320,25 +330,49 @@ impl Scene {
         )
     }
 
-    /// The texture's noise value of octave `k` at table coordinates `u` (bilinear, wrapped).
+    /// The texture's noise value of octave `k` at ground point `p` (bilinear in the table,
+    /// wrapped), through the octave's precomputed map to table cells.
+    #[inline(always)]
+    fn octave(&self, k: usize, p: DVec2) -> f32 {
+        let m = &self.octave_map[k];
+        let ux = m[0] * p.x + m[1] * p.y + m[4];
+        let uy = m[2] * p.x + m[3] * p.y + m[5];
+        self.lookup(ux, uy)
+    }
+
+    /// The bilinear value of the noise table at table coordinates (ux, uy), wrapped.
+    #[inline(always)]
+    fn lookup(&self, ux: f64, uy: f64) -> f32 {
+        // floor by truncation and a correction (the baseline x86-64 has no rounding
+        // instruction, so f64::floor would be a call); exact for |u| < 2⁶³.
+        let floor = |v: f64| {
+            let t = v as i64;
+            t - i64::from(v < t as f64)
+        };
+        let (ix, iy) = (floor(ux), floor(uy));
+        let ax = (ux - ix as f64) as f32;
+        let ay = (uy - iy as f64) as f32;
+        let mask = TABLE as i64 - 1;
+        let x0 = (ix & mask) as usize;
+        let y0 = (iy & mask) as usize;
+        let x1 = (x0 + 1) & (TABLE - 1);
+        let y1 = (y0 + 1) & (TABLE - 1);
+        let t = &*self.table;
+        // Masked indices: every one is below TABLE², which the compiler sees.
+        let at = |y: usize, x: usize| t[(y * TABLE + x) & (TABLE * TABLE - 1)];
+        let (p00, p01, p10, p11) = (at(y0, x0), at(y0, x1), at(y1, x0), at(y1, x1));
+        let a = p00 + (p01 - p00) * ax;
+        let b = p10 + (p11 - p10) * ax;
+        a + (b - a) * ay
+    }
+
+    /// The noise of octave `k`'s rotation and offset at cells of `cell` metres.
     #[inline]
     fn noise(&self, k: usize, p: DVec2, cell: f64) -> f32 {
         let r = self.octave_rot[k];
         let u =
             DVec2::new(r.x * p.x - r.y * p.y, r.y * p.x + r.x * p.y) / cell + self.octave_off[k];
-        let fx = u.x.floor();
-        let fy = u.y.floor();
-        let ax = (u.x - fx) as f32;
-        let ay = (u.y - fy) as f32;
-        let m = TABLE as i64 - 1;
-        let x0 = (fx as i64 & m) as usize;
-        let y0 = (fy as i64 & m) as usize;
-        let x1 = (x0 + 1) & (TABLE - 1);
-        let y1 = (y0 + 1) & (TABLE - 1);
-        let t = &self.table;
-        let a = t[y0 * TABLE + x0] + (t[y0 * TABLE + x1] - t[y0 * TABLE + x0]) * ax;
-        let b = t[y1 * TABLE + x0] + (t[y1 * TABLE + x1] - t[y1 * TABLE + x0]) * ax;
-        a + (b - a) * ay
+        self.lookup(u.x, u.y)
     }
 
     /// The ground's albedo at `p` seen through a pixel whose footprint there is
@@ -353,13 +387,14 @@ impl Scene {
         let mut colour = 0.0f32;
         let mut crust = 0.0f32;
         let mut bright = 0.0f32;
-        let mut cell = COARSEST_M;
+        let mut cell = COARSEST_M / footprint_m;
         for k in 0..OCTAVES {
-            let w = (cell / footprint_m - 1.0).clamp(0.0, 1.0) as f32;
+            // cell / footprint − 1, clamped
+            let w = (cell - 1.0).clamp(0.0, 1.0) as f32;
             if w == 0.0 {
                 break;
             }
-            let n = self.noise(k, p, cell) * w;
+            let n = self.octave(k, p) * w;
             if k < 3 {
                 colour += n * [0.6, 0.3, 0.15][k];
             } else if k < 6 {
