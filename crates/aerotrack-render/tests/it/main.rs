@@ -3,6 +3,7 @@
 
 mod bits;
 mod errors;
+mod extremes;
 mod look;
 mod mask;
 mod page;
