@@ -91,6 +91,10 @@ struct Ctx<'a> {
     drawn: Vec<Drawn>,
     // drawn index by id (usize::MAX: not drawn).
     index: Vec<usize>,
+    // The ground texture's octaves 0..coarse are evaluated at every ANCHOR-th pixel of a row
+    // and interpolated between (they have cells of 64 footprints or more at the image
+    // centre, so they change by a fraction of a level over a few pixels).
+    coarse: usize,
 }
 
 impl Ctx<'_> {
@@ -125,6 +129,39 @@ impl Ctx<'_> {
         }
         // Beyond 200 km the ground is airlight at any visibility we accept.
         (t > 0.0 && t * d.length() < 2e5).then_some(t)
+    }
+}
+
+/// Columns between the anchors of the texture's coarse octaves.
+const ANCHOR: usize = 4;
+
+impl Ctx<'_> {
+    /// The coarse octaves' count from the footprint at the image centre (0 when the centre
+    /// sees no ground).
+    fn centre_coarse(&self) -> usize {
+        let d = self.fwd_f;
+        match self.ground_t(d) {
+            Some(t) => {
+                let len = d.length();
+                let n = self.scene.terrain().normal(0.0, 0.0);
+                let cos = (d.dot(n) / len).abs().max(0.05);
+                self.scene
+                    .coarse_octaves(t * len / (self.focal * cos), 64.0)
+            }
+            None => 0,
+        }
+    }
+
+    /// The ground point, footprint and normal of a ground pixel (i, j) whose ray parameter is
+    /// `t`.
+    #[inline]
+    fn ground_at(&self, i: usize, j: usize, t: f64) -> (DVec3, f64, DVec3) {
+        let d = self.ray(i, j);
+        let len = d.length();
+        let p = self.origin + d * t;
+        let n = self.scene.terrain().normal(p.x, p.y);
+        let cos = (d.dot(n) / len).abs().max(0.05);
+        (p, t * len / (self.focal * cos), n)
     }
 }
 
@@ -273,7 +310,9 @@ impl Renderer {
             extinction: 3.912 / (self.settings.visibility_km * 1000.0),
             drawn: Vec::new(),
             index: Vec::new(),
+            coarse: 0,
         };
+        ctx.coarse = ctx.centre_coarse();
         if let Some(d) = drawn(&ctx, &view, vehicle_obj, ID_VEHICLE) {
             ctx.drawn.push(d);
         }
@@ -597,8 +636,20 @@ fn band(
             }
         }
     }
+    let mut anchors: Vec<Option<[f32; 3]>> = vec![None; w / ANCHOR + 2];
     for r in 0..rows {
         let j = j0 + r;
+        // The coarse texture sums at this row's anchor columns (ground pixels only).
+        if ctx.coarse > 0 {
+            for (a, slot) in anchors.iter_mut().enumerate() {
+                let i = (a * ANCHOR).min(w - 1);
+                let k = r * w + i;
+                *slot = (ids[k] == ID_GROUND).then(|| {
+                    let (p, fp, _) = ctx.ground_at(i, j, px[k].t);
+                    ctx.scene.texture_sums(p.truncate(), fp, 0, ctx.coarse)
+                });
+            }
+        }
         for i in 0..w {
             let k = r * w + i;
             let d = ctx.ray(i, j);
@@ -612,7 +663,32 @@ fn band(
             let t = px[k].t;
             let p = ctx.origin + d * t;
             let range = t * len;
-            let (n, albedo) = surface(ctx, id, p, d, range, len);
+            let (n, albedo) = if id == ID_GROUND {
+                let (_, fp, n) = ctx.ground_at(i, j, t);
+                let a0 = i / ANCHOR;
+                let i0 = a0 * ANCHOR;
+                let i1 = ((a0 + 1) * ANCHOR).min(w - 1);
+                let coarse = match (
+                    anchors.get(a0).copied().flatten(),
+                    anchors.get(a0 + 1).copied().flatten(),
+                ) {
+                    (Some(c0), Some(c1)) if ctx.coarse > 0 && i1 > i0 => {
+                        let f = (i - i0) as f32 / (i1 - i0) as f32;
+                        [0, 1, 2].map(|c| c0[c] + (c1[c] - c0[c]) * f)
+                    }
+                    (Some(c0), _) if ctx.coarse > 0 && i == i0 => c0,
+                    _ => ctx.scene.texture_sums(p.truncate(), fp, 0, ctx.coarse),
+                };
+                let fine =
+                    ctx.scene
+                        .texture_sums(p.truncate(), fp, ctx.coarse, crate::scene::OCTAVES);
+                (
+                    n,
+                    ctx.scene.albedo_of([0, 1, 2].map(|c| coarse[c] + fine[c])),
+                )
+            } else {
+                surface(ctx, id, p, d, range, len)
+            };
             let sun = (n.dot(ctx.sun).max(0.0) as f32) * px[k].lit;
             let sky_w = 0.6 + 0.4 * n.z as f32;
             let trans = libm::exp(-ctx.extinction * range) as f32;

@@ -21,7 +21,7 @@ const MAX_PER_CELL: u64 = 24;
 const TABLE: usize = 256;
 /// Octaves of the ground texture: cells from 256 m down to 256/2¹³ m ≈ 3 cm, which a
 /// 1024-px frame at 400× and 300 m resolves (about 1.6 cm a pixel).
-const OCTAVES: usize = 14;
+pub(crate) const OCTAVES: usize = 14;
 /// The coarsest octave's cell, metres.
 const COARSEST_M: f64 = 256.0;
 
@@ -381,14 +381,39 @@ impl Scene {
     /// texture's mipmap, computed instead of stored.
     #[inline]
     pub fn ground_albedo(&self, p: DVec2, footprint_m: f64) -> [f32; 3] {
+        self.albedo_of(self.texture_sums(p, footprint_m, 0, OCTAVES))
+    }
+
+    /// The first octave whose cells are narrower than `ratio` footprints of `footprint_m`
+    /// (the renderer evaluates the coarser ones only every few pixels and interpolates).
+    pub(crate) fn coarse_octaves(&self, footprint_m: f64, ratio: f64) -> usize {
+        let mut cell = COARSEST_M;
+        let mut k = 0;
+        while k < OCTAVES && cell >= ratio * footprint_m {
+            cell *= 0.5;
+            k += 1;
+        }
+        k
+    }
+
+    /// The texture's three sums (colour, crust, brightness) over octaves `from..to` at `p`
+    /// for a footprint of `footprint_m`; they add over a split of the octaves.
+    #[inline]
+    pub(crate) fn texture_sums(
+        &self,
+        p: DVec2,
+        footprint_m: f64,
+        from: usize,
+        to: usize,
+    ) -> [f32; 3] {
         if !self.texture {
-            return SAND;
+            return [0.0; 3];
         }
         let mut colour = 0.0f32;
         let mut crust = 0.0f32;
         let mut bright = 0.0f32;
-        let mut cell = COARSEST_M / footprint_m;
-        for k in 0..OCTAVES {
+        let mut cell = COARSEST_M / (footprint_m * (1u64 << from) as f64);
+        for k in from..to {
             // cell / footprint − 1, clamped
             let w = (cell - 1.0).clamp(0.0, 1.0) as f32;
             if w == 0.0 {
@@ -403,6 +428,16 @@ impl Scene {
             bright += n * if k < 4 { 0.05 } else { 0.09 };
             cell *= 0.5;
         }
+        [colour, crust, bright]
+    }
+
+    /// The albedo of the texture's sums.
+    #[inline]
+    pub(crate) fn albedo_of(&self, sums: [f32; 3]) -> [f32; 3] {
+        if !self.texture {
+            return SAND;
+        }
+        let [colour, crust, bright] = sums;
         let g = (0.5 + colour).clamp(0.0, 1.0);
         let c = (crust - 0.25).clamp(0.0, 0.5) * 2.0;
         let b = 1.0 + bright;
