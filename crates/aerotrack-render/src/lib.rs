@@ -14,7 +14,7 @@
 //!   length the teacher's blur), optics and turbulence blur, sensor noise from a
 //!   counter-based hash of (seed, frame, pixel) that moves no other random stream.
 //! - **The same bits on every thread count and every x86-64**: each pixel is a function of
-//!   its coordinates and the frame alone, rows are split into fixed bands, every
+//!   the frame and of its own row alone, rows are split into fixed bands, every
 //!   transcendental is the `libm` crate's, and there is no SIMD-dependent code (no
 //!   intrinsics; Rust never contracts `a * b + c` into a fused multiply-add on its own).
 //!

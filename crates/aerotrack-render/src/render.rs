@@ -5,8 +5,8 @@
 //! normal, then Koschmieder haze on the range. Motion blur along the image motion of the
 //! exposure, the optics' and turbulence's Gaussian, and the sensor noise follow as passes
 //! over the linear image. Rows are processed in bands of [`BAND_ROWS`] on a thread pool;
-//! every pixel's value is a function of its own coordinates and the frame, so the bits do
-//! not depend on the thread count.
+//! every pixel's value is a function of the frame and of its own row (its coordinates, the
+//! texture's anchor pixels of that row), so the bits do not depend on the thread count.
 
 use aerotrack_geometry::{CameraView, Intrinsics, MIN_DEPTH, VehicleBox, project_box};
 use glam::{DVec2, DVec3};
