@@ -8,10 +8,10 @@
 
 use std::process::ExitCode;
 
+use aerotrack_cli::cli::{exit_with, failure, parse_args, say, usage_error, writable_dir};
+use aerotrack_registry::{self as registry, CONTROLLERS};
 use aerotrack_render::RenderSettings;
 use aerotrack_render::episode::{RecordOptions, record};
-use aerotrack_repro::cli::{exit_with, failure, parse_args, say, usage_error, writable_dir};
-use aerotrack_repro::registry::{self, CONTROLLERS};
 use aerotrack_sim::Env;
 use clap::Parser;
 

@@ -23,7 +23,7 @@ fn actions_are_indices_in_0_to_4() {
 fn a_training_config_is_the_recipe_with_the_overrides() {
     Python::initialize();
     let (c, teacher) = config_of(Some("paper"), r#"{"episodes": 12, "envs": 3}"#).expect("valid");
-    let paper = aerotrack_repro::recipes::recipe("paper").expect("exists");
+    let paper = aerotrack_registry::recipes::recipe("paper").expect("exists");
     let base = paper.config(&aerotrack_ppo::TrainConfig::default());
     assert_eq!((c.episodes, c.envs), (12, 3));
     assert_eq!(c.hidden, base.hidden);
@@ -34,4 +34,15 @@ fn a_training_config_is_the_recipe_with_the_overrides() {
     assert!(e.contains("recipe") && e.contains("ours"), "{e}");
     let e = message(config_of(None, r#"{"episodes": 0}"#).expect_err("out of range"));
     assert!(e.contains("episodes"), "{e}");
+}
+
+#[test]
+fn the_shown_training_config_is_the_one_a_run_uses() {
+    Python::initialize();
+    let shown = crate::train::train_config(Some("paper"), r#"{"episodes": 12}"#).expect("valid");
+    let (c, _) = config_of(Some("paper"), r#"{"episodes": 12}"#).expect("valid");
+    let back: aerotrack_ppo::TrainConfig = serde_json::from_str(&shown).expect("a TrainConfig");
+    assert_eq!(back, c);
+    let e = message(crate::train::train_config(None, r#"{"hidden": 0}"#).expect_err("range"));
+    assert!(e.contains("hidden"), "{e}");
 }

@@ -1,14 +1,15 @@
 //! Training from Python: [`train`] runs the agent's training
 //! ([`aerotrack_ppo::run::ensure`], the one owner of "train, resume or reuse") with the
-//! interpreter released, reporting each episode to a Python callback, and [`recipes`] lists
-//! the reproduction's training recipes.
+//! interpreter released, reporting each episode to a Python callback, [`recipe_names`]
+//! lists the reproduction's training recipes and [`train_config`] shows the config a run
+//! would use.
 
 use std::path::PathBuf;
 
+use aerotrack_files::Reuse;
 use aerotrack_ppo::TrainConfig;
 use aerotrack_ppo::run::{self, Provenance, RunSpec};
-use aerotrack_repro::{CODE_HASH, ReproError, recipes, registry};
-use aerotrack_sim::files::Reuse;
+use aerotrack_registry::{self as registry, CODE_HASH, ToolError, recipes};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
@@ -21,6 +22,20 @@ pub fn recipe_names() -> Vec<(String, String)> {
         .iter()
         .map(|r| (r.name.to_string(), r.what.to_string()))
         .collect()
+}
+
+/// The training config that `train` would run, as a JSON object of every `TrainConfig`
+/// field: recipe `recipe` (`TrainConfig`'s defaults when `None`) with the fields of the JSON
+/// object `overrides` on top (the Python `aerotrack.TrainConfig` is checked against its
+/// keys).
+///
+/// # Errors
+/// `ValueError` naming an unknown recipe, an unknown field or a value out of range.
+#[pyfunction]
+#[pyo3(signature = (recipe=None, overrides="{}"))]
+pub fn train_config(recipe: Option<&str>, overrides: &str) -> PyResult<String> {
+    let (config, _) = config_of(recipe, overrides)?;
+    serde_json::to_string(&config).map_err(|e| bad("config", "a training config", e))
 }
 
 /// The training config: recipe `recipe` (`ours`, `paper` or an ablation; `TrainConfig`'s
@@ -59,7 +74,7 @@ pub(crate) fn config_of(recipe: Option<&str>, overrides: &str) -> PyResult<(Trai
     })?;
     config
         .validate()
-        .map_err(|e| to_py(ReproError::Usage(format!("config: {e}"))))?;
+        .map_err(|e| to_py(ToolError::Usage(format!("config: {e}"))))?;
     Ok((config, teacher_p))
 }
 
@@ -94,7 +109,7 @@ pub fn train<'py>(
         validation_episodes: validation_episodes.unwrap_or(run::VALIDATION_EPISODES),
     };
     let start = std::time::Instant::now();
-    let outcome = py.detach(|| -> Result<run::RunOutcome, ReproError> {
+    let outcome = py.detach(|| -> Result<run::RunOutcome, ToolError> {
         let reward = match recognizer {
             Some(name) => registry::recognizer(name, &spec.world, allow_other_world)?,
             None if teacher_p => aerotrack_ppo::RewardModel::teacher(),

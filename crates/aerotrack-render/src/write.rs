@@ -1,6 +1,6 @@
 //! Image writers: PNG (8-bit RGB frames, 16-bit grey id buffers), APNG and animated GIF,
 //! and a nearest-neighbour downscale for small animations. Every file is written whole
-//! through `aerotrack_sim::files::write_atomic` (a temporary name, synced, renamed).
+//! through `aerotrack_files::write_atomic` (a temporary name, synced, renamed).
 
 use std::path::Path;
 
@@ -15,7 +15,7 @@ fn encode_err(what: &'static str) -> impl FnOnce(png::EncodingError) -> RenderEr
 
 /// Writes `bytes` to `path` atomically.
 pub fn write_file(path: &Path, bytes: &[u8]) -> Result<()> {
-    aerotrack_sim::files::write_atomic(path, bytes).map_err(|source| RenderError::Io {
+    aerotrack_files::write_atomic(path, bytes).map_err(|source| RenderError::Io {
         path: path.display().to_string(),
         source,
     })

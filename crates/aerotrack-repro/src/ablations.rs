@@ -1,5 +1,5 @@
 //! `cargo xtask ablations`: which parts of the method matter (a question the paper leaves
-//! open). Every recipe of [`crate::recipes::RECIPES`] — ours, the paper's training, and ours
+//! open). Every recipe of [`aerotrack_registry::recipes::RECIPES`] — ours, the paper's training, and ours
 //! without memory, with the teacher's p, without a p term, without the r_sum stop, with the
 //! paper's reward, without the previous action, with the default entropy bonus and with the
 //! fixed cut — is trained over the reproduction's seeds through the pipeline's own
@@ -14,16 +14,14 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use crate::claims::Analysis;
-use crate::error::{Result, write_atomic};
-use crate::pipeline::{self, Plan, PpoOutcome, ReproduceArgs};
-use crate::recipes::{OURS, PAPER, RECIPES, Recipe};
-use crate::report::{interval, interval_text, text_table};
+use crate::analysis::claims::Analysis;
+use crate::names::{ABLATIONS_DIR as DIR, ABLATIONS_PAGE as PAGE};
+use crate::pages::text::{interval, interval_text, text_table};
+use crate::plan::{self, Plan, ReproduceArgs};
+use crate::stages::{self, PpoOutcome};
+use aerotrack_registry::error::{Result, write_atomic};
+use aerotrack_registry::recipes::{OURS, PAPER, RECIPES, Recipe};
 
-/// The page.
-pub const PAGE: &str = "ABLATIONS.md";
-/// The folder of its figures and CSV, beside it.
-pub const DIR: &str = "ablations";
 /// The frame counted for "never reaches p̄ ≥ 0.9" (the episode's length).
 pub const NEVER: f64 = 400.0;
 
@@ -34,9 +32,6 @@ pub struct AblationArgs {
     /// never docs/results.
     #[arg(long)]
     pub quick: bool,
-    /// Train again even when matching checkpoints exist.
-    #[arg(long)]
-    pub fresh: bool,
     /// Agents per recipe (default 5, 2 with --quick).
     #[arg(long, value_name = "N")]
     pub seeds: Option<u32>,
@@ -44,12 +39,9 @@ pub struct AblationArgs {
     /// --quick).
     #[arg(long)]
     pub out: Option<PathBuf>,
-    /// Where checkpoints are kept and looked for (default target/aerotrack).
-    #[arg(long)]
-    pub checkpoints: Option<PathBuf>,
-    /// Worker threads of the evaluation (default: all cores).
-    #[arg(long)]
-    pub threads: Option<usize>,
+    /// Checkpoint reuse and the evaluation's threads.
+    #[command(flatten)]
+    pub run: aerotrack_cli::options::RunOptions,
 }
 
 /// One agent's four figures.
@@ -115,45 +107,44 @@ pub fn ablations(args: &AblationArgs, root: &Path) -> Result<()> {
     let base = Plan::new(
         &ReproduceArgs {
             quick: args.quick,
-            fresh: args.fresh,
-            checkpoints: args.checkpoints.clone(),
-            threads: args.threads,
+            run: args.run.clone(),
             seeds: args.seeds,
             ..ReproduceArgs::default()
         },
         root,
     )?;
-    let out = pipeline::tool_out_dir(
+    let out = plan::tool_out_dir(
         &base.root,
         args.out.as_deref(),
-        base.kind == pipeline::Kind::Full,
+        base.kind == plan::Kind::Full,
         "ablations-quick",
         "ablations",
     )?;
     // before any work: the checkpoints writable (exit 2 naming the option), the results
     // folder locked and staged (replaced as a whole at the end)
-    crate::cli::writable_dir(&base.checkpoints, "--checkpoints")?;
-    let folder = crate::folder::begin(&out, "--out", crate::folder::Tool::Ablations)?;
-    crate::cli::say(format_args!(
+    aerotrack_cli::cli::writable_dir(&base.checkpoints, "--checkpoints")?;
+    let folder =
+        crate::output::folder::begin(&out, "--out", crate::output::folder::Tool::Ablations)?;
+    aerotrack_cli::cli::say(format_args!(
         "cargo xtask ablations: {} recipes × {} seeds ({}) → {}",
         RECIPES.len(),
         base.sizes.seeds,
         base.kind.describe(),
         base.show(&out.join(PAGE))
     ));
-    let (srm, _) = pipeline::stage_srm(&base)?;
+    let (srm, _) = stages::stage_srm(&base)?;
     let train_start = Instant::now();
     let mut families = Vec::new();
     for (recipe, (agents, detail)) in RECIPES
         .into_iter()
-        .zip(pipeline::stage_families(&base, &srm, &RECIPES)?)
+        .zip(stages::stage_families(&base, &srm, &RECIPES)?)
     {
-        crate::cli::say(format_args!("{detail}"));
+        aerotrack_cli::cli::say(format_args!("{detail}"));
         families.push((recipe, agents));
     }
     let train_secs = train_start.elapsed().as_secs_f64();
     let refs: Vec<&[PpoOutcome]> = families.iter().map(|(_, a)| a.as_slice()).collect();
-    let (runs, _) = pipeline::stage_eval(&base, &refs)?;
+    let (runs, _) = stages::stage_eval(&base, &refs)?;
     let mut rows = Vec::new();
     for ((recipe, agents), runs) in families.into_iter().zip(runs) {
         let figures = runs
@@ -168,8 +159,8 @@ pub fn ablations(args: &AblationArgs, root: &Path) -> Result<()> {
     }
     let total = start.elapsed().as_secs_f64();
     write_page(folder.path(), &base, &rows, train_secs, total)?;
-    crate::folder::commit(folder, &out)?;
-    crate::cli::say(format_args!(
+    crate::output::folder::commit(folder, &out)?;
+    aerotrack_cli::cli::say(format_args!(
         "ablations: {} → {} (total {total:.1} s)",
         rows.len(),
         base.show(&out.join(PAGE))
@@ -342,7 +333,7 @@ fn curves(rows: &[Row]) -> Result<String> {
 
 fn write_page(out: &Path, base: &Plan, rows: &[Row], train_secs: f64, total: f64) -> Result<()> {
     let dir = out.join(DIR);
-    std::fs::create_dir_all(&dir).map_err(|e| crate::error::io(&dir, e))?;
+    std::fs::create_dir_all(&dir).map_err(|e| aerotrack_registry::error::io(&dir, e))?;
     let n = base.sizes.seeds;
     let mut page = format!(
         "# Ablations: which parts of the method matter\n\n\
@@ -365,7 +356,7 @@ fn write_page(out: &Path, base: &Plan, rows: &[Row], train_secs: f64, total: f64
         base.sizes.train.episodes,
         base.sizes.eval.stability_episodes,
         base.sizes.eval.robustness_runs,
-        pipeline::BOOTSTRAP_REPS,
+        plan::BOOTSTRAP_REPS,
     );
     let mut headers = vec!["recipe", "what"];
     headers.extend(COLUMNS.iter().map(|c| c.0));
@@ -408,7 +399,7 @@ fn write_page(out: &Path, base: &Plan, rows: &[Row], train_secs: f64, total: f64
     let agents: Vec<&PpoOutcome> = rows.iter().flat_map(|r| &r.agents).collect();
     let trained = agents
         .iter()
-        .filter(|a| a.provenance != pipeline::Provenance::Reused)
+        .filter(|a| a.provenance != stages::Provenance::Reused)
         .count();
     let _ = write!(
         page,

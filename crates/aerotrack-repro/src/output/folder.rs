@@ -1,15 +1,15 @@
 //! The results folder that `cargo xtask reproduce`, `sweep` and `ablations` share
 //! (`docs/results` by default): which tool writes which entry, and the start of a tool's
 //! new content there ([`begin`]). Each tool replaces its own entries as a whole
-//! ([`aerotrack_sim::files::Replace`]: staged beside the folder, switched in with one atomic
+//! ([`aerotrack_files::Replace`]: staged beside the folder, switched in with one atomic
 //! exchange) and carries the other tools' entries over unchanged, so readers keep the plain
 //! paths (`docs/results/REPRODUCTION.md`) and never see a mix of two runs.
 
 use std::path::Path;
 
-use aerotrack_sim::files::{Layout, Replace};
+use aerotrack_files::{Layout, Replace};
 
-use crate::error::{ReproError, Result, io};
+use aerotrack_registry::error::{Result, ToolError, io};
 
 /// A tool that writes into the results folder.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -23,7 +23,7 @@ pub enum Tool {
 }
 
 /// What `cargo xtask reproduce` writes: the pages, figures and CSV of
-/// [`crate::report::write_results`] and the run record.
+/// [`crate::pages::report::write_results`] and the run record.
 pub const REPRODUCE_ENTRIES: [&str; 15] = [
     "fig4_cle_px.svg",
     "fig4_cle_deg.svg",
@@ -38,15 +38,15 @@ pub const REPRODUCE_ENTRIES: [&str; 15] = [
     "stability_episodes.csv",
     "image_quality.csv",
     "robustness_runs.csv",
-    crate::report::PAGE,
-    crate::report::RUN_PAGE,
+    crate::names::PAGE,
+    crate::names::RUN_PAGE,
 ];
 
 /// What `cargo xtask sweep` writes.
-pub const SWEEP_ENTRIES: [&str; 2] = [crate::sweep::SWEEP_PAGE, crate::sweep::SWEEP_DIR];
+pub const SWEEP_ENTRIES: [&str; 2] = [crate::names::SWEEP_PAGE, crate::names::SWEEP_DIR];
 
 /// What `cargo xtask ablations` writes.
-pub const ABLATION_ENTRIES: [&str; 2] = [crate::ablations::PAGE, crate::ablations::DIR];
+pub const ABLATION_ENTRIES: [&str; 2] = [crate::names::ABLATIONS_PAGE, crate::names::ABLATIONS_DIR];
 
 impl Tool {
     /// The entries this tool writes.
@@ -63,8 +63,8 @@ impl Tool {
 /// new content: write into [`Replace::path`], then [`Replace::commit`]. Call before any work.
 ///
 /// # Errors
-/// [`ReproError::Usage`] naming the option when the folder cannot be used (it holds an
-/// entry no tool writes there, or it cannot be created); [`ReproError::Io`] when another
+/// [`ToolError::Usage`] naming the option when the folder cannot be used (it holds an
+/// entry no tool writes there, or it cannot be created); [`ToolError::Io`] when another
 /// run is writing into it.
 pub fn begin(dir: &Path, option: &str, tool: Tool) -> Result<Replace> {
     let kept: Vec<&str> = [Tool::Reproduce, Tool::Sweep, Tool::Ablations]
@@ -80,7 +80,7 @@ pub fn begin(dir: &Path, option: &str, tool: Tool) -> Result<Replace> {
         if e.kind() == std::io::ErrorKind::WouldBlock {
             io(dir, e)
         } else {
-            ReproError::Usage(format!("{option} {}: {e}", dir.display()))
+            ToolError::Usage(format!("{option} {}: {e}", dir.display()))
         }
     })
 }
@@ -88,7 +88,7 @@ pub fn begin(dir: &Path, option: &str, tool: Tool) -> Result<Replace> {
 /// Makes `folder`'s new content live.
 ///
 /// # Errors
-/// [`ReproError::Io`] naming `dir`; the folder keeps its previous content.
+/// [`ToolError::Io`] naming `dir`; the folder keeps its previous content.
 pub fn commit(folder: Replace, dir: &Path) -> Result<()> {
     folder.commit().map_err(|e| io(dir, e))
 }

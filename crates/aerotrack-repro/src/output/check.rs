@@ -8,10 +8,11 @@
 use std::collections::BTreeSet;
 use std::path::Path;
 
-use crate::error::{Result, io};
+use aerotrack_registry::error::{Result, io};
 
-use crate::pipeline::Plan;
-use crate::report::{README_BEGIN, README_END, RUN_PAGE};
+use crate::names::readme_block_of;
+use crate::names::{README_BEGIN, README_END, RUN_PAGE};
+use crate::plan::Plan;
 
 /// Lines shown per differing file.
 const SHOWN: usize = 3;
@@ -33,8 +34,8 @@ fn listing(dir: &Path) -> Result<BTreeSet<String>> {
             .is_file()
             && !name.starts_with('.')
             && name != RUN_PAGE
-            && name != crate::sweep::SWEEP_PAGE
-            && name != crate::ablations::PAGE
+            && name != crate::names::SWEEP_PAGE
+            && name != crate::names::ABLATIONS_PAGE
         {
             names.insert(name);
         }
@@ -72,13 +73,6 @@ pub fn line_diff(old: &str, new: &str) -> (usize, usize, Vec<String>) {
         }
     }
     (differing, n, shown)
-}
-
-/// The README's results block, if it has one.
-pub fn readme_block_of(text: &str) -> Option<&str> {
-    let start = text.find(README_BEGIN)?;
-    let end = text[start..].find(README_END)? + start + README_END.len();
-    Some(&text[start..end])
 }
 
 /// Compares `plan.out` (committed) with `plan.write_dir` (regenerated); prints the
@@ -133,20 +127,20 @@ pub fn run(plan: &Plan, written: &[String], readme: Option<&str>) -> Result<bool
             Some(_) => {}
         }
     }
-    crate::cli::say(format_args!(
+    aerotrack_cli::cli::say(format_args!(
         "check: {} files of {} against the regenerated {} ({RUN_PAGE} is not compared)",
         names.len(),
         plan.show(committed),
         plan.show(fresh)
     ));
     if problems.is_empty() {
-        crate::cli::say(format_args!("check: ok, nothing would change"));
+        aerotrack_cli::cli::say(format_args!("check: ok, nothing would change"));
         return Ok(true);
     }
     for p in &problems {
-        crate::cli::say(format_args!("{p}"));
+        aerotrack_cli::cli::say(format_args!("{p}"));
     }
-    crate::cli::say(format_args!(
+    aerotrack_cli::cli::say(format_args!(
         "check: FAILED, {} differences; rerun `cargo xtask reproduce` and commit the results",
         problems.len()
     ));
