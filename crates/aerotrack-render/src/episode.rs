@@ -119,13 +119,7 @@ pub fn record(
     options: &RecordOptions,
     out: &Path,
 ) -> Result<Recorded> {
-    for (field, v) in [
-        ("every", options.every),
-        ("gif_every", options.gif_every),
-        ("gif_shrink", options.gif_shrink),
-    ] {
-        crate::error::check(field, f64::from(v), 1.0, 1000.0)?;
-    }
+    check_options(options)?;
     let (seed, steps) = (options.seed, options.steps);
     let cfg = env.config().clone();
     let scene = Scene::new(seed, settings)?;
@@ -151,83 +145,139 @@ pub fn record(
         let name = format!("{:04}", info.step);
         let wrote = info.step % options.every == 0;
         let view = aerotrack_geometry::CameraView::new(&cfg.camera, state.position, &state.pose);
-        let line = FrameLine {
-            step: info.step,
-            zoom: info.camera.zoom,
-            teacher_p: info.teacher_p,
-            cle_deg: info.cle_deg(),
-            signal_cut: info.signal_cut,
-            detected: info.detected,
-            vehicle: info.vehicle_position.truncate().to_array(),
-            uav: info.uav_position.truncate().to_array(),
-            footprint: view
-                .footprint(0.0)
-                .map(|q| q.map(|p| p.truncate().to_array())),
-            png: wrote.then(|| format!("frames/{name}.png")),
-            truth: frame.truth.clone(),
-        };
+        let line = frame_line(
+            &info,
+            &view,
+            &frame,
+            wrote.then(|| format!("frames/{name}.png")),
+        );
         if wrote {
-            write_file(
-                &out.join(format!("frames/{name}.png")),
-                &png_rgb(w, h, &frame.rgb)?,
-            )?;
-            write_file(
-                &out.join(format!("ids/{name}.png")),
-                &png_ids(w, h, &frame.ids)?,
-            )?;
-            let json = serde_json::to_vec_pretty(&line).map_err(|e| RenderError::Encode {
-                what: "the truth JSON",
-                message: e.to_string(),
-            })?;
-            write_file(&out.join(format!("truth/{name}.json")), &json)?;
+            write_frame(out, &name, &frame, &line)?;
             pngs += 1;
         }
         if info.step % options.gif_every == 0 {
-            let (sw, _, mut small) = downscale(w, h, &frame.rgb, shrink);
-            let s = if sw >= 320 { 2 } else { 1 };
-            draw_text(
-                &mut small,
-                sw as usize,
-                2,
-                2,
-                s,
-                &overlay(&info),
-                [255, 255, 255],
-            );
-            if info.signal_cut {
-                draw_text(
-                    &mut small,
-                    sw as usize,
-                    2,
-                    2 + 8 * s,
-                    s,
-                    "SIGNAL CUT",
-                    [255, 80, 60],
-                );
-            }
-            anim.push(small);
+            anim.push(animation_frame(&frame, shrink, &info));
         }
         lines.push(line);
         prev = Some(info);
     }
+    let (gif_bytes, apng_bytes, html) = write_episode(out, &anim, &lines, w, h)?;
+    Ok(Recorded {
+        frames: lines.len() as u32,
+        pngs,
+        gif_bytes,
+        apng_bytes,
+        html,
+    })
+}
+
+/// Checks the options' frame intervals and shrink factor (each 1 to 1000).
+fn check_options(options: &RecordOptions) -> Result<()> {
+    for (field, v) in [
+        ("every", options.every),
+        ("gif_every", options.gif_every),
+        ("gif_shrink", options.gif_shrink),
+    ] {
+        crate::error::check(field, f64::from(v), 1.0, 1000.0)?;
+    }
+    Ok(())
+}
+
+/// The page's line of a rendered frame seen through `view`, naming its PNG if one is written.
+fn frame_line(
+    info: &StepInfo,
+    view: &aerotrack_geometry::CameraView,
+    frame: &crate::frame::Frame,
+    png: Option<String>,
+) -> FrameLine {
+    FrameLine {
+        step: info.step,
+        zoom: info.camera.zoom,
+        teacher_p: info.teacher_p,
+        cle_deg: info.cle_deg(),
+        signal_cut: info.signal_cut,
+        detected: info.detected,
+        vehicle: info.vehicle_position.truncate().to_array(),
+        uav: info.uav_position.truncate().to_array(),
+        footprint: view
+            .footprint(0.0)
+            .map(|q| q.map(|p| p.truncate().to_array())),
+        png,
+        truth: frame.truth.clone(),
+    }
+}
+
+/// Writes a frame's `frames/NAME.png`, `ids/NAME.png` and `truth/NAME.json` under `out`.
+fn write_frame(
+    out: &Path,
+    name: &str,
+    frame: &crate::frame::Frame,
+    line: &FrameLine,
+) -> Result<()> {
+    let (w, h) = (frame.width, frame.height);
+    write_file(
+        &out.join(format!("frames/{name}.png")),
+        &png_rgb(w, h, &frame.rgb)?,
+    )?;
+    write_file(
+        &out.join(format!("ids/{name}.png")),
+        &png_ids(w, h, &frame.ids)?,
+    )?;
+    let json = serde_json::to_vec_pretty(line).map_err(|e| RenderError::Encode {
+        what: "the truth JSON",
+        message: e.to_string(),
+    })?;
+    write_file(&out.join(format!("truth/{name}.json")), &json)
+}
+
+/// A frame shrunk by `shrink` for the animations, with the overlay (and "SIGNAL CUT") drawn.
+fn animation_frame(frame: &crate::frame::Frame, shrink: u32, info: &StepInfo) -> Vec<u8> {
+    let (sw, _, mut small) = downscale(frame.width, frame.height, &frame.rgb, shrink);
+    let s = if sw >= 320 { 2 } else { 1 };
+    draw_text(
+        &mut small,
+        sw as usize,
+        2,
+        2,
+        s,
+        &overlay(info),
+        [255, 255, 255],
+    );
+    if info.signal_cut {
+        draw_text(
+            &mut small,
+            sw as usize,
+            2,
+            2 + 8 * s,
+            s,
+            "SIGNAL CUT",
+            [255, 80, 60],
+        );
+    }
+    small
+}
+
+/// Writes the episode's `episode.gif`, `episode.apng`, `episode.json` and `index.html`
+/// under `out`; their GIF and APNG sizes, bytes, and the page's path.
+fn write_episode(
+    out: &Path,
+    anim: &Animation,
+    lines: &[FrameLine],
+    w: u32,
+    h: u32,
+) -> Result<(usize, usize, PathBuf)> {
     let gif = anim.gif()?;
     let apng = anim.apng()?;
     write_file(&out.join("episode.gif"), &gif)?;
     write_file(&out.join("episode.apng"), &apng)?;
-    let data = serde_json::to_string(&lines).map_err(|e| RenderError::Encode {
+    let data = serde_json::to_string(lines).map_err(|e| RenderError::Encode {
         what: "the episode JSON",
         message: e.to_string(),
     })?;
     write_file(&out.join("episode.json"), data.as_bytes())?;
     let html = out.join("index.html");
     write_file(&html, page(&data, w, h).as_bytes())?;
-    Ok(Recorded {
-        frames: lines.len() as u32,
-        pngs,
-        gif_bytes: gif.len(),
-        apng_bytes: apng.len(),
-        html,
-    })
+    Ok((gif.len(), apng.len(), html))
 }
 
 /// The HTML page: the frames played (the nearest written frame at or before the cursor)

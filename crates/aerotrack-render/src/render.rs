@@ -279,12 +279,36 @@ impl Renderer {
 
     /// Renders into `frame`, reusing its buffers.
     pub fn render_into(&mut self, scene: &Scene, state: &FrameState, frame: &mut Frame) {
-        let w = self.settings.width as usize;
-        let h = self.settings.height as usize;
-        let n = w * h;
         let view = self.view(state);
         let ground = self.vehicle_ground(scene, state);
-        let vehicle_obj = Object::new(
+        let vehicle_obj = self.vehicle_object(scene, state, ground);
+        frame.objects.clear();
+        let ctx = self.context(scene, &view, vehicle_obj, &mut frame.objects);
+        self.reset_buffers(frame);
+        self.geometry(&ctx, frame);
+
+        // Post-processing: motion blur, optics, noise and quantisation.
+        let blur = self.motion_blur_vector(&view, state);
+        let sigma = self.blur_sigma_px(view.focal_px());
+        self.blur_passes(blur, sigma);
+        self.quantise_all(scene, state, frame);
+
+        let proj = project_box(&view, &self.vehicle, ground, state.vehicle_heading_rad);
+        frame.truth = truth(
+            frame,
+            &self.px,
+            &proj,
+            (self.vehicle.centroid(ground) - view.position()).length(),
+            blur.length(),
+            sigma,
+            state.frame,
+        );
+    }
+
+    /// The vehicle of a state as an object: its box standing on `ground`, turned to its
+    /// heading.
+    fn vehicle_object(&self, scene: &Scene, state: &FrameState, ground: DVec3) -> Object {
+        Object::new(
             ObjectKind::Vehicle,
             ground + DVec3::new(0.0, 0.0, 0.5 * self.vehicle.height()),
             0.5 * DVec3::new(
@@ -294,8 +318,18 @@ impl Renderer {
             ),
             state.vehicle_heading_rad,
             scene.vehicle_albedo(),
-        );
-        frame.objects.clear();
+        )
+    }
+
+    /// The bands' context of a view: the camera's rays, the coarse octaves, and the drawn
+    /// objects (the vehicle first, then those collected into `objects`) with their index.
+    fn context<'a>(
+        &self,
+        scene: &'a Scene,
+        view: &CameraView,
+        vehicle_obj: Object,
+        objects: &mut Vec<Object>,
+    ) -> Ctx<'a> {
         let mut ctx = Ctx {
             scene,
             origin: view.position(),
@@ -303,8 +337,8 @@ impl Renderer {
             right: view.right(),
             down: view.down(),
             focal: view.focal_px(),
-            w,
-            h,
+            w: self.settings.width as usize,
+            h: self.settings.height as usize,
             half: view.half_extent_px(),
             sun: scene.sun(),
             extinction: 3.912 / (self.settings.visibility_km * 1000.0),
@@ -313,20 +347,25 @@ impl Renderer {
             coarse: 0,
         };
         ctx.coarse = ctx.centre_coarse();
-        if let Some(d) = drawn(&ctx, &view, vehicle_obj, ID_VEHICLE) {
+        if let Some(d) = drawn(&ctx, view, vehicle_obj, ID_VEHICLE) {
             ctx.drawn.push(d);
         }
-        self.collect_objects(view.focal_px(), &view, scene, &mut frame.objects);
-        for (k, obj) in frame.objects.iter().enumerate() {
-            if let Some(d) = drawn(&ctx, &view, *obj, ID_OBJECT0 + k as u32) {
+        self.collect_objects(view.focal_px(), view, scene, objects);
+        for (k, obj) in objects.iter().enumerate() {
+            if let Some(d) = drawn(&ctx, view, *obj, ID_OBJECT0 + k as u32) {
                 ctx.drawn.push(d);
             }
         }
-        ctx.index = vec![usize::MAX; ID_OBJECT0 as usize + frame.objects.len()];
+        ctx.index = vec![usize::MAX; ID_OBJECT0 as usize + objects.len()];
         for (k, d) in ctx.drawn.iter().enumerate() {
             ctx.index[d.id as usize] = k;
         }
+        ctx
+    }
 
+    /// Sizes and clears the scratch buffers and the frame's to the settings' resolution.
+    fn reset_buffers(&mut self, frame: &mut Frame) {
+        let n = self.settings.width as usize * self.settings.height as usize;
         self.px.clear();
         self.px.resize(n, Px::default());
         self.lin.clear();
@@ -339,33 +378,38 @@ impl Renderer {
         frame.depth.resize(n, f32::INFINITY);
         frame.rgb.clear();
         frame.rgb.resize(3 * n, 0);
+    }
 
+    /// The geometry, shadow and shading passes over all bands on the pool: the linear
+    /// image, the ids and the depth.
+    fn geometry(&mut self, ctx: &Ctx, frame: &mut Frame) {
+        let chunk = BAND_ROWS * ctx.w;
+        let (px, lin, ids, depth) = (
+            &mut self.px,
+            &mut self.lin,
+            &mut frame.ids,
+            &mut frame.depth,
+        );
+        self.pool.install(|| {
+            px.par_chunks_mut(chunk)
+                .zip(lin.par_chunks_mut(chunk))
+                .zip(ids.par_chunks_mut(chunk))
+                .zip(depth.par_chunks_mut(chunk))
+                .enumerate()
+                .for_each(|(b, (((px, lin), ids), depth))| {
+                    band(ctx, b * BAND_ROWS, px, ids, lin, depth);
+                });
+        });
+    }
+
+    /// The motion blur along `blur` (pixels; skipped under 0.1) and the Gaussian of 1σ =
+    /// `sigma` pixels (skipped under 0.05) on the linear image, band by band on the pool.
+    fn blur_passes(&mut self, blur: DVec2, sigma: f64) {
+        let w = self.settings.width as usize;
+        let h = self.settings.height as usize;
         let chunk = BAND_ROWS * w;
-        {
-            let ctx = &ctx;
-            let (px, lin, ids, depth) = (
-                &mut self.px,
-                &mut self.lin,
-                &mut frame.ids,
-                &mut frame.depth,
-            );
-            self.pool.install(|| {
-                px.par_chunks_mut(chunk)
-                    .zip(lin.par_chunks_mut(chunk))
-                    .zip(ids.par_chunks_mut(chunk))
-                    .zip(depth.par_chunks_mut(chunk))
-                    .enumerate()
-                    .for_each(|(b, (((px, lin), ids), depth))| {
-                        band(ctx, b * BAND_ROWS, px, ids, lin, depth);
-                    });
-            });
-        }
-
-        // Post-processing: motion blur, optics, noise and quantisation.
-        let blur = self.motion_blur_vector(&view, state);
-        let sigma = self.blur_sigma_px(view.focal_px());
         self.tmp.clear();
-        self.tmp.resize(n, [0.0; 3]);
+        self.tmp.resize(w * h, [0.0; 3]);
         if blur.length() >= 0.1 {
             let (src, dst) = (&self.lin, &mut self.tmp);
             self.pool.install(|| {
@@ -390,40 +434,33 @@ impl Renderer {
                 });
             });
         }
+    }
+
+    /// The sensor noise (when the settings have it on) and the quantisation of the linear
+    /// image into the frame's sRGB bytes, band by band on the pool.
+    fn quantise_all(&self, scene: &Scene, state: &FrameState, frame: &mut Frame) {
+        let chunk = BAND_ROWS * self.settings.width as usize;
         let noise = self.settings.noise.then(|| Noise {
             seed: hash(scene.seed(), tag::NOISE, 0, 0),
             frame: u64::from(state.frame),
             read2: (self.settings.read_noise * self.settings.read_noise) as f32,
             shot: self.settings.shot_noise as f32,
         });
-        {
-            let (src, lut, rgb) = (&self.lin, &self.lut, &mut frame.rgb);
-            self.pool.install(|| {
-                rgb.par_chunks_mut(3 * chunk)
-                    .enumerate()
-                    .for_each(|(b, out)| {
-                        let first = b * chunk;
-                        quantise(
-                            &src[first..first + out.len() / 3],
-                            first,
-                            noise.as_ref(),
-                            lut,
-                            out,
-                        );
-                    });
-            });
-        }
-
-        let proj = project_box(&view, &self.vehicle, ground, state.vehicle_heading_rad);
-        frame.truth = truth(
-            frame,
-            &self.px,
-            &proj,
-            (self.vehicle.centroid(ground) - view.position()).length(),
-            blur.length(),
-            sigma,
-            state.frame,
-        );
+        let (src, lut, rgb) = (&self.lin, &self.lut, &mut frame.rgb);
+        self.pool.install(|| {
+            rgb.par_chunks_mut(3 * chunk)
+                .enumerate()
+                .for_each(|(b, out)| {
+                    let first = b * chunk;
+                    quantise(
+                        &src[first..first + out.len() / 3],
+                        first,
+                        noise.as_ref(),
+                        lut,
+                        out,
+                    );
+                });
+        });
     }
 
     /// The frame's objects: the generated ones of every ground cell the view can reach
@@ -591,9 +628,17 @@ fn band(
     lin: &mut [[f32; 3]],
     depth: &mut [f32],
 ) {
+    ground_pass(ctx, j0, px, ids);
+    object_pass(ctx, j0, px, ids);
+    shadow_pass(ctx, j0, px, ids);
+    shade_band(ctx, j0, px, ids, lin, depth);
+}
+
+/// The ground pass of a band: where each pixel's ray meets the terrain, its ray parameter
+/// and the ground's id.
+fn ground_pass(ctx: &Ctx, j0: usize, px: &mut [Px], ids: &mut [u32]) {
     let w = ctx.w;
     let rows = px.len() / w;
-    let j1 = j0 + rows;
     for r in 0..rows {
         for i in 0..w {
             let k = r * w + i;
@@ -603,6 +648,13 @@ fn band(
             }
         }
     }
+}
+
+/// The object pass of a band: each drawn object ray-cast in its screen rectangle with a
+/// depth test (the nearest hit takes the pixel), the vehicle's hits marked covered.
+fn object_pass(ctx: &Ctx, j0: usize, px: &mut [Px], ids: &mut [u32]) {
+    let w = ctx.w;
+    let j1 = j0 + px.len() / w;
     for dr in &ctx.drawn {
         let (a, b) = (dr.rect.j0.max(j0), dr.rect.j1.min(j1));
         for j in a..b {
@@ -620,6 +672,13 @@ fn band(
             }
         }
     }
+}
+
+/// The shadow pass of a band: a pixel in a caster's shadow rectangle (not sky, not the
+/// caster) is unlit when the ray from its surface point toward the sun meets the caster.
+fn shadow_pass(ctx: &Ctx, j0: usize, px: &mut [Px], ids: &[u32]) {
+    let w = ctx.w;
+    let j1 = j0 + px.len() / w;
     for dr in &ctx.drawn {
         let (a, b) = (dr.shadow.j0.max(j0), dr.shadow.j1.min(j1));
         for j in a..b {
@@ -636,71 +695,116 @@ fn band(
             }
         }
     }
+}
+
+/// The shading pass of a band: each pixel's linear radiance and range, row by row (the
+/// coarse texture's anchors of a row first).
+fn shade_band(
+    ctx: &Ctx,
+    j0: usize,
+    px: &[Px],
+    ids: &[u32],
+    lin: &mut [[f32; 3]],
+    depth: &mut [f32],
+) {
+    let w = ctx.w;
+    let rows = px.len() / w;
     let mut anchors: Vec<Option<[f32; 3]>> = vec![None; w / ANCHOR + 2];
     for r in 0..rows {
         let j = j0 + r;
-        // The coarse texture sums at this row's anchor columns (ground pixels only).
+        let row = r * w..(r + 1) * w;
         if ctx.coarse > 0 {
-            for (a, slot) in anchors.iter_mut().enumerate() {
-                let i = (a * ANCHOR).min(w - 1);
-                let k = r * w + i;
-                *slot = (ids[k] == ID_GROUND).then(|| {
-                    let (p, fp, _) = ctx.ground_at(i, j, px[k].t);
-                    ctx.scene.texture_sums(p.truncate(), fp, 0, ctx.coarse)
-                });
-            }
+            row_anchors(ctx, j, &px[row.clone()], &ids[row], &mut anchors);
         }
         for i in 0..w {
             let k = r * w + i;
-            let d = ctx.ray(i, j);
-            let len = d.length();
-            let id = ids[k];
-            if id == ID_SKY {
-                lin[k] = sky(d.z / len);
-                depth[k] = f32::INFINITY;
-                continue;
-            }
-            let t = px[k].t;
-            let p = ctx.origin + d * t;
-            let range = t * len;
-            let (n, albedo) = if id == ID_GROUND {
-                let (_, fp, n) = ctx.ground_at(i, j, t);
-                let a0 = i / ANCHOR;
-                let i0 = a0 * ANCHOR;
-                let i1 = ((a0 + 1) * ANCHOR).min(w - 1);
-                let coarse = match (
-                    anchors.get(a0).copied().flatten(),
-                    anchors.get(a0 + 1).copied().flatten(),
-                ) {
-                    (Some(c0), Some(c1)) if ctx.coarse > 0 && i1 > i0 => {
-                        let f = (i - i0) as f32 / (i1 - i0) as f32;
-                        [0, 1, 2].map(|c| c0[c] + (c1[c] - c0[c]) * f)
-                    }
-                    (Some(c0), _) if ctx.coarse > 0 && i == i0 => c0,
-                    _ => ctx.scene.texture_sums(p.truncate(), fp, 0, ctx.coarse),
-                };
-                let fine =
-                    ctx.scene
-                        .texture_sums(p.truncate(), fp, ctx.coarse, crate::scene::OCTAVES);
-                (
-                    n,
-                    ctx.scene.albedo_of([0, 1, 2].map(|c| coarse[c] + fine[c])),
-                )
-            } else {
-                surface(ctx, id, p, d, range, len)
-            };
-            let sun = (n.dot(ctx.sun).max(0.0) as f32) * px[k].lit;
-            let sky_w = 0.6 + 0.4 * n.z as f32;
-            let trans = libm::exp(-ctx.extinction * range) as f32;
-            let mut out = [0.0f32; 3];
-            for c in 0..3 {
-                let l = albedo[c] * (SUN[c] * sun + SKY[c] * sky_w);
-                out[c] = l * trans + AIRLIGHT[c] * (1.0 - trans);
-            }
-            lin[k] = out;
-            depth[k] = range as f32;
+            (lin[k], depth[k]) = shade(ctx, i, j, ids[k], px[k], &anchors);
         }
     }
+}
+
+/// The coarse texture sums at row `j`'s anchor columns (`None` where the pixel is not
+/// ground), from the row's pixels and ids.
+fn row_anchors(ctx: &Ctx, j: usize, px: &[Px], ids: &[u32], anchors: &mut [Option<[f32; 3]>]) {
+    let w = ctx.w;
+    for (a, slot) in anchors.iter_mut().enumerate() {
+        let i = (a * ANCHOR).min(w - 1);
+        *slot = (ids[i] == ID_GROUND).then(|| {
+            let (p, fp, _) = ctx.ground_at(i, j, px[i].t);
+            ctx.scene.texture_sums(p.truncate(), fp, 0, ctx.coarse)
+        });
+    }
+}
+
+/// The linear radiance and the range (∞ for the sky) of pixel (i, j), whose id is `id`,
+/// given its row's coarse texture anchors.
+#[inline]
+fn shade(
+    ctx: &Ctx,
+    i: usize,
+    j: usize,
+    id: u32,
+    px: Px,
+    anchors: &[Option<[f32; 3]>],
+) -> ([f32; 3], f32) {
+    let d = ctx.ray(i, j);
+    let len = d.length();
+    if id == ID_SKY {
+        return (sky(d.z / len), f32::INFINITY);
+    }
+    let t = px.t;
+    let p = ctx.origin + d * t;
+    let range = t * len;
+    let (n, albedo) = if id == ID_GROUND {
+        ground_surface(ctx, i, j, t, p, anchors)
+    } else {
+        surface(ctx, id, p, d, range, len)
+    };
+    let sun = (n.dot(ctx.sun).max(0.0) as f32) * px.lit;
+    let sky_w = 0.6 + 0.4 * n.z as f32;
+    let trans = libm::exp(-ctx.extinction * range) as f32;
+    let mut out = [0.0f32; 3];
+    for c in 0..3 {
+        let l = albedo[c] * (SUN[c] * sun + SKY[c] * sky_w);
+        out[c] = l * trans + AIRLIGHT[c] * (1.0 - trans);
+    }
+    (out, range as f32)
+}
+
+/// The normal and textured albedo of ground pixel (i, j) at ray parameter `t` (point
+/// `p`): the coarse octaves interpolated between the row's anchors, the fine ones here.
+#[inline]
+fn ground_surface(
+    ctx: &Ctx,
+    i: usize,
+    j: usize,
+    t: f64,
+    p: DVec3,
+    anchors: &[Option<[f32; 3]>],
+) -> (DVec3, [f32; 3]) {
+    let w = ctx.w;
+    let (_, fp, n) = ctx.ground_at(i, j, t);
+    let a0 = i / ANCHOR;
+    let i0 = a0 * ANCHOR;
+    let i1 = ((a0 + 1) * ANCHOR).min(w - 1);
+    let coarse = match (
+        anchors.get(a0).copied().flatten(),
+        anchors.get(a0 + 1).copied().flatten(),
+    ) {
+        (Some(c0), Some(c1)) if ctx.coarse > 0 && i1 > i0 => {
+            let f = (i - i0) as f32 / (i1 - i0) as f32;
+            [0, 1, 2].map(|c| c0[c] + (c1[c] - c0[c]) * f)
+        }
+        (Some(c0), _) if ctx.coarse > 0 && i == i0 => c0,
+        _ => ctx.scene.texture_sums(p.truncate(), fp, 0, ctx.coarse),
+    };
+    let fine = ctx
+        .scene
+        .texture_sums(p.truncate(), fp, ctx.coarse, crate::scene::OCTAVES);
+    (
+        n,
+        ctx.scene.albedo_of([0, 1, 2].map(|c| coarse[c] + fine[c])),
+    )
 }
 
 /// The sky's radiance along a ray of elevation sine `e`: airlight at the horizon, blue
