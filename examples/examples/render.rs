@@ -9,7 +9,7 @@
 use std::process::ExitCode;
 
 use aerotrack_cli::cli::{exit_with, failure, parse_args, say, usage_error, writable_dir};
-use aerotrack_registry::{self as registry, CONTROLLERS};
+use aerotrack_registry as registry;
 use aerotrack_render::RenderSettings;
 use aerotrack_render::episode::{RecordOptions, record};
 use aerotrack_sim::Env;
@@ -18,21 +18,13 @@ use clap::Parser;
 #[derive(Parser)]
 #[command(about = "One episode rendered: frames, ids, truth, GIF/APNG and an HTML page")]
 struct Args {
-    /// The world file (as configs/world.toml; default: the paper's world).
-    #[arg(long, value_name = "FILE.toml")]
-    world: Option<std::path::PathBuf>,
+    /// The world, seed, length and controller of the episode.
+    #[command(flatten)]
+    episode: aerotrack_cli::options::EpisodeOptions,
     /// A scenario of the world (rectilinear, s-curve, random, normal, speed, direction,
     /// vibration, robustness, or one the world file adds).
     #[arg(long, default_value = "robustness")]
     scenario: String,
-    /// Episode seed (it draws the scene too).
-    #[arg(long, default_value_t = 0)]
-    seed: u64,
-    /// Steps after the reset frame.
-    #[arg(long, default_value_t = 400)]
-    steps: u32,
-    #[arg(long, default_value = "ground-truth", help = format!("Controller: {CONTROLLERS}"))]
-    controller: String,
     /// Rendering threads (the frames' bytes do not depend on it).
     #[arg(long, default_value_t = 2)]
     threads: usize,
@@ -57,9 +49,9 @@ struct Args {
 
 fn main() -> ExitCode {
     let a: Args = parse_args();
-    let built = registry::world(a.world.as_deref(), "default").and_then(|world| {
+    let built = registry::world(a.episode.world.as_deref(), "default").and_then(|world| {
         let config = world.config(&a.scenario)?;
-        let factory = registry::controller_factory(&a.controller, &world, false)?;
+        let factory = registry::controller_factory(&a.episode.controller, &world, false)?;
         writable_dir(&a.out, "--out")?;
         Ok((config, factory))
     });
@@ -77,7 +69,7 @@ fn main() -> ExitCode {
     if let Err(e) = settings.validate() {
         return usage_error(e);
     }
-    let (seed, steps, every, gif_every) = (a.seed, a.steps, a.every, a.gif_every);
+    let (seed, steps, every, gif_every) = (a.episode.seed, a.episode.steps, a.every, a.gif_every);
     let options = RecordOptions {
         seed,
         steps,

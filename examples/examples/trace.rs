@@ -10,28 +10,20 @@ use std::io::Write;
 use std::process::ExitCode;
 
 use aerotrack_cli::cli::{exit_with, failure, parse_args, stdout_failed};
-use aerotrack_registry::{self as registry, CONTROLLERS, RECOGNIZERS, SENSORS};
+use aerotrack_registry::{self as registry, RECOGNIZERS, SENSORS};
 use aerotrack_sim::{Env, TraceRecord};
 use clap::Parser;
 
 #[derive(Parser)]
 #[command(about = "One episode of the simulator as JSON lines (step 0 is the reset frame)")]
 struct Args {
-    /// The world file (as configs/world.toml; default: the paper's world).
-    #[arg(long, value_name = "FILE.toml")]
-    world: Option<std::path::PathBuf>,
+    /// The world, seed, length and controller of the episode.
+    #[command(flatten)]
+    episode: aerotrack_cli::options::EpisodeOptions,
     /// A scenario of the world: rectilinear, s-curve, random, normal, speed, direction,
     /// vibration, robustness, or one the world file adds.
     #[arg(long, default_value = "normal")]
     scenario: String,
-    /// Episode seed.
-    #[arg(long, default_value_t = 0)]
-    seed: u64,
-    /// Steps after the reset frame.
-    #[arg(long, default_value_t = 400)]
-    steps: u32,
-    #[arg(long, default_value = "ground-truth", help = format!("Controller: {CONTROLLERS}"))]
-    controller: String,
     #[arg(long, default_value = "default", help = format!("Sensor: {SENSORS} (default: the detector; ideal: the ground truth)"))]
     sensor: String,
     #[arg(long, default_value = "teacher", help = format!("The reward's recognizer: {RECOGNIZERS}; with an SRM each line gains srm_p and the reward uses it, as in training"))]
@@ -43,9 +35,10 @@ struct Args {
 
 fn main() -> ExitCode {
     let a: Args = parse_args();
-    let built = registry::world(a.world.as_deref(), &a.sensor).and_then(|world| {
+    let built = registry::world(a.episode.world.as_deref(), &a.sensor).and_then(|world| {
         let config = world.config(&a.scenario)?;
-        let factory = registry::controller_factory(&a.controller, &world, a.allow_other_world)?;
+        let factory =
+            registry::controller_factory(&a.episode.controller, &world, a.allow_other_world)?;
         let reward = registry::recognizer(&a.recognizer, &world, a.allow_other_world)?;
         Ok((world, config, factory, reward))
     });
@@ -63,7 +56,7 @@ fn main() -> ExitCode {
         Some(r) => Env::with_recognizer(&config, r.clone()),
     };
     let mut out = std::io::BufWriter::new(std::io::stdout().lock());
-    for frame in env.episode(controller.as_mut(), a.seed, a.steps) {
+    for frame in env.episode(controller.as_mut(), a.episode.seed, a.episode.steps) {
         let mut record = TraceRecord::new(
             &frame.info,
             &frame.observation,

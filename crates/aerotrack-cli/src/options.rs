@@ -20,3 +20,22 @@ pub struct RunOptions {
     #[arg(long)]
     pub threads: Option<usize>,
 }
+
+/// One episode of a world, by name: the world file, the episode's seed and length, and the
+/// controller that plays it (`trace`, `render`). The scenario is each tool's own option,
+/// since their defaults differ.
+#[derive(clap::Args, Clone, Debug)]
+pub struct EpisodeOptions {
+    /// The world file (as configs/world.toml; default: the paper's world).
+    #[arg(long, value_name = "FILE.toml")]
+    pub world: Option<PathBuf>,
+    /// Episode seed (with `render`, it draws the scene too).
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Steps after the reset frame.
+    #[arg(long, default_value_t = 400)]
+    pub steps: u32,
+    /// The controller that plays the episode, by name (aerotrack_registry::CONTROLLERS).
+    #[arg(long, default_value = "ground-truth", help = format!("Controller: {}", aerotrack_registry::CONTROLLERS))]
+    pub controller: String,
+}

@@ -23,8 +23,7 @@ use crate::analysis::claims::{
 };
 use crate::names::{SUMMARY, SWEEP_DIR, SWEEP_PAGE};
 use crate::pages::map::*;
-use crate::plan::recipe_or_err;
-use crate::plan::{self, Plan, ReproduceArgs};
+use crate::plan::{self, Plan, ReproduceArgs, recipe_or_err};
 use crate::stages::{self, Provenance, stage_eval, stage_ppo, stage_srm};
 use aerotrack_registry as registry;
 use aerotrack_registry::error::{Result, ToolError, io, write_atomic};
