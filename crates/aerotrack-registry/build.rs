@@ -5,6 +5,10 @@
 //! checkpoint trained by other code is never reused or resumed. The crates that only
 //! evaluate, name or report (`aerotrack-pid`, this one, the reproduction, the command line)
 //! are left out, so editing a page's text does not retrain anything.
+//!
+//! A second fingerprint, of the results, adds the crates that decide a number on a page
+//! without deciding a weight (the baselines, the names and recipes): the pages record it, so
+//! that a page made by other code is recognised as such.
 
 use std::path::{Path, PathBuf};
 
@@ -37,6 +41,60 @@ const TRAINING_CRATES: [&str; 9] = [
     "aerotrack-stats",
 ];
 
+/// Beside the training crates, the crates that decide a number on a results page without
+/// deciding a trained weight: the baselines and the names and recipes that pick them. The
+/// results fingerprint ([`RESULTS_HASH`] in the crate) covers both lists; a page records it,
+/// and `--check` calls a page from another results fingerprint older code's.
+const RESULT_CRATES: [&str; 3] = [
+    "aerotrack-pid",
+    "aerotrack-predictive",
+    "aerotrack-registry",
+];
+
+/// FNV-1a 64 over `crates`' manifests and sources (each file's path relative to `root`, then
+/// its bytes) and the lock entries they reach, and how many files it read.
+fn fingerprint(root: &Path, crates: &[&str]) -> (u64, usize) {
+    let mut all = Vec::new();
+    for name in crates {
+        let c = root.join("crates").join(name);
+        all.push(c.join("Cargo.toml"));
+        let before = all.len();
+        files(&c.join("src"), &mut all);
+        // a fingerprint of missing sources would let checkpoints of other code be reused
+        assert!(
+            all.len() > before,
+            "build.rs: no source files under {}",
+            c.join("src").display()
+        );
+        println!("cargo:rerun-if-changed={}", c.display());
+    }
+    all.sort();
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    let mut eat = |bytes: &[u8]| {
+        for b in bytes {
+            h ^= u64::from(*b);
+            h = h.wrapping_mul(0x0000_0100_0000_01B3);
+        }
+    };
+    // the lock file's packages that the crates reach, so that a dependency of a tool only
+    // (a binding, a plotting crate of the reports) retrains nothing
+    let lock = std::fs::read_to_string(root.join("Cargo.lock")).unwrap_or_default();
+    eat(b"Cargo.lock");
+    eat(&[0]);
+    eat(reachable_packages(&lock, crates).as_bytes());
+    eat(&[0]);
+    for path in &all {
+        let bytes = std::fs::read(path)
+            .unwrap_or_else(|e| panic!("build.rs: cannot read {}: {e}", path.display()));
+        let rel = path.strip_prefix(root).unwrap_or(path);
+        eat(rel.to_string_lossy().as_bytes());
+        eat(&[0]);
+        eat(&bytes);
+        eat(&[0]);
+    }
+    (h, all.len())
+}
+
 fn main() {
     let rustc = std::env::var("RUSTC").unwrap_or_else(|_| "rustc".into());
     let version = std::process::Command::new(rustc)
@@ -61,47 +119,13 @@ fn main() {
         .parent()
         .and_then(Path::parent)
         .map_or_else(|| PathBuf::from("../.."), Path::to_path_buf);
-    let mut all = Vec::new();
-    for name in TRAINING_CRATES {
-        let c = root.join("crates").join(name);
-        all.push(c.join("Cargo.toml"));
-        let before = all.len();
-        files(&c.join("src"), &mut all);
-        // a fingerprint of missing sources would let checkpoints of other code be reused
-        assert!(
-            all.len() > before,
-            "build.rs: no source files under {}",
-            c.join("src").display()
-        );
-        println!("cargo:rerun-if-changed={}", c.display());
-    }
-    all.sort();
-    // FNV-1a 64 over each file's path (relative to the root) and bytes
-    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-    let mut eat = |bytes: &[u8]| {
-        for b in bytes {
-            h ^= u64::from(*b);
-            h = h.wrapping_mul(0x0000_0100_0000_01B3);
-        }
-    };
-    // the lock file's packages that the training crates reach, so that a dependency of a
-    // tool only (a binding, a plotting crate of the reports) retrains nothing
-    let lock = std::fs::read_to_string(root.join("Cargo.lock")).unwrap_or_default();
-    eat(b"Cargo.lock");
-    eat(&[0]);
-    eat(reachable_packages(&lock, &TRAINING_CRATES).as_bytes());
-    eat(&[0]);
-    for path in &all {
-        let bytes = std::fs::read(path)
-            .unwrap_or_else(|e| panic!("build.rs: cannot read {}: {e}", path.display()));
-        let rel = path.strip_prefix(&root).unwrap_or(path);
-        eat(rel.to_string_lossy().as_bytes());
-        eat(&[0]);
-        eat(&bytes);
-        eat(&[0]);
-    }
-    println!("cargo:rustc-env=AEROTRACK_CODE_HASH={h:016x}");
-    println!("cargo:rustc-env=AEROTRACK_CODE_FILES={}", all.len());
+    let (code, files_n) = fingerprint(&root, &TRAINING_CRATES);
+    let mut results_crates = TRAINING_CRATES.to_vec();
+    results_crates.extend(RESULT_CRATES);
+    let (results, _) = fingerprint(&root, &results_crates);
+    println!("cargo:rustc-env=AEROTRACK_CODE_HASH={code:016x}");
+    println!("cargo:rustc-env=AEROTRACK_RESULTS_HASH={results:016x}");
+    println!("cargo:rustc-env=AEROTRACK_CODE_FILES={}", files_n);
     println!(
         "cargo:rustc-env=AEROTRACK_CODE_CRATES={}",
         TRAINING_CRATES.join(",")

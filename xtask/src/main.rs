@@ -13,6 +13,7 @@
 //! cargo xtask sweep [--quick] [--fresh] [--out DIR] [--checkpoints DIR] [--threads N]
 //! cargo xtask ablations [--quick] [--fresh] [--seeds N] [--out DIR] [--checkpoints DIR]
 //!     [--threads N]
+//! cargo xtask label-older PAGE
 //! ```
 
 use std::path::Path;
@@ -44,6 +45,12 @@ enum Command {
     /// Which parts of the method matter: every recipe over the seeds, into
     /// docs/results/ABLATIONS.md.
     Ablations(aerotrack_repro::ablations::AblationArgs),
+    /// Labels a page the reproduction does not regenerate (SWEEP.md, ABLATIONS.md,
+    /// STUDY.md) as made by older code, so that `reproduce --check` accepts it as such.
+    LabelOlder {
+        /// The page, e.g. docs/results/SWEEP.md.
+        page: std::path::PathBuf,
+    },
 }
 
 fn main() -> ExitCode {
@@ -66,5 +73,11 @@ fn main() -> ExitCode {
             Ok(()) => ExitCode::SUCCESS,
             Err(e) => exit_with(&e),
         },
+        Command::LabelOlder { page } => {
+            match aerotrack_repro::provenance::label_older_page(&page) {
+                Ok(()) => ExitCode::SUCCESS,
+                Err(e) => exit_with(&e),
+            }
+        }
     }
 }

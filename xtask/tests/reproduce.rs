@@ -18,9 +18,23 @@ fn text(bytes: &[u8]) -> String {
     String::from_utf8_lossy(bytes).to_string()
 }
 
+/// Training episodes per agent: the `--quick` pipeline at a sixth of its training length
+/// (three segment ends of 16 episodes, so checkpoint selection still runs), which keeps
+/// this test's 17 trainings to a few minutes on two cores.
+const EPISODES: &str = "48";
+
 fn quick(ck: &Path, out: &Path, extra: &[&str]) -> Output {
     let (ck, out) = (ck.to_str().unwrap(), out.to_str().unwrap());
-    let mut args = vec!["reproduce", "--quick", "--checkpoints", ck, "--out", out];
+    let mut args = vec![
+        "reproduce",
+        "--quick",
+        "--episodes",
+        EPISODES,
+        "--checkpoints",
+        ck,
+        "--out",
+        out,
+    ];
     args.extend_from_slice(extra);
     xtask(&args)
 }
@@ -62,9 +76,10 @@ fn quick_run_is_reproducible_and_checked() {
         "ppo-paper, seed 1",
         "IQM of 2 seeds",
         "## The agent's targets",
-        "the paper's training: verdict (seeds agreeing)",
+        "the paper's training: verdict",
+        "verdict (each seed judged on its own)",
+        "*not testable here*",
         "axis turned (°)",
-        "| seeds agreeing |",
         "## Seeds",
         "## The claims map",
         "`pid-reset`",
@@ -90,6 +105,33 @@ fn quick_run_is_reproducible_and_checked() {
         !page.contains(ck.to_str().unwrap()),
         "no machine paths in compared files"
     );
+    // every file says where it came from; every agent is on record
+    let record = "agents=ours:0-1,paper:0-1";
+    assert!(page.contains("<!-- provenance: tool=reproduce settings=quick"));
+    assert!(page.contains(record) && page.contains("*Provenance: written "));
+    for f in [
+        "stability_episodes.csv",
+        "robustness_runs.csv",
+        "image_quality.csv",
+        "ppo_learning_curves.csv",
+    ] {
+        let csv = std::fs::read_to_string(out.join(f)).unwrap();
+        let mut lines = csv.lines();
+        let first = lines.next().unwrap();
+        assert!(
+            first.starts_with("# provenance: ") && first.contains(record),
+            "{f}: {first}"
+        );
+        assert!(
+            lines.next().unwrap().starts_with("recipe,training_seed,"),
+            "{f}"
+        );
+        for agent in ["ours,0,", "ours,1,", "paper,0,", "paper,1,"] {
+            assert!(csv.contains(&format!("\n{agent}")), "{f} has {agent}");
+        }
+    }
+    let samples = std::fs::read_to_string(out.join("cle_samples.csv")).unwrap();
+    assert!(samples.lines().next().unwrap().contains("agents=ours:0 "));
 
     // retrain from scratch on one evaluation thread: every compared file is the same
     let again = quick(&ck, &out, &["--check", "--fresh", "--threads", "1"]);
@@ -97,16 +139,45 @@ fn quick_run_is_reproducible_and_checked() {
     assert!(again.status.success(), "{stdout}\n{}", text(&again.stderr));
     assert!(stdout.contains("check: ok"), "{stdout}");
 
-    // a committed file that would change fails the check (the checkpoints are reused)
+    // a committed file that would change fails the check (the checkpoints are reused), and
+    // so does a quoted page that claims to be of the code that stands and is not
     let runs = out.join("robustness_runs.csv");
-    let mut csv = std::fs::read_to_string(&runs).unwrap();
-    csv.push_str("stale,row\n");
-    std::fs::write(&runs, csv).unwrap();
+    let original = std::fs::read_to_string(&runs).unwrap();
+    std::fs::write(&runs, format!("{original}stale,row\n")).unwrap();
+    let sweep = out.join("SWEEP.md");
+    std::fs::write(
+        &sweep,
+        "# The claims map\n\n<!-- provenance: tool=sweep settings=default \
+         code=0123456789abcdef world=0000000000000000 agents=paper:0 date=2026-01-01 \
+         status=current -->\nBody.\n",
+    )
+    .unwrap();
     let changed = quick(&ck, &out, &["--check"]);
     let stdout = text(&changed.stdout);
     assert_eq!(changed.status.code(), Some(1), "{stdout}");
     assert!(stdout.contains("reused"), "{stdout}");
     assert!(stdout.contains("robustness_runs.csv: 1 of"), "{stdout}");
+    let named = stdout
+        .lines()
+        .find(|l| l.contains("SWEEP.md: claims to be current"))
+        .unwrap_or_else(|| panic!("the stale map is named: {stdout}"));
+    assert!(
+        named.contains("0123456789abcdef") && named.contains(aerotrack_registry::RESULTS_HASH),
+        "both fingerprints: {named}"
+    );
+    // labelled as older code, the map passes; the restored file matches again
+    std::fs::write(&runs, original).unwrap();
+    let o = xtask(&["label-older", sweep.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    assert!(
+        std::fs::read_to_string(&sweep)
+            .unwrap()
+            .contains("Made by older code")
+    );
+    let labelled = quick(&ck, &out, &["--check"]);
+    let stdout = text(&labelled.stdout);
+    assert!(labelled.status.success(), "{stdout}");
+    assert!(stdout.contains("check: ok"), "{stdout}");
 
     // the ablations reuse the reproduction's agents and train the other recipes
     let abl = tmp.join("ablations");
@@ -115,6 +186,8 @@ fn quick_run_is_reproducible_and_checked() {
         "--quick",
         "--seeds",
         "1",
+        "--episodes",
+        EPISODES,
         "--checkpoints",
         ck.to_str().unwrap(),
         "--out",
@@ -123,7 +196,9 @@ fn quick_run_is_reproducible_and_checked() {
     let stdout = text(&o.stdout);
     assert!(o.status.success(), "{stdout}\n{}", text(&o.stderr));
     assert!(
-        stdout.contains("ours: 1 agents of 300 episodes (seed 0: reused)"),
+        stdout.contains(&format!(
+            "ours: 1 agents of {EPISODES} episodes (seed 0: reused)"
+        )),
         "{stdout}"
     );
     let page = std::fs::read_to_string(abl.join("ABLATIONS.md")).unwrap();
@@ -139,7 +214,9 @@ fn quick_run_is_reproducible_and_checked() {
     }
     let csv = std::fs::read_to_string(abl.join("ablations/ablations.csv")).unwrap();
     let recipes = aerotrack_registry::recipes::RECIPES.len();
-    assert_eq!(csv.lines().count(), 1 + recipes, "{csv}");
+    // the provenance record, the header, a row per recipe
+    assert!(csv.starts_with("# provenance: tool=ablations"), "{csv}");
+    assert_eq!(csv.lines().count(), 2 + recipes, "{csv}");
     let _ = std::fs::remove_dir_all(&tmp);
 }
 
@@ -159,6 +236,7 @@ fn bad_options_exit_2_with_one_line() {
         vec!["sweep", "--quick", "--out", committed],
         vec!["ablations", "--quick", "--out", committed],
         vec!["ablations", "--threads", "0"],
+        vec!["ablations", "--episodes", "0"],
         vec!["replicate"],
         vec![],
     ] {

@@ -35,6 +35,13 @@ pub use names::*;
 /// lock entries they reach. Checkpoints record it; one of other code is never reused.
 pub const CODE_HASH: &str = env!("AEROTRACK_CODE_HASH");
 
+/// The fingerprint of the code that decides a number on a results page (`build.rs`): the
+/// training crates of [`CODE_HASH`] and the baselines, names and recipes (`aerotrack-pid`,
+/// `aerotrack-predictive`, this crate). Every page and CSV of the results records it; a
+/// page that records another was made by other code. Page wording is not covered: the
+/// reproduction's own pages are checked by regenerating them.
+pub const RESULTS_HASH: &str = env!("AEROTRACK_RESULTS_HASH");
+
 /// The training crates the fingerprint covers (comma-separated, as `build.rs` lists them).
 pub const CODE_CRATES: &str = env!("AEROTRACK_CODE_CRATES");
 
@@ -77,5 +84,8 @@ mod tests {
         assert_eq!(hashed, here);
         assert!(here > 2 * names.len(), "{here} files");
         assert_eq!(CODE_HASH.len(), 16);
+        // the results fingerprint covers more than the training code, so it differs
+        assert_eq!(RESULTS_HASH.len(), 16);
+        assert_ne!(RESULTS_HASH, CODE_HASH);
     }
 }

@@ -35,6 +35,11 @@ pub struct AblationArgs {
     /// Agents per recipe (default 5, 2 with --quick).
     #[arg(long, value_name = "N")]
     pub seeds: Option<u32>,
+    /// PPO training episodes instead of the reproduction's (8,000; --quick: 300), as
+    /// `cargo xtask reproduce --episodes N`, whose agents of the same size are reused;
+    /// writes under target/ unless --out is given.
+    #[arg(long)]
+    pub episodes: Option<u64>,
     /// Results directory (default docs/results; target/aerotrack/ablations-quick with
     /// --quick).
     #[arg(long)]
@@ -109,6 +114,7 @@ pub fn ablations(args: &AblationArgs, root: &Path) -> Result<()> {
             quick: args.quick,
             run: args.run.clone(),
             seeds: args.seeds,
+            episodes: args.episodes,
             ..ReproduceArgs::default()
         },
         root,
@@ -331,12 +337,27 @@ fn curves(rows: &[Row]) -> Result<String> {
     Ok(s)
 }
 
+/// The provenance record of the page and its CSV: every recipe's agents.
+fn record(base: &Plan, rows: &[Row]) -> crate::provenance::Record {
+    let agents: Vec<(&str, Vec<u64>)> = rows
+        .iter()
+        .map(|r| (r.recipe.name, r.agents.iter().map(|a| a.seed).collect()))
+        .collect();
+    crate::provenance::Record::now(
+        "ablations",
+        base.kind.key(),
+        base.world.hash(),
+        crate::provenance::agents_field(&agents),
+    )
+}
+
 fn write_page(out: &Path, base: &Plan, rows: &[Row], train_secs: f64, total: f64) -> Result<()> {
     let dir = out.join(DIR);
     std::fs::create_dir_all(&dir).map_err(|e| aerotrack_registry::error::io(&dir, e))?;
     let n = base.sizes.seeds;
+    let record = record(base, rows);
     let mut page = format!(
-        "# Ablations: which parts of the method matter\n\n\
+        "# Ablations: which parts of the method matter\n\n{}\n\
          Written by `cargo xtask ablations` ({}, root seed {}): {} recipes × {n} training \
          seeds of {} episodes, each agent's checkpoint chosen on held-out validation episodes \
          as in the reproduction, every agent run through the paper's protocols on the same \
@@ -350,6 +371,7 @@ fn write_page(out: &Path, base: &Plan, rows: &[Row], train_secs: f64, total: f64
          same scenarios; \"frames to p̄ ≥ 0.9\" the first frame at which the mean p̄ of the \
          stability episodes reaches 0.9 ({NEVER} when it never does); Ro the robustness \
          protocol's total Ro.\n\n",
+        record.header(),
         base.kind.describe(),
         base.seed,
         rows.len(),
@@ -422,7 +444,10 @@ fn write_page(out: &Path, base: &Plan, rows: &[Row], train_secs: f64, total: f64
         chart(rows, 3, "Ro total (%)").as_bytes(),
     )?;
     write_atomic(&dir.join("learning_curves.svg"), curves(rows)?.as_bytes())?;
-    write_atomic(&dir.join("ablations.csv"), csv.as_bytes())?;
+    write_atomic(
+        &dir.join("ablations.csv"),
+        format!("{}\n{csv}", record.csv_line()).as_bytes(),
+    )?;
     write_atomic(&out.join(PAGE), page.as_bytes())?;
     Ok(())
 }

@@ -22,7 +22,7 @@
 //!   lays them out; the rules of each verdict are printed on that page.
 
 // The layers, each importing only those above it in this list (`xtask/tests/tidy/graph.rs`
-// fails on a cycle): names → plan → train → stages → analysis → pages → output, then the
+// fails on a cycle): names → provenance → plan → train → stages → analysis → pages → output, then the
 // commands (reproduce, sweep, ablations, quickstart), which may use any layer.
 pub mod ablations;
 pub mod analysis;
@@ -30,6 +30,7 @@ pub mod names;
 pub mod output;
 pub mod pages;
 pub mod plan;
+pub mod provenance;
 pub mod quickstart;
 pub mod reproduce;
 pub mod stages;

@@ -14,6 +14,9 @@ pub const README_END: &str = "<!-- end of results -->";
 
 /// Where the map's files go under the results directory.
 pub const SWEEP_DIR: &str = "sweep";
+/// Every agent's learning curve, in windows of training episodes.
+pub const LEARNING_CURVES: &str = "ppo_learning_curves.csv";
+
 /// The map's page (in the results directory).
 pub const SWEEP_PAGE: &str = "SWEEP.md";
 /// The map's machine-readable summary (under [`SWEEP_DIR`]).
@@ -21,6 +24,18 @@ pub const SUMMARY: &str = "summary.csv";
 
 /// The ablations' page.
 pub const ABLATIONS_PAGE: &str = "ABLATIONS.md";
+
+/// The many-seed study's page.
+pub const STUDY_PAGE: &str = "STUDY.md";
+
+/// The pages the reproduction quotes or sits beside but does not regenerate, each with the
+/// file beside it that holds its numbers and the `cargo xtask` command that writes both:
+/// `--check` judges their provenance instead.
+pub const QUOTED: [(&str, &str, &str); 3] = [
+    (SWEEP_PAGE, "sweep/summary.csv", "sweep"),
+    (ABLATIONS_PAGE, "ablations/ablations.csv", "ablations"),
+    (STUDY_PAGE, "study/study.csv", "study"),
+];
 
 /// The ablations' folder of figures and CSV files.
 pub const ABLATIONS_DIR: &str = "ablations";

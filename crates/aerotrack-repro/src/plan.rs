@@ -81,6 +81,15 @@ pub enum Kind {
 }
 
 impl Kind {
+    /// Its one-word name in the provenance records: `default`, `quick` or `trial`.
+    pub fn key(self) -> &'static str {
+        match self {
+            Kind::Full => "default",
+            Kind::Quick => "quick",
+            Kind::Trial => "trial",
+        }
+    }
+
     /// How the pages name it.
     pub fn describe(self) -> &'static str {
         match self {
@@ -121,14 +130,14 @@ impl Sizes {
             seed,
             ..TrainConfig::default()
         };
-        if !full {
-            // chosen: a few hundred episodes with three segment ends, so that checkpoint
-            // selection runs; the rest of the config is the default
-            train.episodes = 300;
-            train.checkpoint_every = 100;
-        }
         if let Some(n) = episodes {
             train.episodes = n;
+        }
+        if !full {
+            // chosen: a few hundred episodes (or `--episodes N`) with three segment ends,
+            // so that checkpoint selection runs; the rest of the config is the default
+            train.episodes = episodes.unwrap_or(300);
+            train.checkpoint_every = train.episodes.div_ceil(3).max(1);
         }
         let eval = EvalConfig {
             world: world.clone(),

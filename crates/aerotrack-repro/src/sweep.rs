@@ -582,9 +582,18 @@ fn write_map(
 ) -> Result<()> {
     let dir = out.join(SWEEP_DIR);
     std::fs::create_dir_all(&dir).map_err(|e| io(&dir, e))?;
-    write_atomic(&dir.join(SUMMARY), summary_csv(verdicts).as_bytes())?;
+    let record = crate::provenance::Record::now(
+        "sweep",
+        base.kind.key(),
+        base.world.hash(),
+        crate::provenance::agents_field(&[(aerotrack_registry::recipes::PAPER, vec![base.seed])]),
+    );
+    write_atomic(
+        &dir.join(SUMMARY),
+        format!("{}\n{}", record.csv_line(), summary_csv(verdicts)).as_bytes(),
+    )?;
     let worlds: Vec<String> = results.iter().map(|r| r.cell.label()).collect();
-    let mut page = map_intro(base);
+    let mut page = map_intro(base, &record);
     page += &sentences(verdicts);
     page += "\n## Per claim\n";
     for (key, title, meaning) in CLAIMS {
@@ -597,9 +606,9 @@ fn write_map(
 }
 
 /// The page's title and what the map varies, with its rules.
-fn map_intro(base: &Plan) -> String {
+fn map_intro(base: &Plan, record: &crate::provenance::Record) -> String {
     format!(
-        "# The claims map\n\nWritten by `cargo xtask sweep`{}. Each of the paper's claims judged \
+        "# The claims map\n\n{}\nWritten by `cargo xtask sweep`{}. Each of the paper's claims judged \
          over the unknowns of its world: the field of view (K in tan(hfov/2) = K/z: 8, the \
          value calibrated to the paper's Table 3, and 6, 10 and 20; the recognition and \
          detection thresholds and the exposure rescaled with K as in the calibration, so the \
@@ -613,6 +622,7 @@ fn map_intro(base: &Plan) -> String {
          outFoV claim counts the paper's PPO row (88 %) within {COUNT_TOL_PCT} points as \
          holding and a majority as partly; \"more robust\" is a lower mean Ro than the rival's \
          (equal within {RO_EQUAL} points: partly).\n\n## Where each claim holds\n\n",
+        record.header(),
         if base.kind == plan::Kind::Quick {
             " with `--quick` (small sizes, not the committed map)"
         } else {

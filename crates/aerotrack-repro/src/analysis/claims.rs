@@ -28,6 +28,9 @@ pub const P_STEPS: u32 = 60;
 pub const RO_ABS_TOL: f64 = 2.5;
 /// … this share of the paper's value) is reproduced.
 pub const RO_REL_TOL: f64 = 0.25;
+/// A Table 3 Ro row is "partly" only when some cell holds and its total is within this
+/// many times the cells' band of the paper's total.
+pub const RO_PARTLY_FACTOR: f64 = 2.0;
 /// Table 3: an outFoV share within this many percentage points of the paper's is reproduced.
 pub const COUNT_TOL_PCT: f64 = 10.0;
 /// Two Ro totals closer than this (percentage points) are equal (they print the same).
@@ -76,6 +79,18 @@ fn count(levels: &[Level], l: Level) -> usize {
     levels.iter().filter(|x| **x == l).count()
 }
 
+/// What a claim's verdict rests on.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Basis {
+    /// Judged on our numbers by the rule printed on the page.
+    Judged,
+    /// Fixed by a calibration target of the world (which one, and how): our numbers meet it
+    /// because the world was calibrated to it, so it is not a finding.
+    Calibrated(&'static str),
+    /// Fixed by how a baseline is built: it cannot come out otherwise.
+    Construction(&'static str),
+}
+
 /// One claim of the paper with ours beside it.
 #[derive(Clone, Debug)]
 pub struct Claim {
@@ -91,6 +106,66 @@ pub struct Claim {
     pub level: Level,
     /// One sentence of why.
     pub why: String,
+    /// What the verdict rests on.
+    pub basis: Basis,
+}
+
+/// One claim's verdict over the seeds, each seed judged on its own: the level a strict
+/// majority of the seeds reach, else [`Level::Partly`] (a split); no seed breaks a tie.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct SeedVerdict {
+    /// The verdict.
+    pub level: Level,
+    /// Seeds reproducing, partly reproducing and not reproducing it.
+    pub counts: [usize; 3],
+    /// Whether no level has a strict majority.
+    pub split: bool,
+}
+
+impl SeedVerdict {
+    /// The verdict of `levels`, one per seed.
+    pub fn of(levels: &[Level]) -> Self {
+        let counts = [
+            count(levels, Level::Reproduced),
+            count(levels, Level::Partly),
+            count(levels, Level::NotReproduced),
+        ];
+        let n = levels.len();
+        let majority = [Level::Reproduced, Level::Partly, Level::NotReproduced]
+            .into_iter()
+            .zip(counts)
+            .find(|(_, k)| 2 * k > n)
+            .map(|(l, _)| l);
+        Self {
+            level: majority.unwrap_or(Level::Partly),
+            counts,
+            split: majority.is_none(),
+        }
+    }
+
+    /// Every claim's verdict over `per_seed` (each seed's own claims, in the same order).
+    pub fn per_claim(per_seed: &[Analysis]) -> Vec<Self> {
+        let n = per_seed.first().map_or(0, |a| a.claims.len());
+        (0..n)
+            .map(|i| {
+                let levels: Vec<Level> = per_seed
+                    .iter()
+                    .filter_map(|a| a.claims.get(i).map(|c| c.level))
+                    .collect();
+                Self::of(&levels)
+            })
+            .collect()
+    }
+
+    /// How many seeds reach [`SeedVerdict::level`].
+    pub fn agreeing(&self) -> usize {
+        match self.level {
+            Level::Reproduced => self.counts[0],
+            Level::Partly if !self.split => self.counts[1],
+            Level::Partly => 0,
+            Level::NotReproduced => self.counts[2],
+        }
+    }
 }
 
 /// One scenario of the PPO-against-PID comparison (Fig. 4, Wilcoxon, Cliff's δ).
@@ -120,6 +195,9 @@ pub struct ScenarioRow {
     pub delta: Option<f64>,
     /// The δ verdict.
     pub cliff: Level,
+    /// Over seeds (an aggregate only): the seeds whose own test has p < [`ALPHA`] with PPO
+    /// lower, and the seeds; p-values are not averaged, so an aggregate's `p` is `None`.
+    pub p_seeds: Option<(usize, usize)>,
 }
 
 /// Scott-Knott ESD ranks of one controller: (px, °) for the motions and the modes, or why
@@ -420,6 +498,7 @@ impl Analysis {
                 wilcoxon: wilcoxon_level(r.px.wilcoxon_p, median_diff),
                 delta: r.px.cliff_delta,
                 cliff: cliff_level(r.px.cliff_delta),
+                p_seeds: None,
             });
         }
         let ranks = (0..3)
@@ -579,6 +658,7 @@ impl Analysis {
                     .filter(|r| r.ratio_px.is_some_and(|v| v > 1.0))
                     .count()
             ),
+            basis: Basis::Judged,
         }
     }
 
@@ -586,25 +666,47 @@ impl Analysis {
     fn wilcoxon_claim(&self) -> Claim {
         let n = self.rows.len();
         let levels: Vec<Level> = self.rows.iter().map(|r| r.wilcoxon).collect();
-        let significant = self
-            .rows
-            .iter()
-            .filter(|r| r.p.is_some_and(|p| p < ALPHA))
-            .count();
+        let lower = count(&levels, Level::Reproduced);
+        let (ours, why) = if self.rows.iter().any(|r| r.p_seeds.is_some()) {
+            let per: Vec<String> = self
+                .rows
+                .iter()
+                .map(|r| r.p_seeds.map_or("—".into(), |(k, m)| format!("{k}/{m}")))
+                .collect();
+            (
+                format!(
+                    "seeds with p < {ALPHA} and PPO lower, per scenario: {}",
+                    per.join(", ")
+                ),
+                format!(
+                    "In {lower} of {n} scenarios most seeds' own tests give p < {ALPHA} with \
+                     PPO's median paired difference below 0 (each seed tested on its own \
+                     episodes; p-values are not averaged)."
+                ),
+            )
+        } else {
+            let significant = self
+                .rows
+                .iter()
+                .filter(|r| r.p.is_some_and(|p| p < ALPHA))
+                .count();
+            (
+                format!("p < {ALPHA} in {significant} of {n}; PPO lower in {lower} of those"),
+                format!(
+                    "{lower} of {n} scenarios have p < {ALPHA} with PPO's median paired \
+                     difference below 0; {} have p < {ALPHA} with PPO's CLE higher.",
+                    significant.saturating_sub(lower)
+                ),
+            )
+        };
         Claim {
             source: "§4.2, Wilcoxon",
             claim: "the difference is significant in each scenario, PPO lower".into(),
             paper: format!("p < {ALPHA} in all 7"),
-            ours: format!(
-                "p < {ALPHA} in {significant} of {n}; PPO lower in {} of those",
-                count(&levels, Level::Reproduced)
-            ),
+            ours,
             level: overall(&levels),
-            why: format!(
-                "{} of {n} scenarios have p < {ALPHA} with PPO's median paired difference below 0; {} have p < {ALPHA} with PPO's CLE higher.",
-                count(&levels, Level::Reproduced),
-                significant - count(&levels, Level::Reproduced)
-            ),
+            why,
+            basis: Basis::Judged,
         }
     }
 
@@ -628,6 +730,7 @@ impl Analysis {
                 count(&levels, Level::Partly),
                 count(&levels, Level::NotReproduced)
             ),
+            basis: Basis::Judged,
         }
     }
 
@@ -670,6 +773,9 @@ impl Analysis {
                 100.0 * P_REL_TOL,
                 100.0 * (q_ppo.at_start - PAPER_P_START) / PAPER_P_START
             ),
+            basis: Basis::Calibrated(
+                "calibration target C1 sets the recognition at the 50× start to the paper's 0.123",
+            ),
         }
     }
 
@@ -704,6 +810,7 @@ impl Analysis {
                 },
                 q_ppo.tail_steps
             ),
+            basis: Basis::Judged,
         }
     }
 
@@ -724,6 +831,9 @@ impl Analysis {
                 100.0 * (q_pid.tail_mean - PAPER_P_PID_END) / PAPER_P_PID_END,
                 100.0 * P_REL_TOL,
                 q_pid.tail_mean - q_pid.at_start
+            ),
+            basis: Basis::Construction(
+                "the paper's PID never zooms, so its p̄ stays at the start's, which C1 sets",
             ),
         }
     }
@@ -757,23 +867,49 @@ impl Analysis {
                 .join(", ")
         };
         let who = if method == "Ours" { "PPO" } else { "PID" };
+        let held: Vec<&str> = cells
+            .iter()
+            .filter(|c| c.level == Level::Reproduced)
+            .map(|c| c.class)
+            .collect();
+        let total = cells.iter().find(|c| c.class == "Total");
+        let total_near = total.is_some_and(|c| {
+            c.ours.0.is_some_and(|v| {
+                (v - c.paper.0).abs() <= RO_PARTLY_FACTOR * RO_ABS_TOL.max(RO_REL_TOL * c.paper.0)
+            })
+        });
+        let level = if held.len() == cells.len() && !cells.is_empty() {
+            Level::Reproduced
+        } else if !held.is_empty() && total_near {
+            Level::Partly
+        } else {
+            Level::NotReproduced
+        };
         Claim {
             source: "Table 3, Ro",
             claim: format!("{who}'s Ro per class and in total"),
             paper: join(true),
             ours: join(false),
-            level: overall(&levels),
+            level,
             why: format!(
-                "{} of {} cells within max({RO_ABS_TOL} points, {:.0} %) of the paper's{}.",
-                count(&levels, Level::Reproduced),
+                "{} of {} cells within max({RO_ABS_TOL} points, {:.0} %) of the paper's ({}); \
+                 the total is {} {RO_PARTLY_FACTOR}× that band, which a partial match needs{}.",
+                held.len(),
                 levels.len(),
                 100.0 * RO_REL_TOL,
+                if held.is_empty() {
+                    "none".to_string()
+                } else {
+                    held.join(", ")
+                },
+                if total_near { "within" } else { "outside" },
                 if cells.iter().any(|c| c.ours.1 == 0) {
                     "; a class without runs has no Ro"
                 } else {
                     ""
                 }
             ),
+            basis: Basis::Judged,
         }
     }
 
@@ -814,6 +950,7 @@ impl Analysis {
                 }
                 _ => "No robustness runs.".to_string(),
             },
+            basis: Basis::Judged,
         }
     }
 }
@@ -852,6 +989,7 @@ fn rank_claim(
                     if px.groups == 1 { "" } else { "s" },
                     means.join(", ")
                 ),
+                basis: Basis::Judged,
             }
         }
         Err(e) => Claim {
@@ -861,6 +999,7 @@ fn rank_claim(
             ours: "not ranked".into(),
             level: Level::NotReproduced,
             why: format!("Scott-Knott ESD failed: {e}."),
+            basis: Basis::Judged,
         },
     }
 }
@@ -883,6 +1022,7 @@ fn counts_claim(paper: &PaperTable3, ours: &Robustness, who: &str) -> Claim {
             ours.return_frame,
             100.0 * paper.out_fov_runs as f64 / (paper.in_fov_runs + paper.out_fov_runs) as f64
         ),
+        basis: Basis::Judged,
     }
 }
 
@@ -942,9 +1082,12 @@ impl Seeds<'_> {
             r.ratio_deg = self.of(&|x| x.rows[k].ratio_deg);
             r.fig4 = fig4_level(r.ratio_px);
             r.pairs = self.count(&|x| x.rows[k].pairs);
-            r.p = self.of(&|x| x.rows[k].p);
+            // each seed's test judged on its own: no averaged p-values
+            r.p = None;
             r.median_diff = self.of(&|x| x.rows[k].median_diff);
-            r.wilcoxon = wilcoxon_level(r.p, r.median_diff);
+            let levels: Vec<Level> = self.0.iter().map(|x| x.rows[k].wilcoxon).collect();
+            r.wilcoxon = SeedVerdict::of(&levels).level;
+            r.p_seeds = Some((count(&levels, Level::Reproduced), levels.len()));
             r.delta = self.of(&|x| x.rows[k].delta);
             r.cliff = cliff_level(r.delta);
         }
@@ -1183,15 +1326,44 @@ mod tests {
     }
 
     #[test]
+    fn a_claim_over_seeds_takes_the_majority_and_no_seed_breaks_a_tie() {
+        use Level::{NotReproduced as N, Partly as P, Reproduced as R};
+        // the first seed fails, three of five reproduce: reproduced, 3 of 5
+        let v = SeedVerdict::of(&[N, R, R, N, R]);
+        assert_eq!((v.level, v.agreeing(), v.split), (R, 3, false));
+        assert_eq!(v.counts, [3, 0, 2]);
+        // no strict majority: a split, partly, whichever seed comes first
+        for levels in [[R, R, N, N, P], [N, N, R, R, P]] {
+            let v = SeedVerdict::of(&levels);
+            assert_eq!((v.level, v.split, v.agreeing()), (P, true, 0));
+        }
+        assert_eq!(SeedVerdict::of(&[P, P, N]).level, P);
+        assert_eq!(SeedVerdict::of(&[N, N]).level, N);
+        assert!(SeedVerdict::of(&[R, N]).split);
+    }
+
+    #[test]
     fn aggregating_identical_seeds_changes_no_verdict_and_every_seed_agrees() {
         let runs = small_runs();
         let per_seed: Vec<Analysis> = (0..3).map(|_| Analysis::new(&runs).unwrap()).collect();
         let agg = Analysis::aggregate(&per_seed).unwrap();
         assert_eq!(agg.claims.len(), per_seed[0].claims.len());
         for (a, b) in agg.claims.iter().zip(&per_seed[0].claims) {
-            assert_eq!((a.level, &a.ours), (b.level, &b.ours), "{}", a.claim);
+            assert_eq!(a.level, b.level, "{}", a.claim);
+            // the aggregate's Wilcoxon row counts seeds instead of averaging p-values
+            if a.source != "§4.2, Wilcoxon" {
+                assert_eq!(a.ours, b.ours, "{}", a.claim);
+            }
         }
+        assert!(
+            agg.rows
+                .iter()
+                .all(|r| r.p.is_none() && r.p_seeds.is_some())
+        );
         assert_eq!(agg.seeds_agreeing(&per_seed), vec![3; agg.claims.len()]);
+        for (v, c) in SeedVerdict::per_claim(&per_seed).iter().zip(&agg.claims) {
+            assert_eq!((v.level, v.agreeing(), v.split), (c.level, 3, false));
+        }
         for (a, b) in agg.rows.iter().zip(&per_seed[0].rows) {
             assert_eq!(a.ratio_deg, b.ratio_deg);
             assert_eq!(a.mean_deg, b.mean_deg);

@@ -3,7 +3,11 @@
 //!
 //! Compared: every file the run writes except `RUN.md` (run time, machine, measured speed),
 //! every other file already in the results directory (one the run no longer writes is a
-//! difference), and, for the default run, the README's results block.
+//! difference), and, for the default run, the README's results block; the provenance
+//! record's date is masked (the one field that changes between two runs of the same code).
+//! The pages the reproduction does not regenerate (the map, the ablations, the study) are
+//! judged by their provenance instead: one that claims to be of the code that stands and is
+//! not is a difference, named with both fingerprints.
 
 use std::collections::BTreeSet;
 use std::path::Path;
@@ -13,6 +17,7 @@ use aerotrack_registry::error::{Result, io};
 use crate::names::readme_block_of;
 use crate::names::{README_BEGIN, README_END, RUN_PAGE};
 use crate::plan::Plan;
+use crate::provenance::{OLDER, Record, judge, mask_date};
 
 /// Lines shown per differing file.
 const SHOWN: usize = 3;
@@ -34,8 +39,9 @@ fn listing(dir: &Path) -> Result<BTreeSet<String>> {
             .is_file()
             && !name.starts_with('.')
             && name != RUN_PAGE
-            && name != crate::names::SWEEP_PAGE
-            && name != crate::names::ABLATIONS_PAGE
+            && !crate::names::QUOTED
+                .iter()
+                .any(|(page, _, _)| *page == name)
         {
             names.insert(name);
         }
@@ -75,6 +81,31 @@ pub fn line_diff(old: &str, new: &str) -> (usize, usize, Vec<String>) {
     (differing, n, shown)
 }
 
+/// The quoted pages' problems: each one present in the results directory (and the file of
+/// its numbers) judged by its provenance, without regenerating it.
+fn quoted(plan: &Plan) -> Result<Vec<String>> {
+    let mut problems = Vec::new();
+    for (page, data, _) in crate::names::QUOTED {
+        for name in [page, data] {
+            let path = plan.out.join(name);
+            if !path.is_file() {
+                continue;
+            }
+            let text = std::fs::read_to_string(&path).map_err(|e| io(&path, e))?;
+            // a labelled page speaks for the numbers beside it
+            let labelled = name == data
+                && std::fs::read_to_string(plan.out.join(page))
+                    .ok()
+                    .and_then(|t| Record::parse(&t))
+                    .is_some_and(|p| p.status == OLDER);
+            if !labelled {
+                problems.extend(judge(name, &text, plan.world.hash()));
+            }
+        }
+    }
+    Ok(problems)
+}
+
 /// Compares `plan.out` (committed) with `plan.write_dir` (regenerated); prints the
 /// differences and returns whether there are none.
 pub fn run(plan: &Plan, written: &[String], readme: Option<&str>) -> Result<bool> {
@@ -95,9 +126,12 @@ pub fn run(plan: &Plan, written: &[String], readme: Option<&str>) -> Result<bool
                     std::fs::read(&old).map_err(|e| io(&old, e))?,
                     std::fs::read(&new).map_err(|e| io(&new, e))?,
                 );
+                let (a, b) = (
+                    mask_date(&String::from_utf8_lossy(&a)),
+                    mask_date(&String::from_utf8_lossy(&b)),
+                );
                 if a != b {
-                    let (k, n, shown) =
-                        line_diff(&String::from_utf8_lossy(&a), &String::from_utf8_lossy(&b));
+                    let (k, n, shown) = line_diff(&a, &b);
                     let mut p = format!("  {name}: {k} of {n} lines differ");
                     for s in shown {
                         p.push('\n');
@@ -108,6 +142,7 @@ pub fn run(plan: &Plan, written: &[String], readme: Option<&str>) -> Result<bool
             }
         }
     }
+    problems.extend(quoted(plan)?);
     if let Some(block) = readme {
         let path = plan.root.join("README.md");
         let text = std::fs::read_to_string(&path).map_err(|e| io(&path, e))?;

@@ -24,7 +24,7 @@ pub enum Tool {
 
 /// What `cargo xtask reproduce` writes: the pages, figures and CSV of
 /// [`crate::pages::report::write_results`] and the run record.
-pub const REPRODUCE_ENTRIES: [&str; 15] = [
+pub const REPRODUCE_ENTRIES: [&str; 16] = [
     "fig4_cle_px.svg",
     "fig4_cle_deg.svg",
     "ground_track.svg",
@@ -32,6 +32,7 @@ pub const REPRODUCE_ENTRIES: [&str; 15] = [
     "fig5_ro.svg",
     "ppo_learning_curve.svg",
     "ppo_episodes.csv",
+    crate::names::LEARNING_CURVES,
     "srm_learning_curve.svg",
     "srm_epochs.csv",
     "cle_samples.csv",

@@ -141,7 +141,13 @@ pub fn summary_csv(verdicts: &[Verdict]) -> String {
 /// A line that is not one of the summary's, naming the line.
 pub fn parse_summary(text: &str) -> Result<Vec<Verdict>> {
     let mut out = Vec::new();
-    for (i, line) in text.lines().enumerate().skip(1) {
+    // the provenance record (a `#` line) and the header are not rows
+    let rows = text
+        .lines()
+        .enumerate()
+        .filter(|(_, l)| !l.starts_with('#'))
+        .skip(1);
+    for (i, line) in rows {
         let bad = || ToolError::Inconsistent(format!("{SUMMARY} line {}: {line}", i + 1));
         let f: Vec<&str> = line.split(',').collect();
         if f.len() != 7 {

@@ -5,7 +5,6 @@
 use std::fmt::Write as _;
 use std::path::Path;
 
-use aerotrack_eval::csv::{episodes_csv, image_quality_csv, robustness_runs_csv};
 use aerotrack_eval::plot::{cle_boxes, ground_track, image_quality_curves, ro_violins};
 use aerotrack_eval::table::{
     image_quality_markdown, ranks_markdown, robustness_markdown, stability_markdown,
@@ -15,10 +14,12 @@ use aerotrack_registry::error::{Result, ToolError, io, write_atomic};
 
 use crate::analysis::Outcome;
 use crate::analysis::claims::{
-    ALPHA, Analysis, COUNT_TOL_PCT, FIG4_RATIO, LARGE_DELTA, Level, P_REL_PARTLY, P_REL_TOL,
-    P_STEPS, RO_ABS_TOL, RO_REL_TOL, ro_text,
+    ALPHA, Analysis, Basis, COUNT_TOL_PCT, Claim, FIG4_RATIO, LARGE_DELTA, Level, P_REL_PARTLY,
+    P_REL_TOL, P_STEPS, RO_ABS_TOL, RO_REL_TOL, SeedVerdict, ro_text,
 };
+use crate::names::LEARNING_CURVES;
 use crate::names::{PAGE, README_BEGIN, README_END, RUN_PAGE};
+use crate::pages::records;
 use crate::pages::text::{interval, interval_text, opt, text_table};
 use crate::plan::Kind;
 use crate::stages::{Provenance, StageTime};
@@ -98,9 +99,35 @@ fn claims_map(o: &Outcome) -> String {
                 + "The map has not been made for these results yet: run `cargo xtask sweep`, then this command again.\n"
         }
         Ok(text) => match parse_summary(&text) {
-            Ok(v) => intro + &sentences(&v),
+            Ok(v) => intro + &map_provenance(o) + &sentences(&v),
             Err(e) => intro + &format!("The map's summary does not read: {e}.\n"),
         },
+    }
+}
+
+/// Where the quoted map came from, and whether it is this code's: a map of other code (or
+/// of no record) is said to be so before its sentences.
+fn map_provenance(o: &Outcome) -> String {
+    use crate::names::SWEEP_PAGE;
+    use crate::provenance::{OLDER, Record};
+    let page = std::fs::read_to_string(o.plan.out.join(SWEEP_PAGE)).ok();
+    match page.as_deref().and_then(Record::parse) {
+        Some(r) if r.status != OLDER && r.is_current(o.plan.world.hash()) => {
+            format!("The map is this code's. {}\n\n", r.sentence())
+        }
+        Some(r) if r.code != crate::provenance::UNRECORDED => format!(
+            "**The map is from older code, not this page's:** {} This page is from code `{}`: \
+             the map's verdicts below are those of the older code (regenerate it with `cargo \
+             xtask sweep`).\n\n",
+            r.sentence(),
+            aerotrack_registry::RESULTS_HASH
+        ),
+        _ => format!(
+            "**The map is from older code, not this page's:** it was made before the pages \
+             recorded the code they came from, and this page is from code `{}`; its verdicts \
+             below are those of the older code (regenerate it with `cargo xtask sweep`).\n\n",
+            aerotrack_registry::RESULTS_HASH
+        ),
     }
 }
 
@@ -163,45 +190,59 @@ fn controllers_table(o: &Outcome) -> String {
     )
 }
 
-/// The verdicts over the seeds, with how many seeds reach each on their own, for ours and
-/// for the paper's training.
+/// A claim's verdict over the seeds (each judged on its own), or what fixes it.
+fn verdict_cell(c: &Claim, v: &SeedVerdict, n: usize) -> String {
+    match c.basis {
+        Basis::Calibrated(why) => format!("*fixed by the calibration*: {why}"),
+        Basis::Construction(why) => format!("*fixed by construction*: {why}"),
+        Basis::Judged if v.split => format!(
+            "**partly** (split: {} reproduced, {} partly, {} not, of {n} seeds)",
+            v.counts[0], v.counts[1], v.counts[2]
+        ),
+        Basis::Judged => format!("{} ({} of {n} seeds)", verdict(v.level), v.agreeing()),
+    }
+}
+
+/// The verdicts: each claim judged on every seed on its own (the verdict a strict majority
+/// of the seeds reach; a split is "partly"), the verdict on the interquartile means beside
+/// it, for ours and for the paper's training.
 fn verdicts_table(o: &Outcome) -> String {
-    let agree = o.analysis.seeds_agreeing(&o.per_seed);
+    let ours = SeedVerdict::per_claim(&o.per_seed);
     let p = &o.paper;
-    let paper_agree = p.analysis.seeds_agreeing(&p.per_seed);
+    let paper = SeedVerdict::per_claim(&p.per_seed);
     let (n, np) = (o.per_seed.len(), p.per_seed.len());
     let mut rows: Vec<Vec<String>> = o
         .analysis
         .claims
         .iter()
-        .zip(&agree)
-        .zip(p.analysis.claims.iter().zip(&paper_agree))
-        .map(|((c, k), (pc, pk))| {
+        .zip(&ours)
+        .zip(p.analysis.claims.iter().zip(&paper))
+        .map(|((c, v), (pc, pv))| {
             vec![
                 c.source.to_string(),
                 c.claim.clone(),
                 c.paper.clone(),
                 c.ours.clone(),
-                verdict(c.level),
-                format!("{k} of {n}"),
-                format!("{} ({pk} of {np})", verdict(pc.level)),
+                verdict_cell(c, v, n),
+                match c.basis {
+                    Basis::Judged => verdict(c.level).replace("**", ""),
+                    _ => "—".into(),
+                },
+                verdict_cell(pc, pv, np),
                 c.why.clone(),
             ]
         })
         .collect();
-    let mut speed = speed_row();
-    speed.insert(5, "—".into());
-    speed.insert(6, "—".into());
-    rows.push(speed);
+    rows.push(speed_row());
     text_table(
         &[
             "source",
             "claim",
             "paper",
             "ours (IQM over seeds)",
-            "verdict",
-            "seeds agreeing",
-            "the paper's training: verdict (seeds agreeing)",
+            "verdict (each seed judged on its own)",
+            "on the IQM",
+            "the paper's training: verdict",
             "why",
         ],
         &rows,
@@ -346,8 +387,9 @@ fn seeds_section(o: &Outcome) -> String {
          the interquartile mean (IQM) over the seeds with a 95 % percentile interval from a \
          stratified bootstrap ({} replicates; for \"all scenarios\" the seeds are resampled \
          within each scenario and the IQM taken over all of them; Agarwal et al., NeurIPS \
-         2021). The verdicts above are judged on the IQMs; \"seeds agreeing\" counts the seeds \
-         whose own figures give the same verdict.\n\n",
+         2021). The verdicts above judge each seed on its own figures and take the verdict a \
+         strict majority of the seeds reach (no majority: partly, a split); \"on the IQM\" \
+         is the verdict of these interquartile means.\n\n",
         o.agents.len(),
         o.agents
             .iter()
@@ -384,9 +426,15 @@ fn speed_row() -> Vec<String> {
         "§3.3, simulator".into(),
         "the UE-free simulator makes training over 9× faster than the UE one".into(),
         "> 9× (no absolute figure)".into(),
-        format!("measured per machine: [{RUN_PAGE}]({RUN_PAGE})"),
-        format!("in [{RUN_PAGE}]({RUN_PAGE})"),
-        "Timings differ from run to run, so they stay out of the compared files.".into(),
+        format!("our simulator's own speed: [{RUN_PAGE}]({RUN_PAGE})"),
+        "*not testable here*: the paper's UE simulator is not part of this reproduction, so \
+         there is nothing to divide by"
+            .into(),
+        "—".into(),
+        "*not testable here*".into(),
+        "A speed-up needs both simulators on one machine; our renderer's analogue is measured \
+         separately (docs/PERFORMANCE.md). Timings stay out of the compared files."
+            .into(),
     ]
 }
 
@@ -430,7 +478,10 @@ fn scenario_table(o: &Outcome) -> String {
                 opt(r.ratio_deg, 2),
                 verdict(r.fig4),
                 r.pairs.to_string(),
-                pvalue(r.p),
+                match r.p_seeds {
+                    Some((k, n)) => format!("{k} of {n} seeds"),
+                    None => pvalue(r.p),
+                },
                 opt(r.median_diff, 3),
                 verdict(r.wilcoxon),
                 r.delta.map_or("—".into(), |d| format!("{d:+.3}")),
@@ -447,7 +498,7 @@ fn scenario_table(o: &Outcome) -> String {
             "PID/PPO °",
             "Fig. 4",
             "pairs",
-            "Wilcoxon p (px)",
+            "Wilcoxon p (px); over seeds: seeds with p < 0.05, PPO lower",
             "median PPO − PID (px)",
             "Wilcoxon",
             "Cliff's δ (px)",
@@ -696,6 +747,7 @@ fn page_intro(o: &Outcome) -> String {
     let _ = write!(
         s,
         "# Reproduction: *Air-to-Ground Active Object Tracking via Reinforcement Learning*\n\n\
+         {}\n\
          Written by `cargo xtask reproduce` with {}, root seed {}. Do not edit: rerun it. \
          `cargo xtask reproduce --check` regenerates every file in this directory and fails \
          if one would change; [{RUN_PAGE}]({RUN_PAGE}) (run time, machine, the simulator's \
@@ -721,6 +773,7 @@ fn page_intro(o: &Outcome) -> String {
          camera of calibration target C5 (`docs/MODEL.md` §1, §4, §4a). Protocols (`aerotrack-eval`, `docs/EVAL.md`): {} episodes per stability scenario, \
          {} robustness runs, {} steps each; every controller sees the same episodes. \
          World: {} (hash {}).\n\n",
+        records::record(o, &records::every_agent(o)).header(),
         p.kind.describe(),
         p.seed,
         o.agents.len(),
@@ -889,46 +942,78 @@ fn files_text() -> String {
 /// Copies the file `from`, read through its folder's pointer when the folder is committed
 /// (a checkpoint's files live in its live generation, checked against the manifest).
 fn copy(from: &Path, to: &Path) -> Result<()> {
-    let (dir, name) = match (from.parent(), from.file_name()) {
-        (Some(d), Some(n)) => (d, n.to_string_lossy()),
-        _ => return Err(io(from, std::io::Error::other("not a file path"))),
-    };
-    let bytes = aerotrack_files::resolve(dir)
-        .and_then(|r| r.read(&name))
-        .map_err(|e| io(from, e))?;
-    write_atomic(to, &bytes)?;
-    Ok(())
+    write_atomic(to, &records::read_checkpoint_file(from)?)
+}
+
+/// `records` with their controller named `name` (the figures' legend).
+fn relabelled(records: &[EpisodeRecord], name: &str) -> Vec<EpisodeRecord> {
+    records
+        .iter()
+        .map(|r| EpisodeRecord {
+            controller: name.to_string(),
+            ..r.clone()
+        })
+        .collect()
+}
+
+/// The files a run writes, by name, into one directory.
+struct Files<'a> {
+    dir: &'a Path,
+    names: Vec<String>,
+}
+
+impl Files<'_> {
+    /// The path of `name`, recorded as written.
+    fn file(&mut self, name: &str) -> std::path::PathBuf {
+        self.names.push(name.to_string());
+        self.dir.join(name)
+    }
 }
 
 /// Writes every compared file into `dir` (the new content of the plan's write directory,
 /// [`crate::output::folder::begin`]); returns their names.
 pub fn write_results(o: &Outcome, dir: &Path) -> Result<Vec<String>> {
-    let a = &o.analysis;
-    let st: Vec<&[EpisodeRecord]> = o
-        .runs()
-        .stability
-        .iter()
-        .take(3)
-        .map(|v| v.as_slice())
+    let mut files = Files {
+        dir,
+        names: Vec::new(),
+    };
+    // the figures show the first agent: its legend says which
+    let label = format!(
+        "ppo ({}, seed {} of {})",
+        o.ppo().recipe,
+        o.ppo().seed,
+        o.agents.len()
+    );
+    let first_st = relabelled(&o.runs().stability[0], &label);
+    // ppo, pid and the ground truth: Fig. 4 in pixels, the samples, the ground track
+    let st: Vec<&[EpisodeRecord]> = std::iter::once(first_st.as_slice())
+        .chain(o.runs().stability[1..3].iter().map(|v| v.as_slice()))
         .collect();
-    // Fig. 4 in degrees with the floors: ppo, pid, predictive, quantized-truth, ground truth.
+    figures(o, &mut files, &label, &st)?;
+    data_files(o, &mut files, &st)?;
+    write_atomic(&files.file(PAGE), reproduction_page(o).as_bytes())?;
+    Ok(files.names)
+}
+
+/// Fig. 4 (pixels and degrees), the ground track, the image-quality curves, Fig. 5 and the
+/// learning curves; `label` names the first agent, `st` the records of Fig. 4 in pixels.
+fn figures(o: &Outcome, files: &mut Files, label: &str, st: &[&[EpisodeRecord]]) -> Result<()> {
+    let a = &o.analysis;
     let pick = |names: &[&str]| -> Vec<usize> {
         names
             .iter()
             .filter_map(|n| a.names.iter().position(|x| x == n))
             .collect()
     };
-    let deg: Vec<&[EpisodeRecord]> = pick(&[
-        "ppo",
-        "pid",
-        "predictive",
-        "quantized-truth",
-        "ground-truth",
-    ])
-    .into_iter()
-    .map(|i| o.runs().stability[i].as_slice())
-    .collect();
-    let robust: Vec<aerotrack_eval::Robustness> = pick(&[
+    // Fig. 4 in degrees with the floors: ppo, pid, predictive, quantized-truth, ground truth
+    let deg: Vec<&[EpisodeRecord]> = std::iter::once(st[0])
+        .chain(
+            pick(&["pid", "predictive", "quantized-truth", "ground-truth"])
+                .into_iter()
+                .map(|i| o.runs().stability[i].as_slice()),
+        )
+        .collect();
+    let mut robust: Vec<aerotrack_eval::Robustness> = pick(&[
         "ppo",
         "pid",
         "pid-reset",
@@ -939,13 +1024,9 @@ pub fn write_results(o: &Outcome, dir: &Path) -> Result<Vec<String>> {
     .into_iter()
     .map(|i| a.ro[i].clone())
     .collect();
-    let mut names = Vec::new();
-    let mut file = |name: &str| {
-        names.push(name.to_string());
-        dir.join(name)
-    };
-    cle_boxes(&file("fig4_cle_px.svg"), &st, CleUnit::Px)?;
-    cle_boxes(&file("fig4_cle_deg.svg"), &deg, CleUnit::Deg)?;
+    robust[0].controller = label.to_string();
+    cle_boxes(&files.file("fig4_cle_px.svg"), st, CleUnit::Px)?;
+    cle_boxes(&files.file("fig4_cle_deg.svg"), &deg, CleUnit::Deg)?;
     let track: Vec<&EpisodeRecord> = st
         .iter()
         .filter_map(|r| {
@@ -955,50 +1036,59 @@ pub fn write_results(o: &Outcome, dir: &Path) -> Result<Vec<String>> {
         })
         .collect();
     ground_track(
-        &file("ground_track.svg"),
+        &files.file("ground_track.svg"),
         &track,
         &o.runs().config.world.base().camera,
         TRACK_EVERY,
     )?;
-    image_quality_curves(&file("image_quality.svg"), &a.iq[..3])?;
-    ro_violins(&file("fig5_ro.svg"), &robust)?;
+    let mut iq = a.iq[..3].to_vec();
+    iq[0].controller = label.to_string();
+    image_quality_curves(&files.file("image_quality.svg"), &iq)?;
+    ro_violins(&files.file("fig5_ro.svg"), &robust)?;
     copy(
         &o.ppo().dir.join(aerotrack_ppo::checkpoint::CURVE),
-        &file("ppo_learning_curve.svg"),
-    )?;
-    copy(
-        &o.ppo().dir.join(aerotrack_ppo::checkpoint::CSV),
-        &file("ppo_episodes.csv"),
+        &files.file("ppo_learning_curve.svg"),
     )?;
     copy(
         &o.srm.dir.join("learning_curve.svg"),
-        &file("srm_learning_curve.svg"),
-    )?;
-    copy(&o.srm.dir.join("epochs.csv"), &file("srm_epochs.csv"))?;
-    let names3: Vec<&str> = a.names.iter().take(3).map(String::as_str).collect();
-    let samples = crate::pages::samples::cle_samples_csv(&names3, &st)?;
-    write_atomic(&file("cle_samples.csv"), samples.as_bytes())?;
-    let all: Vec<EpisodeRecord> = o
-        .runs()
-        .stability
+        &files.file("srm_learning_curve.svg"),
+    )
+}
+
+/// The CSV files, each led by its provenance record: every agent's episodes, runs, p̄
+/// curves and learning curves; the first agent's training log and per-frame samples; the
+/// SRM's epochs.
+fn data_files(o: &Outcome, files: &mut Files, st: &[&[EpisodeRecord]]) -> Result<()> {
+    let read = |p: std::path::PathBuf| {
+        records::read_checkpoint_file(&p).map(|b| String::from_utf8_lossy(&b).into_owned())
+    };
+    let first = records::first_agent(o);
+    let log = read(o.ppo().dir.join(aerotrack_ppo::checkpoint::CSV))?;
+    let names3: Vec<&str> = o
+        .analysis
+        .names
         .iter()
-        .flat_map(|v| v.iter())
-        .cloned()
+        .take(3)
+        .map(String::as_str)
         .collect();
-    write_atomic(
-        &file("stability_episodes.csv"),
-        episodes_csv(&all).as_bytes(),
-    )?;
-    write_atomic(
-        &file("image_quality.csv"),
-        image_quality_csv(&a.iq).as_bytes(),
-    )?;
-    write_atomic(
-        &file("robustness_runs.csv"),
-        robustness_runs_csv(&a.ro).as_bytes(),
-    )?;
-    write_atomic(&file(PAGE), reproduction_page(o).as_bytes())?;
-    Ok(names)
+    let samples = crate::pages::samples::cle_samples_csv(&names3, st)?;
+    let epochs = read(o.srm.dir.join("epochs.csv"))?;
+    let texts = [
+        ("ppo_episodes.csv", records::labelled_copy(o, &first, &log)),
+        (LEARNING_CURVES, records::learning_curves_csv(o)?),
+        ("srm_epochs.csv", records::labelled_copy(o, &[], &epochs)),
+        (
+            "cle_samples.csv",
+            records::labelled_copy(o, &first, &samples),
+        ),
+        ("stability_episodes.csv", records::stability_csv(o)),
+        ("image_quality.csv", records::image_quality_file(o)),
+        ("robustness_runs.csv", records::robustness_csv(o)),
+    ];
+    for (name, text) in texts {
+        write_atomic(&files.file(name), text.as_bytes())?;
+    }
+    Ok(())
 }
 
 fn first_line(path: &str, key: &str) -> Option<String> {
@@ -1171,21 +1261,20 @@ fn training_time(o: &Outcome, stages: &[StageTime]) -> String {
 
 /// The README's results block (the summary table and Fig. 4), markers included.
 pub fn readme_block(o: &Outcome) -> String {
-    let agree = o.analysis.seeds_agreeing(&o.per_seed);
+    let per = SeedVerdict::per_claim(&o.per_seed);
     let n = o.per_seed.len();
     let claims: Vec<Vec<String>> = o
         .analysis
         .claims
         .iter()
-        .zip(&agree)
-        .map(|(c, k)| {
+        .zip(&per)
+        .map(|(c, v)| {
             vec![
                 c.source.to_string(),
                 c.claim.clone(),
                 c.paper.clone(),
                 c.ours.clone(),
-                verdict(c.level),
-                format!("{k} of {n}"),
+                verdict_cell(c, v, n),
             ]
         })
         .collect();
@@ -1200,7 +1289,8 @@ pub fn readme_block(o: &Outcome) -> String {
          over the paper's unknowns: [docs/results/SWEEP.md](docs/results/SWEEP.md); which \
          parts of the method matter: [docs/results/ABLATIONS.md](docs/results/ABLATIONS.md); \
          run time and the simulator's speed: [docs/results/{RUN_PAGE}](docs/results/{RUN_PAGE}).\n\n{}\n\
-         ![Fig. 4 in degrees: CLE per scenario of PPO, PID, the predictive and quantized-truth baselines and the ground truth](docs/results/fig4_cle_deg.svg)\n\
+         ![Fig. 4 in degrees: CLE per scenario of the first agent (ours, training seed 0, not the IQM of the table), PID, the predictive and quantized-truth baselines and the ground truth](docs/results/fig4_cle_deg.svg)\n\
+         *The figure shows one agent, the first seed's (its legend says which); every seed's figures are in the tables of REPRODUCTION.md.*\n\
          {README_END}",
         o.plan.seed,
         o.agents.len(),
@@ -1215,8 +1305,7 @@ pub fn readme_block(o: &Outcome) -> String {
                 "claim",
                 "paper",
                 "ours (IQM over seeds)",
-                "verdict",
-                "seeds agreeing"
+                "verdict (each seed judged on its own)"
             ],
             &claims
         ) + "\n"

@@ -3,6 +3,7 @@
 
 use std::fmt::Write as _;
 
+use crate::analysis::claims::ALPHA;
 use crate::analysis::targets::*;
 use crate::pages::text::{interval, interval_text, opt, text_table};
 
@@ -98,7 +99,10 @@ fn stability_table(ours: &[SeedTargets], paper: &[SeedTargets]) -> String {
                 .filter(|t| t.stability[c].within_predictive())
                 .count();
             let ratio = iqm_of(&o).map(|v| v / first.means.2);
-            let p = col(ours, &|x| x.p.unwrap_or(f64::NAN));
+            let significant = ours
+                .iter()
+                .filter(|t| t.stability[c].p.is_some_and(|p| p < ALPHA))
+                .count();
             let d = col(ours, &|x| x.delta.unwrap_or(f64::NAN));
             vec![
                 first.scenario.clone(),
@@ -107,7 +111,7 @@ fn stability_table(ours: &[SeedTargets], paper: &[SeedTargets]) -> String {
                 format!("{:.4}", first.means.1),
                 format!("{:.4}", first.means.2),
                 opt(ratio, 2),
-                opt(iqm_of(&p).map(|v| v.max(0.0)), 4),
+                format!("{significant} of {}", ours.len()),
                 opt(iqm_of(&d), 3),
                 format!("{below} of {n}"),
                 format!("{within} of {n}"),
@@ -122,7 +126,7 @@ fn stability_table(ours: &[SeedTargets], paper: &[SeedTargets]) -> String {
             "pid",
             "predictive",
             "ours / predictive",
-            "Wilcoxon p, ours vs pid (IQM)",
+            "seeds with Wilcoxon p < 0.05, ours vs pid",
             "Cliff's δ, ours vs pid (IQM)",
             "seeds below pid",
             "seeds within 1.5× predictive",
