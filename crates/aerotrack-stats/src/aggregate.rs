@@ -35,7 +35,7 @@ pub fn iqm(values: &[f64]) -> Result<f64> {
 
 /// The mean of the middle values, taken about the first of them (so that identical values
 /// give exactly their value, and sums of nearby values lose no digits to their magnitude).
-fn trimmed(sorted: &[f64]) -> f64 {
+pub(crate) fn trimmed(sorted: &[f64]) -> f64 {
     let cut = sorted.len() / 4;
     let kept = &sorted[cut..sorted.len() - cut];
     let origin = kept[0];
@@ -45,7 +45,8 @@ fn trimmed(sorted: &[f64]) -> f64 {
 /// An aggregate with its confidence interval.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Interval {
-    /// The IQM of every score.
+    /// The statistic of the scores as given (for [`stratified_bootstrap_iqm`], the IQM of
+    /// every score).
     pub estimate: f64,
     /// The interval's lower end.
     pub lo: f64,
@@ -54,10 +55,10 @@ pub struct Interval {
 }
 
 /// SplitMix64 (Steele, Lea and Flood 2014): a small generator with a fixed output for a seed.
-struct SplitMix64(u64);
+pub(crate) struct SplitMix64(pub(crate) u64);
 
 impl SplitMix64 {
-    fn next(&mut self) -> u64 {
+    pub(crate) fn next(&mut self) -> u64 {
         self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
         let mut z = self.0;
         z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
@@ -66,7 +67,7 @@ impl SplitMix64 {
     }
 
     /// Uniform in 0..n (Lemire's multiply-shift; the bias is below 2⁻⁵⁰ for the n used here).
-    fn below(&mut self, n: usize) -> usize {
+    pub(crate) fn below(&mut self, n: usize) -> usize {
         ((u128::from(self.next()) * n as u128) >> 64) as usize
     }
 }

@@ -1,6 +1,7 @@
 //! The special functions and distributions the tests need, written here so the crate has
 //! no numerical dependency: log-gamma, the regularized incomplete gamma and beta functions,
-//! and from them the normal, Student-t and chi-square distributions with their quantiles.
+//! and from them the normal, Student-t and chi-square distributions with their quantiles, and
+//! the noncentral Student-t (for the power of a t-test).
 //!
 //! Accuracy: the CDFs are accurate to a few ulp relative in the tails that p-values live in
 //! (continued fractions run to machine precision); the quantiles are refined by safeguarded
@@ -469,6 +470,67 @@ pub fn chi2_isf(q: f64, df: f64) -> f64 {
 /// Chi-square quantile (`scipy.stats.chi2.ppf`, R `qchisq`).
 pub fn chi2_ppf(p: f64, df: f64) -> f64 {
     chi2_isf(1.0 - p, df)
+}
+
+/// The noncentral Student-t CDF P(T ≤ t) with `df` degrees of freedom and noncentrality
+/// `nc` (`scipy.stats.nct.cdf`, R `pt(t, df, ncp)`).
+///
+/// For t ≥ 0 it is the series of Lenth (1989, Applied Statistics algorithm AS 243, the one R's
+/// `pnt` uses): Φ(−δ) + ½ Σⱼ [Pⱼ I_x(j + ½, ν/2) + Qⱼ I_x(j + 1, ν/2)] with x = t² / (t² + ν),
+/// Pⱼ = e^(−δ²/2) (δ²/2)ʲ / j! and Qⱼ = e^(−δ²/2) (δ²/2)ʲ δ / (√2 Γ(j + 3/2)), summed here
+/// from j = 0 until the Poisson weights are spent; for t < 0, 1 − F(−t; ν, −δ). It agrees
+/// with scipy to 1e-13 absolute or better (tests: ν from 2.5 to 1000, δ from −1 to 6); the
+/// error is absolute, not relative, so a tail probability far below that is not resolved.
+/// For |δ| above about 37 e^(−δ²/2) underflows and the series is taken as 0.
+pub fn nct_cdf(t: f64, df: f64, nc: f64) -> f64 {
+    if t.is_nan() || nc.is_nan() || !positive(df) {
+        return f64::NAN;
+    }
+    if t >= 0.0 {
+        nct_series(t, df, nc)
+    } else {
+        1.0 - nct_series(-t, df, -nc)
+    }
+}
+
+/// The noncentral Student-t survival function P(T > t) (`scipy.stats.nct.sf`), with the
+/// accuracy of [`nct_cdf`].
+pub fn nct_sf(t: f64, df: f64, nc: f64) -> f64 {
+    if t.is_nan() || nc.is_nan() || !positive(df) {
+        return f64::NAN;
+    }
+    if t >= 0.0 {
+        1.0 - nct_series(t, df, nc)
+    } else {
+        nct_series(-t, df, -nc)
+    }
+}
+
+/// F(t; ν, δ) for t ≥ 0 by the AS 243 series (see [`nct_cdf`]).
+fn nct_series(t: f64, df: f64, nc: f64) -> f64 {
+    if t.is_infinite() {
+        return 1.0;
+    }
+    let lambda = 0.5 * nc * nc;
+    let (x, y) = (t * t / (t * t + df), df / (t * t + df));
+    let mut p = libm::exp(-lambda);
+    if p == 0.0 {
+        return normal_cdf(-nc);
+    }
+    let mut q = p * nc * (2.0 / PI).sqrt();
+    let mut sum = 0.0;
+    let mut j = 0.0_f64;
+    while j < 100_000.0 {
+        let term = p * beta_inc(j + 0.5, 0.5 * df, x, y) + q * beta_inc(j + 1.0, 0.5 * df, x, y);
+        sum += term;
+        if j > lambda && p + q.abs() < 1e-20 {
+            break;
+        }
+        p *= lambda / (j + 1.0);
+        q *= lambda / (j + 1.5);
+        j += 1.0;
+    }
+    (normal_cdf(-nc) + 0.5 * sum).clamp(0.0, 1.0)
 }
 
 #[cfg(test)]

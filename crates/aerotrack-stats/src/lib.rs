@@ -63,6 +63,7 @@
 //!   (1992) *Multivariate Density Estimation*.
 //! - Quantiles: R `quantile(type = 7)` / `numpy.quantile`; Hyndman, R. J. & Fan, Y. (1996).
 
+pub mod agents;
 pub mod aggregate;
 pub mod cliff;
 pub mod cohen;
@@ -71,18 +72,29 @@ pub mod error;
 pub mod json;
 pub mod kruskal;
 pub mod magnitude;
+pub mod multitest;
 mod numeric;
+pub mod power;
 pub mod scott_knott;
 pub mod summary;
 pub mod wide_csv;
 pub mod wilcoxon;
 
+pub use agents::{
+    Aggregate, BOOTSTRAP_REPLICATES, BootstrapOptions, Resampling, ScoreMatrix, aggregate,
+    aggregate_interval, improvement_interval, probability_of_improvement,
+};
 pub use aggregate::{Interval, iqm, stratified_bootstrap_iqm};
 pub use cliff::{CliffAlgorithm, CliffDelta, CliffOptions, cliff_delta};
 pub use cohen::{CohenD, cohen_d};
 pub use error::{Error, Result};
 pub use kruskal::{KruskalResult, kruskal_wallis};
 pub use magnitude::Magnitude;
+pub use multitest::{Holm, holm};
+pub use power::{
+    PowerOptions, SampleSize, SimulatedSize, SimulationOptions, pooled_sd, simulated_sample_size,
+    t_test_power, t_test_sample_size,
+};
 pub use scott_knott::{
     ChiSquareCheck, EffectCheck, SkDecision, SkNode, SkOptions, SkPairs, SkResult, SkVersion,
     sk_esd,
