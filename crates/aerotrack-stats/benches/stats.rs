@@ -1,12 +1,14 @@
 //! criterion benchmarks of the hot paths at the paper's sizes: Wilcoxon and Cliff's delta on
-//! 12 000 pairs, Scott-Knott ESD on 7 treatments of 12 000 values. Throughput is in input
-//! values (elements) per second.
+//! 12 000 pairs, Scott-Knott ESD on 7 treatments of 12 000 values, and the agent-level
+//! bootstrap at a study's size (25 agents × 7 scenarios, 10,000 replicates, one thread).
+//! Throughput is in input values (elements) per second.
 
 use std::hint::black_box;
 
 use aerotrack_stats::{
-    CliffAlgorithm, CliffOptions, Method, SkOptions, SkPairs, SkVersion, WilcoxonOptions,
-    cliff_delta, sk_esd, wilcoxon,
+    Aggregate, BootstrapOptions, CliffAlgorithm, CliffOptions, Method, Resampling, ScoreMatrix,
+    SkOptions, SkPairs, SkVersion, WilcoxonOptions, aggregate_interval, cliff_delta,
+    improvement_interval, sk_esd, wilcoxon,
 };
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_main};
 
@@ -119,6 +121,34 @@ fn bench_sk_esd(c: &mut Criterion) {
     group.finish();
 }
 
+fn bench_agents(c: &mut Criterion) {
+    let mut rng = Normal(0x5eed_0004);
+    let rows = |rng: &mut Normal, mean| -> Vec<Vec<f64>> {
+        (0..25).map(|_| rng.sample(mean, 0.02, 7)).collect()
+    };
+    let x = ScoreMatrix::from_agents("x", &rows(&mut rng, 0.12)).expect("finite");
+    let y = ScoreMatrix::from_agents("y", &rows(&mut rng, 0.13)).expect("finite");
+    let mut group = c.benchmark_group("agents");
+    group.throughput(Throughput::Elements(25 * 7));
+    for (name, resampling) in [
+        ("joint", Resampling::Joint),
+        ("per_scenario", Resampling::PerScenario),
+    ] {
+        let o = BootstrapOptions {
+            resampling,
+            ..Default::default()
+        };
+        group.bench_function(BenchmarkId::new(format!("iqm_{name}"), "25x7"), |b| {
+            b.iter(|| aggregate_interval(black_box(&x), Aggregate::Iqm, &o))
+        });
+        group.bench_function(
+            BenchmarkId::new(format!("improvement_{name}"), "25v25x7"),
+            |b| b.iter(|| improvement_interval(black_box(&x), black_box(&y), &o)),
+        );
+    }
+    group.finish();
+}
+
 /// Runs every benchmark: what `criterion_group!` expands to, but documented (the workspace
 /// denies missing docs and the macro's `pub fn` has none).
 fn benches() {
@@ -126,6 +156,7 @@ fn benches() {
     bench_wilcoxon(&mut c);
     bench_cliff(&mut c);
     bench_sk_esd(&mut c);
+    bench_agents(&mut c);
     c.final_summary();
 }
 
