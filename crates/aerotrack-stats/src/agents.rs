@@ -109,13 +109,10 @@ impl ScoreMatrix {
         self.scenarios
     }
 
-    /// Agent `agent`'s score in scenario `scenario`.
-    ///
-    /// # Panics
-    /// When either index is out of range (a programming error, like slice indexing).
-    pub fn get(&self, agent: usize, scenario: usize) -> f64 {
-        assert!(scenario < self.scenarios, "scenario index out of range");
-        self.cells[agent * self.scenarios + scenario]
+    /// Agent `agent`'s score in scenario `scenario` (`None` when either is out of range).
+    pub fn get(&self, agent: usize, scenario: usize) -> Option<f64> {
+        (agent < self.agents && scenario < self.scenarios)
+            .then(|| self.cells[agent * self.scenarios + scenario])
     }
 
     /// Agent `agent`'s row.

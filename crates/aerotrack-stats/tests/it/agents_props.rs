@@ -267,7 +267,11 @@ fn layouts_agree() {
         ScoreMatrix::from_scenarios("scores", &cols).unwrap(),
     );
     assert_eq!(a, b);
-    assert_eq!((a.agents(), a.scenarios(), a.get(1, 2)), (5, 3, rows[1][2]));
+    assert_eq!(
+        (a.agents(), a.scenarios(), a.get(1, 2)),
+        (5, 3, Some(rows[1][2]))
+    );
+    assert_eq!((a.get(5, 0), a.get(0, 3)), (None, None));
 }
 
 #[test]
