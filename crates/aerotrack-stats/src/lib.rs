@@ -1,6 +1,9 @@
 //! Non-parametric tests and effect sizes that give the numbers scipy and R give: the
 //! Wilcoxon signed-rank test, Cliff's delta, Cohen's d, the Scott-Knott ESD ranking, and the
-//! summaries that box and violin plots need.
+//! summaries that box and violin plots need; and the agent-level statistics that compare
+//! training recipes as rliable does ([`agents`]: IQM and probability of improvement with
+//! bootstrap intervals over agents), with Holm's correction for a family of tests
+//! ([`multitest`]) and the number of seeds a comparison needs ([`power`]).
 //!
 //! The paper's conclusions (§4.2) rest on these tests, and readers check them against
 //! `scipy.stats` and R, so every function follows one reference implementation exactly
@@ -62,6 +65,13 @@
 //! - Kernel density: `scipy.stats.gaussian_kde` (Scott's rule by default); Scott, D. W.
 //!   (1992) *Multivariate Density Estimation*.
 //! - Quantiles: R `quantile(type = 7)` / `numpy.quantile`; Hyndman, R. J. & Fan, Y. (1996).
+//! - Agent-level aggregates, probability of improvement, stratified bootstrap: rliable 1.2
+//!   (`rliable.metrics`, `rliable.library`); Agarwal, R. et al. (2021) *Deep reinforcement
+//!   learning at the edge of the statistical precipice*, NeurIPS.
+//! - Holm: `statsmodels.stats.multitest.multipletests(method="holm")`, R `p.adjust`; Holm, S.
+//!   (1979) *A simple sequentially rejective multiple test procedure*, Scand. J. Statist.
+//! - Power: R `power.t.test`; the noncentral t by Lenth, R. V. (1989) *Algorithm AS 243:
+//!   cumulative distribution function of the non-central t distribution*, Applied Statistics.
 
 pub mod agents;
 pub mod aggregate;
