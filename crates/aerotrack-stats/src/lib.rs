@@ -1,6 +1,9 @@
 //! Non-parametric tests and effect sizes that give the numbers scipy and R give: the
 //! Wilcoxon signed-rank test, Cliff's delta, Cohen's d, the Scott-Knott ESD ranking, and the
-//! summaries that box and violin plots need.
+//! summaries that box and violin plots need; and the agent-level statistics that compare
+//! training recipes as rliable does ([`agents`]: IQM and probability of improvement with
+//! bootstrap intervals over agents), with Holm's correction for a family of tests
+//! ([`multitest`]) and the number of seeds a comparison needs ([`power`]).
 //!
 //! The paper's conclusions (§4.2) rest on these tests, and readers check them against
 //! `scipy.stats` and R, so every function follows one reference implementation exactly
@@ -62,7 +65,15 @@
 //! - Kernel density: `scipy.stats.gaussian_kde` (Scott's rule by default); Scott, D. W.
 //!   (1992) *Multivariate Density Estimation*.
 //! - Quantiles: R `quantile(type = 7)` / `numpy.quantile`; Hyndman, R. J. & Fan, Y. (1996).
+//! - Agent-level aggregates, probability of improvement, stratified bootstrap: rliable 1.2
+//!   (`rliable.metrics`, `rliable.library`); Agarwal, R. et al. (2021) *Deep reinforcement
+//!   learning at the edge of the statistical precipice*, NeurIPS.
+//! - Holm: `statsmodels.stats.multitest.multipletests(method="holm")`, R `p.adjust`; Holm, S.
+//!   (1979) *A simple sequentially rejective multiple test procedure*, Scand. J. Statist.
+//! - Power: R `power.t.test`; the noncentral t by Lenth, R. V. (1989) *Algorithm AS 243:
+//!   cumulative distribution function of the non-central t distribution*, Applied Statistics.
 
+pub mod agents;
 pub mod aggregate;
 pub mod cliff;
 pub mod cohen;
@@ -71,18 +82,29 @@ pub mod error;
 pub mod json;
 pub mod kruskal;
 pub mod magnitude;
+pub mod multitest;
 mod numeric;
+pub mod power;
 pub mod scott_knott;
 pub mod summary;
 pub mod wide_csv;
 pub mod wilcoxon;
 
+pub use agents::{
+    Aggregate, BOOTSTRAP_REPLICATES, BootstrapOptions, Resampling, ScoreMatrix, aggregate,
+    aggregate_interval, improvement_interval, probability_of_improvement,
+};
 pub use aggregate::{Interval, iqm, stratified_bootstrap_iqm};
 pub use cliff::{CliffAlgorithm, CliffDelta, CliffOptions, cliff_delta};
 pub use cohen::{CohenD, cohen_d};
 pub use error::{Error, Result};
 pub use kruskal::{KruskalResult, kruskal_wallis};
 pub use magnitude::Magnitude;
+pub use multitest::{Holm, holm};
+pub use power::{
+    PowerOptions, SampleSize, SimulatedSize, SimulationOptions, pooled_sd, simulated_sample_size,
+    t_test_power, t_test_sample_size,
+};
 pub use scott_knott::{
     ChiSquareCheck, EffectCheck, SkDecision, SkNode, SkOptions, SkPairs, SkResult, SkVersion,
     sk_esd,
