@@ -5,7 +5,7 @@
 //! fixed cut — is trained over the reproduction's seeds through the pipeline's own
 //! stages (so ours and the paper's agents are the reproduction's checkpoints, reused), run
 //! through the paper's protocols on the same episodes, and summarised per recipe by the
-//! interquartile mean over the seeds with its 95 % stratified-bootstrap interval: the
+//! interquartile mean over the seeds with its 95 % bootstrap interval (the seeds resampled): the
 //! accumulated reward, the CLE in degrees, the frames to p̄ ≥ 0.9 and Ro. Writes
 //! `docs/results/ABLATIONS.md`, its figure and CSV, and the learning curves of ours and the
 //! paper's training.
@@ -175,29 +175,26 @@ pub fn ablations(args: &AblationArgs, root: &Path) -> Result<()> {
 }
 
 /// The IQM and 95 % interval of figure `k` over a row's seeds (`salt` seeds the bootstrap).
-fn estimate(row: &Row, k: usize, salt: u64) -> Option<aerotrack_stats::Interval> {
+fn estimate(row: &Row, k: usize) -> Option<aerotrack_stats::Interval> {
     let v: Vec<f64> = row
         .figures
         .iter()
         .map(|f| f.get(k))
         .filter(|x| x.is_finite())
         .collect();
-    interval(&[v], salt)
+    interval(&[v])
 }
 
 /// The IQM [95 % CI] of figure `k` over a row's seeds.
-fn cell(row: &Row, k: usize, salt: u64) -> String {
-    interval_text(estimate(row, k, salt), COLUMNS[k].1)
+fn cell(row: &Row, k: usize) -> String {
+    interval_text(estimate(row, k), COLUMNS[k].1)
 }
 
 /// A dot-and-whisker chart of figure `k` (IQM and interval) per recipe, as SVG.
 fn chart(rows: &[Row], k: usize, title: &str) -> String {
     let (w, row_h, left, right) = (640.0, 26.0, 150.0, 30.0);
     let h = 50.0 + row_h * rows.len() as f64 + 30.0;
-    let est: Vec<Option<aerotrack_stats::Interval>> = rows
-        .iter()
-        .map(|r| estimate(r, k, 500 + k as u64))
-        .collect();
+    let est: Vec<Option<aerotrack_stats::Interval>> = rows.iter().map(|r| estimate(r, k)).collect();
     let hi = est
         .iter()
         .flatten()
@@ -362,7 +359,7 @@ fn write_page(out: &Path, base: &Plan, rows: &[Row], train_secs: f64, total: f64
          seeds of {} episodes, each agent's checkpoint chosen on held-out validation episodes \
          as in the reproduction, every agent run through the paper's protocols on the same \
          episodes ({} per stability scenario, {} robustness runs). Each figure is the \
-         interquartile mean over the seeds with its 95 % stratified-bootstrap interval \
+         interquartile mean over the seeds with its 95 % bootstrap interval (the seeds resampled) \
          ({} resamples). `ours` and `paper` are the reproduction's agents \
          ([REPRODUCTION.md](REPRODUCTION.md)); every other recipe is ours with one part \
          taken away or changed back (`docs/MODEL.md` §6, \"Ablations\").\n\n\
@@ -378,16 +375,15 @@ fn write_page(out: &Path, base: &Plan, rows: &[Row], train_secs: f64, total: f64
         base.sizes.train.episodes,
         base.sizes.eval.stability_episodes,
         base.sizes.eval.robustness_runs,
-        plan::BOOTSTRAP_REPS,
+        aerotrack_stats::agents::BOOTSTRAP_REPLICATES,
     );
     let mut headers = vec!["recipe", "what"];
     headers.extend(COLUMNS.iter().map(|c| c.0));
     let table: Vec<Vec<String>> = rows
         .iter()
-        .enumerate()
-        .map(|(i, r)| {
+        .map(|r| {
             let mut v = vec![format!("`{}`", r.recipe.name), r.recipe.what.to_string()];
-            v.extend((0..COLUMNS.len()).map(|k| cell(r, k, (i * 10 + k) as u64)));
+            v.extend((0..COLUMNS.len()).map(|k| cell(r, k)));
             v
         })
         .collect();

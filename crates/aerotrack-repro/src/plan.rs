@@ -42,7 +42,7 @@ pub struct ReproduceArgs {
     pub seed: u64,
     /// Agents trained, with the training seeds seed, seed + 1, …, seed + N − 1 (default 5;
     /// --quick: 2). Every PPO figure is given per seed and as the interquartile mean with a
-    /// 95 % stratified-bootstrap interval; the verdicts use the aggregate.
+    /// 95 % bootstrap interval (the seeds resampled); the verdicts use the aggregate.
     #[arg(long, value_name = "N")]
     pub seeds: Option<u32>,
     /// Checkpoint reuse and the evaluation's threads.
@@ -55,8 +55,6 @@ pub struct ReproduceArgs {
 pub const DEFAULT_SEEDS: u32 = 5;
 /// Agents trained with `--quick` (two, so that the aggregation runs).
 pub const QUICK_SEEDS: u32 = 2;
-/// Bootstrap replicates of the seed aggregates' intervals.
-pub const BOOTSTRAP_REPS: usize = 2000;
 /// The baselines evaluated beside the agents, in the pages' order after `ppo`.
 pub const BASELINES: [&str; 7] = [
     "pid",

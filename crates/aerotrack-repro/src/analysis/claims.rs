@@ -198,6 +198,25 @@ pub struct ScenarioRow {
     /// Over seeds (an aggregate only): the seeds whose own test has p < [`ALPHA`] with PPO
     /// lower, and the seeds; p-values are not averaged, so an aggregate's `p` is `None`.
     pub p_seeds: Option<(usize, usize)>,
+    /// `p` adjusted by Holm's step-down over the family of the seven scenarios' tests (one
+    /// seed's); the Wilcoxon verdict reads this one.
+    pub p_holm: Option<f64>,
+}
+
+/// Holm's adjustment of the rows' Wilcoxon p-values as one family (the rows with a p), and
+/// each row's Wilcoxon verdict judged on its adjusted p.
+fn holm_adjust(rows: &mut [ScenarioRow]) {
+    let ps: Vec<f64> = rows.iter().filter_map(|r| r.p).collect();
+    let Ok(h) = aerotrack_stats::multitest::holm(&ps, ALPHA) else {
+        return;
+    };
+    let mut adjusted = h.adjusted.into_iter();
+    for r in rows.iter_mut() {
+        if r.p.is_some() {
+            r.p_holm = adjusted.next();
+            r.wilcoxon = wilcoxon_level(r.p_holm, r.median_diff);
+        }
+    }
 }
 
 /// Scott-Knott ESD ranks of one controller: (px, °) for the motions and the modes, or why
@@ -499,8 +518,10 @@ impl Analysis {
                 delta: r.px.cliff_delta,
                 cliff: cliff_level(r.px.cliff_delta),
                 p_seeds: None,
+                p_holm: None,
             });
         }
+        holm_adjust(&mut rows);
         let ranks = (0..3)
             .map(|i| Ranks {
                 controller: runs.names[i].clone(),
@@ -679,22 +700,27 @@ impl Analysis {
                     per.join(", ")
                 ),
                 format!(
-                    "In {lower} of {n} scenarios most seeds' own tests give p < {ALPHA} with \
-                     PPO's median paired difference below 0 (each seed tested on its own \
-                     episodes; p-values are not averaged)."
+                    "In {lower} of {n} scenarios most seeds' own tests give a Holm-adjusted p < \
+                     {ALPHA} (each seed's seven tests one family) with PPO's median paired \
+                     difference below 0; each seed is tested on its own episodes and p-values \
+                     are not averaged."
                 ),
             )
         } else {
             let significant = self
                 .rows
                 .iter()
-                .filter(|r| r.p.is_some_and(|p| p < ALPHA))
+                .filter(|r| r.p_holm.is_some_and(|p| p < ALPHA))
                 .count();
             (
-                format!("p < {ALPHA} in {significant} of {n}; PPO lower in {lower} of those"),
                 format!(
-                    "{lower} of {n} scenarios have p < {ALPHA} with PPO's median paired \
-                     difference below 0; {} have p < {ALPHA} with PPO's CLE higher.",
+                    "Holm-adjusted p < {ALPHA} in {significant} of {n}; PPO lower in {lower} of \
+                     those"
+                ),
+                format!(
+                    "{lower} of {n} scenarios have a Holm-adjusted p < {ALPHA} (the seven \
+                     scenarios' tests one family) with PPO's median paired difference below 0; \
+                     {} have it with PPO's CLE higher.",
                     significant.saturating_sub(lower)
                 ),
             )
@@ -1084,6 +1110,7 @@ impl Seeds<'_> {
             r.pairs = self.count(&|x| x.rows[k].pairs);
             // each seed's test judged on its own: no averaged p-values
             r.p = None;
+            r.p_holm = None;
             r.median_diff = self.of(&|x| x.rows[k].median_diff);
             let levels: Vec<Level> = self.0.iter().map(|x| x.rows[k].wilcoxon).collect();
             r.wilcoxon = SeedVerdict::of(&levels).level;

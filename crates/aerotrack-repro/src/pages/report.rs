@@ -162,13 +162,10 @@ fn controllers_table(o: &Outcome) -> String {
         };
         rows.push(vec![
             format!("**{name}**, IQM of {} seeds [95 % CI]", seeds.len()),
-            interval_text(interval(&one(&|a| mean(&cle(a, 0))), 101), 4),
-            interval_text(interval(&one(&|a| Some(a.iq[0].tail_mean)), 102), 4),
-            interval_text(
-                interval(&one(&|a| Some(a.ro[0].out_fov.runs as f64)), 103),
-                1,
-            ),
-            interval_text(interval(&one(&|a| a.ro[0].total.ro_pct), 104), 2),
+            interval_text(interval(&one(&|a| mean(&cle(a, 0)))), 4),
+            interval_text(interval(&one(&|a| Some(a.iq[0].tail_mean))), 4),
+            interval_text(interval(&one(&|a| Some(a.ro[0].out_fov.runs as f64))), 1),
+            interval_text(interval(&one(&|a| a.ro[0].total.ro_pct)), 2),
         ]);
         for (a, g) in per_seed.iter().zip(agents) {
             rows.push(row(format!("{name}, seed {}", g.seed), a, 0));
@@ -294,7 +291,7 @@ fn degrees_table(o: &Outcome) -> String {
                 .iter()
                 .filter_map(|x| x.rows[k].mean_deg.0)
                 .collect();
-            let ppo = interval(&[seeds], k as u64);
+            let ppo = interval(&[seeds]);
             let need = ppo.map(|i| 16.0 * i.estimate);
             vec![
                 r.scenario.clone(),
@@ -323,7 +320,7 @@ fn degrees_table(o: &Outcome) -> String {
     )
 }
 
-/// Every PPO figure per seed, and its IQM with a 95 % stratified-bootstrap interval.
+/// Every PPO figure per seed, and its IQM with a 95 % bootstrap interval (the seeds resampled).
 fn seeds_section(o: &Outcome) -> String {
     let a = &o.analysis;
     let mut headers: Vec<String> = vec!["figure".into()];
@@ -343,7 +340,7 @@ fn seeds_section(o: &Outcome) -> String {
             let v: Vec<f64> = s.iter().flatten().copied().collect();
             r.push(opt(aerotrack_stats::iqm(&v).ok(), digits));
         }
-        r.push(interval_text(interval(&scores, rows.len() as u64), digits));
+        r.push(interval_text(interval(&scores), digits));
         rows.push(r);
     };
     for (k, r) in a.rows.iter().enumerate() {
@@ -354,17 +351,17 @@ fn seeds_section(o: &Outcome) -> String {
         );
     }
     row(
-        "CLE ° mean, all scenarios (stratified)".into(),
+        "CLE ° mean, all scenarios (seeds resampled jointly)".into(),
         &|x| x.rows.iter().map(|r| r.mean_deg.0).collect(),
         4,
     );
     row(
-        "PID/PPO CLE ratio °, all scenarios (stratified)".into(),
+        "PID/PPO CLE ratio °, all scenarios (seeds resampled jointly)".into(),
         &|x| x.rows.iter().map(|r| r.ratio_deg).collect(),
         3,
     );
     row(
-        "PID/PPO CLE ratio px, all scenarios (stratified)".into(),
+        "PID/PPO CLE ratio px, all scenarios (seeds resampled jointly)".into(),
         &|x| x.rows.iter().map(|r| r.ratio_px).collect(),
         3,
     );
@@ -385,9 +382,10 @@ fn seeds_section(o: &Outcome) -> String {
         "{} agents, trained with the seeds {}; each is evaluated on the same episodes as the \
          baselines. A figure per seed (for \"all scenarios\" the IQM over its scenarios), and \
          the interquartile mean (IQM) over the seeds with a 95 % percentile interval from a \
-         stratified bootstrap ({} replicates; for \"all scenarios\" the seeds are resampled \
-         within each scenario and the IQM taken over all of them; Agarwal et al., NeurIPS \
-         2021). The verdicts above judge each seed on its own figures and take the verdict a \
+         bootstrap of the seeds ({} replicates; for \"all scenarios\" the IQM over every \
+         (seed, scenario) cell, the seeds resampled jointly so that each seed's scenarios \
+         stay together; Agarwal et al., NeurIPS 2021, with joint resampling because the same \
+         agents play every scenario). The verdicts above judge each seed on its own figures and take the verdict a \
          strict majority of the seeds reach (no majority: partly, a split); \"on the IQM\" \
          is the verdict of these interquartile means.\n\n",
         o.agents.len(),
@@ -396,7 +394,7 @@ fn seeds_section(o: &Outcome) -> String {
             .map(|g| g.seed.to_string())
             .collect::<Vec<_>>()
             .join(", "),
-        crate::plan::BOOTSTRAP_REPS
+        aerotrack_stats::agents::BOOTSTRAP_REPLICATES
     );
     s += &text_table(&refs, &rows);
     s += "\nEach seed's verdicts:\n\n";
@@ -480,7 +478,7 @@ fn scenario_table(o: &Outcome) -> String {
                 r.pairs.to_string(),
                 match r.p_seeds {
                     Some((k, n)) => format!("{k} of {n} seeds"),
-                    None => pvalue(r.p),
+                    None => format!("{} (Holm {})", pvalue(r.p), pvalue(r.p_holm)),
                 },
                 opt(r.median_diff, 3),
                 verdict(r.wilcoxon),
@@ -498,7 +496,7 @@ fn scenario_table(o: &Outcome) -> String {
             "PID/PPO °",
             "Fig. 4",
             "pairs",
-            "Wilcoxon p (px); over seeds: seeds with p < 0.05, PPO lower",
+            "Wilcoxon p (px; Holm-adjusted over the 7 scenarios); over seeds: seeds with adjusted p < 0.05, PPO lower",
             "median PPO − PID (px)",
             "Wilcoxon",
             "Cliff's δ (px)",
@@ -723,6 +721,8 @@ fn reproduction_page(o: &Outcome) -> String {
     s += &robustness_text(o);
     s += &speed_text();
     s += &additions_text(o);
+    s += "\n## Agent-level comparisons\n\n";
+    s += &crate::pages::agents::section(o, &crate::plan::BASELINES);
     s += "\n## Seeds\n\n";
     s += &seeds_section(o);
     s += "\n## The claims map\n\n";

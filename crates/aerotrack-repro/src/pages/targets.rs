@@ -106,7 +106,7 @@ fn stability_table(ours: &[SeedTargets], paper: &[SeedTargets]) -> String {
             let d = col(ours, &|x| x.delta.unwrap_or(f64::NAN));
             vec![
                 first.scenario.clone(),
-                interval_text(interval(std::slice::from_ref(&o), 300 + c as u64), 4),
+                interval_text(interval(std::slice::from_ref(&o)), 4),
                 opt(iqm_of(&col(paper, &|x| x.means.0)), 4),
                 format!("{:.4}", first.means.1),
                 format!("{:.4}", first.means.2),
@@ -145,7 +145,7 @@ fn robustness_table(ours: &[SeedTargets], paper: &[SeedTargets], seeds: &[u64]) 
         let mut r = vec![name.to_string()];
         r.extend(ts.iter().map(|t| format!("{:.2}", t.ro)));
         let v: Vec<f64> = ts.iter().map(|t| t.ro).collect();
-        r.push(interval_text(interval(&[v], 320), 2));
+        r.push(interval_text(interval(&[v]), 2));
         rows.push(r);
     }
     let mut headers: Vec<String> = vec!["agent".into()];

@@ -31,7 +31,25 @@ pub(crate) fn interval_text(i: Option<aerotrack_stats::Interval>, digits: usize)
     })
 }
 
-/// The IQM and 95 % stratified-bootstrap interval of `scores` (tasks × seeds).
-pub(crate) fn interval(scores: &[Vec<f64>], salt: u64) -> Option<aerotrack_stats::Interval> {
-    aerotrack_stats::stratified_bootstrap_iqm(scores, crate::plan::BOOTSTRAP_REPS, salt).ok()
+/// The seed of every interval of the pages: one statistic of one set of scores prints one
+/// interval wherever it is printed.
+pub(crate) const INTERVAL_SEED: u64 = 27;
+
+/// The bootstrap options of every interval of the pages: 95 %, percentile,
+/// [`aerotrack_stats::agents::BOOTSTRAP_REPLICATES`] replicates, the agents (seeds)
+/// resampled jointly over the scenarios, [`INTERVAL_SEED`].
+pub(crate) fn bootstrap() -> aerotrack_stats::agents::BootstrapOptions {
+    aerotrack_stats::agents::BootstrapOptions {
+        seed: INTERVAL_SEED,
+        ..Default::default()
+    }
+}
+
+/// The IQM over every cell of `scores` (scenarios × seeds, the same seeds in every
+/// scenario) and its 95 % interval, the seeds resampled jointly (`None` when a scenario
+/// lacks a seed's score or there are none).
+pub(crate) fn interval(scores: &[Vec<f64>]) -> Option<aerotrack_stats::Interval> {
+    use aerotrack_stats::agents::{Aggregate, ScoreMatrix, aggregate_interval};
+    let m = ScoreMatrix::from_scenarios("scores", scores).ok()?;
+    aggregate_interval(&m, Aggregate::Iqm, &bootstrap()).ok()
 }
