@@ -46,9 +46,13 @@
 //! and `pid-corner` (x = y = 0 read as the image's top-left corner, as a detector that
 //! reports corner-origin pixels would give, so the loop drives the camera away).
 
+mod discrete;
 mod poles;
+mod zoom;
 
+pub use discrete::DiscretePid;
 pub use poles::{Complex, closed_loop_poles};
+pub use zoom::{InvalidTuning, PID_ZOOM, ZoomTuning, ZoomingPid};
 
 use aerotrack_sim::{Action, Command, Controller, Observation, SimConfig, StepInfo};
 use serde::{Deserialize, Serialize};

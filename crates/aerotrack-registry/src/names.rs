@@ -1,13 +1,13 @@
 //! What the tools know by name, each spelled one way everywhere: the world (`--world FILE`,
 //! `--sensor default|ideal`), the controllers (`--controller pid|pid-reset|pid-corner|
-//! pid-literal|predictive|quantized-truth|ground-truth|ground-truth-hold|hold|ppo:DIR`) and the reward's recogniser (`--recognizer teacher|srm:DIR`). A trained
+//! pid-literal|pid-discrete|pid-zoom|predictive|quantized-truth|ground-truth|ground-truth-hold|hold|ppo:DIR`) and the reward's recogniser (`--recognizer teacher|srm:DIR`). A trained
 //! agent or SRM records the world it was trained in; using it in another world is refused
 //! unless the caller allows it (`--allow-other-world`).
 
 use std::path::Path;
 
 use aerotrack_eval::ControllerFactory;
-use aerotrack_pid::{LostReading, PidController, PidGains};
+use aerotrack_pid::{DiscretePid, LostReading, PidController, PidGains, ZoomingPid};
 use aerotrack_ppo::{PpoController, RewardModel};
 use aerotrack_sim::{
     Controller, GroundTruthController, HoldController, QuantizedTruthController, SensorMode,
@@ -17,7 +17,7 @@ use aerotrack_sim::{
 use crate::error::{Result, ToolError};
 
 /// The controllers every tool knows by name.
-pub const CONTROLLERS: &str = "pid, pid-reset, pid-corner, pid-literal, predictive, quantized-truth, ground-truth, ground-truth-hold, hold, ppo:DIR";
+pub const CONTROLLERS: &str = "pid, pid-reset, pid-corner, pid-literal, pid-discrete, pid-zoom, predictive, quantized-truth, ground-truth, ground-truth-hold, hold, ppo:DIR";
 
 /// The recognisers every tool knows by name.
 pub const RECOGNIZERS: &str = "teacher, srm:DIR";
@@ -119,6 +119,13 @@ pub fn controller_factory(
             )
         },
         "pid-literal" => |c| Box::new(PidController::new(PidGains::literal(), c)),
+        "pid-discrete" => |c| {
+            Box::new(DiscretePid::new(
+                PidController::new(PidGains::paper(), c),
+                c,
+            ))
+        },
+        "pid-zoom" => |c| Box::new(ZoomingPid::new(c)),
         "quantized-truth" => |c| Box::new(QuantizedTruthController::new(c)),
         "predictive" => |c| Box::new(aerotrack_predictive::PredictiveController::new(c)),
         "hold" => |_| Box::new(HoldController),

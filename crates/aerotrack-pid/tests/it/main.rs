@@ -1,5 +1,7 @@
 //! Tests of the PID baseline: stability analysis and behaviour in the simulator.
 
+mod fair;
+
 use aerotrack_pid::{LostReading, PidController, PidGains, closed_loop_poles};
 use aerotrack_sim::{
     Controller, Env, STABILITY_SCENARIOS, Scenario, SimConfig, StepInfo, ValidConfig,
