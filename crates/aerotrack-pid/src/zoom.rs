@@ -25,6 +25,7 @@
 
 use std::fmt;
 
+use aerotrack_sim::geometry::Num;
 use aerotrack_sim::{Action, Command, Controller, Observation, SimConfig, StepInfo};
 use serde::{Deserialize, Serialize};
 
@@ -82,14 +83,14 @@ impl ZoomTuning {
             return bad(
                 "gain_scale",
                 "a finite number > 0",
-                t.gain_scale.to_string(),
+                Num(t.gain_scale).to_string(),
             );
         }
         if !(t.centre >= 0.0 && t.centre < 1.0) {
-            return bad("centre", "a share in [0, 1)", t.centre.to_string());
+            return bad("centre", "a share in [0, 1)", Num(t.centre).to_string());
         }
         if !(t.edge > t.centre && t.edge <= 1.0) {
-            return bad("edge", "a share in (centre, 1]", t.edge.to_string());
+            return bad("edge", "a share in (centre, 1]", Num(t.edge).to_string());
         }
         if !(1..=Action::MAX).contains(&t.in_levels) {
             return bad("in_levels", "1 or 2", t.in_levels.to_string());

@@ -258,3 +258,35 @@ fn a_bad_tuning_is_refused_naming_the_field() {
     }
     assert!(ZoomingPid::with_tuning(cfg.get(), t).is_ok());
 }
+
+#[test]
+fn pid_zooms_scheduled_loop_is_stable_at_the_tuned_gain() {
+    // The loop sees the pixel error × gain_scale·50/z: its plant gain is g(z)·50/z = g(50)
+    // at every zoom, so its poles are those of the paper's gains × gain_scale at 50×.
+    let p = PidGains::paper();
+    let s = ZoomTuning::tuned().gain_scale;
+    let scaled = PidGains {
+        kp: s * p.kp,
+        ki: s * p.ki,
+        kd: s * p.kd,
+    };
+    let g50 = crate::g(PID_ZOOM);
+    for z in [50.0, 100.0, 200.0, 400.0] {
+        let gz = crate::g(z) * PID_ZOOM / z;
+        assert!(
+            (gz - g50).abs() < 1e-9 * g50,
+            "plant gain at {z}x: {gz} against {g50}"
+        );
+    }
+    let largest = |gains: &PidGains| {
+        aerotrack_pid::closed_loop_poles(gains, g50, 1)
+            .iter()
+            .map(|c| c.norm())
+            .fold(0.0, f64::max)
+    };
+    let (tuned, unit) = (largest(&scaled), largest(&p));
+    eprintln!(
+        "pid-zoom's loop, one frame latency: largest |pole| {tuned:.3} (gain_scale {s}), {unit:.3} at 1"
+    );
+    assert!(tuned < 1.0, "gain_scale {s}: largest |pole| {tuned}");
+}
