@@ -54,6 +54,19 @@ mod tests {
     }
 
     #[test]
+    fn every_listed_controller_builds_under_its_own_name() {
+        // CONTROLLERS and controller_factory name the same set, each one as it names itself
+        let world = aerotrack_sim::World::paper();
+        let config = world.config("normal").unwrap();
+        let names: Vec<&str> = CONTROLLERS.split(", ").collect();
+        assert!(names.contains(&"pid-discrete") && names.contains(&"pid-zoom"));
+        for name in names.into_iter().filter(|n| !n.starts_with("ppo:")) {
+            let factory = controller_factory(name, &world, false).unwrap();
+            assert_eq!(factory(config.get()).unwrap().name(), name);
+        }
+    }
+
+    #[test]
     fn the_code_fingerprint_covers_this_checkouts_sources() {
         fn count(dir: &Path) -> usize {
             std::fs::read_dir(dir)
