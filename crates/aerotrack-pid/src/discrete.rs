@@ -14,10 +14,12 @@ use aerotrack_sim::{Action, Controller, Observation, SimConfig, StepInfo};
 
 use crate::PidController;
 
-/// A PID whose commands are rounded to the agent's discrete action levels (named
-/// `pid-discrete` in the registry when it wraps the default `pid`).
+/// A PID whose commands are rounded to the agent's discrete action levels, named after the
+/// loop it wraps: `pid-discrete` for the default `pid` (the registry's), `pid-reset-discrete`
+/// for `pid-reset`, and so on.
 #[derive(Clone, Debug)]
 pub struct DiscretePid {
+    name: String,
     pid: PidController,
     alpha: f64,
     beta: f64,
@@ -29,6 +31,7 @@ impl DiscretePid {
     /// camera (z_max).
     pub fn new(pid: PidController, config: &SimConfig) -> Self {
         Self {
+            name: format!("{}-discrete", pid.name()),
             pid,
             alpha: config.gimbal.alpha,
             beta: config.gimbal.beta,
@@ -44,7 +47,7 @@ impl DiscretePid {
 
 impl Controller for DiscretePid {
     fn name(&self) -> &str {
-        "pid-discrete"
+        &self.name
     }
 
     fn reset(&mut self, seed: u64) {

@@ -95,6 +95,9 @@ impl ZoomTuning {
         if !(1..=Action::MAX).contains(&t.in_levels) {
             return bad("in_levels", "1 or 2", t.in_levels.to_string());
         }
+        if t.lost == LostReading::Corner {
+            return bad("lost", "Zero or Reset", format!("{:?}", t.lost));
+        }
         Ok(())
     }
 }

@@ -182,6 +182,7 @@ fn pid_zoom_at_50x_and_unit_gain_is_the_pid_rounded() {
     let pid =
         PidController::new(PidGains::paper(), cfg.get()).with_lost_reading(LostReading::Reset);
     let mut discrete = DiscretePid::new(pid, cfg.get());
+    assert_eq!(discrete.name(), "pid-reset-discrete");
     // Offsets between the centre (0) and the edge (0.4), so the zoom is held at 50×.
     for k in 0..50 {
         let x = 0.1 + 0.05 * libm::sin(0.3 * f64::from(k));
@@ -247,6 +248,13 @@ fn a_bad_tuning_is_refused_naming_the_field() {
         ("edge", ZoomTuning { edge: 1.5, ..t }),
         ("in_levels", ZoomTuning { in_levels: 3, ..t }),
         ("in_levels", ZoomTuning { in_levels: 0, ..t }),
+        (
+            "lost",
+            ZoomTuning {
+                lost: LostReading::Corner,
+                ..t
+            },
+        ),
     ];
     for (field, bad) in cases {
         let e = ZoomingPid::with_tuning(cfg.get(), bad).unwrap_err();
