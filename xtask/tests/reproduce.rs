@@ -87,6 +87,11 @@ fn quick_run_is_reproducible_and_checked() {
         "`predictive`",
         "`quantized-truth`",
         "`ground-truth-hold`",
+        "`pid-discrete`",
+        "`pid-zoom`",
+        "## Agent-level comparisons",
+        "P(`ours` better), CLE",
+        "Holm-adjusted",
         "PID CLE ° the paper's 2× in px needs",
     ] {
         assert!(page.contains(s), "the page has {s:?}");

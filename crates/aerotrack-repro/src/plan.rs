@@ -56,7 +56,7 @@ pub const DEFAULT_SEEDS: u32 = 5;
 /// Agents trained with `--quick` (two, so that the aggregation runs).
 pub const QUICK_SEEDS: u32 = 2;
 /// The baselines evaluated beside the agents, in the pages' order after `ppo`.
-pub const BASELINES: [&str; 7] = [
+pub const BASELINES: [&str; 9] = [
     "pid",
     "ground-truth",
     "pid-reset",
@@ -64,6 +64,8 @@ pub const BASELINES: [&str; 7] = [
     "quantized-truth",
     "predictive",
     "ground-truth-hold",
+    "pid-discrete",
+    "pid-zoom",
 ];
 
 /// Which settings a run uses.

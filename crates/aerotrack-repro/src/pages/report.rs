@@ -139,6 +139,12 @@ fn controllers_table(o: &Outcome) -> String {
     let cle = |a: &Analysis, i: usize| -> Vec<f64> {
         a.cle_deg_means(&a.names[i]).into_iter().flatten().collect()
     };
+    let cle_px = |a: &Analysis, i: usize| -> Vec<f64> {
+        a.summaries[i]
+            .iter()
+            .filter_map(|s| s.cle_px.map(|c| c.mean))
+            .collect()
+    };
     let mean = |v: &[f64]| -> Option<f64> {
         (!v.is_empty()).then(|| v.iter().sum::<f64>() / v.len() as f64)
     };
@@ -146,6 +152,7 @@ fn controllers_table(o: &Outcome) -> String {
         vec![
             name,
             opt(mean(&cle(a, i)), 4),
+            opt(mean(&cle_px(a, i)), 2),
             format!("{:.4}", a.iq[i].tail_mean),
             format!("{} of {runs}", a.ro[i].out_fov.runs),
             opt(a.ro[i].total.ro_pct, 2),
@@ -163,6 +170,7 @@ fn controllers_table(o: &Outcome) -> String {
         rows.push(vec![
             format!("**{name}**, IQM of {} seeds [95 % CI]", seeds.len()),
             interval_text(interval(&one(&|a| mean(&cle(a, 0)))), 4),
+            interval_text(interval(&one(&|a| mean(&cle_px(a, 0)))), 2),
             interval_text(interval(&one(&|a| Some(a.iq[0].tail_mean))), 4),
             interval_text(interval(&one(&|a| Some(a.ro[0].out_fov.runs as f64))), 1),
             interval_text(interval(&one(&|a| a.ro[0].total.ro_pct)), 2),
@@ -179,6 +187,7 @@ fn controllers_table(o: &Outcome) -> String {
         &[
             "controller",
             "CLE ° (mean over the 7 scenarios)",
+            "CLE px (mean over the 7 scenarios)",
             "p̄ last 100 frames",
             "Table 3: outFoV at frame 120",
             "Ro total %",
@@ -297,6 +306,8 @@ fn degrees_table(o: &Outcome) -> String {
                 r.scenario.clone(),
                 interval_text(ppo, 4),
                 opt(mean_deg(a, "pid", k), 4),
+                opt(mean_deg(a, "pid-discrete", k), 4),
+                opt(mean_deg(a, "pid-zoom", k), 4),
                 opt(mean_deg(a, "predictive", k), 4),
                 opt(mean_deg(a, "quantized-truth", k), 4),
                 opt(mean_deg(a, "ground-truth", k), 4),
@@ -310,6 +321,8 @@ fn degrees_table(o: &Outcome) -> String {
             "scenario",
             "ppo (IQM [95 % CI])",
             "pid",
+            "pid-discrete",
+            "pid-zoom",
             "predictive",
             "quantized-truth",
             "ground-truth",
@@ -763,7 +776,10 @@ fn page_intro(o: &Outcome) -> String {
          magnitudes, zoom held at 50×; the error reads 0 while the signal is lost), with two \
          other readings of the lost state, `pid-reset` (the loop restarts and the camera \
          holds) and `pid-corner` (the lost state read as the image's top-left corner), since \
-         the paper does not say which its PID used; two baselines with the agent's own sensor \
+         the paper does not say which its PID used; two PIDs with the agent's actuator, \
+         `pid-discrete` (`pid` with every command rounded to the agent's five levels) and \
+         `pid-zoom` (the PID with its gains scheduled by the zoom and a zoom law to 400×, set \
+         on episodes of another root seed, `docs/MODEL.md` §4b); two baselines with the agent's own sensor \
          and actions, `predictive` (a Kalman filter on the observation alone, commands \
          rounded to the five action levels, zoom to 400× and a search after a loss) and \
          `quantized-truth` (the true aim rounded to the action levels: the best a discrete \
@@ -1008,14 +1024,23 @@ fn figures(o: &Outcome, files: &mut Files, label: &str, st: &[&[EpisodeRecord]])
     // Fig. 4 in degrees with the floors: ppo, pid, predictive, quantized-truth, ground truth
     let deg: Vec<&[EpisodeRecord]> = std::iter::once(st[0])
         .chain(
-            pick(&["pid", "predictive", "quantized-truth", "ground-truth"])
-                .into_iter()
-                .map(|i| o.runs().stability[i].as_slice()),
+            pick(&[
+                "pid",
+                "pid-discrete",
+                "pid-zoom",
+                "predictive",
+                "quantized-truth",
+                "ground-truth",
+            ])
+            .into_iter()
+            .map(|i| o.runs().stability[i].as_slice()),
         )
         .collect();
     let mut robust: Vec<aerotrack_eval::Robustness> = pick(&[
         "ppo",
         "pid",
+        "pid-discrete",
+        "pid-zoom",
         "pid-reset",
         "pid-corner",
         "predictive",
@@ -1025,7 +1050,17 @@ fn figures(o: &Outcome, files: &mut Files, label: &str, st: &[&[EpisodeRecord]])
     .map(|i| a.ro[i].clone())
     .collect();
     robust[0].controller = label.to_string();
-    cle_boxes(&files.file("fig4_cle_px.svg"), st, CleUnit::Px)?;
+    // Fig. 4 in pixels: ppo, pid and the ground truth (the paper's), with the fair PIDs
+    let px: Vec<&[EpisodeRecord]> = st
+        .iter()
+        .copied()
+        .chain(
+            pick(&["pid-discrete", "pid-zoom"])
+                .into_iter()
+                .map(|i| o.runs().stability[i].as_slice()),
+        )
+        .collect();
+    cle_boxes(&files.file("fig4_cle_px.svg"), &px, CleUnit::Px)?;
     cle_boxes(&files.file("fig4_cle_deg.svg"), &deg, CleUnit::Deg)?;
     let track: Vec<&EpisodeRecord> = st
         .iter()
@@ -1289,7 +1324,7 @@ pub fn readme_block(o: &Outcome) -> String {
          over the paper's unknowns: [docs/results/SWEEP.md](docs/results/SWEEP.md); which \
          parts of the method matter: [docs/results/ABLATIONS.md](docs/results/ABLATIONS.md); \
          run time and the simulator's speed: [docs/results/{RUN_PAGE}](docs/results/{RUN_PAGE}).\n\n{}\n\
-         ![Fig. 4 in degrees: CLE per scenario of the first agent (ours, training seed 0, not the IQM of the table), PID, the predictive and quantized-truth baselines and the ground truth](docs/results/fig4_cle_deg.svg)\n\
+         ![Fig. 4 in degrees: CLE per scenario of the first agent (ours, training seed 0, not the IQM of the table), PID, the PID on the agent's five levels and the zooming PID, the predictive and quantized-truth baselines and the ground truth](docs/results/fig4_cle_deg.svg)\n\
          *The figure shows one agent, the first seed's (its legend says which); every seed's figures are in the tables of REPRODUCTION.md.*\n\
          {README_END}",
         o.plan.seed,
