@@ -15,7 +15,7 @@ use aerotrack_registry::error::{Result, ToolError, io, write_atomic};
 use crate::analysis::Outcome;
 use crate::analysis::claims::{
     ALPHA, Analysis, Basis, COUNT_TOL_PCT, Claim, FIG4_RATIO, LARGE_DELTA, Level, P_REL_PARTLY,
-    P_REL_TOL, P_STEPS, RO_ABS_TOL, RO_REL_TOL, SeedVerdict, ro_text,
+    P_REL_TOL, P_STEPS, RO_ABS_TOL, RO_PARTLY_FACTOR, RO_REL_TOL, SeedVerdict, ro_text,
 };
 use crate::names::LEARNING_CURVES;
 use crate::names::{PAGE, README_BEGIN, README_END, RUN_PAGE};
@@ -453,7 +453,8 @@ fn rules() -> String {
     format!(
         "How the verdicts are computed (from the numbers on this page):\n\n\
          - Fig. 4, per scenario: PID's mean pixel CLE over PPO's ≥ {FIG4_RATIO} → reproduced, \
-         > 1 → partly, else not. Wilcoxon, per scenario: p < {ALPHA} with the median paired \
+         > 1 → partly, else not. Wilcoxon, per scenario: Holm's adjusted p (the seven \
+         scenarios' tests of one seed one family) < {ALPHA} with the median paired \
          difference PPO − PID below 0 → reproduced, else not. Cliff's δ of PPO against PID, \
          per scenario: δ ≤ −{LARGE_DELTA} (large) → reproduced, δ < 0 → partly, else not. \
          Over the scenarios: all reproduced → reproduced, none reproduced or partly → not, \
@@ -466,9 +467,19 @@ fn rules() -> String {
          paper's ≈ 40 steps with half again as slack) and staying ≥ {IMAGE_QUALITY_TARGET} \
          over the last 100 frames → reproduced, one of the two → partly.\n\
          - Table 3: an Ro within max({RO_ABS_TOL} points, {:.0} % of the paper's) → \
-         reproduced; an outFoV share within {COUNT_TOL_PCT} points of the paper's → \
-         reproduced, outFoV the majority → partly. PPO more robust: a lower total Ro (and a \
-         lower outFoV Ro when both have outFoV runs) → reproduced, equal totals → partly.\n",
+         reproduced; a row (inFoV, outFoV, total) with every cell so → reproduced, with some \
+         cell so and the total within {RO_PARTLY_FACTOR}× that band → partly, else not. An \
+         outFoV share within {COUNT_TOL_PCT} points of the paper's → reproduced, outFoV the \
+         majority → partly. PPO more robust: a lower total Ro (and a lower outFoV Ro when \
+         both have outFoV runs) → reproduced, equal totals → partly.\n\
+         - Over the seeds: each claim is judged on every seed's own numbers; the verdict is \
+         the one a strict majority of the seeds reach, a split (no majority) is partly, and no \
+         seed breaks a tie. \"On the IQM\" is the verdict of the interquartile means, for \
+         context.\n\
+         - A claim that the world's calibration or a baseline's construction fixes is marked \
+         so instead of judged: the image quality at the 50× start (calibration target C1) and \
+         PID's end value (the paper's PID never zooms). The simulator's > 9× is not testable \
+         here.\n",
         100.0 * P_REL_TOL,
         100.0 * P_REL_PARTLY,
         100.0 * RO_REL_TOL
