@@ -24,6 +24,17 @@ use crate::pages::text::{interval, interval_text, opt, text_table};
 use crate::plan::Kind;
 use crate::stages::{Provenance, StageTime};
 
+/// The baselines beside the agent in degrees (the degree table and Fig. 4 in degrees): the
+/// PIDs, then the floors of a controller that acts as the agent does, and the ground truth.
+const DEGREE_BASELINES: [&str; 6] = [
+    "pid",
+    "pid-discrete",
+    "pid-zoom",
+    "predictive",
+    "quantized-truth",
+    "ground-truth",
+];
+
 /// The scenario of the ground-track figure (as `evaluate`).
 const TRACK_SCENARIO: &str = "s-curve";
 /// Frames between footprints in it.
@@ -302,35 +313,16 @@ fn degrees_table(o: &Outcome) -> String {
                 .collect();
             let ppo = interval(&[seeds]);
             let need = ppo.map(|i| 16.0 * i.estimate);
-            vec![
-                r.scenario.clone(),
-                interval_text(ppo, 4),
-                opt(mean_deg(a, "pid", k), 4),
-                opt(mean_deg(a, "pid-discrete", k), 4),
-                opt(mean_deg(a, "pid-zoom", k), 4),
-                opt(mean_deg(a, "predictive", k), 4),
-                opt(mean_deg(a, "quantized-truth", k), 4),
-                opt(mean_deg(a, "ground-truth", k), 4),
-                opt(r.ratio_deg, 2),
-                opt(need, 3),
-            ]
+            let mut row = vec![r.scenario.clone(), interval_text(ppo, 4)];
+            row.extend(DEGREE_BASELINES.iter().map(|b| opt(mean_deg(a, b, k), 4)));
+            row.extend([opt(r.ratio_deg, 2), opt(need, 3)]);
+            row
         })
         .collect();
-    text_table(
-        &[
-            "scenario",
-            "ppo (IQM [95 % CI])",
-            "pid",
-            "pid-discrete",
-            "pid-zoom",
-            "predictive",
-            "quantized-truth",
-            "ground-truth",
-            "PID/PPO °",
-            "PID CLE ° the paper's 2× in px needs",
-        ],
-        &rows,
-    )
+    let mut headers = vec!["scenario", "ppo (IQM [95 % CI])"];
+    headers.extend(DEGREE_BASELINES);
+    headers.extend(["PID/PPO °", "PID CLE ° the paper's 2× in px needs"]);
+    text_table(&headers, &rows)
 }
 
 /// Every PPO figure per seed, and its IQM with a 95 % bootstrap interval (the seeds resampled).
@@ -1032,19 +1024,12 @@ fn figures(o: &Outcome, files: &mut Files, label: &str, st: &[&[EpisodeRecord]])
             .filter_map(|n| a.names.iter().position(|x| x == n))
             .collect()
     };
-    // Fig. 4 in degrees with the floors: ppo, pid, predictive, quantized-truth, ground truth
+    // Fig. 4 in degrees: ppo beside the PIDs and the floors
     let deg: Vec<&[EpisodeRecord]> = std::iter::once(st[0])
         .chain(
-            pick(&[
-                "pid",
-                "pid-discrete",
-                "pid-zoom",
-                "predictive",
-                "quantized-truth",
-                "ground-truth",
-            ])
-            .into_iter()
-            .map(|i| o.runs().stability[i].as_slice()),
+            pick(&DEGREE_BASELINES)
+                .into_iter()
+                .map(|i| o.runs().stability[i].as_slice()),
         )
         .collect();
     let mut robust: Vec<aerotrack_eval::Robustness> = pick(&[
