@@ -155,15 +155,14 @@ pub fn ro_violins(path: &Path, results: &[Robustness]) -> Result<()> {
                 .filter(|x| x.class == class)
                 .map(|x| x.ro_pct)
                 .collect();
-            groups.push((
-                c,
-                format!("{} {} (n = {})", r.controller, class.as_str(), v.len()),
-                v,
-            ));
+            groups.push((c, format!("{} (n = {})", class.as_str(), v.len()), v));
         }
     }
     let labels: Vec<String> = groups.iter().map(|g| g.1.clone()).collect();
-    render(path, (1000, 560), |root| {
+    // a class label per violin, each controller's colour in the legend; wide enough that
+    // the labels of many controllers do not overlap
+    let width = (110 * groups.len() as u32).max(1000);
+    render(path, (width, 560), |root| {
         let axes = CategoryAxes {
             caption: (
                 format!(
@@ -196,8 +195,22 @@ pub fn ro_violins(path: &Path, results: &[Robustness]) -> Result<()> {
                     .into_dyn(),
                 );
             }
-            chart.draw_series(elements)?;
+            let series = chart.draw_series(elements)?;
+            if g % 2 == 0 {
+                series
+                    .label(results[*c].controller.clone())
+                    .legend(move |(x, y)| {
+                        Rectangle::new([(x, y - 6), (x + 14, y + 6)], col.mix(0.5).filled())
+                    });
+            }
         }
+        chart
+            .configure_series_labels()
+            .position(SeriesLabelPosition::UpperRight)
+            .label_font((FONT, 14))
+            .background_style(WHITE.mix(0.9))
+            .border_style(BLACK)
+            .draw()?;
         Ok(())
     })
 }

@@ -998,7 +998,7 @@ pub fn write_results(o: &Outcome, dir: &Path) -> Result<Vec<String>> {
     };
     // the figures show the first agent: its legend says which
     let label = format!(
-        "ppo ({}, seed {} of {})",
+        "ppo ({}, seed {} of {} seeds)",
         o.ppo().recipe,
         o.ppo().seed,
         o.agents.len()
