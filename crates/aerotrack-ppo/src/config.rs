@@ -184,8 +184,12 @@ impl Default for TrainConfig {
 }
 
 impl TrainConfig {
-    /// The paper's Algorithm 1 exactly: one environment, lr 1e-4 (actor) and 2e-4 (critic),
-    /// two updates per point on 256-sample minibatches, no entropy bonus (§3.3).
+    /// The paper's Algorithm 1 as printed (§3.3): one environment, lr 1e-4 (actor) and 2e-4
+    /// (critic), two updates every 50 steps once the episode's D holds a 256-sample
+    /// minibatch, no entropy bonus, no annealing, the observation unscaled; 8,000 episodes
+    /// of ≤ 400 steps, γ 0.99, GAE λ 0.95, clip 0.2. What the paper leaves open (the
+    /// replayed sequences' length, advantage normalisation, gradient clipping, the r_sum
+    /// stop's bootstrap) is the default's, each choice in `docs/MODEL.md` §6.
     pub fn paper() -> Self {
         Self {
             envs: 1,

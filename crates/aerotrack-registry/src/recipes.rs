@@ -1,15 +1,18 @@
-//! The training recipes of the reproduction and of the ablations: `paper` (the paper's
-//! networks, inputs and reward, Algorithm 1 in its lock-step form, `TrainConfig::default`),
-//! `ours` (`TrainConfig::ours`, the agent the reproduction judges), and `ours` with one of
-//! its parts taken away or changed back (`docs/MODEL.md` §6, "Ablations"): the paper's
-//! parts (memory, the SRM, the p term, the r_sum stop) and each of ours (the reward, the
-//! previous action, the entropy bonus, the random cuts).
+//! The training recipes of the reproduction and of the ablations: `paper` (Algorithm 1 as
+//! printed, one environment, `TrainConfig::paper`), `ours` (`TrainConfig::ours`, the agent
+//! the reproduction judges), `paper-lockstep` (the paper's networks, inputs and reward in
+//! the 16-environment lock-step form with its faster rates, `TrainConfig::default`), and
+//! `ours` with one of its parts taken away or changed back (`docs/MODEL.md` §6,
+//! "Ablations"): the paper's parts (memory, the SRM, the p term, the r_sum stop) and each
+//! of ours (the reward, the previous action, the entropy bonus, the random cuts).
 
 use aerotrack_ppo::TrainConfig;
 use aerotrack_ppo::config::TrainReward;
 
-/// The paper's training.
+/// The paper's training: Algorithm 1 as printed.
 pub const PAPER: &str = "paper";
+/// The paper's networks, inputs and reward trained in lock-step (`TrainConfig::default`).
+pub const PAPER_LOCKSTEP: &str = "paper-lockstep";
 /// Ours.
 pub const OURS: &str = "ours";
 
@@ -76,8 +79,9 @@ fn ours_with_fixed_cut() -> TrainConfig {
     }
 }
 
-/// Every recipe: the two of the reproduction, then the ablations of ours.
-pub const RECIPES: [Recipe; 10] = [
+/// Every recipe: the two of the reproduction, the lock-step form of the paper's, then the
+/// ablations of ours.
+pub const RECIPES: [Recipe; 11] = [
     Recipe {
         name: OURS,
         what: "ours: the previous action as input, the centring term in degrees, entropy bonus 0.001, random cuts",
@@ -86,7 +90,13 @@ pub const RECIPES: [Recipe; 10] = [
     },
     Recipe {
         name: PAPER,
-        what: "the paper's inputs and reward",
+        what: "Algorithm 1 as printed: one environment, lr 1e-4 / 2e-4, two updates every 50 steps, the paper's inputs and reward",
+        teacher_p: false,
+        make: TrainConfig::paper,
+    },
+    Recipe {
+        name: PAPER_LOCKSTEP,
+        what: "the paper's inputs and reward, 16 environments in lock-step (5x the rates, 4 updates a point, annealing, entropy bonus 0.003, scaled inputs)",
         teacher_p: false,
         make: TrainConfig::default,
     },
@@ -163,6 +173,35 @@ mod tests {
     use super::*;
 
     #[test]
+    fn paper_is_algorithm_1_as_printed() {
+        // the values of the paper's §3.3 and Algorithm 1, at the reproduction's sizes
+        let c = recipe(PAPER).unwrap().config(&TrainConfig::default());
+        assert_eq!((c.envs, c.episodes, c.max_steps), (1, 8_000, 400));
+        assert_eq!((c.lr_actor, c.lr_critic), (1e-4, 2e-4));
+        assert_eq!(
+            (c.update_every, c.updates_per_point, c.minibatch),
+            (50, 2, 256)
+        );
+        assert_eq!((c.gamma, c.gae_lambda, c.clip), (0.99, 0.95, 0.2));
+        assert_eq!(
+            (c.rsum_pos_cap, c.rsum_neg_cap, c.rsum_stop),
+            (0.02, 0.01, -2.0)
+        );
+        assert_eq!(
+            (c.entropy_coef, c.anneal_lr, c.obs_scale),
+            (0.0, false, [1.0; 5])
+        );
+        assert_eq!(
+            (c.inputs, c.reward),
+            (
+                aerotrack_ppo::config::Inputs::Observation,
+                TrainReward::Paper
+            )
+        );
+        assert_ne!(c, recipe(PAPER_LOCKSTEP).unwrap().config(&c));
+    }
+
+    #[test]
     fn each_ablation_differs_from_ours_in_its_one_part() {
         let base = TrainConfig {
             seed: 9,
@@ -172,7 +211,17 @@ mod tests {
         };
         let ours = recipe(OURS).unwrap().config(&base);
         let paper = recipe(PAPER).unwrap().config(&base);
-        assert_eq!(paper, base);
+        assert_eq!(
+            paper,
+            TrainConfig {
+                seed: 9,
+                episodes: 300,
+                checkpoint_every: 100,
+                ..TrainConfig::paper()
+            }
+        );
+        assert_eq!((paper.envs, paper.updates_per_point), (1, 2));
+        assert_eq!(recipe(PAPER_LOCKSTEP).unwrap().config(&base), base);
         assert_eq!(
             (ours.seed, ours.episodes, ours.checkpoint_every),
             (9, 300, 100)
