@@ -3,6 +3,8 @@
 //! states (the CleanRL recurrent scheme), the clipped surrogate for the actor and the value
 //! loss for the critic, each with its own Adam.
 
+use std::collections::{HashMap, HashSet};
+
 use candle_core::{Device, Tensor};
 use rand::Rng;
 
@@ -191,6 +193,9 @@ struct ActorStep {
     ratio: Vec<f32>,
     log_ratio: Vec<f32>,
     entropy: f64,
+    /// The taken log-probabilities of the forward it differentiated, when that forward was
+    /// θ_old's (the first minibatch: no `old` given); empty otherwise.
+    old: Vec<f32>,
 }
 
 /// The actor's clipped-surrogate step on one minibatch (θ_old from `old`, or, for the
@@ -203,9 +208,9 @@ fn actor_step(
     cfg: &TrainConfig,
 ) -> Result<ActorStep> {
     let (new, ent) = actor_eval(ac, batch)?;
-    let old = match old {
-        Some(o) => o.clone(),
-        None => new.detach(),
+    let (old, own) = match old {
+        Some(o) => (o.clone(), Vec::new()),
+        None => (new.detach(), new.to_vec1::<f32>()?),
     };
     let log_ratio = (&new - &old)?;
     let ratio = aerotrack_kernels::ops::exp_op(&log_ratio)?;
@@ -223,6 +228,7 @@ fn actor_step(
         ratio: ratio.to_vec1::<f32>()?,
         log_ratio: log_ratio.to_vec1::<f32>()?,
         entropy: f64::from(ent_mean.to_scalar::<f32>()?),
+        old: own,
     })
 }
 
@@ -286,11 +292,104 @@ fn ratio_sums(batch: &Batch, ratio: &[f32], log_ratio: &[f32], clip: f64) -> (f6
     (kl, clipped, dev)
 }
 
+/// A chunk of the pool: (trajectory, chunk index within it).
+type Chunk = (usize, usize);
+
+/// θ_old's taken log-probabilities of the chunks one replay covered: `seq_len` values a
+/// chunk in `values`, from the offset `at` gives.
+struct Replayed {
+    at: HashMap<Chunk, usize>,
+    values: Vec<f32>,
+}
+
+/// `k` random minibatches of `per_batch` chunks each, without replacement within one
+/// (partial Fisher–Yates over the chunk indices, drawn anew for each minibatch).
+fn draw_minibatches(
+    chunks: &[Chunk],
+    per_batch: usize,
+    k: usize,
+    rng: &mut impl Rng,
+) -> Vec<Vec<Chunk>> {
+    (0..k)
+        .map(|_| {
+            let mut idx: Vec<usize> = (0..chunks.len()).collect();
+            for i in 0..per_batch {
+                let j = rng.random_range(i..idx.len());
+                idx.swap(i, j);
+            }
+            idx[..per_batch].iter().map(|&i| chunks[i]).collect()
+        })
+        .collect()
+}
+
+/// θ_old's taken log-probabilities of every chunk that a later minibatch holds and the
+/// first does not, by one replay of those chunks (each chunk's forward is row-independent,
+/// so a chunk gives the same bits in any batch).
+fn replay_missing(
+    ac: &ActorCritic,
+    pool: &[&Trajectory],
+    picks: &[Vec<Chunk>],
+    (adv, ret): (&[Vec<f32>], &[Vec<f32>]),
+    cfg: &TrainConfig,
+) -> Result<Replayed> {
+    let first: HashSet<Chunk> = picks[0].iter().copied().collect();
+    let mut at = HashMap::new();
+    let mut missing = Vec::new();
+    for &c in picks.iter().skip(1).flatten() {
+        if !first.contains(&c) && !at.contains_key(&c) {
+            at.insert(c, missing.len() * cfg.seq_len);
+            missing.push(c);
+        }
+    }
+    if missing.is_empty() {
+        return Ok(Replayed {
+            at,
+            values: Vec::new(),
+        });
+    }
+    let batch = build_batch(pool, &missing, adv, ret, cfg, ac.hidden())?;
+    Ok(Replayed {
+        at,
+        values: actor_eval(ac, &batch)?.0.to_vec1::<f32>()?,
+    })
+}
+
+/// The θ_old log-probabilities of minibatch `pick`, chunk by chunk: from the first
+/// minibatch's own forward (`first`, its chunks `first_pick`) where it holds the chunk,
+/// else from the replay.
+fn gather_old(
+    pick: &[Chunk],
+    (first_pick, first): (&[Chunk], &[f32]),
+    replayed: &Replayed,
+    l: usize,
+) -> Result<Tensor> {
+    let in_first: HashMap<Chunk, usize> = first_pick
+        .iter()
+        .enumerate()
+        .map(|(i, &c)| (c, i * l))
+        .collect();
+    let mut old = Vec::with_capacity(pick.len() * l);
+    for c in pick {
+        let from = match (in_first.get(c), replayed.at.get(c)) {
+            (Some(&o), _) => &first[o..o + l],
+            (None, Some(&o)) => &replayed.values[o..o + l],
+            (None, None) => {
+                return Err(PpoError::Other(
+                    "an update's minibatch chunk has no old log-probability".into(),
+                ));
+            }
+        };
+        old.extend_from_slice(from);
+    }
+    Ok(Tensor::from_vec(old, pick.len() * l, &Device::Cpu)?)
+}
+
 /// One update point: GAE over `pool`, then `cfg.updates_per_point` minibatch updates of
-/// both networks. θ_old is the policy at the start of the update point: the old
-/// log-probabilities of every later minibatch are computed, with the same replay, before
-/// the first gradient step; the first minibatch's are its own forward pass (no step has
-/// been taken yet), so its ratio is exactly 1.
+/// both networks. θ_old is the policy at the start of the update point: the first
+/// minibatch's old log-probabilities are its own forward pass (no step has been taken
+/// yet), so its ratio is exactly 1; a later minibatch takes each chunk's from that forward
+/// where the first minibatch holds the chunk, and from one replay at θ_old, before the
+/// first gradient step, of the chunks it does not.
 pub fn update_point(
     ac: &ActorCritic,
     adam_actor: &mut Adam,
@@ -320,38 +419,41 @@ pub fn update_point(
         }
     }
     let per_batch = (cfg.minibatch / cfg.seq_len).min(chunks.len());
-    let mut batches = Vec::with_capacity(cfg.updates_per_point);
-    for _ in 0..cfg.updates_per_point {
-        // a random minibatch of chunks, without replacement within it (partial Fisher–Yates)
-        let mut idx: Vec<usize> = (0..chunks.len()).collect();
-        for i in 0..per_batch {
-            let j = rng.random_range(i..idx.len());
-            idx.swap(i, j);
-        }
-        let pick: Vec<(usize, usize)> = idx[..per_batch].iter().map(|&i| chunks[i]).collect();
-        let batch = build_batch(pool, &pick, &adv, &ret, cfg, hidden)?;
-        // the first minibatch's θ_old forward is its θ forward (no step has been taken):
-        // it is computed once, below
-        let old = if batches.is_empty() {
-            None
-        } else {
-            Some(actor_eval(ac, &batch)?.0.detach())
-        };
-        batches.push((batch, old));
-    }
+    let picks = draw_minibatches(&chunks, per_batch, cfg.updates_per_point, rng);
+    let batches = picks
+        .iter()
+        .map(|p| build_batch(pool, p, &adv, &ret, cfg, hidden))
+        .collect::<Result<Vec<_>>>()?;
+    // θ_old of the later minibatches, before the first gradient step: what the first
+    // minibatch's own forward (at θ_old, no step taken yet) does not give
+    let replayed = replay_missing(ac, pool, &picks, (&adv, &ret), cfg)?;
     let mut st = UpdateStats {
         pool: samples,
         ..UpdateStats::default()
     };
-    for (k, (batch, old)) in batches.iter().enumerate() {
+    let mut first_old = Vec::new();
+    for (k, batch) in batches.iter().enumerate() {
+        let old = match k {
+            0 => None,
+            _ => Some(gather_old(
+                &picks[k],
+                (&picks[0], &first_old),
+                &replayed,
+                cfg.seq_len,
+            )?),
+        };
         let (actor, critic) = both_steps(ac, (adam_actor, adam_critic), batch, old.as_ref(), cfg);
         let ActorStep {
             loss: lp,
             ratio,
             log_ratio,
             entropy,
+            old: own,
         } = actor?;
         let lv = critic?;
+        if k == 0 {
+            first_old = own;
+        }
         let (kl, clipped, dev) = ratio_sums(batch, &ratio, &log_ratio, cfg.clip);
         let n = f64::from(batch.count.max(1.0));
         if k == 0 {
@@ -371,4 +473,78 @@ pub fn update_point(
     st.approx_kl /= m;
     st.clip_fraction /= m;
     Ok(st)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::SeedableRng;
+
+    /// Three short episodes (the last chunk of each padded) of a network of width 16.
+    fn pool(h: usize) -> Vec<Trajectory> {
+        (0..3)
+            .map(|e| {
+                let mut t = Trajectory::default();
+                for i in 0..(29 + 5 * e) {
+                    if i % 8 == 0 {
+                        let s: Vec<f32> = (0..h)
+                            .map(|k| libm::sinf((k + i + e) as f32 * 0.37) * 0.4)
+                            .collect();
+                        t.chunk_hidden.push((s.clone(), s));
+                    }
+                    let x = libm::sinf(i as f32 * 0.3 + e as f32);
+                    t.obs
+                        .push([x * 0.4, -x * 0.2, 0.125, 1e-2, 1.0, 0.0, 0.0, 0.0, 0.0]);
+                    t.actions
+                        .push([(i % 5) as u8, ((i + e) % 5) as u8, (i * e % 5) as u8, 4]);
+                    t.rewards.push(0.05 * x);
+                    t.values.push(0.1 * x);
+                }
+                t.bootstrap = 0.3;
+                t
+            })
+            .collect()
+    }
+
+    #[test]
+    fn a_later_minibatchs_old_log_probs_are_bitwise_its_own_replay_at_theta_old() {
+        let cfg = TrainConfig {
+            hidden: 16,
+            minibatch: 64,
+            updates_per_point: 4,
+            ..TrainConfig::paper()
+        };
+        let ac = ActorCritic::init(16, 9).unwrap();
+        let trajs = pool(16);
+        let pool: Vec<&Trajectory> = trajs.iter().collect();
+        let (mut adv, mut ret, mut chunks) = (Vec::new(), Vec::new(), Vec::new());
+        for (e, tr) in pool.iter().enumerate() {
+            let (a, r) = crate::ppo::gae(&tr.rewards, &tr.values, tr.bootstrap, 0.99, 0.95);
+            adv.push(a);
+            ret.push(r);
+            chunks.extend((0..tr.len().div_ceil(cfg.seq_len)).map(|c| (e, c)));
+        }
+        let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(5);
+        let per = cfg.minibatch / cfg.seq_len;
+        let picks = draw_minibatches(&chunks, per, cfg.updates_per_point, &mut rng);
+        let eval = |pick: &[(usize, usize)]| {
+            let b = build_batch(&pool, pick, &adv, &ret, &cfg, 16).unwrap();
+            actor_eval(&ac, &b).unwrap().0.to_vec1::<f32>().unwrap()
+        };
+        let first = eval(&picks[0]);
+        let replayed = replay_missing(&ac, &pool, &picks, (&adv, &ret), &cfg).unwrap();
+        // some chunks come from the first minibatch's forward, some from the replay
+        assert!(!replayed.at.is_empty() && replayed.at.len() < chunks.len());
+        for pick in &picks[1..] {
+            let shared = gather_old(pick, (&picks[0], &first), &replayed, 8).unwrap();
+            let own: Vec<u32> = eval(pick).iter().map(|v| v.to_bits()).collect();
+            let got: Vec<u32> = shared
+                .to_vec1::<f32>()
+                .unwrap()
+                .iter()
+                .map(|v| v.to_bits())
+                .collect();
+            assert_eq!(got, own);
+        }
+    }
 }
