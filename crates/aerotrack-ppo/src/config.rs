@@ -1,5 +1,6 @@
 //! The training configuration: every hyperparameter of Algorithm 1 and of the `--envs N`
-//! fast path, with the paper's values as defaults, loadable from TOML and validated.
+//! lock-step form, loadable from TOML and validated. [`TrainConfig::paper`] is Algorithm 1
+//! as printed; the defaults are the lock-step form (`docs/MODEL.md` §6).
 
 use aerotrack_sim::geometry::Num;
 use serde::{Deserialize, Serialize};
