@@ -1,5 +1,6 @@
 //! The training configuration: every hyperparameter of Algorithm 1 and of the `--envs N`
-//! fast path, with the paper's values as defaults, loadable from TOML and validated.
+//! lock-step form, loadable from TOML and validated. [`TrainConfig::paper`] is Algorithm 1
+//! as printed; the defaults are the lock-step form (`docs/MODEL.md` §6).
 
 use aerotrack_sim::geometry::Num;
 use serde::{Deserialize, Serialize};
@@ -184,8 +185,12 @@ impl Default for TrainConfig {
 }
 
 impl TrainConfig {
-    /// The paper's Algorithm 1 exactly: one environment, lr 1e-4 (actor) and 2e-4 (critic),
-    /// two updates per point on 256-sample minibatches, no entropy bonus (§3.3).
+    /// The paper's Algorithm 1 as printed (§3.3): one environment, lr 1e-4 (actor) and 2e-4
+    /// (critic), two updates every 50 steps once the episode's D holds a 256-sample
+    /// minibatch, no entropy bonus, no annealing, the observation unscaled; 8,000 episodes
+    /// of ≤ 400 steps, γ 0.99, GAE λ 0.95, clip 0.2. What the paper leaves open (the
+    /// replayed sequences' length, advantage normalisation, gradient clipping, the r_sum
+    /// stop's bootstrap) is the default's, each choice in `docs/MODEL.md` §6.
     pub fn paper() -> Self {
         Self {
             envs: 1,
