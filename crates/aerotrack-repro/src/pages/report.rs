@@ -774,8 +774,10 @@ fn page_intro(o: &Outcome) -> String {
          in training, `docs/MODEL.md` §6, \"Ours\"), {} agents with \
          different training seeds ({} episodes each; the checkpoint chosen on held-out \
          validation episodes, see Additions), every PPO figure the interquartile mean over \
-         the seeds (per seed: Seeds); `ppo-paper` the same agents trained the paper's way \
-         (its inputs and reward, recipe `paper`), on the same seeds, reported beside; `pid` the paper's PID baseline (`PidGains::paper()`: the printed \
+         the seeds (per seed: Seeds); `ppo-paper` the same networks trained by the paper's \
+         Algorithm 1 as printed (recipe `paper`: one environment, learning rates 1e-4 and \
+         2e-4, two minibatch updates every 50 steps, its inputs and reward; every choice \
+         where the paper is silent in `docs/MODEL.md` §6), on the same seeds, reported beside; `pid` the paper's PID baseline (`PidGains::paper()`: the printed \
          magnitudes, zoom held at 50×; the error reads 0 while the signal is lost), with two \
          other readings of the lost state, `pid-reset` (the loop restarts and the camera \
          holds) and `pid-corner` (the lost state read as the image's top-left corner), since \
@@ -1312,8 +1314,8 @@ pub fn readme_block(o: &Outcome) -> String {
     format!(
         "{README_BEGIN}\n\
          Every claim of the paper beside ours, from `cargo xtask reproduce` (root seed {}; {} \
-         PPO agents of {} episodes trained our way (`ppo`, recipe `ours`) and as many the \
-         paper's way (`ppo-paper`), training seeds {}–{}, each PPO figure the interquartile \
+         PPO agents of {} episodes trained our way (`ppo`, recipe `ours`) and as many by the \
+         paper's Algorithm 1 as printed (`ppo-paper`, recipe `paper`), training seeds {}–{}, each PPO figure the interquartile \
          mean over them; {} episodes per stability scenario, {} robustness runs). Why each \
          verdict, the rules, the agent's own targets, every table and figure, per seed and for \
          every baseline: [docs/results/{PAGE}](docs/results/{PAGE}); where each claim holds \
