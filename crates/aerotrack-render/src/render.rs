@@ -159,9 +159,30 @@ impl Ctx<'_> {
         let d = self.ray(i, j);
         let len = d.length();
         let p = self.origin + d * t;
-        let n = self.scene.terrain().normal(p.x, p.y);
+        let (fp, n) = self.footprint(d, len, t * len, p);
+        (p, fp, n)
+    }
+
+    /// The footprint and normal of the ground at `p`, seen along the ray `d` (length `len`)
+    /// from `range` metres: the same arithmetic as [`Ctx::ground_at`], for a pixel whose
+    /// ray, length and point are already at hand.
+    #[inline]
+    fn footprint(&self, d: DVec3, len: f64, range: f64, p: DVec3) -> (f64, DVec3) {
+        let n = self.normal(p);
         let cos = (d.dot(n) / len).abs().max(0.05);
-        (p, t * len / (self.focal * cos), n)
+        (range / (self.focal * cos), n)
+    }
+
+    /// The terrain's normal at `p`; on flat ground the value `Terrain::normal` gives,
+    /// (−0, −0, 1), without its square root and division.
+    #[inline]
+    fn normal(&self, p: DVec3) -> DVec3 {
+        let terrain = self.scene.terrain();
+        if terrain.is_flat() {
+            DVec3::new(-0.0, -0.0, 1.0)
+        } else {
+            terrain.normal(p.x, p.y)
+        }
     }
 }
 
@@ -756,7 +777,7 @@ fn shade(
     let p = ctx.origin + d * t;
     let range = t * len;
     let (n, albedo) = if id == ID_GROUND {
-        ground_surface(ctx, i, j, t, p, anchors)
+        ground_surface(ctx, i, (d, len, range, p), anchors)
     } else {
         surface(ctx, id, p, d, range, len)
     };
@@ -771,19 +792,18 @@ fn shade(
     (out, range as f32)
 }
 
-/// The normal and textured albedo of ground pixel (i, j) at ray parameter `t` (point
-/// `p`): the coarse octaves interpolated between the row's anchors, the fine ones here.
+/// The normal and textured albedo of the ground pixel in column `i` whose ray, ray length,
+/// range and ground point are `(d, len, range, p)`: the coarse octaves interpolated between
+/// its row's anchors, the fine ones here.
 #[inline]
 fn ground_surface(
     ctx: &Ctx,
     i: usize,
-    j: usize,
-    t: f64,
-    p: DVec3,
+    (d, len, range, p): (DVec3, f64, f64, DVec3),
     anchors: &[Option<[f32; 3]>],
 ) -> (DVec3, [f32; 3]) {
     let w = ctx.w;
-    let (_, fp, n) = ctx.ground_at(i, j, t);
+    let (fp, n) = ctx.footprint(d, len, range, p);
     let a0 = i / ANCHOR;
     let i0 = a0 * ANCHOR;
     let i1 = ((a0 + 1) * ANCHOR).min(w - 1);
@@ -907,13 +927,19 @@ fn sample(img: &[[f32; 3]], w: usize, h: usize, x: f64, y: f64) -> [f32; 3] {
 fn motion_band(src: &[[f32; 3]], w: usize, h: usize, j0: usize, b: DVec2, out: &mut [[f32; 3]]) {
     let n = (libm::ceil(b.length()) as usize + 1).max(2);
     let inv = 1.0 / n as f32;
+    // The samples' offsets along the motion, the same for every pixel.
+    let offsets: Vec<DVec2> = (0..n)
+        .map(|s| {
+            let f = (s as f64 + 0.5) / n as f64 - 0.5;
+            DVec2::new(b.x * f, b.y * f)
+        })
+        .collect();
     for (r, row) in out.chunks_mut(w).enumerate() {
-        let j = j0 + r;
+        let j = (j0 + r) as f64;
         for (i, o) in row.iter_mut().enumerate() {
             let mut acc = [0.0f32; 3];
-            for s in 0..n {
-                let f = (s as f64 + 0.5) / n as f64 - 0.5;
-                let v = sample(src, w, h, i as f64 + b.x * f, j as f64 + b.y * f);
+            for off in &offsets {
+                let v = sample(src, w, h, i as f64 + off.x, j + off.y);
                 for c in 0..3 {
                     acc[c] += v[c];
                 }
@@ -939,7 +965,9 @@ fn gaussian(sigma: f64) -> Vec<f32> {
     w
 }
 
-/// One separable Gaussian pass of one band (horizontal or vertical), edges clamped.
+/// One separable Gaussian pass of one band (horizontal or vertical), edges clamped. Each
+/// output pixel is Σₖ wₖ·v(k) summed in the order of k from 0.0, as a per-pixel loop would;
+/// the loops run weight by weight over a whole row so that they stream through memory.
 fn gauss_band(
     src: &[[f32; 3]],
     w: usize,
@@ -949,24 +977,39 @@ fn gauss_band(
     horizontal: bool,
     out: &mut [[f32; 3]],
 ) {
-    let r = (weights.len() / 2) as isize;
+    let r = weights.len() / 2;
     for (row_i, row) in out.chunks_mut(w).enumerate() {
-        let j = (j0 + row_i) as isize;
-        for (i, o) in row.iter_mut().enumerate() {
-            let mut acc = [0.0f32; 3];
-            for (k, &wk) in weights.iter().enumerate() {
-                let off = k as isize - r;
-                let (x, y) = if horizontal {
-                    ((i as isize + off).clamp(0, w as isize - 1), j)
-                } else {
-                    (i as isize, (j + off).clamp(0, h as isize - 1))
-                };
-                let v = src[y as usize * w + x as usize];
+        let j = j0 + row_i;
+        row.fill([0.0; 3]);
+        for (k, &wk) in weights.iter().enumerate() {
+            let add = |o: &mut [f32; 3], v: &[f32; 3]| {
                 for c in 0..3 {
-                    acc[c] += wk * v[c];
+                    o[c] += wk * v[c];
+                }
+            };
+            if horizontal {
+                // Source column i + k − r, clamped to [0, w − 1]: the clamped columns at
+                // each edge, the shifted row between.
+                let line = &src[j * w..(j + 1) * w];
+                let lo = r.saturating_sub(k).min(w);
+                let hi = (w + r).saturating_sub(k).clamp(lo, w);
+                for o in &mut row[..lo] {
+                    add(o, &line[0]);
+                }
+                if lo < hi {
+                    for (o, v) in row[lo..hi].iter_mut().zip(&line[lo + k - r..]) {
+                        add(o, v);
+                    }
+                }
+                for o in &mut row[hi..] {
+                    add(o, &line[w - 1]);
+                }
+            } else {
+                let y = (j + k).saturating_sub(r).min(h - 1);
+                for (o, v) in row.iter_mut().zip(&src[y * w..(y + 1) * w]) {
+                    add(o, v);
                 }
             }
-            *o = acc;
         }
     }
 }
