@@ -997,20 +997,26 @@ fn gauss_band(
                     add(o, &line[0]);
                 }
                 if lo < hi {
-                    for (o, v) in row[lo..hi].iter_mut().zip(&line[lo + k - r..]) {
-                        add(o, v);
-                    }
+                    let from = lo + k - r;
+                    axpy(wk, &line[from..from + hi - lo], &mut row[lo..hi]);
                 }
                 for o in &mut row[hi..] {
                     add(o, &line[w - 1]);
                 }
             } else {
                 let y = (j + k).saturating_sub(r).min(h - 1);
-                for (o, v) in row.iter_mut().zip(&src[y * w..(y + 1) * w]) {
-                    add(o, v);
-                }
+                axpy(wk, &src[y * w..(y + 1) * w], row);
             }
         }
+    }
+}
+
+/// `out += a · x`, element by element over the channels of the pixels (one multiply and
+/// one add each, as in a per-pixel loop; flat, so the compiler can vectorise it).
+#[inline]
+fn axpy(a: f32, x: &[[f32; 3]], out: &mut [[f32; 3]]) {
+    for (o, v) in out.as_flattened_mut().iter_mut().zip(x.as_flattened()) {
+        *o += a * v;
     }
 }
 

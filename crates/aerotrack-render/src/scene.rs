@@ -207,7 +207,9 @@ pub struct Scene {
     texture: bool,
     sun: DVec3,
     vehicle_albedo: [f32; 3],
-    table: Box<[f32; TABLE * TABLE]>,
+    // The noise table, each entry with its right-hand neighbour (wrapped): one load gives
+    // the two values a row of the bilinear lookup needs.
+    pairs: Box<[[f32; 2]; TABLE * TABLE]>,
     // Per octave: rotation (cos, sin), and the map from ground metres to table cells (the
     // rotation over the cell size) with its offset, [m00, m01, m10, m11, o0, o1].
     octave_rot: [DVec2; OCTAVES],
@@ -232,10 +234,19 @@ impl Scene {
         let pick = ((look(2) * PALETTE.len() as f64) as usize).min(PALETTE.len() - 1);
         let shade = (0.85 + 0.3 * look(3)) as f32;
         let vehicle_albedo = PALETTE[pick].map(|c| (c * shade).min(0.9));
-        let mut table = Box::new([0.0f32; TABLE * TABLE]);
-        for (i, v) in table.iter_mut().enumerate() {
-            *v = (2.0 * unit(hash(seed, tag::TEXTURE, i as u64, 0)) - 1.0) as f32;
-        }
+        let table: Vec<f32> = (0..TABLE * TABLE)
+            .map(|i| (2.0 * unit(hash(seed, tag::TEXTURE, i as u64, 0)) - 1.0) as f32)
+            .collect();
+        let pairs: Vec<[f32; 2]> = (0..TABLE * TABLE)
+            .map(|i| {
+                let right = (i & !(TABLE - 1)) | ((i + 1) & (TABLE - 1));
+                [table[i], table[right]]
+            })
+            .collect();
+        let pairs: Box<[[f32; 2]; TABLE * TABLE]> = pairs
+            .into_boxed_slice()
+            .try_into()
+            .unwrap_or_else(|_| unreachable!("TABLE² pairs"));
         let mut octave_rot = [DVec2::X; OCTAVES];
         let mut octave_off = [DVec2::ZERO; OCTAVES];
         for k in 0..OCTAVES {
@@ -266,7 +277,7 @@ impl Scene {
             texture: settings.texture,
             sun,
             vehicle_albedo,
-            table,
+            pairs,
             octave_rot,
             octave_off,
             placed: Vec::new(),
@@ -355,12 +366,11 @@ impl Scene {
         let mask = TABLE as i64 - 1;
         let x0 = (ix & mask) as usize;
         let y0 = (iy & mask) as usize;
-        let x1 = (x0 + 1) & (TABLE - 1);
         let y1 = (y0 + 1) & (TABLE - 1);
-        let t = &*self.table;
+        let t = &*self.pairs;
         // Masked indices: every one is below TABLE², which the compiler sees.
-        let at = |y: usize, x: usize| t[(y * TABLE + x) & (TABLE * TABLE - 1)];
-        let (p00, p01, p10, p11) = (at(y0, x0), at(y0, x1), at(y1, x0), at(y1, x1));
+        let at = |y: usize| t[(y * TABLE + x0) & (TABLE * TABLE - 1)];
+        let ([p00, p01], [p10, p11]) = (at(y0), at(y1));
         let a = p00 + (p01 - p00) * ax;
         let b = p10 + (p11 - p10) * ax;
         a + (b - a) * ay
