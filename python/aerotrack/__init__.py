@@ -49,6 +49,7 @@ __all__ = [
     "make",
     "make_vec",
     "recipes",
+    "render_rollout",
     "rollout",
     "scenario_names",
     "stability_table",
@@ -71,6 +72,31 @@ def rollout(
     observations (the reset's first), the T rewards and the T time-limit flags."""
     env = _aerotrack.Env(scenario=scenario, **options)
     return _aerotrack.rollout(env, seed, np.ascontiguousarray(actions, dtype=np.int64))
+
+
+def render_rollout(
+    scenario: str,
+    seed: int,
+    actions: ArrayLike,
+    *,
+    render_width: Optional[int] = None,
+    render_height: Optional[int] = None,
+    **options: Unpack[WorldOptions],
+) -> NDArray[np.uint8]:
+    """The rendered reference run: episode ``seed`` of ``scenario`` stepped in Rust alone
+    with the T x 4 action indices ``actions``, each of its T + 1 steps (the reset's first)
+    drawn by the Rust renderer at ``render_width`` x ``render_height`` (``AeroTrackEnv``'s
+    defaults when None); returns the frames as a (T + 1) x height x width x 3 uint8 array,
+    bitwise the frames ``AeroTrackEnv(render_mode="rgb_array").render()`` gives."""
+    env = _aerotrack.Env(scenario=scenario, **options)
+    size = {
+        k: v
+        for k, v in (("render_width", render_width), ("render_height", render_height))
+        if v is not None
+    }
+    return _aerotrack.render_rollout(
+        env, seed, np.ascontiguousarray(actions, dtype=np.int64), **size
+    )
 
 
 def _register() -> None:

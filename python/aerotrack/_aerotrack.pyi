@@ -13,12 +13,14 @@ __all__ = [
     "Env",
     "Pid",
     "Ppo",
+    "Renderer",
     "VecEnv",
     "__version__",
     "episode_seed",
     "evaluate",
     "names",
     "recipes",
+    "render_rollout",
     "rollout",
     "scenario_names",
     "stability_table",
@@ -104,6 +106,17 @@ class VecEnv:
 
 # a PyO3 class: not subclassable
 @final
+class Renderer:
+    """The rendered camera frame of an ``Env``'s latest step
+    (``crates/aerotrack-py/src/render.rs``)."""
+
+    def __new__(cls, env: Env, render_width: int = 256, render_height: int = 192) -> Renderer: ...
+    def frame(self, env: Env) -> NDArray[np.uint8]: ...
+    @property
+    def size(self) -> tuple[int, int]: ...
+
+# a PyO3 class: not subclassable
+@final
 class Pid:
     """The paper's PID baseline (``crates/aerotrack-py/src/control.rs``)."""
 
@@ -140,6 +153,13 @@ def names() -> tuple[str, str, str]: ...
 def rollout(
     env: Env, seed: int, actions: NDArray[np.int64]
 ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.bool_]]: ...
+def render_rollout(
+    env: Env,
+    seed: int,
+    actions: NDArray[np.int64],
+    render_width: int = 256,
+    render_height: int = 192,
+) -> NDArray[np.uint8]: ...
 def evaluate(
     policies: list[tuple[str, Any]],
     protocol: str,

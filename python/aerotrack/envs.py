@@ -79,9 +79,17 @@ def indices(action: ArrayLike, field: str = "action") -> list[int]:
 class AeroTrackEnv(gym.Env[Observation, NDArray[np.int64]]):
     """One environment of one scenario of a world (see the module docstring).
 
-    Keyword arguments: ``render_mode`` (None or ``rgb_array``) and ``EnvOptions``:
-    ``scenario``, ``world``, ``sensor``, ``recognizer``, ``episode_steps``,
+    Keyword arguments: ``render_mode``, ``render_width`` and ``render_height``, and
+    ``EnvOptions``: ``scenario``, ``world``, ``sensor``, ``recognizer``, ``episode_steps``,
     ``allow_other_world``.
+
+    ``render_mode``: None; ``"rgb_array"``, the camera's rendered frame
+    (``aerotrack-render``: the procedural desert with its objects and the vehicle, the
+    world's haze, blur and sensor noise) as a ``render_height x render_width x 3`` uint8
+    array, 256 x 192 by default (each side 16 to 4096 pixels), bitwise the frame the Rust
+    renderer draws for the step (``aerotrack.render_rollout``) and the same for the same
+    seed and actions; or ``"schematic"``, the numpy picture of ``aerotrack.render`` (a
+    top-down map beside the detector's view, 240 x 480 x 3).
 
     ``reset(seed=s)`` runs the episode of seed ``s``, bitwise the Rust
     ``aerotrack_sim::Env::reset(s)``; without a seed the next episode's seed is drawn from
@@ -89,12 +97,29 @@ class AeroTrackEnv(gym.Env[Observation, NDArray[np.int64]]):
     """
 
     # gym.Env declares metadata as an instance attribute, so it cannot be a ClassVar here
-    metadata: dict[str, Any] = {"render_modes": ["rgb_array"], "render_fps": 10}  # noqa: RUF012
+    metadata: dict[str, Any] = {"render_modes": ["rgb_array", "schematic"], "render_fps": 10}  # noqa: RUF012
 
-    def __init__(self, *, render_mode: Optional[str] = None, **options: Unpack[EnvOptions]):
+    def __init__(
+        self,
+        *,
+        render_mode: Optional[str] = None,
+        render_width: Optional[int] = None,
+        render_height: Optional[int] = None,
+        **options: Unpack[EnvOptions],
+    ):
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
-            raise ValueError(f"render_mode: expected None or 'rgb_array', got {render_mode!r}")
+            raise ValueError(
+                f"render_mode: expected None, 'rgb_array' or 'schematic', got {render_mode!r}"
+            )
         self._env = _aerotrack.Env(**options)
+        # the size's defaults are the binding's (aerotrack._aerotrack.Renderer); checked here
+        # whatever the mode, the renderer itself starts at the first frame
+        size = {
+            k: v
+            for k, v in (("render_width", render_width), ("render_height", render_height))
+            if v is not None
+        }
+        self._renderer = _aerotrack.Renderer(self._env, **size)
         self.observation_space = observation_space()
         self.action_space = action_space()
         self.render_mode = render_mode
@@ -142,8 +167,16 @@ class AeroTrackEnv(gym.Env[Observation, NDArray[np.int64]]):
         obs, reward, truncated = self._env.step_command([float(v) for v in c])
         return obs, float(reward), False, bool(truncated), self._env.info()
 
+    @property
+    def render_size(self) -> tuple[int, int]:
+        """The rendered frame's size in pixels (width, height)."""
+        return self._renderer.size
+
     def render(self) -> Optional[NDArray[np.uint8]]:
-        """The ``rgb_array`` picture (``docs/PYTHON.md``), None in another render mode."""
-        if self.render_mode != "rgb_array":
-            return None
-        return draw_frame(self._env)
+        """The picture of the render mode (``docs/PYTHON.md``): the rendered camera frame
+        (``rgb_array``), the schematic picture (``schematic``), or None."""
+        if self.render_mode == "rgb_array":
+            return self._renderer.frame(self._env)
+        if self.render_mode == "schematic":
+            return draw_frame(self._env)
+        return None

@@ -94,8 +94,8 @@ def test_pid_commands_step_through_step_command():
     assert visible > 50, "the PID keeps the vehicle in view most of an easy episode"
 
 
-def test_render_gives_both_pictures():
-    env = aerotrack.make("AeroTrack-v0", render_mode="rgb_array")
+def test_the_schematic_mode_gives_both_pictures():
+    env = aerotrack.make("AeroTrack-v0", render_mode="schematic")
     env.reset(seed=0)
     img = env.render()
     assert isinstance(img, np.ndarray)

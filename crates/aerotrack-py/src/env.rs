@@ -85,12 +85,25 @@ pub struct Env {
     env: aerotrack_sim::Env,
     scenario: String,
     world_hash: String,
+    // The ground truth before the latest step (`None` after a reset): the renderer's motion
+    // blur is the camera's turn between the two.
+    previous: Option<StepInfo>,
 }
 
 impl Env {
     /// The Rust environment (the prototype a [`crate::vec_env::VecEnv`] copies).
     pub fn inner(&self) -> &aerotrack_sim::Env {
         &self.env
+    }
+
+    /// The ground truth before the latest step (`None` right after a reset).
+    pub fn previous(&self) -> Option<&StepInfo> {
+        self.previous.as_ref()
+    }
+
+    fn step_with(&mut self, a: &Action) -> aerotrack_sim::StepResult {
+        self.previous = Some(*self.env.info());
+        self.env.step(a)
     }
 }
 
@@ -143,11 +156,13 @@ impl Env {
             env,
             scenario: scenario.to_string(),
             world_hash: w.hash().to_string(),
+            previous: None,
         })
     }
 
     /// Starts the episode of `seed`; returns its first observation (a fresh array).
     fn reset<'py>(&mut self, py: Python<'py>, seed: u64) -> Bound<'py, PyArray1<f64>> {
+        self.previous = None;
         PyArray1::from_slice(py, &self.env.reset(seed).0)
     }
 
@@ -159,7 +174,7 @@ impl Env {
         action: [i64; 4],
     ) -> PyResult<(Bound<'py, PyArray1<f64>>, f64, bool)> {
         let a = action_of(action, "action")?;
-        let r = self.env.step(&a);
+        let r = self.step_with(&a);
         Ok((
             PyArray1::from_slice(py, &r.observation.0),
             r.reward,
@@ -180,7 +195,7 @@ impl Env {
             roll_deg: command[2],
             zoom: command[3],
         });
-        let r = self.env.step(&a);
+        let r = self.step_with(&a);
         (
             PyArray1::from_slice(py, &r.observation.0),
             r.reward,

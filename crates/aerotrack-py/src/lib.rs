@@ -6,7 +6,8 @@
 //! [`aerotrack_sim::Env`], [`vec_env::VecEnv`] one [`aerotrack_sim::VecEnv`] stepped with the
 //! interpreter released into numpy buffers it owns and reuses, [`control`] the PID baseline,
 //! the trained agent and the paper's protocols ([`aerotrack_eval::evaluate`]) on Rust or
-//! Python policies, and [`train`] the agent's training ([`aerotrack_ppo::run::ensure`]).
+//! Python policies, [`render`] the camera's rendered frame ([`aerotrack_render`]), and
+//! [`train`] the agent's training ([`aerotrack_ppo::run::ensure`]).
 //! The Gymnasium classes, the registration and the Ray sweep are Python
 //! (`python/aerotrack/`); `docs/PYTHON.md` is the user's guide.
 //!
@@ -21,6 +22,7 @@
 
 pub mod control;
 pub mod env;
+pub mod render;
 pub mod train;
 pub mod vec_env;
 
@@ -94,11 +96,13 @@ fn _aerotrack(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<vec_env::VecEnv>()?;
     m.add_class::<control::Pid>()?;
     m.add_class::<control::Ppo>()?;
+    m.add_class::<render::Renderer>()?;
     m.add_function(wrap_pyfunction!(episode_seed, m)?)?;
     m.add_function(wrap_pyfunction!(scenario_names, m)?)?;
     m.add_function(wrap_pyfunction!(world_hash, m)?)?;
     m.add_function(wrap_pyfunction!(names, m)?)?;
     m.add_function(wrap_pyfunction!(env::rollout, m)?)?;
+    m.add_function(wrap_pyfunction!(render::render_rollout, m)?)?;
     m.add_function(wrap_pyfunction!(control::evaluate, m)?)?;
     m.add_function(wrap_pyfunction!(control::stability_table, m)?)?;
     m.add_function(wrap_pyfunction!(train::train, m)?)?;

@@ -46,3 +46,24 @@ fn the_shown_training_config_is_the_one_a_run_uses() {
     let e = message(crate::train::train_config(None, r#"{"hidden": 0}"#).expect_err("range"));
     assert!(e.contains("hidden"), "{e}");
 }
+
+#[test]
+fn a_bad_render_size_names_the_argument() {
+    Python::initialize();
+    let cfg = aerotrack_sim::SimConfig::default();
+    let ok = crate::render::settings_of(&cfg, 64, 48).expect("in range");
+    assert_eq!((ok.width, ok.height), (64, 48));
+    assert_eq!(
+        ok.visibility_km, cfg.teacher.visibility_km,
+        "the world's haze"
+    );
+    for (w, h, field) in [
+        (0, 48, "render_width"),
+        (-3, 48, "render_width"),
+        (64, 1 << 40, "render_height"),
+        (64, 5000, "render_height"),
+    ] {
+        let e = message(crate::render::settings_of(&cfg, w, h).expect_err("out of range"));
+        assert!(e.starts_with(field), "{e}");
+    }
+}
