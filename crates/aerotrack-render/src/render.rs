@@ -901,9 +901,10 @@ fn vehicle_albedo(body: [f32; 3], q: DVec3, kind: ObjectKind) -> [f32; 3] {
 fn sample(img: &[[f32; 3]], w: usize, h: usize, x: f64, y: f64) -> [f32; 3] {
     let x = x.clamp(0.0, (w - 1) as f64);
     let y = y.clamp(0.0, (h - 1) as f64);
-    // Non-negative after the clamp, so truncation is the floor.
-    let x0 = x as usize;
-    let y0 = y as usize;
+    // Non-negative and below 2³¹ after the clamp, so truncation is the floor (through i32:
+    // the conversion to a 64-bit unsigned integer is several instructions on x86-64).
+    let x0 = x as i32 as usize;
+    let y0 = y as i32 as usize;
     let x1 = (x0 + 1).min(w - 1);
     let y1 = (y0 + 1).min(h - 1);
     let ax = (x - x0 as f64) as f32;
@@ -1041,7 +1042,8 @@ fn quantise(src: &[[f32; 3]], first: usize, noise: Option<&Noise>, lut: &[u8], o
                 let g = normal4(mix(h ^ (c as u64 + 1).wrapping_mul(0x9e37_79b9_7f4a_7c15)));
                 x += (nz.read2 + nz.shot * x.max(0.0)).sqrt() * g;
             }
-            let idx = (x.clamp(0.0, 1.0) * scale + 0.5) as usize;
+            // in [0.5, LUT_SIZE − 0.5] (0 for NaN): through i32, the cheap conversion
+            let idx = (x.clamp(0.0, 1.0) * scale + 0.5) as i32 as usize;
             o[c] = lut[idx.min(LUT_SIZE - 1)];
         }
     }

@@ -198,6 +198,23 @@ const SAND: [f32; 3] = [0.56, 0.41, 0.25];
 const GRAVEL: [f32; 3] = [0.38, 0.31, 0.23];
 const CRUST: [f32; 3] = [0.66, 0.55, 0.40];
 
+/// floor(v) as a float, and its low bits as an integer (two's complement, to be masked),
+/// for |v| < 2⁵¹; beyond that, something finite. Adding 1.5 · 2⁵² rounds v to an integer
+/// held in the low bits of the sum's mantissa, and one is taken off where that rounded up:
+/// exact, without the float-to-integer conversion (baseline x86-64 has no rounding
+/// instruction, and Rust's saturating `as` adds compares and selects to the truncation).
+#[inline(always)]
+fn floor(v: f64) -> (f64, usize) {
+    const ROUND: f64 = 6_755_399_441_055_744.0;
+    let s = v + ROUND;
+    let r = s - ROUND;
+    let up = r > v;
+    (
+        if up { r - 1.0 } else { r },
+        (s.to_bits() as usize).wrapping_sub(usize::from(up)),
+    )
+}
+
 /// The scene of one episode: everything about the picture that the episode seed decides.
 #[derive(Clone, Debug)]
 pub struct Scene {
@@ -354,18 +371,12 @@ impl Scene {
     /// The bilinear value of the noise table at table coordinates (ux, uy), wrapped.
     #[inline(always)]
     fn lookup(&self, ux: f64, uy: f64) -> f32 {
-        // floor by truncation and a correction (the baseline x86-64 has no rounding
-        // instruction, so f64::floor would be a call); exact for |u| < 2⁶³.
-        let floor = |v: f64| {
-            let t = v as i64;
-            t - i64::from(v < t as f64)
-        };
-        let (ix, iy) = (floor(ux), floor(uy));
-        let ax = (ux - ix as f64) as f32;
-        let ay = (uy - iy as f64) as f32;
-        let mask = TABLE as i64 - 1;
-        let x0 = (ix & mask) as usize;
-        let y0 = (iy & mask) as usize;
+        let (fx, ix) = floor(ux);
+        let (fy, iy) = floor(uy);
+        let ax = (ux - fx) as f32;
+        let ay = (uy - fy) as f32;
+        let x0 = ix & (TABLE - 1);
+        let y0 = iy & (TABLE - 1);
         let y1 = (y0 + 1) & (TABLE - 1);
         let t = &*self.pairs;
         // Masked indices: every one is below TABLE², which the compiler sees.
