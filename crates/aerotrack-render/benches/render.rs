@@ -1,4 +1,4 @@
-//! Renderer speed (docs/PERFORMANCE.md, "The rendered world"): frames a second at 512 × 384
+//! Renderer speed (docs/RENDER.md, the figures and the machine): frames a second at 512 × 384
 //! (target ≥ 25 per core) and 256 × 192 (≥ 100 per core), on one thread and on two, for
 //! frames of a ground-truth episode (50× at the start, 400× from step ≈ 15 on) and for a
 //! 50× and a 400× frame alone; beside them the simulator's own step, the cost the
