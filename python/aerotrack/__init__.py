@@ -1,7 +1,8 @@
 """aerotrack from Python: the air-to-ground active tracking simulator as a Gymnasium
 environment (``AeroTrack-v0``), its vector environment stepped in Rust, the paper's
 controllers (``PID``, ``PPO``) and protocols (``evaluate``), and the Rust training
-(``train``; ``python -m aerotrack.sweep`` runs sweeps on Ray Tune). See docs/PYTHON.md.
+(``train``; ``python -m aerotrack.sweep`` runs sweeps on Ray Tune, ``study`` /
+``python -m aerotrack.study`` the many-seed study on a Ray cluster). See docs/PYTHON.md.
 
 Example::
 
@@ -24,6 +25,7 @@ from . import _aerotrack
 from ._aerotrack import episode_seed, world_hash
 from .control import PID, PPO, Evaluation, evaluate, stability_table
 from .envs import AeroTrackEnv, EnvOptions, WorldOptions
+from .study import study
 from .training import TrainConfig, recipes, train, train_config
 from .vector import AeroTrackVectorEnv
 
@@ -52,6 +54,7 @@ __all__ = [
     "rollout",
     "scenario_names",
     "stability_table",
+    "study",
     "train",
     "train_config",
     "world_hash",

@@ -5,7 +5,9 @@
 //!
 //! `sweep` judges the claims over the paper's unknowns, the claims map
 //! ([`aerotrack_repro::sweep::sweep`]); `ablations` trains every recipe of the method with
-//! one part taken away ([`aerotrack_repro::ablations::ablations`]).
+//! one part taken away ([`aerotrack_repro::ablations::ablations`]); `study` trains N seeds of
+//! `ours` and `paper` and writes the power calculation and the agent-level comparisons
+//! ([`aerotrack_repro::study::study`]).
 //!
 //! ```text
 //! cargo xtask reproduce [--quick] [--check] [--fresh] [--episodes N] [--world FILE.toml]
@@ -13,6 +15,8 @@
 //! cargo xtask sweep [--quick] [--fresh] [--out DIR] [--checkpoints DIR] [--threads N]
 //! cargo xtask ablations [--quick] [--fresh] [--seeds N] [--out DIR] [--checkpoints DIR]
 //!     [--threads N]
+//! cargo xtask study [--quick] [--fresh] [--seeds N] [--episodes N] [--out DIR]
+//!     [--checkpoints DIR] [--threads N] [--ro-ours LIST --ro-paper LIST]
 //! cargo xtask label-older PAGE
 //! ```
 
@@ -45,6 +49,9 @@ enum Command {
     /// Which parts of the method matter: every recipe over the seeds, into
     /// docs/results/ABLATIONS.md.
     Ablations(aerotrack_repro::ablations::AblationArgs),
+    /// Enough seeds to decide: N seeds of ours and paper, the power calculation first, into
+    /// docs/results/STUDY.md.
+    Study(aerotrack_repro::study::StudyArgs),
     /// Labels a page the reproduction does not regenerate (SWEEP.md, ABLATIONS.md,
     /// STUDY.md) as made by older code, so that `reproduce --check` accepts it as such.
     LabelOlder {
@@ -70,6 +77,10 @@ fn main() -> ExitCode {
             Err(e) => exit_with(&e),
         },
         Command::Ablations(args) => match aerotrack_repro::ablations::ablations(&args, root) {
+            Ok(()) => ExitCode::SUCCESS,
+            Err(e) => exit_with(&e),
+        },
+        Command::Study(args) => match aerotrack_repro::study::study(&args, root) {
             Ok(()) => ExitCode::SUCCESS,
             Err(e) => exit_with(&e),
         },

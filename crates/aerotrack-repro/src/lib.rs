@@ -1,8 +1,8 @@
 //! The reproduction of *Air-to-Ground Active Object Tracking via Reinforcement Learning* as
 //! a library: the pipeline behind `cargo xtask reproduce` ([`reproduce`]: train or reuse the
 //! state recognition model and the agent, run the paper's protocols for every controller,
-//! judge each claim, write `docs/results/`), the claims map ([`sweep`]) and the ablations
-//! ([`ablations`]). What every front end shares (names, recipes, the code fingerprint, the
+//! judge each claim, write `docs/results/`), the claims map ([`sweep`]), the ablations
+//! ([`ablations`]) and the many-seed study ([`study`]). What every front end shares (names, recipes, the code fingerprint, the
 //! error type) is `aerotrack-registry`'s; the command-line dialect is `aerotrack-cli`'s.
 //!
 //! # Example
@@ -34,6 +34,7 @@ pub mod provenance;
 pub mod quickstart;
 pub mod reproduce;
 pub mod stages;
+pub mod study;
 pub mod sweep;
 pub mod train;
 

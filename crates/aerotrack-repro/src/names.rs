@@ -27,6 +27,10 @@ pub const ABLATIONS_PAGE: &str = "ABLATIONS.md";
 
 /// The many-seed study's page.
 pub const STUDY_PAGE: &str = "STUDY.md";
+/// The study's folder (its CSV).
+pub const STUDY_DIR: &str = "study";
+/// The study's CSV, one row per agent (under [`STUDY_DIR`]).
+pub const STUDY_CSV: &str = "study/study.csv";
 
 /// The pages the reproduction quotes or sits beside but does not regenerate, each with the
 /// file beside it that holds its numbers and the `cargo xtask` command that writes both:
@@ -34,7 +38,7 @@ pub const STUDY_PAGE: &str = "STUDY.md";
 pub const QUOTED: [(&str, &str, &str); 3] = [
     (SWEEP_PAGE, "sweep/summary.csv", "sweep"),
     (ABLATIONS_PAGE, "ablations/ablations.csv", "ablations"),
-    (STUDY_PAGE, "study/study.csv", "study"),
+    (STUDY_PAGE, STUDY_CSV, "study"),
 ];
 
 /// The ablations' folder of figures and CSV files.

@@ -116,6 +116,8 @@ pub struct PpoOutcome {
     pub hash: String,
     /// Trained, resumed or reused.
     pub provenance: Provenance,
+    /// Wall seconds this run spent on it (training, resuming, or loading when reused).
+    pub seconds: f64,
 }
 
 /// One agent's records beside every baseline's (the baselines' are shared between the
@@ -350,6 +352,7 @@ pub(crate) fn stage_ppo(
     let hash = spec.hash(&reward)?;
     let dir = checkpoint_dir(plan, "ppo", &hash);
     let label = format!("PPO {} seed {seed}", recipe.name);
+    let t0 = Instant::now();
     let outcome = crate::train::ensure_with_progress(&spec, reward, &dir, reuse(plan), &label)
         .map_err(|e| e.naming_folder("--checkpoints"))?;
     let validate = s.validation_episodes > 0;
@@ -374,6 +377,7 @@ pub(crate) fn stage_ppo(
         last_p: tail.iter().map(|r| r.mean_p).sum::<f64>() / n,
         hash,
         provenance: outcome.provenance,
+        seconds: t0.elapsed().as_secs_f64(),
     };
     let how = match &outcome.provenance {
         Provenance::Trained => "trained".to_string(),

@@ -59,8 +59,9 @@ fn agents(per_seed: &[Analysis], score: Score, negate: bool) -> Option<ScoreMatr
     matrix(per_seed.iter().map(|a| row(a, 0, score)).collect(), negate)
 }
 
-fn baseline(o: &Outcome, name: &str, score: Score) -> Option<ScoreMatrix> {
-    let a = &o.per_seed[0];
+/// Baseline `name`'s one row, from any agent's analysis `a` (the baselines are evaluated
+/// once and shared by every agent).
+fn baseline(a: &Analysis, name: &str, score: Score) -> Option<ScoreMatrix> {
     let i = a.names.iter().position(|n| n == name)?;
     matrix(vec![row(a, i, score)], true)
 }
@@ -101,6 +102,28 @@ pub(crate) fn section(o: &Outcome, baselines: &[&str]) -> String {
         ours.len(),
         aerotrack_stats::agents::BOOTSTRAP_REPLICATES
     );
+    s += &comparisons(
+        (o.agents[0].recipe, ours),
+        (o.paper.recipe, paper),
+        baselines,
+    );
+    s
+}
+
+/// The tables of [`section`] for two recipes' agents `x` and `y` (each its name and its
+/// agents' analyses, `ppo` first in each) and the `baselines` (read from `x`'s first
+/// agent's analysis): the IQMs, then the probabilities of improvement. Shared with the
+/// many-seed study's page.
+pub(crate) fn comparisons(
+    x: (&str, &[Analysis]),
+    y: (&str, &[Analysis]),
+    baselines: &[&str],
+) -> String {
+    let ((x, ours), (y, paper)) = (x, y);
+    let mut s = String::new();
+    let Some(first) = ours.first() else {
+        return s;
+    };
     s += &text_table(
         &[
             "recipe",
@@ -109,12 +132,12 @@ pub(crate) fn section(o: &Outcome, baselines: &[&str]) -> String {
         ],
         &[
             vec![
-                format!("`{}`", o.agents[0].recipe),
+                format!("`{x}`"),
                 iqm_text(ours, Score::Cle, 4),
                 iqm_text(ours, Score::Ro, 2),
             ],
             vec![
-                format!("`{}`", o.paper.recipe),
+                format!("`{y}`"),
                 iqm_text(paper, Score::Cle, 4),
                 iqm_text(paper, Score::Ro, 2),
             ],
@@ -124,7 +147,7 @@ pub(crate) fn section(o: &Outcome, baselines: &[&str]) -> String {
           tie, per scenario the share of pairs of an agent of X and one of Y where X's is \
           better, ties half, averaged over the scenarios) [95 % CI]:\n\n";
     let mut rows = vec![vec![
-        format!("`{}`", o.paper.recipe),
+        format!("`{y}`"),
         improvement(
             agents(ours, Score::Cle, true),
             agents(paper, Score::Cle, true),
@@ -139,13 +162,21 @@ pub(crate) fn section(o: &Outcome, baselines: &[&str]) -> String {
     for b in baselines {
         rows.push(vec![
             format!("`{b}`"),
-            improvement(agents(ours, Score::Cle, true), baseline(o, b, Score::Cle)),
-            improvement(agents(ours, Score::Ro, true), baseline(o, b, Score::Ro)),
-            improvement(agents(paper, Score::Cle, true), baseline(o, b, Score::Cle)),
-            improvement(agents(paper, Score::Ro, true), baseline(o, b, Score::Ro)),
+            improvement(
+                agents(ours, Score::Cle, true),
+                baseline(first, b, Score::Cle),
+            ),
+            improvement(agents(ours, Score::Ro, true), baseline(first, b, Score::Ro)),
+            improvement(
+                agents(paper, Score::Cle, true),
+                baseline(first, b, Score::Cle),
+            ),
+            improvement(
+                agents(paper, Score::Ro, true),
+                baseline(first, b, Score::Ro),
+            ),
         ]);
     }
-    let (x, y) = (o.agents[0].recipe, o.paper.recipe);
     let headers = [
         "Y".to_string(),
         format!("P(`{x}` better), CLE"),
