@@ -172,7 +172,7 @@ fn spreads(args: &StudyArgs, root: &Path) -> Result<std::result::Result<Spreads,
             return Ok(Ok(Spreads {
                 ours: args.ro_ours.clone(),
                 paper: args.ro_paper.clone(),
-                source: "given on the command line (`--ro-ours`, `--ro-paper`)".into(),
+                source: "the command line (`--ro-ours`, `--ro-paper`)".into(),
             }));
         }
         (a, b) => {
