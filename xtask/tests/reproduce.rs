@@ -1,8 +1,8 @@
 //! `cargo xtask reproduce --quick` end to end: the whole pipeline at small sizes, `--check`
 //! against its own output (after retraining from scratch on another thread count, so the
 //! files are bitwise reproducible), a changed file caught by `--check`, `cargo xtask
-//! ablations --quick` on the same checkpoints, and the command line's errors. Everything is
-//! written under the target directory.
+//! ablations --quick` and `cargo xtask study --quick` on the same checkpoints, and the
+//! command line's errors. Everything is written under the target directory.
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
@@ -222,6 +222,28 @@ fn quick_run_is_reproducible_and_checked() {
     // the provenance record, the header, a row per recipe
     assert!(csv.starts_with("# provenance: tool=ablations"), "{csv}");
     assert_eq!(csv.lines().count(), 2 + recipes, "{csv}");
+
+    // the study's first seeds are the reproduction's agents: reused, none trained
+    let study = tmp.join("study");
+    let o = xtask(&[
+        "study",
+        "--quick",
+        "--seeds",
+        "2",
+        "--episodes",
+        EPISODES,
+        "--checkpoints",
+        ck.to_str().unwrap(),
+        "--out",
+        study.to_str().unwrap(),
+    ]);
+    let stdout = text(&o.stdout);
+    assert!(o.status.success(), "{stdout}\n{}", text(&o.stderr));
+    for r in ["ours", "paper"] {
+        let line = format!("{r}: 2 agents of {EPISODES} episodes (seed 0: reused, seed 1: reused)");
+        assert!(stdout.contains(&line), "{line} in {stdout}");
+    }
+    assert!(study.join("STUDY.md").is_file());
     let _ = std::fs::remove_dir_all(&tmp);
 }
 
