@@ -18,8 +18,8 @@
 //!   transcendental is the `libm` crate's, and there is no SIMD-dependent code (no
 //!   intrinsics; Rust never contracts `a * b + c` into a fused multiply-add on its own).
 //! - **Speed**: about 320 M instructions a frame at 512 × 384 and 78 M at 256 × 192 on one
-//!   thread; at best 25.3 frames/s a core at 512 × 384 and 98.6 at 256 × 192 measured on a
-//!   loaded 2-core AVX2 machine, against the simulator's step of 0.3–1.2 µs
+//!   thread; on an idle 2-core Zen 3 (AVX2) VM 18.2 frames/s a core at 512 × 384 and 85 at
+//!   256 × 192 (the targets are 25 and 100), against the simulator's step of 0.62 µs there
 //!   (`benches/render.rs`; the sittings, the method and the peers' figures: `docs/RENDER.md`).
 //!
 //! Writers for PNG, APNG and GIF and the whole episode's pages are in [`write`] and
