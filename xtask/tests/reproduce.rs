@@ -5,18 +5,11 @@
 //! command line's errors. Everything is written under the target directory.
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Output;
 
-fn xtask(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_xtask"))
-        .args(args)
-        .output()
-        .expect("runs xtask")
-}
+mod common;
 
-fn text(bytes: &[u8]) -> String {
-    String::from_utf8_lossy(bytes).to_string()
-}
+use common::{text, xtask};
 
 /// Training episodes per agent: the `--quick` pipeline at a sixth of its training length
 /// (three segment ends of 16 episodes, so checkpoint selection still runs), which keeps

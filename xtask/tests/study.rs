@@ -3,18 +3,11 @@
 //! and the command line's errors. Everything is written under the target directory.
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Output;
 
-fn xtask(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_xtask"))
-        .args(args)
-        .output()
-        .expect("runs xtask")
-}
+mod common;
 
-fn text(bytes: &[u8]) -> String {
-    String::from_utf8_lossy(bytes).to_string()
-}
+use common::{text, xtask};
 
 /// Per-seed Ro given to the power calculation (inputs, not expected results).
 const RO_OURS: &str = "7.7,20.7,31.6,40.0,54.0";
