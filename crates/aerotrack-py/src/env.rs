@@ -26,6 +26,21 @@ pub fn action_of(indices: [i64; 4], field: &str) -> PyResult<Action> {
     Ok(Action::from_indices(a))
 }
 
+/// A T × 4 array of action indices (the argument `actions`) as actions, each checked by
+/// [`action_of`].
+pub fn actions_of(actions: &PyReadonlyArray2<'_, i64>) -> PyResult<Vec<Action>> {
+    let shape = actions.shape();
+    if shape[1] != 4 {
+        return Err(bad("actions", "a T × 4 array", format!("{shape:?}")));
+    }
+    actions
+        .as_array()
+        .rows()
+        .into_iter()
+        .map(|r| action_of([r[0], r[1], r[2], r[3]], "actions"))
+        .collect()
+}
+
 fn vec3<'py>(py: Python<'py>, v: [f64; 3]) -> Bound<'py, PyArray1<f64>> {
     PyArray1::from_slice(py, &v)
 }
@@ -294,16 +309,7 @@ pub fn rollout<'py>(
     Bound<'py, PyArray1<f64>>,
     Bound<'py, PyArray1<bool>>,
 )> {
-    let shape = actions.shape();
-    if shape[1] != 4 {
-        return Err(bad("actions", "a T × 4 array", format!("{shape:?}")));
-    }
-    let view = actions.as_array();
-    let acts = view
-        .rows()
-        .into_iter()
-        .map(|r| action_of([r[0], r[1], r[2], r[3]], "actions"))
-        .collect::<PyResult<Vec<_>>>()?;
+    let acts = actions_of(&actions)?;
     let mut env = env.env.clone();
     let mut obs = vec![env.reset(seed).0.to_vec()];
     let mut rewards = Vec::with_capacity(acts.len());

@@ -5,13 +5,11 @@
 
 use aerotrack_render::{Frame, FrameState, MAX_SIDE, MIN_SIDE, RenderError, RenderSettings, Scene};
 use aerotrack_sim::{SimConfig, StepInfo};
-use numpy::{
-    PyArray1, PyArray3, PyArray4, PyArrayMethods, PyReadonlyArray2, PyUntypedArrayMethods,
-};
+use numpy::{PyArray1, PyArray3, PyArray4, PyArrayMethods, PyReadonlyArray2};
 use pyo3::prelude::*;
 
 use crate::bad;
-use crate::env::{Env, action_of};
+use crate::env::{Env, actions_of};
 
 /// The render settings of a world's config at `width` × `height` (the rest the renderer's
 /// defaults with the world's camera physics), checked.
@@ -145,16 +143,7 @@ pub fn render_rollout<'py>(
     render_width: i64,
     render_height: i64,
 ) -> PyResult<Bound<'py, PyArray4<u8>>> {
-    let shape = actions.shape();
-    if shape[1] != 4 {
-        return Err(bad("actions", "a T × 4 array", format!("{shape:?}")));
-    }
-    let view = actions.as_array();
-    let acts = view
-        .rows()
-        .into_iter()
-        .map(|r| action_of([r[0], r[1], r[2], r[3]], "actions"))
-        .collect::<PyResult<Vec<_>>>()?;
+    let acts = actions_of(&actions)?;
     let mut sim = env.inner().clone();
     let config = sim.config().clone();
     let settings = settings_of(&config, render_width, render_height)?;
