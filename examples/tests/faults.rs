@@ -401,7 +401,9 @@ fn an_evaluate_folder_holds_one_run_whole_after_reruns_and_kills() {
     let t0 = Instant::now();
     let o = run(evaluate("all", &all));
     assert!(o.status.success(), "{}", stderr(&o));
-    let took = t0.elapsed();
+    // the shortest `all` run seen sets the kill instants: a first run slowed by a cold cache
+    // or a busy machine would put every kill after the end
+    let mut took = t0.elapsed();
     let o = run(evaluate("robustness", &robust));
     assert!(o.status.success(), "{}", stderr(&o));
     let (want_all, want_robust) = (files(&all), files(&robust));
@@ -417,27 +419,38 @@ fn an_evaluate_folder_holds_one_run_whole_after_reruns_and_kills() {
         ("robustness", &want_robust),
         ("all", &want_all),
     ] {
+        let t = Instant::now();
         let o = run(evaluate(protocol, &out));
+        if protocol == "all" {
+            took = took.min(t.elapsed());
+        }
         assert!(o.status.success(), "{}", stderr(&o));
         assert!(files(&out) == *want, "{protocol}: {:?}", files(&out).keys());
     }
-    // kill -9 at instants spread over a run: the folder is the old set or the new, whole
-    let mut killed = 0;
-    for k in 0..4u32 {
+    // kill -9 at instants spread over a run: the folder is the old set or the new, whole.
+    // A kill that came after the run's end halves the instants, so that on any machine
+    // several kills land mid-run
+    let (mut killed, mut tries) = (0, 0u32);
+    while killed < 4 && tries < 12 {
         let o = run(evaluate("robustness", &out));
-        assert!(o.status.success(), "kill {k}: {}", stderr(&o));
+        assert!(o.status.success(), "kill {tries}: {}", stderr(&o));
         let mut child = evaluate("all", &out).spawn().unwrap();
-        std::thread::sleep(took.mul_f64(0.15 + f64::from(k) * 0.2));
+        std::thread::sleep(took.mul_f64(0.15 + f64::from(tries % 4) * 0.2));
         child.kill().unwrap();
-        killed += u32::from(!child.wait().unwrap().success());
+        if child.wait().unwrap().success() {
+            took = took.mul_f64(0.5);
+        } else {
+            killed += 1;
+        }
         let now = files(&out);
         assert!(
             now == want_all || now == want_robust,
-            "kill {k}: {:?}",
+            "kill {tries}: {:?}",
             now.keys()
         );
+        tries += 1;
     }
-    assert!(killed > 0, "no kill landed mid-run");
+    assert!(killed > 0, "no kill landed mid-run in {tries} tries");
     // a folder holding a file evaluate does not write: refused before any work, untouched
     std::fs::write(out.join("notes.txt"), "mine").unwrap();
     let o = run(evaluate("robustness", &out));
