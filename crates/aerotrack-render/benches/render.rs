@@ -3,8 +3,9 @@
 //! frames of a ground-truth episode (50× at the start, 400× from step ≈ 15 on) and for a
 //! 50× and a 400× frame alone; beside them the simulator's own step, the cost the
 //! renderer adds to. The group `render-cpu` measures the one-thread cases in the process's
-//! CPU time instead of wall time: on a shared machine that is the per-core cost, whatever
-//! else runs beside it.
+//! CPU time instead of wall time (on a shared machine that is the per-core cost, whatever
+//! else runs beside it), in every SIMD build this CPU runs (`baseline`, and `avx2` where
+//! the CPU has it; the builds give the same bits, `tests/it/bits.rs`).
 
 // criterion_group! generates an undocumented public function.
 #![allow(missing_docs)]
@@ -12,7 +13,7 @@
 use std::hint::black_box;
 use std::time::Duration;
 
-use aerotrack_render::{FrameState, RenderSettings, Renderer, Scene};
+use aerotrack_render::{FrameState, RenderSettings, Renderer, Scene, SimdBuild};
 use aerotrack_sim::{Env, GroundTruthController, Scenario, SimConfig, StepInfo};
 use criterion::measurement::{Measurement, ValueFormatter};
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
@@ -168,16 +169,20 @@ fn render_cpu(c: &mut Criterion<CpuTime>) {
             ..RenderSettings::for_config(&cfg)
         };
         let scene = Scene::new(3, &settings).expect("scene");
-        let mut r = Renderer::new(&cfg.camera, &cfg.target, &settings).expect("renderer");
-        let mut frame = Default::default();
-        let mut k = 0usize;
-        g.bench_function(format!("{w}x{h}/threads1/episode"), |b| {
-            b.iter(|| {
-                r.render_into(&scene, &all[k % all.len()], &mut frame);
-                k += 1;
-                black_box(frame.truth.vehicle_pixels)
-            })
-        });
+        for build in SimdBuild::available() {
+            let mut r = Renderer::new(&cfg.camera, &cfg.target, &settings).expect("renderer");
+            r.set_simd(build).expect("a build this CPU runs");
+            let mut frame = Default::default();
+            let mut k = 0usize;
+            let name = format!("{w}x{h}/threads1/episode/{}", build.name());
+            g.bench_function(name, |b| {
+                b.iter(|| {
+                    r.render_into(&scene, &all[k % all.len()], &mut frame);
+                    k += 1;
+                    black_box(frame.truth.vehicle_pixels)
+                })
+            });
+        }
     }
     g.finish();
 }

@@ -38,6 +38,14 @@ pub enum RenderError {
         /// The encoder's message.
         message: String,
     },
+    /// A SIMD build this CPU cannot run was asked for.
+    #[error("the {} build of the renderer needs a CPU with AVX2; this CPU runs {available}", build.name())]
+    Simd {
+        /// The build asked for.
+        build: crate::SimdBuild,
+        /// The builds this CPU can run, in words.
+        available: String,
+    },
     /// The thread pool could not be started.
     #[error("starting {threads} render threads: {message}")]
     Threads {

@@ -25,14 +25,19 @@ pub(crate) fn unit(h: u64) -> f64 {
     (h >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
 }
 
-/// A standard normal approximated by the Irwin–Hall sum of the four 16-bit uniforms in `h`,
-/// centred and scaled to unit variance (bounded by ±2√3: no tails, which a sensor's read
-/// noise does not need).
+/// Three standard normals, each approximated by the Irwin–Hall sum of four 10-bit uniforms
+/// (forty bits of `h0`, then the last 24 of `h0` with 16 of `h1`, then 40 of `h1`), centred
+/// and scaled to unit variance: bounded by ±2√3 (no tails, which a sensor's read noise
+/// does not need) on a grid of 1/1024 of a uniform, finer than the quantiser's step.
 #[inline]
-pub(crate) fn normal4(h: u64) -> f32 {
-    let s = (h & 0xffff) + ((h >> 16) & 0xffff) + ((h >> 32) & 0xffff) + (h >> 48);
-    // Each uniform is (k + 0.5)/65536; the sum has mean 2 and variance 4/12.
-    ((s as f32 + 2.0) * (1.0 / 65536.0) - 2.0) * 1.732_050_8
+pub(crate) fn normals3(h0: u64, h1: u64) -> [f32; 3] {
+    const M40: u64 = (1 << 40) - 1;
+    let fields = [h0 & M40, (h0 >> 40) | ((h1 & 0xffff) << 24), h1 >> 24];
+    fields.map(|b| {
+        let s = (b & 0x3ff) + ((b >> 10) & 0x3ff) + ((b >> 20) & 0x3ff) + ((b >> 30) & 0x3ff);
+        // Each uniform is (k + 0.5)/1024; the sum has mean 2 and variance 4/12.
+        ((s as f32 + 2.0) * (1.0 / 1024.0) - 2.0) * 1.732_050_8
+    })
 }
 
 /// Tags that keep the renderer's draws apart.

@@ -14,13 +14,15 @@
 //!   length the teacher's blur), optics and turbulence blur, sensor noise from a
 //!   counter-based hash of (seed, frame, pixel) that moves no other random stream.
 //! - **The same bits on every thread count and every x86-64**: each pixel is a function of
-//!   the frame and of its own row alone, rows are split into fixed bands, every
-//!   transcendental is the `libm` crate's, and there is no SIMD-dependent code (no
-//!   intrinsics; Rust never contracts `a * b + c` into a fused multiply-add on its own).
-//! - **Speed**: about 320 M instructions a frame at 512 × 384 and 78 M at 256 × 192 on one
-//!   thread; on an idle 2-core Zen 3 (AVX2) VM 18.2 frames/s a core at 512 × 384 and 85 at
-//!   256 × 192 (the targets are 25 and 100), against the simulator's step of 0.62 µs there
-//!   (`benches/render.rs`; the sittings, the method and the peers' figures: `docs/RENDER.md`).
+//!   the frame and of its own coordinates, rows are split into fixed bands, every
+//!   transcendental is the `libm` crate's, and there are no intrinsics (Rust never contracts
+//!   `a * b + c` into a fused multiply-add on its own). The per-pixel passes run in one of
+//!   two builds of the same code, baseline x86-64 or AVX2 ([`SimdBuild`], forced to the
+//!   baseline by `AEROTRACK_SIMD=baseline`), which give the same bits.
+//! - **Speed**: about 207 M instructions a frame at 512 × 384 and 52 M at 256 × 192 on one
+//!   thread in the AVX2 build (the baseline build about 12 % more), against the simulator's
+//!   step of 0.62 µs (`benches/render.rs`; the sittings, the frame rates, the method and
+//!   the peers' figures: `docs/RENDER.md`).
 //!
 //! Writers for PNG, APNG and GIF and the whole episode's pages are in [`write`] and
 //! [`episode`]. Settings are not part of the world's hash ([`RenderSettings`]).
@@ -33,6 +35,7 @@ mod hash;
 mod render;
 mod scene;
 mod settings;
+mod simd;
 
 pub mod episode;
 pub mod font;
@@ -47,3 +50,4 @@ pub use scene::{CELL_M, Object, ObjectKind, Scene};
 pub use settings::{
     MAX_DENSITY_PER_HA, MAX_SIDE, MAX_SLOPE, MAX_THREADS, MIN_SIDE, RenderSettings,
 };
+pub use simd::{LEVEL_VARIABLE, SimdBuild};

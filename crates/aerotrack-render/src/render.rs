@@ -5,8 +5,10 @@
 //! normal, then Koschmieder haze on the range. Motion blur along the image motion of the
 //! exposure, the optics' and turbulence's Gaussian, and the sensor noise follow as passes
 //! over the linear image. Rows are processed in bands of [`BAND_ROWS`] on a thread pool;
-//! every pixel's value is a function of the frame and of its own row (its coordinates, the
-//! texture's anchor pixels of that row), so the bits do not depend on the thread count.
+//! every pixel's value is a function of the frame and of its own coordinates (the texture's
+//! coarse anchors lie on a fixed grid, each from its own ray), so the bits do not depend on
+//! the thread count. The passes over pixels are compiled for baseline x86-64 and for AVX2
+//! ([`crate::simd`]), with the same bits.
 
 use aerotrack_geometry::{CameraView, Intrinsics, MIN_DEPTH, VehicleBox, project_box};
 use glam::{DVec2, DVec3};
@@ -16,9 +18,10 @@ use crate::error::{RenderError, Result};
 use crate::frame::{
     Frame, FrameState, ID_GROUND, ID_OBJECT0, ID_SKY, ID_VEHICLE, Occluder, Truth, forward_of,
 };
-use crate::hash::{hash, mix, normal4, tag};
+use crate::hash::{hash, mix, normals3, tag};
 use crate::scene::{CELL_M, Object, ObjectKind, Scene};
 use crate::settings::RenderSettings;
+use crate::simd::{SimdBuild, multiversion};
 
 /// Rows per band, the unit of work handed to a thread (fixed, so that the split is the same
 /// whatever the thread count).
@@ -91,16 +94,16 @@ struct Ctx<'a> {
     drawn: Vec<Drawn>,
     // drawn index by id (usize::MAX: not drawn).
     index: Vec<usize>,
-    // The ground texture's octaves 0..coarse are evaluated at every ANCHOR-th pixel of a row
-    // and interpolated between (they have cells of 64 footprints or more at the image
-    // centre, so they change by a fraction of a level over a few pixels).
+    // The ground texture's octaves 0..coarse are evaluated on the grid of every ANCHOR-th
+    // row and column and interpolated bilinearly between (they have cells of 16 footprints
+    // or more at the image centre: four grid points or more across a cell).
     coarse: usize,
 }
 
 impl Ctx<'_> {
     /// The (unnormalised) ray through the centre of pixel (i, j): the one expression every
     /// pass uses, so that they agree on each pixel's ray to the bit.
-    #[inline]
+    #[inline(always)]
     fn ray(&self, i: usize, j: usize) -> DVec3 {
         let x = i as f64 + 0.5 - self.half.x;
         let y = j as f64 + 0.5 - self.half.y;
@@ -108,7 +111,7 @@ impl Ctx<'_> {
     }
 
     /// Ray parameter where the ray meets the ground, or `None` (sky).
-    #[inline]
+    #[inline(always)]
     fn ground_t(&self, d: DVec3) -> Option<f64> {
         if d.z.is_nan() || d.z >= 0.0 {
             return None;
@@ -132,8 +135,11 @@ impl Ctx<'_> {
     }
 }
 
-/// Columns between the anchors of the texture's coarse octaves.
+/// Rows and columns between the anchors of the texture's coarse octaves.
 const ANCHOR: usize = 4;
+/// The coarse octaves are those whose cells span this many footprints or more at the image
+/// centre: four anchors or more across a cell.
+const COARSE_FOOTPRINTS: f64 = 16.0;
 
 impl Ctx<'_> {
     /// The coarse octaves' count from the footprint at the image centre (0 when the centre
@@ -146,7 +152,7 @@ impl Ctx<'_> {
                 let n = self.scene.terrain().normal(0.0, 0.0);
                 let cos = (d.dot(n) / len).abs().max(0.05);
                 self.scene
-                    .coarse_octaves(t * len / (self.focal * cos), 64.0)
+                    .coarse_octaves(t * len / (self.focal * cos), COARSE_FOOTPRINTS)
             }
             None => 0,
         }
@@ -154,7 +160,7 @@ impl Ctx<'_> {
 
     /// The ground point, footprint and normal of a ground pixel (i, j) whose ray parameter is
     /// `t`.
-    #[inline]
+    #[inline(always)]
     fn ground_at(&self, i: usize, j: usize, t: f64) -> (DVec3, f64, DVec3) {
         let d = self.ray(i, j);
         let len = d.length();
@@ -166,7 +172,7 @@ impl Ctx<'_> {
     /// The footprint and normal of the ground at `p`, seen along the ray `d` (length `len`)
     /// from `range` metres: the same arithmetic as [`Ctx::ground_at`], for a pixel whose
     /// ray, length and point are already at hand.
-    #[inline]
+    #[inline(always)]
     fn footprint(&self, d: DVec3, len: f64, range: f64, p: DVec3) -> (f64, DVec3) {
         let n = self.normal(p);
         let cos = (d.dot(n) / len).abs().max(0.05);
@@ -175,7 +181,7 @@ impl Ctx<'_> {
 
     /// The terrain's normal at `p`; on flat ground the value `Terrain::normal` gives,
     /// (−0, −0, 1), without its square root and division.
-    #[inline]
+    #[inline(always)]
     fn normal(&self, p: DVec3) -> DVec3 {
         let terrain = self.scene.terrain();
         if terrain.is_flat() {
@@ -197,6 +203,7 @@ pub struct Renderer {
     px: Vec<Px>,
     lin: Vec<[f32; 3]>,
     tmp: Vec<[f32; 3]>,
+    simd: SimdBuild,
 }
 
 impl Renderer {
@@ -243,7 +250,35 @@ impl Renderer {
             px: Vec::new(),
             lin: Vec::new(),
             tmp: Vec::new(),
+            simd: SimdBuild::active(),
         })
+    }
+
+    /// The SIMD build of the per-pixel passes this renderer runs ([`SimdBuild::active`] when
+    /// it was made).
+    pub fn simd(&self) -> SimdBuild {
+        self.simd
+    }
+
+    /// Runs the per-pixel passes in `build` from now on: every build gives the same bits,
+    /// so this changes only the speed (the tests and the bench compare them).
+    ///
+    /// # Errors
+    /// [`RenderError::Simd`] when this CPU cannot run `build`; the renderer keeps its build.
+    pub fn set_simd(&mut self, build: SimdBuild) -> Result<()> {
+        let available = SimdBuild::available();
+        if !available.contains(&build) {
+            return Err(RenderError::Simd {
+                build,
+                available: available
+                    .iter()
+                    .map(|b| b.name())
+                    .collect::<Vec<_>>()
+                    .join(", "),
+            });
+        }
+        self.simd = build;
+        Ok(())
     }
 
     /// The settings.
@@ -405,6 +440,7 @@ impl Renderer {
     /// image, the ids and the depth.
     fn geometry(&mut self, ctx: &Ctx, frame: &mut Frame) {
         let chunk = BAND_ROWS * ctx.w;
+        let simd = self.simd;
         let (px, lin, ids, depth) = (
             &mut self.px,
             &mut self.lin,
@@ -418,7 +454,7 @@ impl Renderer {
                 .zip(depth.par_chunks_mut(chunk))
                 .enumerate()
                 .for_each(|(b, (((px, lin), ids), depth))| {
-                    band(ctx, b * BAND_ROWS, px, ids, lin, depth);
+                    band(simd, ctx, b * BAND_ROWS, px, ids, lin, depth);
                 });
         });
     }
@@ -429,13 +465,14 @@ impl Renderer {
         let w = self.settings.width as usize;
         let h = self.settings.height as usize;
         let chunk = BAND_ROWS * w;
+        let simd = self.simd;
         self.tmp.clear();
         self.tmp.resize(w * h, [0.0; 3]);
         if blur.length() >= 0.1 {
             let (src, dst) = (&self.lin, &mut self.tmp);
             self.pool.install(|| {
                 dst.par_chunks_mut(chunk).enumerate().for_each(|(b, out)| {
-                    motion_band(src, w, h, b * BAND_ROWS, blur, out);
+                    motion_band(simd, src, w, h, b * BAND_ROWS, blur, out);
                 });
             });
             std::mem::swap(&mut self.lin, &mut self.tmp);
@@ -445,13 +482,13 @@ impl Renderer {
             let (src, dst) = (&self.lin, &mut self.tmp);
             self.pool.install(|| {
                 dst.par_chunks_mut(chunk).enumerate().for_each(|(b, out)| {
-                    gauss_band(src, w, h, b * BAND_ROWS, &weights, true, out);
+                    gauss_band(simd, src, (w, h), b * BAND_ROWS, &weights, true, out);
                 });
             });
             let (src, dst) = (&self.tmp, &mut self.lin);
             self.pool.install(|| {
                 dst.par_chunks_mut(chunk).enumerate().for_each(|(b, out)| {
-                    gauss_band(src, w, h, b * BAND_ROWS, &weights, false, out);
+                    gauss_band(simd, src, (w, h), b * BAND_ROWS, &weights, false, out);
                 });
             });
         }
@@ -467,6 +504,7 @@ impl Renderer {
             read2: (self.settings.read_noise * self.settings.read_noise) as f32,
             shot: self.settings.shot_noise as f32,
         });
+        let simd = self.simd;
         let (src, lut, rgb) = (&self.lin, &self.lut, &mut frame.rgb);
         self.pool.install(|| {
             rgb.par_chunks_mut(3 * chunk)
@@ -474,6 +512,7 @@ impl Renderer {
                 .for_each(|(b, out)| {
                     let first = b * chunk;
                     quantise(
+                        simd,
                         &src[first..first + out.len() / 3],
                         first,
                         noise.as_ref(),
@@ -640,23 +679,26 @@ fn drawn(ctx: &Ctx, view: &CameraView, obj: Object, id: u32) -> Option<Drawn> {
     })
 }
 
-/// The geometry, shadow and shading passes of one band of rows starting at row `j0`.
-fn band(
-    ctx: &Ctx,
-    j0: usize,
-    px: &mut [Px],
-    ids: &mut [u32],
-    lin: &mut [[f32; 3]],
-    depth: &mut [f32],
-) {
-    ground_pass(ctx, j0, px, ids);
-    object_pass(ctx, j0, px, ids);
-    shadow_pass(ctx, j0, px, ids);
-    shade_band(ctx, j0, px, ids, lin, depth);
+multiversion! {
+    /// The geometry, shadow and shading passes of one band of rows starting at row `j0`.
+    fn band(
+        ctx: &Ctx,
+        j0: usize,
+        px: &mut [Px],
+        ids: &mut [u32],
+        lin: &mut [[f32; 3]],
+        depth: &mut [f32],
+    ) {
+        ground_pass(ctx, j0, px, ids);
+        object_pass(ctx, j0, px, ids);
+        shadow_pass(ctx, j0, px, ids);
+        shade_band(ctx, j0, px, ids, lin, depth);
+    }
 }
 
 /// The ground pass of a band: where each pixel's ray meets the terrain, its ray parameter
 /// and the ground's id.
+#[inline(always)]
 fn ground_pass(ctx: &Ctx, j0: usize, px: &mut [Px], ids: &mut [u32]) {
     let w = ctx.w;
     let rows = px.len() / w;
@@ -673,6 +715,7 @@ fn ground_pass(ctx: &Ctx, j0: usize, px: &mut [Px], ids: &mut [u32]) {
 
 /// The object pass of a band: each drawn object ray-cast in its screen rectangle with a
 /// depth test (the nearest hit takes the pixel), the vehicle's hits marked covered.
+#[inline(always)]
 fn object_pass(ctx: &Ctx, j0: usize, px: &mut [Px], ids: &mut [u32]) {
     let w = ctx.w;
     let j1 = j0 + px.len() / w;
@@ -697,6 +740,7 @@ fn object_pass(ctx: &Ctx, j0: usize, px: &mut [Px], ids: &mut [u32]) {
 
 /// The shadow pass of a band: a pixel in a caster's shadow rectangle (not sky, not the
 /// caster) is unlit when the ray from its surface point toward the sun meets the caster.
+#[inline(always)]
 fn shadow_pass(ctx: &Ctx, j0: usize, px: &mut [Px], ids: &[u32]) {
     let w = ctx.w;
     let j1 = j0 + px.len() / w;
@@ -718,8 +762,82 @@ fn shadow_pass(ctx: &Ctx, j0: usize, px: &mut [Px], ids: &[u32]) {
     }
 }
 
+/// The coarse texture's anchors around one row: its sums at every [`ANCHOR`]-th column (and
+/// the last) of the anchor rows above and below it (every [`ANCHOR`]-th row, and the last),
+/// and the row's place between them. An anchor is `None` where its ray misses the ground.
+struct Anchors {
+    above: Vec<Option<[f32; 3]>>,
+    below: Vec<Option<[f32; 3]>>,
+    // the anchor row index loaded (j / ANCHOR of the rows it serves)
+    loaded: Option<usize>,
+    // the row's weight of the row below
+    fy: f32,
+}
+
+impl Anchors {
+    fn new(w: usize) -> Self {
+        Self {
+            above: vec![None; w / ANCHOR + 2],
+            below: vec![None; w / ANCHOR + 2],
+            loaded: None,
+            fy: 0.0,
+        }
+    }
+
+    /// Makes the anchors serve row `j` (a row evaluated once is reused by the rows below).
+    fn serve(&mut self, ctx: &Ctx, j: usize) {
+        let a = j / ANCHOR;
+        let (ja, jb) = (a * ANCHOR, ((a + 1) * ANCHOR).min(ctx.h - 1));
+        if self.loaded != Some(a) {
+            if self.loaded.is_some_and(|l| l + 1 == a) {
+                std::mem::swap(&mut self.above, &mut self.below);
+            } else {
+                anchor_row(ctx, ja, &mut self.above);
+            }
+            anchor_row(ctx, jb, &mut self.below);
+            self.loaded = Some(a);
+        }
+        self.fy = if jb > ja {
+            (j - ja) as f32 / (jb - ja) as f32
+        } else {
+            0.0
+        };
+    }
+
+    /// The coarse sums at column `i` of the served row, bilinear between the four anchors
+    /// around it, or `None` where one of them is `None`.
+    #[inline(always)]
+    fn at(&self, i: usize, w: usize) -> Option<[f32; 3]> {
+        let a0 = i / ANCHOR;
+        let i0 = a0 * ANCHOR;
+        let i1 = ((a0 + 1) * ANCHOR).min(w - 1);
+        let fx = if i1 > i0 {
+            (i - i0) as f32 / (i1 - i0) as f32
+        } else {
+            0.0
+        };
+        let (c00, c10) = (
+            self.above.get(a0)?.as_ref()?,
+            self.above.get(a0 + 1)?.as_ref()?,
+        );
+        let (c01, c11) = (
+            self.below.get(a0)?.as_ref()?,
+            self.below.get(a0 + 1)?.as_ref()?,
+        );
+        let fy = self.fy;
+        let mut out = [0.0f32; 3];
+        for (c, o) in out.iter_mut().enumerate() {
+            let top = c00[c] + (c10[c] - c00[c]) * fx;
+            let bottom = c01[c] + (c11[c] - c01[c]) * fx;
+            *o = top + (bottom - top) * fy;
+        }
+        Some(out)
+    }
+}
+
 /// The shading pass of a band: each pixel's linear radiance and range, row by row (the
-/// coarse texture's anchors of a row first).
+/// coarse texture's anchors around a row first).
+#[inline(always)]
 fn shade_band(
     ctx: &Ctx,
     j0: usize,
@@ -730,12 +848,11 @@ fn shade_band(
 ) {
     let w = ctx.w;
     let rows = px.len() / w;
-    let mut anchors: Vec<Option<[f32; 3]>> = vec![None; w / ANCHOR + 2];
+    let mut anchors = Anchors::new(w);
     for r in 0..rows {
         let j = j0 + r;
-        let row = r * w..(r + 1) * w;
         if ctx.coarse > 0 {
-            row_anchors(ctx, j, &px[row.clone()], &ids[row], &mut anchors);
+            anchors.serve(ctx, j);
         }
         for i in 0..w {
             let k = r * w + i;
@@ -744,14 +861,15 @@ fn shade_band(
     }
 }
 
-/// The coarse texture sums at row `j`'s anchor columns (`None` where the pixel is not
-/// ground), from the row's pixels and ids.
-fn row_anchors(ctx: &Ctx, j: usize, px: &[Px], ids: &[u32], anchors: &mut [Option<[f32; 3]>]) {
+/// The coarse texture sums at anchor row `j`'s anchor columns, from each one's own ray
+/// (`None` where it misses the ground): the same in every band and at every thread count.
+#[inline(always)]
+fn anchor_row(ctx: &Ctx, j: usize, anchors: &mut [Option<[f32; 3]>]) {
     let w = ctx.w;
     for (a, slot) in anchors.iter_mut().enumerate() {
         let i = (a * ANCHOR).min(w - 1);
-        *slot = (ids[i] == ID_GROUND).then(|| {
-            let (p, fp, _) = ctx.ground_at(i, j, px[i].t);
+        *slot = ctx.ground_t(ctx.ray(i, j)).map(|t| {
+            let (p, fp, _) = ctx.ground_at(i, j, t);
             ctx.scene.texture_sums(p.truncate(), fp, 0, ctx.coarse)
         });
     }
@@ -759,15 +877,8 @@ fn row_anchors(ctx: &Ctx, j: usize, px: &[Px], ids: &[u32], anchors: &mut [Optio
 
 /// The linear radiance and the range (∞ for the sky) of pixel (i, j), whose id is `id`,
 /// given its row's coarse texture anchors.
-#[inline]
-fn shade(
-    ctx: &Ctx,
-    i: usize,
-    j: usize,
-    id: u32,
-    px: Px,
-    anchors: &[Option<[f32; 3]>],
-) -> ([f32; 3], f32) {
+#[inline(always)]
+fn shade(ctx: &Ctx, i: usize, j: usize, id: u32, px: Px, anchors: &Anchors) -> ([f32; 3], f32) {
     let d = ctx.ray(i, j);
     let len = d.length();
     if id == ID_SKY {
@@ -795,27 +906,16 @@ fn shade(
 /// The normal and textured albedo of the ground pixel in column `i` whose ray, ray length,
 /// range and ground point are `(d, len, range, p)`: the coarse octaves interpolated between
 /// its row's anchors, the fine ones here.
-#[inline]
+#[inline(always)]
 fn ground_surface(
     ctx: &Ctx,
     i: usize,
     (d, len, range, p): (DVec3, f64, f64, DVec3),
-    anchors: &[Option<[f32; 3]>],
+    anchors: &Anchors,
 ) -> (DVec3, [f32; 3]) {
-    let w = ctx.w;
     let (fp, n) = ctx.footprint(d, len, range, p);
-    let a0 = i / ANCHOR;
-    let i0 = a0 * ANCHOR;
-    let i1 = ((a0 + 1) * ANCHOR).min(w - 1);
-    let coarse = match (
-        anchors.get(a0).copied().flatten(),
-        anchors.get(a0 + 1).copied().flatten(),
-    ) {
-        (Some(c0), Some(c1)) if ctx.coarse > 0 && i1 > i0 => {
-            let f = (i - i0) as f32 / (i1 - i0) as f32;
-            [0, 1, 2].map(|c| c0[c] + (c1[c] - c0[c]) * f)
-        }
-        (Some(c0), _) if ctx.coarse > 0 && i == i0 => c0,
+    let coarse = match anchors.at(i, ctx.w) {
+        Some(c) if ctx.coarse > 0 => c,
         _ => ctx.scene.texture_sums(p.truncate(), fp, 0, ctx.coarse),
     };
     let fine = ctx
@@ -823,13 +923,17 @@ fn ground_surface(
         .texture_sums(p.truncate(), fp, ctx.coarse, crate::scene::OCTAVES);
     (
         n,
-        ctx.scene.albedo_of([0, 1, 2].map(|c| coarse[c] + fine[c])),
+        ctx.scene.albedo_of([
+            coarse[0] + fine[0],
+            coarse[1] + fine[1],
+            coarse[2] + fine[2],
+        ]),
     )
 }
 
 /// The sky's radiance along a ray of elevation sine `e`: airlight at the horizon, blue
 /// toward the zenith.
-#[inline]
+#[inline(always)]
 fn sky(e: f64) -> [f32; 3] {
     let a = (e.max(0.0).sqrt() as f32).min(1.0);
     [0, 1, 2].map(|c| AIRLIGHT[c] + (ZENITH[c] - AIRLIGHT[c]) * a)
@@ -837,7 +941,7 @@ fn sky(e: f64) -> [f32; 3] {
 
 /// The normal and albedo of the surface hit at `p` by the ray `d` (length `len`) of the
 /// pixel whose id is `id`, at `range` metres.
-#[inline]
+#[inline(always)]
 fn surface(ctx: &Ctx, id: u32, p: DVec3, d: DVec3, range: f64, len: f64) -> (DVec3, [f32; 3]) {
     if id == ID_GROUND {
         let n = ctx.scene.terrain().normal(p.x, p.y);
@@ -868,7 +972,7 @@ fn surface(ctx: &Ctx, id: u32, p: DVec3, d: DVec3, range: f64, len: f64) -> (DVe
 /// A car's markings on the body colour, by the hit point in the box's normalised frame
 /// (x forward, y left, z up, each in [−1, 1]): windscreen and rear window on the top, side
 /// windows, wheels, lights. Wrecks keep the windows, dull.
-#[inline]
+#[inline(always)]
 fn vehicle_albedo(body: [f32; 3], q: DVec3, kind: ObjectKind) -> [f32; 3] {
     const GLASS: [f32; 3] = [0.03, 0.035, 0.04];
     const TYRE: [f32; 3] = [0.02, 0.02, 0.02];
@@ -897,7 +1001,7 @@ fn vehicle_albedo(body: [f32; 3], q: DVec3, kind: ObjectKind) -> [f32; 3] {
 }
 
 /// Bilinear sample of a linear image at pixel-index coordinates (x, y), clamped.
-#[inline]
+#[inline(always)]
 fn sample(img: &[[f32; 3]], w: usize, h: usize, x: f64, y: f64) -> [f32; 3] {
     let x = x.clamp(0.0, (w - 1) as f64);
     let y = y.clamp(0.0, (h - 1) as f64);
@@ -915,37 +1019,82 @@ fn sample(img: &[[f32; 3]], w: usize, h: usize, x: f64, y: f64) -> [f32; 3] {
         img[y1 * w + x0],
         img[y1 * w + x1],
     );
-    [0, 1, 2].map(|c| {
+    let mut out = [0.0f32; 3];
+    for (c, o) in out.iter_mut().enumerate() {
         let a = p00[c] + (p10[c] - p00[c]) * ax;
         let b = p01[c] + (p11[c] - p01[c]) * ax;
-        a + (b - a) * ay
-    })
+        *o = a + (b - a) * ay;
+    }
+    out
 }
 
-/// Motion blur of one band: the mean of n = ⌈|b|⌉ + 1 bilinear samples at the midpoints of
-/// n equal parts of the blur vector `b`, centred on the pixel: a box kernel of length |b|
-/// along the motion (samples at the segment's two ends would make it n/(n − 1) too long).
-fn motion_band(src: &[[f32; 3]], w: usize, h: usize, j0: usize, b: DVec2, out: &mut [[f32; 3]]) {
-    let n = (libm::ceil(b.length()) as usize + 1).max(2);
-    let inv = 1.0 / n as f32;
-    // The samples' offsets along the motion, the same for every pixel.
-    let offsets: Vec<DVec2> = (0..n)
-        .map(|s| {
-            let f = (s as f64 + 0.5) / n as f64 - 0.5;
-            DVec2::new(b.x * f, b.y * f)
-        })
-        .collect();
-    for (r, row) in out.chunks_mut(w).enumerate() {
-        let j = (j0 + r) as f64;
-        for (i, o) in row.iter_mut().enumerate() {
-            let mut acc = [0.0f32; 3];
-            for off in &offsets {
-                let v = sample(src, w, h, i as f64 + off.x, j + off.y);
-                for c in 0..3 {
-                    acc[c] += v[c];
+/// `out[i] += ` the bilinear blend of source rows `a` (above) and `b` (below) between their
+/// columns i and i + 1 with the weights `ax` (right) and `ay` (below), as [`sample`] blends
+/// one pixel; `a` and `b` hold one column more than `out`. Flat over the channels, so the
+/// compiler can vectorise it.
+#[inline(always)]
+fn blend_rows(a: &[[f32; 3]], b: &[[f32; 3]], ax: f32, ay: f32, out: &mut [[f32; 3]]) {
+    let m = 3 * out.len();
+    let (a, b) = (a.as_flattened(), b.as_flattened());
+    let cols = a[..m]
+        .iter()
+        .zip(&a[3..m + 3])
+        .zip(b[..m].iter().zip(&b[3..m + 3]));
+    for (o, ((p00, p10), (p01, p11))) in out.as_flattened_mut().iter_mut().zip(cols) {
+        let top = p00 + (p10 - p00) * ax;
+        let bottom = p01 + (p11 - p01) * ax;
+        *o += top + (bottom - top) * ay;
+    }
+}
+
+multiversion! {
+    /// Motion blur of one band: the mean of n = ⌈|b|⌉ + 1 bilinear samples at the midpoints of
+    /// n equal parts of the blur vector `b`, centred on the pixel: a box kernel of length |b|
+    /// along the motion (samples at the segment's two ends would make it n/(n − 1) too long).
+    /// A sample's offset is the same for every pixel, so inside a row it is a whole-pixel
+    /// shift and one fraction: the row is a blend of two shifted source rows
+    /// ([`blend_rows`]); the columns whose sample reaches past the left or right edge are
+    /// sampled one by one, clamped ([`sample`]). Each pixel adds its samples in their order.
+    fn motion_band(src: &[[f32; 3]], w: usize, h: usize, j0: usize, b: DVec2, out: &mut [[f32; 3]]) {
+        let n = (libm::ceil(b.length()) as usize + 1).max(2);
+        let inv = 1.0 / n as f32;
+        // The samples' offsets along the motion, and their whole-pixel shifts and fractions
+        // across the row.
+        let offsets: Vec<(DVec2, isize, f32)> = (0..n)
+            .map(|s| {
+                let f = (s as f64 + 0.5) / n as f64 - 0.5;
+                let off = DVec2::new(b.x * f, b.y * f);
+                let shift = libm::floor(off.x);
+                (off, shift as isize, (off.x - shift) as f32)
+            })
+            .collect();
+        for (r, row) in out.chunks_mut(w).enumerate() {
+            let j = (j0 + r) as f64;
+            row.fill([0.0; 3]);
+            for &(off, dx, ax) in &offsets {
+                // columns i with 0 <= i + dx and i + dx + 1 <= w - 1 blend whole rows
+                let lo = (-dx).clamp(0, w as isize) as usize;
+                let hi = (w as isize - 1 - dx).clamp(lo as isize, w as isize) as usize;
+                for i in (0..lo).chain(hi..w) {
+                    let v = sample(src, w, h, i as f64 + off.x, j + off.y);
+                    for c in 0..3 {
+                        row[i][c] += v[c];
+                    }
+                }
+                if lo < hi {
+                    let y = (j + off.y).clamp(0.0, (h - 1) as f64);
+                    let y0 = y as i32 as usize;
+                    let y1 = (y0 + 1).min(h - 1);
+                    let ay = (y - y0 as f64) as f32;
+                    let from = (lo as isize + dx) as usize;
+                    let cols = from..from + hi - lo + 1;
+                    let (above, below) = (&src[y0 * w..][cols.clone()], &src[y1 * w..][cols]);
+                    blend_rows(above, below, ax, ay, &mut row[lo..hi]);
                 }
             }
-            *o = acc.map(|a| a * inv);
+            for o in row.as_flattened_mut() {
+                *o *= inv;
+            }
         }
     }
 }
@@ -966,47 +1115,49 @@ fn gaussian(sigma: f64) -> Vec<f32> {
     w
 }
 
-/// One separable Gaussian pass of one band (horizontal or vertical), edges clamped. Each
-/// output pixel is Σₖ wₖ·v(k) summed in the order of k from 0.0, as a per-pixel loop would;
-/// the loops run weight by weight over a whole row so that they stream through memory.
-fn gauss_band(
-    src: &[[f32; 3]],
-    w: usize,
-    h: usize,
-    j0: usize,
-    weights: &[f32],
-    horizontal: bool,
-    out: &mut [[f32; 3]],
-) {
-    let r = weights.len() / 2;
-    for (row_i, row) in out.chunks_mut(w).enumerate() {
-        let j = j0 + row_i;
-        row.fill([0.0; 3]);
-        for (k, &wk) in weights.iter().enumerate() {
-            let add = |o: &mut [f32; 3], v: &[f32; 3]| {
-                for c in 0..3 {
-                    o[c] += wk * v[c];
+multiversion! {
+    /// One separable Gaussian pass of one band (horizontal or vertical), edges clamped. Each
+    /// output pixel is Σₖ wₖ·v(k) summed in the order of k from 0.0, as a per-pixel loop would;
+    /// the loops run weight by weight over a whole row so that they stream through memory.
+    fn gauss_band(
+        src: &[[f32; 3]],
+        size: (usize, usize),
+        j0: usize,
+        weights: &[f32],
+        horizontal: bool,
+        out: &mut [[f32; 3]],
+    ) {
+        let (w, h) = size;
+        let r = weights.len() / 2;
+        for (row_i, row) in out.chunks_mut(w).enumerate() {
+            let j = j0 + row_i;
+            row.fill([0.0; 3]);
+            for (k, &wk) in weights.iter().enumerate() {
+                let add = |o: &mut [f32; 3], v: &[f32; 3]| {
+                    for c in 0..3 {
+                        o[c] += wk * v[c];
+                    }
+                };
+                if horizontal {
+                    // Source column i + k − r, clamped to [0, w − 1]: the clamped columns at
+                    // each edge, the shifted row between.
+                    let line = &src[j * w..(j + 1) * w];
+                    let lo = r.saturating_sub(k).min(w);
+                    let hi = (w + r).saturating_sub(k).clamp(lo, w);
+                    for o in &mut row[..lo] {
+                        add(o, &line[0]);
+                    }
+                    if lo < hi {
+                        let from = lo + k - r;
+                        axpy(wk, &line[from..from + hi - lo], &mut row[lo..hi]);
+                    }
+                    for o in &mut row[hi..] {
+                        add(o, &line[w - 1]);
+                    }
+                } else {
+                    let y = (j + k).saturating_sub(r).min(h - 1);
+                    axpy(wk, &src[y * w..(y + 1) * w], row);
                 }
-            };
-            if horizontal {
-                // Source column i + k − r, clamped to [0, w − 1]: the clamped columns at
-                // each edge, the shifted row between.
-                let line = &src[j * w..(j + 1) * w];
-                let lo = r.saturating_sub(k).min(w);
-                let hi = (w + r).saturating_sub(k).clamp(lo, w);
-                for o in &mut row[..lo] {
-                    add(o, &line[0]);
-                }
-                if lo < hi {
-                    let from = lo + k - r;
-                    axpy(wk, &line[from..from + hi - lo], &mut row[lo..hi]);
-                }
-                for o in &mut row[hi..] {
-                    add(o, &line[w - 1]);
-                }
-            } else {
-                let y = (j + k).saturating_sub(r).min(h - 1);
-                axpy(wk, &src[y * w..(y + 1) * w], row);
             }
         }
     }
@@ -1029,22 +1180,26 @@ struct Noise {
     shot: f32,
 }
 
-/// Sensor noise (Gaussian with variance read² + shot·signal, from the hash of seed, frame,
-/// pixel and channel) and quantisation to 8-bit sRGB through the table.
-fn quantise(src: &[[f32; 3]], first: usize, noise: Option<&Noise>, lut: &[u8], out: &mut [u8]) {
-    let scale = (LUT_SIZE - 1) as f32;
-    for (k, (v, o)) in src.iter().zip(out.chunks_mut(3)).enumerate() {
-        // One hash of (seed, frame, pixel), one mix more per channel.
-        let h = noise.map_or(0, |nz| hash(nz.seed, nz.frame, (first + k) as u64, 0));
-        for c in 0..3 {
-            let mut x = v[c];
-            if let Some(nz) = noise {
-                let g = normal4(mix(h ^ (c as u64 + 1).wrapping_mul(0x9e37_79b9_7f4a_7c15)));
-                x += (nz.read2 + nz.shot * x.max(0.0)).sqrt() * g;
+multiversion! {
+    /// Sensor noise (Gaussian with variance read² + shot·signal, from the hash of seed, frame,
+    /// pixel and channel) and quantisation to 8-bit sRGB through the table.
+    fn quantise(src: &[[f32; 3]], first: usize, noise: Option<&Noise>, lut: &[u8], out: &mut [u8]) {
+        let scale = (LUT_SIZE - 1) as f32;
+        for (k, (v, o)) in src.iter().zip(out.chunks_mut(3)).enumerate() {
+            // One hash of (seed, frame, pixel) and one mix more: 128 bits for three normals.
+            let g = noise.map(|nz| {
+                let h = hash(nz.seed, nz.frame, (first + k) as u64, 0);
+                normals3(h, mix(h ^ 0x9e37_79b9_7f4a_7c15))
+            });
+            for c in 0..3 {
+                let mut x = v[c];
+                if let (Some(nz), Some(g)) = (noise, g) {
+                    x += (nz.read2 + nz.shot * x.max(0.0)).sqrt() * g[c];
+                }
+                // in [0.5, LUT_SIZE − 0.5] (0 for NaN): through i32, the cheap conversion
+                let idx = (x.clamp(0.0, 1.0) * scale + 0.5) as i32 as usize;
+                o[c] = lut[idx.min(LUT_SIZE - 1)];
             }
-            // in [0.5, LUT_SIZE − 0.5] (0 for NaN): through i32, the cheap conversion
-            let idx = (x.clamp(0.0, 1.0) * scale + 0.5) as i32 as usize;
-            o[c] = lut[idx.min(LUT_SIZE - 1)];
         }
     }
 }

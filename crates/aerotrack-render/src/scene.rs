@@ -109,7 +109,7 @@ impl Object {
     }
 
     /// The ray parameter `t > 0` where the ray `origin + t·d` enters the shape, or `None`.
-    #[inline]
+    #[inline(always)]
     pub fn intersect(&self, origin: DVec3, d: DVec3) -> Option<f64> {
         let o = self.local(origin - self.centre);
         let l = self.local(d);
@@ -148,7 +148,7 @@ impl Object {
 
     /// The outward unit normal at a surface point `p`, and the point in the shape's
     /// normalised local frame (each coordinate in [−1, 1]).
-    #[inline]
+    #[inline(always)]
     pub(crate) fn normal_at(&self, p: DVec3) -> (DVec3, DVec3) {
         let q = self.local(p - self.centre) / self.half;
         let n = if self.kind.is_box() {
@@ -388,7 +388,7 @@ impl Scene {
     }
 
     /// The noise of octave `k`'s rotation and offset at cells of `cell` metres.
-    #[inline]
+    #[inline(always)]
     fn noise(&self, k: usize, p: DVec2, cell: f64) -> f32 {
         let r = self.octave_rot[k];
         let u =
@@ -419,7 +419,7 @@ impl Scene {
 
     /// The texture's three sums (colour, crust, brightness) over octaves `from..to` at `p`
     /// for a footprint of `footprint_m`; they add over a split of the octaves.
-    #[inline]
+    #[inline(always)]
     pub(crate) fn texture_sums(
         &self,
         p: DVec2,
@@ -453,7 +453,7 @@ impl Scene {
     }
 
     /// The albedo of the texture's sums.
-    #[inline]
+    #[inline(always)]
     pub(crate) fn albedo_of(&self, sums: [f32; 3]) -> [f32; 3] {
         if !self.texture {
             return SAND;
@@ -472,7 +472,7 @@ impl Scene {
 
     /// A low-frequency modulation of `p` in [−1, 1], the same at every footprint (groves,
     /// leaf mottling).
-    #[inline]
+    #[inline(always)]
     pub(crate) fn mottle(&self, p: DVec2, cell: f64) -> f32 {
         self.noise(OCTAVES / 2, p, cell)
     }

@@ -1,14 +1,19 @@
 //! The same bits on every thread count (rows are split in fixed bands; each pixel depends
-//! on its coordinates and the frame only), from one frame to the next, and for the same
-//! seed; another seed gives another scene.
+//! on its coordinates and the frame only) and in every SIMD build this CPU runs, from one
+//! frame to the next, and for the same seed; another seed gives another scene.
 
 use aerotrack_geometry::Terrain;
-use aerotrack_render::{Frame, RenderSettings, forward_of};
+use aerotrack_render::{Frame, RenderError, RenderSettings, SimdBuild, forward_of};
 use glam::{DVec2, DVec3};
 
 fn frames(settings: &RenderSettings) -> Vec<Frame> {
+    frames_in(settings, SimdBuild::active())
+}
+
+fn frames_in(settings: &RenderSettings, build: SimdBuild) -> Vec<Frame> {
     let scene = crate::scene(21, settings);
     let mut r = crate::renderer(settings);
+    r.set_simd(build).unwrap();
     let mut out = Vec::new();
     for (k, zoom) in [50.0, 400.0, 3.0].into_iter().enumerate() {
         let mut s = crate::aimed(
@@ -37,16 +42,45 @@ fn assert_same(a: &[Frame], b: &[Frame], what: &str) {
     }
 }
 
-#[test]
-fn bits_do_not_depend_on_the_thread_count() {
-    // An odd size, so that the last band is short; terrain on, so the Newton path runs.
-    let base = RenderSettings {
+/// An odd size, so that the last band is short; terrain on, so the Newton path runs.
+fn odd_settings() -> RenderSettings {
+    RenderSettings {
         width: 203,
         height: 117,
         terrain: Terrain::new(4.0, 700.0).unwrap(),
         confuser_density_per_ha: 20.0,
         ..RenderSettings::default()
-    };
+    }
+}
+
+#[test]
+fn bits_do_not_depend_on_the_simd_build() {
+    let builds = SimdBuild::available();
+    assert_eq!(builds[0], SimdBuild::Baseline);
+    assert!(builds.contains(&SimdBuild::active()));
+    // flat ground too: its own path through the normal and the footprint
+    for settings in [odd_settings(), RenderSettings::default()] {
+        let want = frames_in(&settings, SimdBuild::Baseline);
+        for &build in &builds[1..] {
+            assert_same(&want, &frames_in(&settings, build), &format!("{build:?}"));
+        }
+    }
+    // a build this CPU lacks is refused by name, and the renderer keeps its own
+    let mut r = crate::renderer(&RenderSettings::default());
+    let before = r.simd();
+    match r.set_simd(SimdBuild::Avx2) {
+        Ok(()) => assert_eq!(SimdBuild::detect(), SimdBuild::Avx2),
+        Err(e) => {
+            assert!(matches!(e, RenderError::Simd { .. }), "{e}");
+            assert!(e.to_string().contains("AVX2"), "{e}");
+            assert_eq!(r.simd(), before);
+        }
+    }
+}
+
+#[test]
+fn bits_do_not_depend_on_the_thread_count() {
+    let base = odd_settings();
     let one = frames(&base);
     assert!(
         one[0].objects.len() > 10,
