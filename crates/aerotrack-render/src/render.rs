@@ -1181,25 +1181,33 @@ struct Noise {
 }
 
 multiversion! {
-    /// Sensor noise (Gaussian with variance read² + shot·signal, from the hash of seed, frame,
-    /// pixel and channel) and quantisation to 8-bit sRGB through the table.
+    /// Sensor noise (Gaussian with variance read² + shot·signal, from the hash of seed, frame
+    /// and pixel) and quantisation to 8-bit sRGB through the table, in three sweeps over the
+    /// band: the normals (integer hashing), the noisy values' table indices (elementwise,
+    /// which the compiler vectorises), the table lookups.
     fn quantise(src: &[[f32; 3]], first: usize, noise: Option<&Noise>, lut: &[u8], out: &mut [u8]) {
         let scale = (LUT_SIZE - 1) as f32;
-        for (k, (v, o)) in src.iter().zip(out.chunks_mut(3)).enumerate() {
-            // One hash of (seed, frame, pixel) and one mix more: 128 bits for three normals.
-            let g = noise.map(|nz| {
+        // in [0.5, LUT_SIZE − 0.5] (0 for NaN): through i32, the cheap conversion
+        let index = |x: f32| (x.clamp(0.0, 1.0) * scale + 0.5) as i32;
+        let flat = src.as_flattened();
+        let mut idx = vec![0i32; flat.len()];
+        if let Some(nz) = noise {
+            let mut g = vec![0.0f32; flat.len()];
+            for (k, gk) in g.chunks_exact_mut(3).enumerate() {
+                // One hash of (seed, frame, pixel) and one mix more: 128 bits, three normals.
                 let h = hash(nz.seed, nz.frame, (first + k) as u64, 0);
-                normals3(h, mix(h ^ 0x9e37_79b9_7f4a_7c15))
-            });
-            for c in 0..3 {
-                let mut x = v[c];
-                if let (Some(nz), Some(g)) = (noise, g) {
-                    x += (nz.read2 + nz.shot * x.max(0.0)).sqrt() * g[c];
-                }
-                // in [0.5, LUT_SIZE − 0.5] (0 for NaN): through i32, the cheap conversion
-                let idx = (x.clamp(0.0, 1.0) * scale + 0.5) as i32 as usize;
-                o[c] = lut[idx.min(LUT_SIZE - 1)];
+                gk.copy_from_slice(&normals3(h, mix(h ^ 0x9e37_79b9_7f4a_7c15)));
             }
+            for ((i, &x), &g) in idx.iter_mut().zip(flat).zip(&g) {
+                *i = index(x + (nz.read2 + nz.shot * x.max(0.0)).sqrt() * g);
+            }
+        } else {
+            for (i, &x) in idx.iter_mut().zip(flat) {
+                *i = index(x);
+            }
+        }
+        for (o, &i) in out.iter_mut().zip(&idx) {
+            *o = lut[(i as usize).min(LUT_SIZE - 1)];
         }
     }
 }

@@ -198,21 +198,20 @@ const SAND: [f32; 3] = [0.56, 0.41, 0.25];
 const GRAVEL: [f32; 3] = [0.38, 0.31, 0.23];
 const CRUST: [f32; 3] = [0.66, 0.55, 0.40];
 
-/// floor(v) as a float, and its low bits as an integer (two's complement, to be masked),
-/// for |v| < 2⁵¹; beyond that, something finite. Adding 1.5 · 2⁵² rounds v to an integer
-/// held in the low bits of the sum's mantissa, and one is taken off where that rounded up:
-/// exact, without the float-to-integer conversion (baseline x86-64 has no rounding
-/// instruction, and Rust's saturating `as` adds compares and selects to the truncation).
+/// The cell of the noise table that holds v: an integer n with v − n in [0, 1] as a float,
+/// and its low bits as an integer (two's complement, to be masked), for |v| < 2⁵¹; beyond
+/// that, something finite. Adding 1.5 · 2⁵² rounds v − ½ (exact here) to the nearest
+/// integer, held in the low bits of the sum's mantissa: floor(v) for every v that is not an
+/// integer, and v or v − 1 for an integer v (a tie), where the bilinear lookup gives the
+/// same value from either cell (at fraction 0 of one, 1 of the other). No float-to-integer
+/// conversion (baseline x86-64 has no rounding instruction, and Rust's saturating `as`
+/// adds compares and selects to the truncation) and no branch or select on the rounding
+/// direction, which is as good as random from one octave to the next.
 #[inline(always)]
 fn floor(v: f64) -> (f64, usize) {
     const ROUND: f64 = 6_755_399_441_055_744.0;
-    let s = v + ROUND;
-    let r = s - ROUND;
-    let up = r > v;
-    (
-        if up { r - 1.0 } else { r },
-        (s.to_bits() as usize).wrapping_sub(usize::from(up)),
-    )
+    let s = (v - 0.5) + ROUND;
+    (s - ROUND, s.to_bits() as usize)
 }
 
 /// The scene of one episode: everything about the picture that the episode seed decides.
