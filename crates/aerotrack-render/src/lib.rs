@@ -19,10 +19,12 @@
 //!   `a * b + c` into a fused multiply-add on its own). The per-pixel passes run in one of
 //!   two builds of the same code, baseline x86-64 or AVX2 ([`SimdBuild`], forced to the
 //!   baseline by `AEROTRACK_SIMD=baseline`), which give the same bits.
-//! - **Speed**: about 207 M instructions a frame at 512 × 384 and 52 M at 256 × 192 on one
-//!   thread in the AVX2 build (the baseline build about 12 % more), against the simulator's
-//!   step of 0.62 µs (`benches/render.rs`; the sittings, the frame rates, the method and
-//!   the peers' figures: `docs/RENDER.md`).
+//! - **Speed**: on an idle 2-core Zen 3 (AVX2) VM one thread renders 31.8 frames/s at
+//!   512 × 384 and 121 at 256 × 192 (the targets are 25 and 100), against the simulator's
+//!   step of 0.69 µs there; about 191 M instructions a frame at 512 × 384 and 48 M at
+//!   256 × 192 in the AVX2 build, 225 M and 56 M in the baseline one, which runs as fast on
+//!   that machine (`benches/render.rs`; the sittings, the method and the peers' figures:
+//!   `docs/RENDER.md`).
 //!
 //! Writers for PNG, APNG and GIF and the whole episode's pages are in [`write`] and
 //! [`episode`]. Settings are not part of the world's hash ([`RenderSettings`]).
