@@ -110,35 +110,18 @@ fn claims_map(o: &Outcome) -> String {
                 + "The map has not been made for these results yet: run `cargo xtask sweep`, then this command again.\n"
         }
         Ok(text) => match parse_summary(&text) {
-            Ok(v) => intro + &map_provenance(o) + &sentences(&v),
+            Ok(v) => {
+                intro
+                    + &crate::pages::quoted::provenance_of(
+                        o,
+                        SWEEP_PAGE,
+                        "map",
+                        "cargo xtask sweep",
+                    )
+                    + &sentences(&v)
+            }
             Err(e) => intro + &format!("The map's summary does not read: {e}.\n"),
         },
-    }
-}
-
-/// Where the quoted map came from, and whether it is this code's: a map of other code (or
-/// of no record) is said to be so before its sentences.
-fn map_provenance(o: &Outcome) -> String {
-    use crate::names::SWEEP_PAGE;
-    use crate::provenance::{OLDER, Record};
-    let page = std::fs::read_to_string(o.plan.out.join(SWEEP_PAGE)).ok();
-    match page.as_deref().and_then(Record::parse) {
-        Some(r) if r.status != OLDER && r.is_current(o.plan.world.hash()) => {
-            format!("The map is this code's. {}\n\n", r.sentence())
-        }
-        Some(r) if r.code != crate::provenance::UNRECORDED => format!(
-            "**The map is from older code, not this page's:** {} This page is from code `{}`: \
-             the map's verdicts below are those of the older code (regenerate it with `cargo \
-             xtask sweep`).\n\n",
-            r.sentence(),
-            aerotrack_registry::RESULTS_HASH
-        ),
-        _ => format!(
-            "**The map is from older code, not this page's:** it was made before the pages \
-             recorded the code they came from, and this page is from code `{}`; its verdicts \
-             below are those of the older code (regenerate it with `cargo xtask sweep`).\n\n",
-            aerotrack_registry::RESULTS_HASH
-        ),
     }
 }
 
@@ -741,6 +724,8 @@ fn reproduction_page(o: &Outcome) -> String {
     s += &crate::pages::agents::section(o, &crate::plan::BASELINES);
     s += "\n## Seeds\n\n";
     s += &seeds_section(o);
+    s += "\n## The many-seed study\n\n";
+    s += &crate::pages::quoted::study_section(o);
     s += "\n## The claims map\n\n";
     s += &claims_map(o);
     s += "\n### The selected and the final checkpoint (the first seed)\n\n";
