@@ -17,9 +17,14 @@ use common::{text, xtask};
 const EPISODES: &str = "48";
 
 fn quick(ck: &Path, out: &Path, extra: &[&str]) -> Output {
+    quick_tool("reproduce", ck, out, extra)
+}
+
+/// `cargo xtask TOOL --quick` at the test's sizes, on the checkpoints `ck`, into `out`.
+fn quick_tool(tool: &str, ck: &Path, out: &Path, extra: &[&str]) -> Output {
     let (ck, out) = (ck.to_str().unwrap(), out.to_str().unwrap());
     let mut args = vec![
-        "reproduce",
+        tool,
         "--quick",
         "--episodes",
         EPISODES,
@@ -41,6 +46,8 @@ fn quick_run_is_reproducible_and_checked() {
     let first = quick(&ck, &out, &[]);
     let stdout = text(&first.stdout);
     assert!(first.status.success(), "{stdout}\n{}", text(&first.stderr));
+    let page = std::fs::read_to_string(out.join("REPRODUCTION.md")).unwrap();
+    assert!(page.contains("The study has not been run"), "{page}");
     for k in 1..=6 {
         assert!(
             stdout.contains(&format!("[{k}/6]")),
@@ -179,18 +186,7 @@ fn quick_run_is_reproducible_and_checked() {
 
     // the ablations reuse the reproduction's agents and train the other recipes
     let abl = tmp.join("ablations");
-    let o = xtask(&[
-        "ablations",
-        "--quick",
-        "--seeds",
-        "1",
-        "--episodes",
-        EPISODES,
-        "--checkpoints",
-        ck.to_str().unwrap(),
-        "--out",
-        abl.to_str().unwrap(),
-    ]);
+    let o = quick_tool("ablations", &ck, &abl, &["--seeds", "1"]);
     let stdout = text(&o.stdout);
     assert!(o.status.success(), "{stdout}\n{}", text(&o.stderr));
     assert!(
@@ -216,20 +212,10 @@ fn quick_run_is_reproducible_and_checked() {
     assert!(csv.starts_with("# provenance: tool=ablations"), "{csv}");
     assert_eq!(csv.lines().count(), 2 + recipes, "{csv}");
 
-    // the study's first seeds are the reproduction's agents: reused, none trained
-    let study = tmp.join("study");
-    let o = xtask(&[
-        "study",
-        "--quick",
-        "--seeds",
-        "2",
-        "--episodes",
-        EPISODES,
-        "--checkpoints",
-        ck.to_str().unwrap(),
-        "--out",
-        study.to_str().unwrap(),
-    ]);
+    // the study's first seeds are the reproduction's agents: reused, none trained; written
+    // beside the reproduction's pages, as in docs/results
+    let study = out.clone();
+    let o = quick_tool("study", &ck, &study, &["--seeds", "2"]);
     let stdout = text(&o.stdout);
     assert!(o.status.success(), "{stdout}\n{}", text(&o.stderr));
     for r in ["ours", "paper"] {
@@ -237,6 +223,14 @@ fn quick_run_is_reproducible_and_checked() {
         assert!(stdout.contains(&line), "{line} in {stdout}");
     }
     assert!(study.join("STUDY.md").is_file());
+    // the reproduction rerun quotes the study: its provenance, each recipe's seeds
+    let o = quick(&ck, &out, &[]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let page = std::fs::read_to_string(out.join("REPRODUCTION.md")).unwrap();
+    assert!(page.contains("The study is this code's."), "{page}");
+    for r in ["ours", "paper"] {
+        assert!(page.contains(&format!("| `{r}` | 2 | ")), "{r} in {page}");
+    }
     let _ = std::fs::remove_dir_all(&tmp);
 }
 

@@ -21,8 +21,8 @@
 //!   baseline by `AEROTRACK_SIMD=baseline`), which give the same bits.
 //! - **Speed**: on an idle 2-core Zen 3 (AVX2) VM one thread renders 31.8 frames/s at
 //!   512 × 384 and 121 at 256 × 192 (the targets are 25 and 100), against the simulator's
-//!   step of 0.69 µs there; about 191 M instructions a frame at 512 × 384 and 48 M at
-//!   256 × 192 in the AVX2 build, 225 M and 56 M in the baseline one, which runs as fast on
+//!   step of 0.69 µs there; about 187 M instructions a frame at 512 × 384 and 47 M at
+//!   256 × 192 in the AVX2 build, 221 M and 55 M in the baseline one, which runs as fast on
 //!   that machine (`benches/render.rs`; the sittings, the method and the peers' figures:
 //!   `docs/RENDER.md`).
 //!

@@ -1189,25 +1189,30 @@ multiversion! {
         let scale = (LUT_SIZE - 1) as f32;
         // in [0.5, LUT_SIZE − 0.5] (0 for NaN): through i32, the cheap conversion
         let index = |x: f32| (x.clamp(0.0, 1.0) * scale + 0.5) as i32;
-        let flat = src.as_flattened();
-        let mut idx = vec![0i32; flat.len()];
-        if let Some(nz) = noise {
-            let mut g = vec![0.0f32; flat.len()];
-            for (k, gk) in g.chunks_exact_mut(3).enumerate() {
-                // One hash of (seed, frame, pixel) and one mix more: 128 bits, three normals.
-                let h = hash(nz.seed, nz.frame, (first + k) as u64, 0);
-                gk.copy_from_slice(&normals3(h, mix(h ^ 0x9e37_79b9_7f4a_7c15)));
+        // pixels a sweep, so that its scratch lives on the stack
+        const CHUNK: usize = 256;
+        let (mut idx, mut g) = ([0i32; 3 * CHUNK], [0.0f32; 3 * CHUNK]);
+        for (c, (px, out)) in src.chunks(CHUNK).zip(out.chunks_mut(3 * CHUNK)).enumerate() {
+            let (flat, n) = (px.as_flattened(), 3 * px.len());
+            let (idx, g) = (&mut idx[..n], &mut g[..n]);
+            if let Some(nz) = noise {
+                for (k, gk) in g.chunks_exact_mut(3).enumerate() {
+                    // One hash of (seed, frame, pixel) and one mix more: 128 bits, three
+                    // normals.
+                    let h = hash(nz.seed, nz.frame, (first + c * CHUNK + k) as u64, 0);
+                    gk.copy_from_slice(&normals3(h, mix(h ^ 0x9e37_79b9_7f4a_7c15)));
+                }
+                for ((i, &x), &g) in idx.iter_mut().zip(flat).zip(g.iter()) {
+                    *i = index(x + (nz.read2 + nz.shot * x.max(0.0)).sqrt() * g);
+                }
+            } else {
+                for (i, &x) in idx.iter_mut().zip(flat) {
+                    *i = index(x);
+                }
             }
-            for ((i, &x), &g) in idx.iter_mut().zip(flat).zip(&g) {
-                *i = index(x + (nz.read2 + nz.shot * x.max(0.0)).sqrt() * g);
+            for (o, &i) in out.iter_mut().zip(idx.iter()) {
+                *o = lut[(i as usize).min(LUT_SIZE - 1)];
             }
-        } else {
-            for (i, &x) in idx.iter_mut().zip(flat) {
-                *i = index(x);
-            }
-        }
-        for (o, &i) in out.iter_mut().zip(&idx) {
-            *o = lut[(i as usize).min(LUT_SIZE - 1)];
         }
     }
 }
