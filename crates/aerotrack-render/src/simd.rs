@@ -9,8 +9,9 @@
 //!
 //! The build is the widest this CPU has, unless the environment variable
 //! [`LEVEL_VARIABLE`] (`AEROTRACK_SIMD`, the same variable the network kernels read) is
-//! `baseline`. Any other value leaves the widest build: the binaries check the variable's
-//! value and report a bad one before any work.
+//! `baseline`. Any other value leaves the widest build: the project's command-line tools
+//! check the variable's value and report a bad one before any work
+//! (`aerotrack_cli::cli::parse_args`).
 
 use std::sync::OnceLock;
 
