@@ -26,7 +26,7 @@
 //!   that machine (`benches/render.rs`; the sittings, the method and the peers' figures:
 //!   `docs/RENDER.md`).
 //!
-//! Writers for PNG, APNG and GIF and the whole episode's pages are in [`write`] and
+//! Writers for PNG, APNG and GIF and the whole episode's pages are in [`write`](mod@write) and
 //! [`episode`]. Settings are not part of the world's hash ([`RenderSettings`]).
 //!
 //! `docs/MODEL.md` ("The rendered world") says what the scene models and what it does not.
