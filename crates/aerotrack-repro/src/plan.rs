@@ -50,8 +50,8 @@ pub struct ReproduceArgs {
     pub run: aerotrack_cli::options::RunOptions,
 }
 
-/// Agents trained by default (issue: five seeds; the whole run stays ≤ 15 minutes on two
-/// cores, `docs/results/RUN.md`).
+/// Agents trained by default per recipe (five seeds of `ours` and of `paper`; the whole run
+/// stays ≤ 30 minutes on two cores, its cost recorded in `docs/results/RUN.md`).
 pub const DEFAULT_SEEDS: u32 = 5;
 /// Agents trained with `--quick` (two, so that the aggregation runs).
 pub const QUICK_SEEDS: u32 = 2;

@@ -39,9 +39,6 @@ const DEGREE_BASELINES: [&str; 6] = [
 const TRACK_SCENARIO: &str = "s-curve";
 /// Frames between footprints in it.
 const TRACK_EVERY: u32 = 40;
-/// The rendering rate assumed for a UE simulator step (frames per second). The paper gives
-/// no absolute speed; 100 frames/s is generous for a rendered 1024 × 768 scene.
-pub const UE_FPS: f64 = 100.0;
 /// The paper's speed-up of training with the UE-free simulator over the UE one.
 pub const PAPER_SPEEDUP: f64 = 9.0;
 
@@ -1144,8 +1141,9 @@ pub fn write_run_page(o: &Outcome, stages: &[StageTime], total: f64, dir: &Path)
 fn stages_text(o: &Outcome, stages: &[StageTime], total: f64) -> String {
     let p = o.plan;
     let mut s = format!(
-        "# Run record\n\nThe machine-dependent facts of the `cargo xtask reproduce` run that \
-         wrote this directory (with {}, seed {}). `--check` does not compare this file.\n\n",
+        "# Run record\n\n{}\nThe machine-dependent facts of the `cargo xtask reproduce` run \
+         that wrote this directory (with {}, seed {}). `--check` does not compare this file.\n\n",
+        records::record(o, &records::every_agent(o)).header(),
         p.kind.describe(),
         p.seed
     );
@@ -1218,18 +1216,12 @@ fn checkpoints_text(o: &Outcome) -> String {
     s
 }
 
-/// The simulator speed section: the in-process timing and its verdict.
+/// The simulator speed section: the in-process timing, and why the paper's speed-up is not
+/// judged from it.
 fn speed_record(o: &Outcome) -> String {
     let mut s = String::new();
     let sp = &o.speed;
     let median = sp.median();
-    let per_s = 1e9 / median;
-    let ratio = per_s / UE_FPS;
-    let level = if ratio >= PAPER_SPEEDUP {
-        Level::Partly
-    } else {
-        Level::NotReproduced
-    };
     let _ = write!(
         s,
         "\n## Simulator speed\n\n\
@@ -1238,40 +1230,41 @@ fn speed_record(o: &Outcome) -> String {
          a step (range {:.0}–{:.0} ns), {:.2} M steps/s. This is a short timing, not a \
          benchmark: `cargo bench -p aerotrack-sim --bench sim` gives the criterion figure.\n\n\
          | claim | paper | ours | verdict |\n|---|---|---|---|\n\
-         | the UE-free simulator makes training over 9× faster than the UE one | > {PAPER_SPEEDUP}× | {:.0}× the {UE_FPS} frames/s assumed for a rendered UE step | {} |\n\n\
-         Why: the paper's UE simulator is not available, so its {PAPER_SPEEDUP}× cannot be \
-         checked; against an assumed {UE_FPS} rendered frames/s ours steps {:.0}× faster, \
-         which {} the claim in kind.\n",
+         | the UE-free simulator makes training over 9× faster than the UE one | > {PAPER_SPEEDUP}× | \
+         {:.2} M steps/s, engine-free | *not testable here* |\n\n\
+         Why: a speed-up needs both simulators timed on one machine, and the paper's UE \
+         simulator is not part of this reproduction; an assumed rendering rate would make the \
+         ratio whatever the assumption makes it. [{PAGE}]({PAGE}) gives the same verdict.\n",
         sp.ns_per_step.len(),
         sp.steps,
         sp.ns_per_step.first().copied().unwrap_or(f64::NAN),
         sp.ns_per_step.last().copied().unwrap_or(f64::NAN),
-        per_s / 1e6,
-        ratio,
-        verdict(level),
-        ratio,
-        if level == Level::Partly {
-            "supports"
-        } else {
-            "does not support"
-        }
+        1e3 / median,
+        1e3 / median,
     );
     s
 }
 
-/// How long training took against the assumed UE rate (empty when the agent was reused).
+/// How long training took, in simulator steps a second (empty when every agent was reused).
 fn training_time(o: &Outcome, stages: &[StageTime]) -> String {
     let mut s = String::new();
-    if let Some(t) = stages.iter().find(|t| t.name == "PPO agent")
-        && o.ppo().provenance != Provenance::Reused
+    let agents = records::every_agent(o);
+    let trained: Vec<_> = agents
+        .iter()
+        .filter(|a| a.provenance != Provenance::Reused)
+        .collect();
+    if let Some(t) = stages.iter().find(|t| t.name == "PPO agents")
+        && !trained.is_empty()
     {
+        let steps: u64 = trained.iter().map(|a| a.steps).sum();
         let _ = write!(
             s,
-            "\nTraining took {:.0} s for {} simulator steps; at {UE_FPS} frames/s the steps \
-             alone would take {:.0} s.\n",
+            "\nTraining took {:.0} s of wall time for {} of the {} agents ({steps} simulator \
+             steps, {:.0} steps/s of wall time, rollouts and updates together).\n",
             t.seconds,
-            o.ppo().steps,
-            o.ppo().steps as f64 / UE_FPS
+            trained.len(),
+            agents.len(),
+            steps as f64 / t.seconds.max(f64::MIN_POSITIVE)
         );
     }
     s
