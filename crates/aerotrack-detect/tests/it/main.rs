@@ -1,0 +1,5 @@
+//! Integration tests of the detector crate.
+
+mod conv;
+mod loss;
+mod net;
