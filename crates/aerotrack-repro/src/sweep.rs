@@ -582,9 +582,16 @@ fn write_map(
 ) -> Result<()> {
     let dir = out.join(SWEEP_DIR);
     std::fs::create_dir_all(&dir).map_err(|e| io(&dir, e))?;
+    // the map trains one agent per world on its default settings, so its base plan reads as
+    // a trial (one seed, not the reproduction's five); its settings are `--quick` or not
+    let settings = if base.kind == plan::Kind::Quick {
+        plan::Kind::Quick.key()
+    } else {
+        plan::Kind::Full.key()
+    };
     let record = crate::provenance::Record::now(
         "sweep",
-        base.kind.key(),
+        settings,
         base.world.hash(),
         crate::provenance::agents_field(&[(aerotrack_registry::recipes::PAPER, vec![base.seed])]),
     );
