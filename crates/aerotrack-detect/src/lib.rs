@@ -9,7 +9,11 @@
 //!   [`aerotrack_kernels::gemm`];
 //! - [`loss`]: the centre heatmap's focal loss as one op, on the `libm` crate's functions;
 //! - [`net`]: the network, a small centre-heatmap detector (a few 3 × 3 convolutions, a
-//!   heatmap head and a box-size head).
+//!   heatmap head and a box-size head);
+//! - [`target`]: an image's training targets from its truth box;
+//! - [`boxes`]: boxes, IoU, the heatmap's peaks decoded into scored boxes, non-maximum
+//!   suppression;
+//! - [`metrics`]: AP50 and false positives per frame over held-out frames.
 //!
 //! The convolution lives here, not in `aerotrack-kernels`, because only the rendered world's
 //! networks use it: the engine-free agents' code, and with it the fingerprint their results
@@ -32,6 +36,9 @@
 //! # Ok::<(), candle_core::Error>(())
 //! ```
 
+pub mod boxes;
 pub mod conv;
 pub mod loss;
+pub mod metrics;
 pub mod net;
+pub mod target;

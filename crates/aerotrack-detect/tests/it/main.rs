@@ -1,5 +1,8 @@
 //! Integration tests of the detector crate.
 
+mod boxes;
 mod conv;
 mod loss;
+mod metrics;
 mod net;
+mod target;

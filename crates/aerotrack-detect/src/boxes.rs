@@ -1,0 +1,151 @@
+//! Boxes and what is done with them: intersection over union, the heatmap's peaks decoded
+//! into scored boxes, and greedy non-maximum suppression. Pixel coordinates from the image's
+//! top-left corner, x right and y down; a box is its edges.
+
+use crate::net::STRIDE;
+
+/// An axis-aligned box, pixel edges.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BBox {
+    /// Left edge.
+    pub x0: f64,
+    /// Top edge.
+    pub y0: f64,
+    /// Right edge.
+    pub x1: f64,
+    /// Bottom edge.
+    pub y1: f64,
+}
+
+impl BBox {
+    /// The box of centre (cx, cy) and size w × h.
+    pub fn centred(cx: f64, cy: f64, w: f64, h: f64) -> Self {
+        BBox {
+            x0: cx - w / 2.0,
+            y0: cy - h / 2.0,
+            x1: cx + w / 2.0,
+            y1: cy + h / 2.0,
+        }
+    }
+
+    /// Its area (0 for an empty or inverted box).
+    pub fn area(&self) -> f64 {
+        (self.x1 - self.x0).max(0.0) * (self.y1 - self.y0).max(0.0)
+    }
+
+    /// Its centre.
+    pub fn centre(&self) -> (f64, f64) {
+        ((self.x0 + self.x1) / 2.0, (self.y0 + self.y1) / 2.0)
+    }
+
+    /// Intersection over union with `other` (0 when both are empty).
+    pub fn iou(&self, other: &BBox) -> f64 {
+        let w = (self.x1.min(other.x1) - self.x0.max(other.x0)).max(0.0);
+        let h = (self.y1.min(other.y1) - self.y0.max(other.y0)).max(0.0);
+        let inter = w * h;
+        let union = self.area() + other.area() - inter;
+        if union > 0.0 { inter / union } else { 0.0 }
+    }
+}
+
+/// A scored box.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Detection {
+    /// The heat at its cell, σ of the logit, in [0, 1].
+    pub score: f64,
+    /// Where.
+    pub bbox: BBox,
+}
+
+/// The peaks of one image's heatmap as boxes: every cell whose logit is at least each of
+/// its eight neighbours' (and strictly above those before it in memory order, so a plateau
+/// gives one peak) and whose score is at least `min_score`, with the size head's box
+/// centred on the cell, best first (ties in cell order). `heat` holds `rows × cols` logits,
+/// `size` the two planes ln w and ln h of the same cells; `scale` maps the network's input
+/// pixels to the reported ones (the pyramid level's factor).
+pub fn peaks(
+    heat: &[f32],
+    size: &[f32],
+    (rows, cols): (usize, usize),
+    min_score: f64,
+    scale: f64,
+) -> Vec<Detection> {
+    let at = |r: usize, c: usize| heat[r * cols + c];
+    let mut out = Vec::new();
+    for r in 0..rows {
+        for c in 0..cols {
+            let v = at(r, c);
+            let mut peak = true;
+            for (dr, dc) in [
+                (-1i64, -1i64),
+                (-1, 0),
+                (-1, 1),
+                (0, -1),
+                (0, 1),
+                (1, -1),
+                (1, 0),
+                (1, 1),
+            ] {
+                let (rr, cc) = (r as i64 + dr, c as i64 + dc);
+                if rr < 0 || cc < 0 || rr >= rows as i64 || cc >= cols as i64 {
+                    continue;
+                }
+                let n = at(rr as usize, cc as usize);
+                let before = (dr, dc) < (0, 0);
+                if n > v || (before && n == v) {
+                    peak = false;
+                    break;
+                }
+            }
+            let score = sigmoid(f64::from(v));
+            if !peak || score < min_score {
+                continue;
+            }
+            let i = r * cols + c;
+            let (w, h) = (
+                libm::exp(f64::from(size[i])),
+                libm::exp(f64::from(size[rows * cols + i])),
+            );
+            let s = STRIDE as f64;
+            out.push(Detection {
+                score,
+                bbox: BBox::centred(
+                    (c as f64 + 0.5) * s * scale,
+                    (r as f64 + 0.5) * s * scale,
+                    w * scale,
+                    h * scale,
+                ),
+            });
+        }
+    }
+    sort_best_first(&mut out);
+    out
+}
+
+/// σ(x), stable at both ends.
+pub fn sigmoid(x: f64) -> f64 {
+    if x >= 0.0 {
+        1.0 / (1.0 + libm::exp(-x))
+    } else {
+        let e = libm::exp(x);
+        e / (1.0 + e)
+    }
+}
+
+/// Sorts by score, best first; equal scores keep their order.
+pub fn sort_best_first(d: &mut [Detection]) {
+    d.sort_by(|a, b| b.score.total_cmp(&a.score));
+}
+
+/// Greedy non-maximum suppression: best first, a box is kept unless it overlaps a kept one
+/// by more than `iou`. The input is sorted first, so the result is best first.
+pub fn nms(mut d: Vec<Detection>, iou: f64) -> Vec<Detection> {
+    sort_best_first(&mut d);
+    let mut kept: Vec<Detection> = Vec::new();
+    for x in d {
+        if kept.iter().all(|k| k.bbox.iou(&x.bbox) <= iou) {
+            kept.push(x);
+        }
+    }
+    kept
+}

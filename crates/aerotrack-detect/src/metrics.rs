@@ -1,0 +1,96 @@
+//! Detection metrics over held-out frames, as the detection literature reports them:
+//! average precision at an IoU of 0.5 (AP50; the area under the precision–recall curve with
+//! precision made monotone, every recall point counted, as PASCAL VOC since 2010 and COCO
+//! compute it) and false positives per frame at an operating threshold.
+//!
+//! Matching is per frame and greedy, best detection first: a detection is a true positive
+//! when it overlaps a not yet matched ground-truth box by IoU ≥ the threshold, else a false
+//! positive. A frame holds at most one vehicle, so at most one detection per frame is a
+//! true positive.
+
+use crate::boxes::{BBox, Detection, sort_best_first};
+
+/// One frame's detections (any order) and its ground truth (`None`: no vehicle to find).
+#[derive(Clone, Debug, PartialEq)]
+pub struct FrameResult {
+    /// What the detector reported.
+    pub detections: Vec<Detection>,
+    /// The vehicle's box, if it is to be found in this frame.
+    pub truth: Option<BBox>,
+}
+
+/// Every detection of `frames` scored and marked true or false positive, best first, and
+/// the number of ground-truth boxes.
+fn matched(frames: &[FrameResult], iou: f64) -> (Vec<(f64, bool)>, usize) {
+    let mut all = Vec::new();
+    let mut positives = 0;
+    for f in frames {
+        let mut d = f.detections.clone();
+        sort_best_first(&mut d);
+        let mut open = f.truth;
+        positives += usize::from(f.truth.is_some());
+        for x in d {
+            let hit = open.is_some_and(|t| x.bbox.iou(&t) >= iou);
+            if hit {
+                open = None;
+            }
+            all.push((x.score, hit));
+        }
+    }
+    // best first over every frame; equal scores keep frame order
+    all.sort_by(|a, b| b.0.total_cmp(&a.0));
+    (all, positives)
+}
+
+/// Average precision at IoU ≥ `iou` over `frames` (0 when no frame holds a vehicle).
+pub fn average_precision(frames: &[FrameResult], iou: f64) -> f64 {
+    let (all, positives) = matched(frames, iou);
+    if positives == 0 {
+        return 0.0;
+    }
+    // the precision–recall points, one per detection
+    let mut points = Vec::with_capacity(all.len());
+    let (mut tp, mut fp) = (0usize, 0usize);
+    for (_, hit) in &all {
+        if *hit {
+            tp += 1;
+        } else {
+            fp += 1;
+        }
+        points.push((tp as f64 / positives as f64, tp as f64 / (tp + fp) as f64));
+    }
+    // precision made monotone from the right, then the area over recall's steps
+    let mut best = 0.0f64;
+    for p in points.iter_mut().rev() {
+        best = best.max(p.1);
+        p.1 = best;
+    }
+    let mut area = 0.0;
+    let mut recall = 0.0;
+    for (r, p) in points {
+        area += (r - recall) * p;
+        recall = r;
+    }
+    area
+}
+
+/// False positives per frame among the detections scoring at least `threshold`.
+pub fn false_positives_per_frame(frames: &[FrameResult], iou: f64, threshold: f64) -> f64 {
+    if frames.is_empty() {
+        return 0.0;
+    }
+    let above: Vec<FrameResult> = frames
+        .iter()
+        .map(|f| FrameResult {
+            detections: f
+                .detections
+                .iter()
+                .filter(|d| d.score >= threshold)
+                .copied()
+                .collect(),
+            truth: f.truth,
+        })
+        .collect();
+    let (all, _) = matched(&above, iou);
+    all.iter().filter(|(_, hit)| !hit).count() as f64 / frames.len() as f64
+}

@@ -1,0 +1,63 @@
+//! IoU, peak decoding and non-maximum suppression.
+
+use aerotrack_detect::boxes::{BBox, Detection, nms, peaks, sigmoid};
+use aerotrack_detect::net::STRIDE;
+
+#[test]
+fn iou_of_shifted_and_nested_boxes() {
+    let a = BBox::centred(10.0, 10.0, 4.0, 4.0);
+    // shifted by half its width: overlap 2 × 4 = 8 of a union 16 + 16 − 8 = 24
+    let b = BBox::centred(12.0, 10.0, 4.0, 4.0);
+    assert!((a.iou(&b) - 8.0 / 24.0).abs() < 1e-12);
+    // nested: the inner box's area over the outer's
+    let c = BBox::centred(10.0, 10.0, 2.0, 2.0);
+    assert!((a.iou(&c) - 4.0 / 16.0).abs() < 1e-12);
+    assert_eq!(a.iou(&BBox::centred(30.0, 10.0, 4.0, 4.0)), 0.0);
+    assert_eq!(a.iou(&a), 1.0);
+    let empty = BBox::centred(0.0, 0.0, 0.0, 0.0);
+    assert_eq!(empty.iou(&empty), 0.0);
+}
+
+#[test]
+fn peaks_are_local_maxima_with_their_sizes() {
+    let (rows, cols) = (4, 5);
+    let mut heat = vec![-5.0f32; rows * cols];
+    heat[6] = 2.0; // (1, 1): a peak
+    heat[7] = 1.0; // its neighbour: not a peak
+    heat[14] = 0.5; // (2, 4): a peak, lower
+    heat[19] = 0.5; // (3, 4): equal to (2, 4), after it in memory order: not a peak
+    let mut size = vec![0.0f32; 2 * rows * cols];
+    size[6] = libm::logf(8.0);
+    size[rows * cols + 6] = libm::logf(4.0);
+    let d = peaks(&heat, &size, (rows, cols), 0.1, 1.0);
+    assert_eq!(d.len(), 2, "{d:?}");
+    assert!(d[0].score > d[1].score);
+    assert!((d[0].score - sigmoid(2.0)).abs() < 1e-12);
+    let s = STRIDE as f64;
+    let want = BBox::centred(1.5 * s, 1.5 * s, 8.0, 4.0);
+    assert!(
+        (d[0].bbox.x0 - want.x0).abs() < 1e-5 && (d[0].bbox.y1 - want.y1).abs() < 1e-5,
+        "{:?}",
+        d[0]
+    );
+    assert_eq!(d[1].bbox.centre(), (4.5 * s, 2.5 * s));
+    // the pyramid's scale multiplies positions and sizes
+    let d2 = peaks(&heat, &size, (rows, cols), 0.1, 2.0);
+    assert_eq!(d2[0].bbox.centre(), (3.0 * s, 3.0 * s));
+    // the score floor drops the low peak
+    assert_eq!(peaks(&heat, &size, (rows, cols), 0.7, 1.0).len(), 1);
+}
+
+#[test]
+fn nms_keeps_the_best_of_overlapping_boxes() {
+    let det = |score, cx| Detection {
+        score,
+        bbox: BBox::centred(cx, 0.0, 10.0, 10.0),
+    };
+    // 0.9 at 0 and 0.8 at 2 overlap by IoU 8/12 = 0.67; 0.7 at 20 stands apart
+    let kept = nms(vec![det(0.8, 2.0), det(0.7, 20.0), det(0.9, 0.0)], 0.5);
+    let scores: Vec<f64> = kept.iter().map(|d| d.score).collect();
+    assert_eq!(scores, vec![0.9, 0.7]);
+    // with a looser threshold both overlapping boxes stay
+    assert_eq!(nms(vec![det(0.8, 2.0), det(0.9, 0.0)], 0.7).len(), 2);
+}

@@ -1,0 +1,69 @@
+//! AP50 and false positives per frame on cases worked out by hand.
+
+use aerotrack_detect::boxes::{BBox, Detection};
+use aerotrack_detect::metrics::{FrameResult, average_precision, false_positives_per_frame};
+
+fn at(cx: f64) -> BBox {
+    BBox::centred(cx, 50.0, 10.0, 10.0)
+}
+
+fn det(score: f64, cx: f64) -> Detection {
+    Detection {
+        score,
+        bbox: at(cx),
+    }
+}
+
+#[test]
+fn a_perfect_detector_has_ap_one_and_none_has_ap_zero() {
+    let frames: Vec<FrameResult> = (0..4)
+        .map(|i| FrameResult {
+            detections: vec![det(0.9, f64::from(i) * 20.0)],
+            truth: Some(at(f64::from(i) * 20.0)),
+        })
+        .collect();
+    assert_eq!(average_precision(&frames, 0.5), 1.0);
+    let missed: Vec<FrameResult> = frames
+        .iter()
+        .map(|f| FrameResult {
+            detections: vec![det(0.9, 500.0)],
+            truth: f.truth,
+        })
+        .collect();
+    assert_eq!(average_precision(&missed, 0.5), 0.0);
+    assert_eq!(false_positives_per_frame(&missed, 0.5, 0.5), 1.0);
+    assert_eq!(false_positives_per_frame(&missed, 0.5, 0.95), 0.0);
+}
+
+#[test]
+fn ap_of_a_worked_ranking() {
+    // three vehicles; ranked detections: hit (0.9), miss (0.8), hit (0.7), one vehicle never
+    // found. Precision/recall: 1/1 at 1/3, 1/2 at 1/3, 2/3 at 2/3; made monotone the second
+    // point is 2/3, so AP = 1/3 · 1 + 0 · 2/3 + 1/3 · 2/3 = 5/9.
+    let frames = vec![
+        FrameResult {
+            detections: vec![det(0.9, 0.0)],
+            truth: Some(at(0.0)),
+        },
+        FrameResult {
+            detections: vec![det(0.8, 200.0)],
+            truth: Some(at(0.0)),
+        },
+        FrameResult {
+            detections: vec![det(0.7, 0.0)],
+            truth: Some(at(0.0)),
+        },
+        FrameResult {
+            detections: vec![],
+            truth: None,
+        },
+    ];
+    assert!((average_precision(&frames, 0.5) - 5.0 / 9.0).abs() < 1e-12);
+    // a second hit on an already matched vehicle is a false positive
+    let twice = vec![FrameResult {
+        detections: vec![det(0.9, 0.0), det(0.8, 1.0)],
+        truth: Some(at(0.0)),
+    }];
+    assert_eq!(false_positives_per_frame(&twice, 0.5, 0.0), 1.0);
+    assert_eq!(average_precision(&twice, 0.5), 1.0);
+}
