@@ -13,7 +13,9 @@
 //! - [`target`]: an image's training targets from its truth box;
 //! - [`boxes`]: boxes, IoU, the heatmap's peaks decoded into scored boxes, non-maximum
 //!   suppression;
-//! - [`metrics`]: AP50 and false positives per frame over held-out frames.
+//! - [`metrics`]: AP50 and false positives per frame over held-out frames;
+//! - [`data`]: the frames, camera states around a tracked vehicle rendered and labelled
+//!   from the truth buffer.
 //!
 //! The convolution lives here, not in `aerotrack-kernels`, because only the rendered world's
 //! networks use it: the engine-free agents' code, and with it the fingerprint their results
@@ -38,7 +40,11 @@
 
 pub mod boxes;
 pub mod conv;
+pub mod data;
+pub mod error;
 pub mod loss;
 pub mod metrics;
 pub mod net;
 pub mod target;
+
+pub use error::{DetectError, Result};

@@ -2,6 +2,7 @@
 
 mod boxes;
 mod conv;
+mod data;
 mod loss;
 mod metrics;
 mod net;

@@ -1,0 +1,18 @@
+//! The detector's error type.
+
+/// What can go wrong making the detector's data, training it or running it.
+#[derive(Debug, thiserror::Error)]
+pub enum DetectError {
+    /// The world (a scenario missing, a config that does not validate).
+    #[error(transparent)]
+    Sim(#[from] aerotrack_sim::SimError),
+    /// The render settings.
+    #[error(transparent)]
+    Render(#[from] aerotrack_render::RenderError),
+    /// A network operation.
+    #[error(transparent)]
+    Candle(#[from] candle_core::Error),
+}
+
+/// The crate's result.
+pub type Result<T> = std::result::Result<T, DetectError>;
