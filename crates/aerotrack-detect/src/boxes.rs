@@ -60,8 +60,9 @@ pub struct Detection {
 /// The peaks of one image's heatmap as boxes: every cell whose logit is at least each of
 /// its eight neighbours' (and strictly above those before it in memory order, so a plateau
 /// gives one peak) and whose score is at least `min_score`, with the size head's box
-/// centred on the cell, best first (ties in cell order). `heat` holds `rows × cols` logits,
-/// `size` the two planes ln w and ln h of the same cells; `scale` maps the network's input
+/// at the cell's centre moved by the box head's offset, best first (ties in cell order).
+/// `heat` holds `rows × cols` logits, `size` the box head's four planes of the same cells
+/// (ln w, ln h, offset across, offset down); `scale` maps the network's input
 /// pixels to the reported ones (the pyramid level's factor).
 pub fn peaks(
     heat: &[f32],
@@ -102,16 +103,14 @@ pub fn peaks(
                 continue;
             }
             let i = r * cols + c;
-            let (w, h) = (
-                libm::exp(f64::from(size[i])),
-                libm::exp(f64::from(size[rows * cols + i])),
-            );
+            let plane = |p: usize| f64::from(size[p * rows * cols + i]);
+            let (w, h) = (libm::exp(plane(0)), libm::exp(plane(1)));
             let s = STRIDE as f64;
             out.push(Detection {
                 score,
                 bbox: BBox::centred(
-                    (c as f64 + 0.5) * s * scale,
-                    (r as f64 + 0.5) * s * scale,
+                    (c as f64 + 0.5 + plane(2)) * s * scale,
+                    (r as f64 + 0.5 + plane(3)) * s * scale,
                     w * scale,
                     h * scale,
                 ),

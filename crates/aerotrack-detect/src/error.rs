@@ -12,6 +12,12 @@ pub enum DetectError {
     /// A network operation.
     #[error(transparent)]
     Candle(#[from] candle_core::Error),
+    /// The optimiser.
+    #[error(transparent)]
+    Kernel(#[from] aerotrack_kernels::KernelError),
+    /// Settings that cannot work (the message names them).
+    #[error("{0}")]
+    Settings(String),
 }
 
 /// The crate's result.

@@ -15,7 +15,9 @@
 //!   suppression;
 //! - [`metrics`]: AP50 and false positives per frame over held-out frames;
 //! - [`data`]: the frames, camera states around a tracked vehicle rendered and labelled
-//!   from the truth buffer.
+//!   from the truth buffer;
+//! - [`pyramid`]: the image pyramid and which level owns which vehicle size;
+//! - [`train`]: training on crops of the frames, and the whole-frame detector.
 //!
 //! The convolution lives here, not in `aerotrack-kernels`, because only the rendered world's
 //! networks use it: the engine-free agents' code, and with it the fingerprint their results
@@ -45,6 +47,8 @@ pub mod error;
 pub mod loss;
 pub mod metrics;
 pub mod net;
+pub mod pyramid;
 pub mod target;
+pub mod train;
 
 pub use error::{DetectError, Result};

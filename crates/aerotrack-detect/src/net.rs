@@ -1,7 +1,7 @@
 //! The detector's network: a few 3 × 3 convolutions down to a quarter of the input's
 //! resolution, then two 1 × 1 heads, a centre heatmap (one logit per cell: is a vehicle's
-//! centre here?) and the box's size (the logarithms of its width and height in input
-//! pixels), as in CenterNet (Zhou et al. 2019) at toy scale. Every layer is a [`conv2d`]
+//! centre here?) and the box (the logarithms of its width and height in input pixels, and
+//! its centre's offset within the cell), as in CenterNet (Zhou et al. 2019) at toy scale. Every layer is a [`conv2d`]
 //! on our fixed-order products and ReLU (exact), so a forward pass and a training step give
 //! the same bits on every machine.
 
@@ -62,6 +62,9 @@ pub const BACKBONE: [LayerShape; 5] = [
 /// Input pixels per heatmap cell along each axis.
 pub const STRIDE: usize = 4;
 
+/// Planes of the box head: ln w, ln h, the centre's offset across and down.
+pub const BOX_PLANES: usize = 4;
+
 /// A convolution's weight and bias.
 #[derive(Debug)]
 pub struct Layer {
@@ -94,13 +97,14 @@ impl Layer {
     }
 }
 
-/// The network's outputs for a batch: heat logits `(N, 1, H/4, W/4)` and log-sizes
-/// `(N, 2, H/4, W/4)` (width, then height, in input pixels).
+/// The network's outputs for a batch: heat logits `(N, 1, H/4, W/4)` and the box
+/// `(N, 4, H/4, W/4)`: ln width, ln height (input pixels), and the centre's offset from
+/// the cell's centre across and down (cells).
 #[derive(Debug)]
 pub struct Output {
     /// The centre heatmap's logits.
     pub heat: Tensor,
-    /// ln(width), ln(height) of the box centred in each cell.
+    /// ln w, ln h and the centre's offset (x, y) of the box of each cell.
     pub size: Tensor,
 }
 
@@ -111,7 +115,7 @@ pub struct Net {
     pub backbone: Vec<Layer>,
     /// The heatmap head (32 → 1, 1 × 1).
     pub heat: Layer,
-    /// The size head (32 → 2, 1 × 1).
+    /// The box head (32 → 4, 1 × 1).
     pub size: Layer,
 }
 
@@ -140,7 +144,7 @@ impl Net {
         let heat = Layer::new(head(1), &mut draw)?;
         heat.b
             .set(&Tensor::full(HEAT_PRIOR_LOGIT, 1, &Device::Cpu)?)?;
-        let size = Layer::new(head(2), &mut draw)?;
+        let size = Layer::new(head(BOX_PLANES), &mut draw)?;
         Ok(Net {
             backbone,
             heat,

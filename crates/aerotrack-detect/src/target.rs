@@ -1,6 +1,7 @@
 //! Training targets of one image from its truth: the centre heatmap (1 at the cell of the
 //! box's centre, a Gaussian bump around it whose width follows the box's size, 0 elsewhere)
-//! and, at the centre cell only, the size head's target ln w, ln h.
+//! and, at the centre cell only, the box head's targets: ln w, ln h and the centre's
+//! offset within the cell.
 //!
 //! The bump's standard deviation is a sixth of its diameter 2r + 1 cells, with r the box's
 //! smaller side over two strides (at least 0): a box a few cells across is allowed a
@@ -8,16 +9,17 @@
 //! the overlap a shifted box keeps; ours is simpler and said here.
 
 use crate::boxes::BBox;
-use crate::net::STRIDE;
+use crate::net::{BOX_PLANES, STRIDE};
 
 /// The targets of one image of `rows × cols` heatmap cells.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Targets {
     /// `rows × cols` heat targets in [0, 1].
     pub heat: Vec<f32>,
-    /// Two planes, ln w then ln h (input pixels), non-zero at the centre cell only.
+    /// [`BOX_PLANES`] planes, ln w, ln h (input pixels) and the centre's offset from the
+    /// cell's centre across and down (cells, in [−½, ½)), non-zero at the centre cell only.
     pub size: Vec<f32>,
-    /// Two planes, 1 at the centre cell (where the size is learned), 0 elsewhere.
+    /// The same planes, 1 at the centre cell (where the box is learned), 0 elsewhere.
     pub size_mask: Vec<f32>,
 }
 
@@ -27,14 +29,19 @@ fn cell(v: f64, n: usize) -> usize {
     if c <= 0.0 { 0 } else { (c as usize).min(n - 1) }
 }
 
+/// A cell's centre, in cells.
+fn cell_centre(c: usize) -> f64 {
+    c as f64 + 0.5
+}
+
 /// The targets of an image with `truth` (its vehicle's box in input pixels, `None`: no
 /// vehicle) on a `rows × cols` map (both at least 1).
 pub fn targets(truth: Option<&BBox>, rows: usize, cols: usize) -> Targets {
     let n = rows * cols;
     let mut t = Targets {
         heat: vec![0.0; n],
-        size: vec![0.0; 2 * n],
-        size_mask: vec![0.0; 2 * n],
+        size: vec![0.0; BOX_PLANES * n],
+        size_mask: vec![0.0; BOX_PLANES * n],
     };
     let Some(b) = truth else { return t };
     let (cx, cy) = b.centre();
@@ -57,9 +64,14 @@ pub fn targets(truth: Option<&BBox>, rows: usize, cols: usize) -> Targets {
     }
     let k = ci * cols + cj;
     t.heat[k] = 1.0;
-    t.size[k] = libm::log(w) as f32;
-    t.size[n + k] = libm::log(h) as f32;
-    t.size_mask[k] = 1.0;
-    t.size_mask[n + k] = 1.0;
+    let s = STRIDE as f64;
+    let offsets = [cx / s - cell_centre(cj), cy / s - cell_centre(ci)];
+    for (plane, v) in [libm::log(w), libm::log(h), offsets[0], offsets[1]]
+        .into_iter()
+        .enumerate()
+    {
+        t.size[plane * n + k] = v as f32;
+        t.size_mask[plane * n + k] = 1.0;
+    }
     t
 }

@@ -26,9 +26,12 @@ fn peaks_are_local_maxima_with_their_sizes() {
     heat[7] = 1.0; // its neighbour: not a peak
     heat[14] = 0.5; // (2, 4): a peak, lower
     heat[19] = 0.5; // (3, 4): equal to (2, 4), after it in memory order: not a peak
-    let mut size = vec![0.0f32; 2 * rows * cols];
+    let mut size = vec![0.0f32; 4 * rows * cols];
     size[6] = libm::logf(8.0);
     size[rows * cols + 6] = libm::logf(4.0);
+    // the second peak's centre moved a quarter cell across and down by the offset planes
+    size[2 * rows * cols + 14] = 0.25;
+    size[3 * rows * cols + 14] = 0.25;
     let d = peaks(&heat, &size, (rows, cols), 0.1, 1.0);
     assert_eq!(d.len(), 2, "{d:?}");
     assert!(d[0].score > d[1].score);
@@ -40,7 +43,7 @@ fn peaks_are_local_maxima_with_their_sizes() {
         "{:?}",
         d[0]
     );
-    assert_eq!(d[1].bbox.centre(), (4.5 * s, 2.5 * s));
+    assert_eq!(d[1].bbox.centre(), (4.75 * s, 2.75 * s));
     // the pyramid's scale multiplies positions and sizes
     let d2 = peaks(&heat, &size, (rows, cols), 0.1, 2.0);
     assert_eq!(d2[0].bbox.centre(), (3.0 * s, 3.0 * s));

@@ -24,7 +24,7 @@ fn the_heads_are_a_quarter_of_the_input() {
     let x = Tensor::zeros((2, 3, 48, 64), candle_core::DType::F32, &Device::Cpu).unwrap();
     let out = n.forward(&x).unwrap();
     assert_eq!(out.heat.dims(), &[2, 1, 48 / STRIDE, 64 / STRIDE]);
-    assert_eq!(out.size.dims(), &[2, 2, 48 / STRIDE, 64 / STRIDE]);
+    assert_eq!(out.size.dims(), &[2, 4, 48 / STRIDE, 64 / STRIDE]);
 }
 
 /// Images of noise with one bright 6 × 6 square each, and their centre heatmaps (1 at the

@@ -21,7 +21,18 @@ fn the_centre_cell_is_one_and_the_bump_falls_off() {
     let n = rows * cols;
     assert!((f64::from(t.size[k]) - libm::log(24.0)).abs() < 1e-6);
     assert!((f64::from(t.size[n + k]) - libm::log(16.0)).abs() < 1e-6);
-    assert_eq!(t.size_mask.iter().sum::<f32>(), 2.0);
+    assert_eq!(t.size_mask.iter().sum::<f32>(), 4.0);
+    // the centre sits at the cell's centre: no offset
+    assert_eq!((t.size[2 * n + k], t.size[3 * n + k]), (0.0, 0.0));
+    let moved = targets(
+        Some(&BBox::centred(7.75 * s, 5.25 * s, 24.0, 16.0)),
+        rows,
+        cols,
+    );
+    assert_eq!(
+        (moved.size[2 * n + k], moved.size[3 * n + k]),
+        (0.25, -0.25)
+    );
 }
 
 #[test]

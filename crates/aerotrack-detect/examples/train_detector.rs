@@ -1,0 +1,143 @@
+//! A trial of the detector: `cargo run --release -p aerotrack-detect --example
+//! train_detector -- [TRAIN_FRAMES] [STEPS] [WIDTH]` renders training frames (root seed 0)
+//! and held-out frames (root seed 1), trains, and prints AP50 and false positives per frame
+//! by the vehicle's size.
+
+use aerotrack_detect::data::{DataSettings, FrameSample, generate};
+use aerotrack_detect::metrics::{FrameResult, average_precision, false_positives_per_frame};
+use aerotrack_detect::train::{Detector, TrainSettings, train};
+use aerotrack_render::RenderSettings;
+use aerotrack_sim::World;
+
+fn judge(
+    det: &Detector,
+    frames: &[FrameSample],
+    band: (f64, f64),
+) -> Result<(usize, f64, f64), Box<dyn std::error::Error>> {
+    let mut results = Vec::new();
+    for f in frames {
+        let truth = f.truth.filter(|_| f.visible_fraction >= 0.5);
+        let side = truth.map(|b| (b.x1 - b.x0).max(b.y1 - b.y0));
+        // a frame counts in a band when its vehicle is in it, and every frame without one counts
+        let in_band = side.is_none_or(|s| s >= band.0 && s < band.1);
+        if !in_band {
+            continue;
+        }
+        let d = det.detect(&f.rgb, (f.width as usize, f.height as usize), 0.05)?;
+        results.push(FrameResult {
+            detections: d,
+            truth,
+        });
+    }
+    Ok((
+        results.len(),
+        average_precision(&results, 0.5),
+        false_positives_per_frame(&results, 0.5, 0.5),
+    ))
+}
+
+fn main() -> Result<(), Box<dyn std::error::Error>> {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let n: usize = args.first().map_or(Ok(600), |s| s.parse())?;
+    let steps: usize = args.get(1).map_or(Ok(1000), |s| s.parse())?;
+    let width: u32 = args.get(2).map_or(Ok(256), |s| s.parse())?;
+    let world = World::paper();
+    let cfg = world.config("rectilinear")?;
+    let render = RenderSettings {
+        width,
+        height: width * 3 / 4,
+        threads: 2,
+        ..RenderSettings::for_config(cfg.get())
+    };
+    let t0 = std::time::Instant::now();
+    let train_frames = generate(
+        &DataSettings {
+            frames: n,
+            ..DataSettings::default()
+        },
+        &world,
+        &render,
+    )?;
+    let test = generate(
+        &DataSettings {
+            frames: 300,
+            seed: 1,
+            ..DataSettings::default()
+        },
+        &world,
+        &render,
+    )?;
+    println!(
+        "rendered {} + {} frames in {:.1} s",
+        train_frames.len(),
+        test.len(),
+        t0.elapsed().as_secs_f64()
+    );
+    let t1 = std::time::Instant::now();
+    let settings = TrainSettings {
+        steps,
+        ..TrainSettings::default()
+    };
+    let mut avg = 0.0;
+    let det = train(&train_frames, &settings, |step, loss| {
+        avg = if step == 0 {
+            loss
+        } else {
+            0.98 * avg + 0.02 * loss
+        };
+        if step % 100 == 99 {
+            println!(
+                "step {:5} loss {avg:.4} ({:.1} s)",
+                step + 1,
+                t1.elapsed().as_secs_f64()
+            );
+        }
+    })?;
+    println!("{} parameters", det.net.parameters());
+    let mut shown = 0;
+    for f in test
+        .iter()
+        .filter(|f| f.truth.is_some() && f.visible_fraction >= 0.5)
+    {
+        let d = det.detect(&f.rgb, (f.width as usize, f.height as usize), 0.05)?;
+        let t = f
+            .truth
+            .unwrap_or(aerotrack_detect::boxes::BBox::centred(0.0, 0.0, 0.0, 0.0));
+        let top = d.first().map(|x| {
+            (
+                x.score,
+                x.bbox.centre(),
+                x.bbox.x1 - x.bbox.x0,
+                x.bbox.y1 - x.bbox.y0,
+                x.bbox.iou(&t),
+            )
+        });
+        println!(
+            "truth {:?} {:.0}x{:.0}: top {top:.2?} of {}",
+            t.centre(),
+            t.x1 - t.x0,
+            t.y1 - t.y0,
+            d.len()
+        );
+        shown += 1;
+        if shown == 12 {
+            break;
+        }
+    }
+    for band in [
+        (0.0, 8.0),
+        (8.0, 16.0),
+        (16.0, 32.0),
+        (32.0, 64.0),
+        (64.0, 1e9),
+        (0.0, 1e9),
+    ] {
+        let (frames, ap, fp) = judge(&det, &test, band)?;
+        println!(
+            "longer side {:>5.0}-{:<5.0} px: {frames:4} frames, AP50 {ap:.3}, FP/frame at 0.5 {fp:.3}",
+            band.0,
+            band.1.min(9999.0)
+        );
+    }
+    Ok(())
+}

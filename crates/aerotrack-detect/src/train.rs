@@ -1,0 +1,291 @@
+//! Training the detector on crops of its frames, and running it on a whole frame.
+//!
+//! Each step draws a batch of crops (`crop × crop` level pixels): with
+//! [`TrainSettings::positive_share`] a crop holding a vehicle at the level that owns its size
+//! ([`crate::pyramid::owner`]), its centre anywhere but the outer 8 pixels; with
+//! [`TrainSettings::confuser_share`] a crop centred near a vehicle-sized confuser (the hard
+//! negatives); else a crop anywhere at any level. Every crop's targets come from the truth
+//! box at that level, whatever the crop was drawn for, so a vehicle a confuser crop happens to
+//! hold is a positive too. A vehicle with less than a quarter of itself visible is not a
+//! target. The loss is the focal loss over the batch's centres plus
+//! [`TrainSettings::size_weight`] × the L1 error of the box (ln w, ln h, the centre's offset) at
+//! the centres, both over
+//! the number of centres (at least one); Adam with the gradient's norm clipped at 10.
+
+use aerotrack_kernels::Adam;
+use aerotrack_kernels::ops::sum_all;
+use candle_core::{Device, Tensor};
+use rand::{Rng, SeedableRng};
+use rand_pcg::Pcg64Mcg;
+
+use crate::boxes::{BBox, Detection, nms, peaks};
+use crate::data::FrameSample;
+use crate::error::Result;
+use crate::loss::focal_loss;
+use crate::net::{BOX_PLANES, Net, STRIDE};
+use crate::pyramid::{self, crop, level_size, owner, reports};
+use crate::target::{Targets, targets};
+
+/// The training settings.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TrainSettings {
+    /// Root seed of the weights and the crops.
+    pub seed: u64,
+    /// Optimiser steps.
+    pub steps: usize,
+    /// Crops a step.
+    pub batch: usize,
+    /// A crop's side, level pixels (a multiple of 4).
+    pub crop: usize,
+    /// Pyramid levels (the last owns every larger vehicle).
+    pub levels: usize,
+    /// Adam's learning rate.
+    pub lr: f64,
+    /// Share of crops drawn around the vehicle.
+    pub positive_share: f64,
+    /// Share drawn around a confuser.
+    pub confuser_share: f64,
+    /// The size loss's weight beside the focal loss.
+    pub size_weight: f64,
+    /// The least visible share of a vehicle that is a target.
+    pub min_visible: f64,
+}
+
+impl Default for TrainSettings {
+    fn default() -> Self {
+        Self {
+            seed: 0,
+            steps: 3_000,
+            batch: 16,
+            crop: 64,
+            levels: 4,
+            lr: 2e-3,
+            positive_share: 0.5,
+            confuser_share: 0.25,
+            size_weight: 1.0,
+            min_visible: 0.25,
+        }
+    }
+}
+
+/// A trained detector: its network and the settings it was trained with.
+#[derive(Debug)]
+pub struct Detector {
+    /// The network.
+    pub net: Net,
+    /// How it was trained (the pyramid's levels are read from it).
+    pub settings: TrainSettings,
+}
+
+/// The truth of a frame at level `k`, if the vehicle is a target there.
+fn truth_at(f: &FrameSample, k: usize, s: &TrainSettings) -> Option<BBox> {
+    let b = f.truth.filter(|_| f.visible_fraction >= s.min_visible)?;
+    let side = (b.x1 - b.x0).max(b.y1 - b.y0);
+    (owner(side, s.levels) == k).then(|| {
+        let d = (1u64 << k) as f64;
+        BBox {
+            x0: b.x0 / d,
+            y0: b.y0 / d,
+            x1: b.x1 / d,
+            y1: b.y1 / d,
+        }
+    })
+}
+
+/// One crop: its level, its corner in level pixels, and its targets.
+struct Crop {
+    level: usize,
+    corner: (i64, i64),
+    targets: Targets,
+}
+
+/// A corner that puts the level-pixel point (cx, cy) anywhere in the crop but its outer 8
+/// pixels.
+fn corner_around(rng: &mut Pcg64Mcg, (cx, cy): (f64, f64), side: usize) -> (i64, i64) {
+    let m = 8.0f64.min(side as f64 / 4.0);
+    let mut one = |c: f64| (c - m - rng.random::<f64>() * (side as f64 - 2.0 * m)).floor() as i64;
+    (one(cx), one(cy))
+}
+
+/// Draws one crop of frame `f` as the settings say.
+fn draw_crop(rng: &mut Pcg64Mcg, f: &FrameSample, s: &TrainSettings) -> Crop {
+    let u = rng.random::<f64>();
+    let side = s.crop;
+    let (w, h) = (f.width as usize, f.height as usize);
+    let owned = f
+        .truth
+        .filter(|_| f.visible_fraction >= s.min_visible)
+        .map(|b| (owner((b.x1 - b.x0).max(b.y1 - b.y0), s.levels), b));
+    let (level, corner) = match owned {
+        Some((k, b)) if u < s.positive_share => {
+            let d = (1u64 << k) as f64;
+            let (cx, cy) = b.centre();
+            (k, corner_around(rng, (cx / d, cy / d), side))
+        }
+        _ if u < s.positive_share + s.confuser_share && !f.confusers.is_empty() => {
+            let c = f.confusers[rng.random_range(0..f.confusers.len())];
+            let k = owner((c.x1 - c.x0).max(c.y1 - c.y0), s.levels);
+            let d = (1u64 << k) as f64;
+            let (cx, cy) = c.centre();
+            (k, corner_around(rng, (cx / d, cy / d), side))
+        }
+        _ => {
+            let k = rng.random_range(0..s.levels);
+            let (lw, lh) = level_size(w, h, k);
+            let x = rng.random_range(0..=lw.saturating_sub(side)) as i64;
+            let y = rng.random_range(0..=lh.saturating_sub(side)) as i64;
+            (k, (x, y))
+        }
+    };
+    let shifted = truth_at(f, level, s).map(|b| BBox {
+        x0: b.x0 - corner.0 as f64,
+        y0: b.y0 - corner.1 as f64,
+        x1: b.x1 - corner.0 as f64,
+        y1: b.y1 - corner.1 as f64,
+    });
+    let cells = side / STRIDE;
+    // a vehicle whose centre falls outside the crop is not this crop's target
+    let inside = shifted.filter(|b| {
+        let (cx, cy) = b.centre();
+        cx >= 0.0 && cy >= 0.0 && cx < side as f64 && cy < side as f64
+    });
+    Crop {
+        level,
+        corner,
+        targets: targets(inside.as_ref(), cells, cells),
+    }
+}
+
+/// The batch's inputs and stacked targets, and its number of centres.
+fn batch(
+    rng: &mut Pcg64Mcg,
+    frames: &[FrameSample],
+    s: &TrainSettings,
+) -> Result<(Tensor, [Tensor; 3], f64)> {
+    let side = s.crop;
+    let cells = side / STRIDE;
+    let (mut x, mut heat, mut size, mut mask) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+    for _ in 0..s.batch {
+        let f = &frames[rng.random_range(0..frames.len())];
+        let c = draw_crop(rng, f, s);
+        crop(
+            &f.rgb,
+            (f.width as usize, f.height as usize),
+            c.level,
+            c.corner,
+            (side, side),
+            &mut x,
+        );
+        heat.extend_from_slice(&c.targets.heat);
+        size.extend_from_slice(&c.targets.size);
+        mask.extend_from_slice(&c.targets.size_mask);
+    }
+    let centres = heat.iter().filter(|v| **v == 1.0).count().max(1) as f64;
+    let dev = &Device::Cpu;
+    let n = s.batch;
+    Ok((
+        Tensor::from_vec(x, (n, 3, side, side), dev)?,
+        [
+            Tensor::from_vec(heat, (n, 1, cells, cells), dev)?,
+            Tensor::from_vec(size, (n, BOX_PLANES, cells, cells), dev)?,
+            Tensor::from_vec(mask, (n, BOX_PLANES, cells, cells), dev)?,
+        ],
+        centres,
+    ))
+}
+
+/// Trains a detector on `frames` (each with its truth), calling `progress(step, loss)` after
+/// every step.
+///
+/// # Errors
+/// Settings that make no crop (a zero batch, a crop not a multiple of 4), candle's.
+pub fn train(
+    frames: &[FrameSample],
+    s: &TrainSettings,
+    mut progress: impl FnMut(usize, f64),
+) -> Result<Detector> {
+    if frames.is_empty()
+        || s.batch == 0
+        || s.crop == 0
+        || !s.crop.is_multiple_of(STRIDE)
+        || s.levels == 0
+    {
+        return Err(crate::error::DetectError::Settings(format!(
+            "training needs frames, a batch of at least 1, levels of at least 1 and a crop side that is a positive multiple of {STRIDE}; got {} frames, batch {}, levels {}, crop {}",
+            frames.len(),
+            s.batch,
+            s.levels,
+            s.crop
+        )));
+    }
+    let mut init = Pcg64Mcg::seed_from_u64(s.seed);
+    let net = Net::new(|| init.random_range(-1.0f32..1.0))?;
+    let vars = net.vars();
+    let mut adam = Adam::new(&vars, s.lr, 0.9, 0.999, 1e-8);
+    let mut rng = Pcg64Mcg::seed_from_u64(s.seed ^ 0x5eed_c0de);
+    for step in 0..s.steps {
+        let (x, [heat, size, mask], centres) = batch(&mut rng, frames, s)?;
+        let out = net.forward(&x)?;
+        let focal = focal_loss(&out.heat, &heat)?;
+        let l1 = sum_all(&((&out.size - &size)?.abs()? * &mask)?)?;
+        let loss = ((focal + (l1 * s.size_weight)?)? / centres)?;
+        let value = f64::from(loss.to_scalar::<f32>()?);
+        let grads = loss.backward()?;
+        adam.step(&vars, &grads, 10.0)?;
+        progress(step, value);
+    }
+    Ok(Detector {
+        net,
+        settings: s.clone(),
+    })
+}
+
+impl Detector {
+    /// The boxes of a frame (`rgb`, `width × height`), best first: every level of the
+    /// pyramid run whole (padded to a multiple of 4), each level's peaks scoring at least
+    /// `min_score` kept where their size is in that level's band, then non-maximum
+    /// suppression at IoU 0.5 across the levels.
+    ///
+    /// # Errors
+    /// Candle's.
+    pub fn detect(
+        &self,
+        rgb: &[u8],
+        (width, height): (usize, usize),
+        min_score: f64,
+    ) -> Result<Vec<Detection>> {
+        let mut all = Vec::new();
+        for k in 0..self.settings.levels {
+            let (lw, lh) = level_size(width, height, k);
+            if lw < STRIDE || lh < STRIDE {
+                break;
+            }
+            let (pw, ph) = (lw.div_ceil(STRIDE) * STRIDE, lh.div_ceil(STRIDE) * STRIDE);
+            let mut x = Vec::with_capacity(3 * pw * ph);
+            crop(rgb, (width, height), k, (0, 0), (pw, ph), &mut x);
+            let out = self
+                .net
+                .forward(&Tensor::from_vec(x, (1, 3, ph, pw), &Device::Cpu)?)?;
+            let heat = out.heat.flatten_all()?.to_vec1::<f32>()?;
+            let size = out.size.flatten_all()?.to_vec1::<f32>()?;
+            let d = (1u64 << k) as f64;
+            let levels = self.settings.levels;
+            all.extend(
+                peaks(&heat, &size, (ph / STRIDE, pw / STRIDE), min_score, d)
+                    .into_iter()
+                    .filter(|p| {
+                        let side = (p.bbox.x1 - p.bbox.x0).max(p.bbox.y1 - p.bbox.y0) / d;
+                        reports(k, levels, side)
+                    }),
+            );
+        }
+        Ok(nms(all, 0.5))
+    }
+}
+
+/// The pyramid's owned size band, for reports: level k's longest side in frame pixels.
+pub fn band_of_level(k: usize) -> (f64, f64) {
+    let d = (1u64 << k) as f64;
+    let lo = if k == 0 { 0.0 } else { pyramid::OWN_MIN * d };
+    (lo, pyramid::OWN_MAX * d)
+}
