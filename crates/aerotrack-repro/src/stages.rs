@@ -235,6 +235,17 @@ pub(crate) fn stage_srm(plan: &Plan) -> Result<(SrmOutcome, String)> {
     ))
 }
 
+/// The order the workers take the jobs in: the one-environment recipes' runs (Algorithm 1,
+/// about twice an `ours` agent's time on the 2-core Zen 3, `docs/results/RUN.md`) before the
+/// lock-step ones, each group in (recipe, seed) order, so that a long run does not start
+/// last and leave the other workers idle. The order changes no result: each run's weights
+/// are its own.
+fn longest_first(plan: &Plan, recipes: &[Recipe], jobs: &[(usize, u64)]) -> Vec<usize> {
+    let mut order: Vec<usize> = (0..jobs.len()).collect();
+    order.sort_by_key(|&j| recipes[jobs[j].0].config(&plan.sizes.train).envs > 1);
+    order
+}
+
 /// Stage 2 for several recipes: every (recipe, seed) run of `recipes`, trained side by side
 /// on up to `plan.threads` workers (each run's weights do not depend on what runs beside
 /// it: its arithmetic is its own and single-threaded per network), returned per recipe in
@@ -248,6 +259,7 @@ pub(crate) fn stage_families(
     let jobs: Vec<(usize, u64)> = (0..recipes.len())
         .flat_map(|r| (0..seeds).map(move |k| (r, k as u64)))
         .collect();
+    let order = longest_first(plan, recipes, &jobs);
     let next = std::sync::atomic::AtomicUsize::new(0);
     type Slot = Option<Result<(PpoOutcome, String)>>;
     let done: std::sync::Mutex<Vec<Slot>> =
@@ -257,8 +269,9 @@ pub(crate) fn stage_families(
         for _ in 0..workers {
             scope.spawn(|| {
                 loop {
-                    let j = next.fetch_add(1, std::sync::atomic::Ordering::SeqCst);
-                    let Some(&(r, k)) = jobs.get(j) else { break };
+                    let i = next.fetch_add(1, std::sync::atomic::Ordering::SeqCst);
+                    let Some(&j) = order.get(i) else { break };
+                    let (r, k) = jobs[j];
                     let out = stage_ppo(plan, srm, &recipes[r], plan.seed + k);
                     if let Ok((agent, detail)) = &out {
                         aerotrack_cli::cli::say(format_args!(
@@ -553,6 +566,24 @@ pub fn reproduction_agent(root: &Path, world: &World) -> Option<PathBuf> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn one_environment_runs_are_dispatched_first_in_seed_order() {
+        let args = crate::plan::ReproduceArgs {
+            quick: true,
+            ..Default::default()
+        };
+        let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+        let plan = Plan::new(&args, &root).unwrap();
+        let recipes = [
+            registry::recipes::recipe(registry::recipes::OURS).unwrap(),
+            registry::recipes::recipe(registry::recipes::PAPER).unwrap(),
+        ];
+        let jobs: Vec<(usize, u64)> = (0..2).flat_map(|r| (0..3).map(move |k| (r, k))).collect();
+        let order = longest_first(&plan, &recipes, &jobs);
+        let taken: Vec<(usize, u64)> = order.iter().map(|&j| jobs[j]).collect();
+        assert_eq!(taken, vec![(1, 0), (1, 1), (1, 2), (0, 0), (0, 1), (0, 2)]);
+    }
 
     #[test]
     fn speed_is_measured_over_whole_episodes() {
