@@ -1,38 +1,45 @@
 //! A trial of the detector: `cargo run --release -p aerotrack-detect --example
 //! train_detector -- [TRAIN_FRAMES] [STEPS] [WIDTH]` renders training frames (root seed 0)
 //! and held-out frames (root seed 1), trains, and prints AP50 and false positives per frame
-//! by the vehicle's size.
+//! by the vehicle's size (√ of its hull area at 1024 × 768, the bands).
 
 use aerotrack_detect::data::{DataSettings, FrameSample, generate};
-use aerotrack_detect::metrics::{FrameResult, average_precision, false_positives_per_frame};
+use aerotrack_detect::metrics::{
+    FrameResult, OperatingPoint, average_precision, false_positives_per_frame, operating_point,
+};
 use aerotrack_detect::train::{Detector, TrainSettings, train};
 use aerotrack_render::RenderSettings;
 use aerotrack_sim::World;
+
+/// AP50 and false positives per frame over the held-out frames whose vehicle's size (√ of
+/// its hull area scaled to 1024 × 768) is in `band`, with every frame without a vehicle;
+/// frames with a vehicle less than half visible count neither way.
+/// Frames judged, AP50, false positives per frame at 0.5, the operating point at ≤ 0.05.
+type Judged = (usize, f64, f64, Option<OperatingPoint>);
 
 fn judge(
     det: &Detector,
     frames: &[FrameSample],
     band: (f64, f64),
-) -> Result<(usize, f64, f64), Box<dyn std::error::Error>> {
+) -> Result<Judged, Box<dyn std::error::Error>> {
     let mut results = Vec::new();
     for f in frames {
-        let truth = f.truth.filter(|_| f.visible_fraction >= 0.5);
-        let side = truth.map(|b| (b.x1 - b.x0).max(b.y1 - b.y0));
-        // a frame counts in a band when its vehicle is in it, and every frame without one counts
-        let in_band = side.is_none_or(|s| s >= band.0 && s < band.1);
-        if !in_band {
+        let partly = f.truth.is_some() && f.visible_fraction < 0.5;
+        let size = f.hull_area_px.sqrt() * 1024.0 / f64::from(f.width);
+        if partly || (f.truth.is_some() && !(size >= band.0 && size < band.1)) {
             continue;
         }
         let d = det.detect(&f.rgb, (f.width as usize, f.height as usize), 0.05)?;
         results.push(FrameResult {
             detections: d,
-            truth,
+            truth: f.truth,
         });
     }
     Ok((
         results.len(),
         average_precision(&results, 0.5),
         false_positives_per_frame(&results, 0.5, 0.5),
+        operating_point(&results, 0.5, 0.05),
     ))
 }
 
@@ -125,18 +132,21 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         }
     }
     for band in [
-        (0.0, 8.0),
-        (8.0, 16.0),
-        (16.0, 32.0),
+        (0.0, 32.0),
         (32.0, 64.0),
+        (64.0, 128.0),
+        (128.0, 256.0),
+        (256.0, 1e9),
         (64.0, 1e9),
         (0.0, 1e9),
     ] {
-        let (frames, ap, fp) = judge(&det, &test, band)?;
+        let (frames, ap, fp, op) = judge(&det, &test, band)?;
         println!(
-            "longer side {:>5.0}-{:<5.0} px: {frames:4} frames, AP50 {ap:.3}, FP/frame at 0.5 {fp:.3}",
+            "size at 1024 x 768 {:>4.0}-{:<4.0} px: {frames:4} frames, AP50 {ap:.3}, FP/frame at 0.5 {fp:.3}; at <= 0.05 FP/frame: threshold {:.3}, recall {:.3}",
             band.0,
-            band.1.min(9999.0)
+            band.1.min(9999.0),
+            op.map_or(f64::NAN, |o| o.threshold),
+            op.map_or(f64::NAN, |o| o.recall)
         );
     }
     Ok(())

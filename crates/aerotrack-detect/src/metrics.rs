@@ -94,3 +94,50 @@ pub fn false_positives_per_frame(frames: &[FrameResult], iou: f64, threshold: f6
     let (all, _) = matched(&above, iou);
     all.iter().filter(|(_, hit)| !hit).count() as f64 / frames.len() as f64
 }
+
+/// The operating point with at most `max_fp` false positives per frame and the most recall:
+/// the lowest score threshold that keeps false positives per frame ≤ `max_fp`, with the
+/// recall and false positives per frame there (`None` when no frame holds a vehicle).
+/// Thresholds are the detections' own scores; a threshold above every score reports no
+/// box at all (recall 0, no false positive).
+pub fn operating_point(frames: &[FrameResult], iou: f64, max_fp: f64) -> Option<OperatingPoint> {
+    let (all, positives) = matched(frames, iou);
+    if positives == 0 || frames.is_empty() {
+        return None;
+    }
+    let n = frames.len() as f64;
+    let mut best = OperatingPoint {
+        threshold: f64::INFINITY,
+        recall: 0.0,
+        fp_per_frame: 0.0,
+    };
+    let (mut tp, mut fp) = (0usize, 0usize);
+    for (i, (score, hit)) in all.iter().enumerate() {
+        if *hit {
+            tp += 1;
+        } else {
+            fp += 1;
+        }
+        // a threshold keeps every detection of this score, so judge at the last of a tie
+        let last_of_tie = all.get(i + 1).is_none_or(|next| next.0 < *score);
+        if last_of_tie && fp as f64 / n <= max_fp {
+            best = OperatingPoint {
+                threshold: *score,
+                recall: tp as f64 / positives as f64,
+                fp_per_frame: fp as f64 / n,
+            };
+        }
+    }
+    Some(best)
+}
+
+/// A score threshold and what the detector does at it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct OperatingPoint {
+    /// Detections scoring at least this are reported.
+    pub threshold: f64,
+    /// The share of the vehicles found.
+    pub recall: f64,
+    /// False positives per frame.
+    pub fp_per_frame: f64,
+}

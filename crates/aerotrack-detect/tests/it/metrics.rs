@@ -67,3 +67,33 @@ fn ap_of_a_worked_ranking() {
     assert_eq!(false_positives_per_frame(&twice, 0.5, 0.0), 1.0);
     assert_eq!(average_precision(&twice, 0.5), 1.0);
 }
+
+#[test]
+fn the_operating_point_is_the_lowest_threshold_within_the_false_positive_budget() {
+    // four frames: hits at 0.9 and 0.6, false positives at 0.8 and 0.5
+    let frames = vec![
+        FrameResult {
+            detections: vec![det(0.9, 0.0)],
+            truth: Some(at(0.0)),
+        },
+        FrameResult {
+            detections: vec![det(0.8, 300.0)],
+            truth: None,
+        },
+        FrameResult {
+            detections: vec![det(0.6, 0.0)],
+            truth: Some(at(0.0)),
+        },
+        FrameResult {
+            detections: vec![det(0.5, 300.0)],
+            truth: None,
+        },
+    ];
+    // at most 0.25 FP a frame: one false positive of four frames, so the threshold 0.6
+    // (hits 0.9 and 0.6, the 0.8 false positive) and recall 1
+    let p = aerotrack_detect::metrics::operating_point(&frames, 0.5, 0.25).unwrap();
+    assert_eq!((p.threshold, p.recall, p.fp_per_frame), (0.6, 1.0, 0.25));
+    // none allowed: only the first hit, at 0.9
+    let p = aerotrack_detect::metrics::operating_point(&frames, 0.5, 0.0).unwrap();
+    assert_eq!((p.threshold, p.recall, p.fp_per_frame), (0.9, 0.5, 0.0));
+}
