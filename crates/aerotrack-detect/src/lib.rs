@@ -17,7 +17,8 @@
 //! - [`data`]: the frames, camera states around a tracked vehicle rendered and labelled
 //!   from the truth buffer;
 //! - [`pyramid`]: the image pyramid and which level owns which vehicle size;
-//! - [`train`]: training on crops of the frames, and the whole-frame detector.
+//! - [`train`]: training on crops of the frames, and the whole-frame detector;
+//! - [`calibrate`]: the score made a probability (Platt scaling) and its calibration error.
 //!
 //! The convolution lives here, not in `aerotrack-kernels`, because only the rendered world's
 //! networks use it: the engine-free agents' code, and with it the fingerprint their results
@@ -41,6 +42,7 @@
 //! ```
 
 pub mod boxes;
+pub mod calibrate;
 pub mod conv;
 pub mod data;
 pub mod error;

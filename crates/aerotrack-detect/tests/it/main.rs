@@ -1,6 +1,7 @@
 //! Integration tests of the detector crate.
 
 mod boxes;
+mod calibrate;
 mod conv;
 mod data;
 mod loss;
