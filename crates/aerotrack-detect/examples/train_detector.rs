@@ -3,22 +3,27 @@
 //! and held-out frames (root seed 1), trains, and prints AP50 and false positives per frame
 //! by the vehicle's size (√ of its hull area at 1024 × 768, the bands).
 
+use aerotrack_detect::boxes::Detection;
+use aerotrack_detect::classical::ContrastDetector;
 use aerotrack_detect::data::{DataSettings, FrameSample, generate};
 use aerotrack_detect::metrics::{
     FrameResult, OperatingPoint, average_precision, false_positives_per_frame, operating_point,
 };
-use aerotrack_detect::train::{Detector, TrainSettings, train};
+use aerotrack_detect::train::{TrainSettings, train};
 use aerotrack_render::RenderSettings;
 use aerotrack_sim::World;
 
 /// AP50 and false positives per frame over the held-out frames whose vehicle's size (√ of
 /// its hull area scaled to 1024 × 768) is in `band`, with every frame without a vehicle;
 /// frames with a vehicle less than half visible count neither way.
+/// A detector run on one frame.
+type DetectFn<'a> = dyn Fn(&FrameSample) -> Vec<Detection> + 'a;
+
 /// Frames judged, AP50, false positives per frame at 0.5, the operating point at ≤ 0.05.
 type Judged = (usize, f64, f64, Option<OperatingPoint>);
 
 fn judge(
-    det: &Detector,
+    det: &DetectFn<'_>,
     frames: &[FrameSample],
     band: (f64, f64),
 ) -> Result<Judged, Box<dyn std::error::Error>> {
@@ -29,9 +34,8 @@ fn judge(
         if partly || (f.truth.is_some() && !(size >= band.0 && size < band.1)) {
             continue;
         }
-        let d = det.detect(&f.rgb, (f.width as usize, f.height as usize), 0.05)?;
         results.push(FrameResult {
-            detections: d,
+            detections: det(f),
             truth: f.truth,
         });
     }
@@ -131,6 +135,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             break;
         }
     }
+    let net = |f: &FrameSample| {
+        det.detect(&f.rgb, (f.width as usize, f.height as usize), 0.05)
+            .unwrap_or_default()
+    };
+    let contrast = ContrastDetector::default();
+    let floor = |f: &FrameSample| contrast.detect(&f.rgb, (f.width as usize, f.height as usize));
     for band in [
         (0.0, 32.0),
         (32.0, 64.0),
@@ -140,14 +150,17 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         (64.0, 1e9),
         (0.0, 1e9),
     ] {
-        let (frames, ap, fp, op) = judge(&det, &test, band)?;
-        println!(
-            "size at 1024 x 768 {:>4.0}-{:<4.0} px: {frames:4} frames, AP50 {ap:.3}, FP/frame at 0.5 {fp:.3}; at <= 0.05 FP/frame: threshold {:.3}, recall {:.3}",
-            band.0,
-            band.1.min(9999.0),
-            op.map_or(f64::NAN, |o| o.threshold),
-            op.map_or(f64::NAN, |o| o.recall)
-        );
+        let detectors: [(&str, &DetectFn<'_>); 2] = [("network", &net), ("contrast", &floor)];
+        for (name, d) in detectors {
+            let (frames, ap, fp, op) = judge(d, &test, band)?;
+            println!(
+                "{name:8} size at 1024 x 768 {:>4.0}-{:<4.0} px: {frames:4} frames, AP50 {ap:.3}, FP/frame at 0.5 {fp:.3}; at <= 0.05 FP/frame: threshold {:.3}, recall {:.3}",
+                band.0,
+                band.1.min(9999.0),
+                op.map_or(f64::NAN, |o| o.threshold),
+                op.map_or(f64::NAN, |o| o.recall)
+            );
+        }
     }
     Ok(())
 }

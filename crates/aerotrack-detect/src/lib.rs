@@ -18,7 +18,8 @@
 //!   from the truth buffer;
 //! - [`pyramid`]: the image pyramid and which level owns which vehicle size;
 //! - [`train`]: training on crops of the frames, and the whole-frame detector;
-//! - [`calibrate`]: the score made a probability (Platt scaling) and its calibration error.
+//! - [`calibrate`]: the score made a probability (Platt scaling) and its calibration error;
+//! - [`classical`]: the floor, a centre–surround local-contrast detector with no learning.
 //!
 //! The convolution lives here, not in `aerotrack-kernels`, because only the rendered world's
 //! networks use it: the engine-free agents' code, and with it the fingerprint their results
@@ -43,6 +44,7 @@
 
 pub mod boxes;
 pub mod calibrate;
+pub mod classical;
 pub mod conv;
 pub mod data;
 pub mod error;

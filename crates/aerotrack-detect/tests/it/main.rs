@@ -2,6 +2,7 @@
 
 mod boxes;
 mod calibrate;
+mod classical;
 mod conv;
 mod data;
 mod loss;

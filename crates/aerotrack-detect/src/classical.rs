@@ -1,0 +1,136 @@
+//! The classical floor: a centre–surround local-contrast detector with no learning, the kind
+//! of blob detector small-target trackers used before networks. At each square size s of
+//! [`ContrastDetector::sides`] and each position of a grid of step ⌈s/4⌉, the contrast is
+//! |mean(inner) − mean(ring)| / (sd(ring) + sd(inner) + 0.02) on the luminance (the inner
+//! spread so that a box larger than the blob, half blob and half background, loses), the inner box s × s and
+//! the ring the 3s × 3s box around it less the inner one (both from integral images, so each
+//! costs four lookups); a position that is a maximum among its eight grid neighbours is an
+//! s × s box scored c / (1 + c); non-maximum suppression at IoU 0.3 across sizes keeps one
+//! box per blob. It sees anything that stands out from its surroundings (a vehicle, but also
+//! a wreck, a rock or a tree's shadow), which is what a learned detector has to beat.
+
+use crate::boxes::{BBox, Detection, nms};
+
+/// The floor's settings.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ContrastDetector {
+    /// The box sides tried, pixels.
+    pub sides: Vec<usize>,
+    /// Boxes scoring under this are not reported.
+    pub min_score: f64,
+}
+
+impl Default for ContrastDetector {
+    /// Sides from 4 to 96 pixels in steps of about √2, a floor of 0.5 (a contrast of 1).
+    fn default() -> Self {
+        Self {
+            sides: vec![4, 6, 8, 11, 16, 23, 32, 45, 64, 96],
+            min_score: 0.5,
+        }
+    }
+}
+
+/// Integral images of a value and of its square, `(w + 1) × (h + 1)`, row-major.
+struct Integral {
+    w: usize,
+    sum: Vec<f64>,
+    sq: Vec<f64>,
+}
+
+impl Integral {
+    fn new(v: &[f64], w: usize, h: usize) -> Self {
+        let stride = w + 1;
+        let mut sum = vec![0.0; stride * (h + 1)];
+        let mut sq = vec![0.0; stride * (h + 1)];
+        for y in 0..h {
+            let (mut row, mut row2) = (0.0, 0.0);
+            for x in 0..w {
+                let p = v[y * w + x];
+                row += p;
+                row2 += p * p;
+                sum[(y + 1) * stride + x + 1] = sum[y * stride + x + 1] + row;
+                sq[(y + 1) * stride + x + 1] = sq[y * stride + x + 1] + row2;
+            }
+        }
+        Integral { w, sum, sq }
+    }
+
+    /// Sum and sum of squares over [x0, x1) × [y0, y1) (clipped by the caller).
+    fn rect(&self, (x0, y0): (usize, usize), (x1, y1): (usize, usize)) -> (f64, f64) {
+        let s = self.w + 1;
+        let at = |t: &[f64], x: usize, y: usize| t[y * s + x];
+        let f = |t: &[f64]| at(t, x1, y1) - at(t, x0, y1) - at(t, x1, y0) + at(t, x0, y0);
+        (f(&self.sum), f(&self.sq))
+    }
+}
+
+impl ContrastDetector {
+    /// The boxes of an 8-bit RGB frame, best first.
+    pub fn detect(&self, rgb: &[u8], (w, h): (usize, usize)) -> Vec<Detection> {
+        let lum: Vec<f64> = rgb
+            .chunks_exact(3)
+            .map(|p| {
+                (0.299 * f64::from(p[0]) + 0.587 * f64::from(p[1]) + 0.114 * f64::from(p[2]))
+                    / 255.0
+            })
+            .collect();
+        let ii = Integral::new(&lum, w, h);
+        let mut all = Vec::new();
+        for &s in &self.sides {
+            if 3 * s > w.min(h) {
+                continue;
+            }
+            all.extend(self.at_side(&ii, (w, h), s));
+        }
+        nms(all, 0.3)
+    }
+
+    /// The local maxima of the contrast at side `s`.
+    fn at_side(&self, ii: &Integral, (w, h): (usize, usize), s: usize) -> Vec<Detection> {
+        let step = s.div_ceil(4).max(1);
+        let (nx, ny) = ((w - 3 * s) / step + 1, (h - 3 * s) / step + 1);
+        let mut c = vec![0.0f64; nx * ny];
+        for gy in 0..ny {
+            for gx in 0..nx {
+                // the ring's corner, then the inner box s in from it
+                let (x0, y0) = (gx * step, gy * step);
+                let (si, qi) = ii.rect((x0 + s, y0 + s), (x0 + 2 * s, y0 + 2 * s));
+                let (so, qo) = ii.rect((x0, y0), (x0 + 3 * s, y0 + 3 * s));
+                let (ni, nr) = ((s * s) as f64, (8 * s * s) as f64);
+                let (mr, mi) = ((so - si) / nr, si / ni);
+                let var_r = ((qo - qi) / nr - mr * mr).max(0.0);
+                let var_i = (qi / ni - mi * mi).max(0.0);
+                c[gy * nx + gx] = (mi - mr).abs() / (var_r.sqrt() + var_i.sqrt() + 0.02);
+            }
+        }
+        let mut out = Vec::new();
+        for gy in 0..ny {
+            for gx in 0..nx {
+                let v = c[gy * nx + gx];
+                let score = v / (1.0 + v);
+                if score < self.min_score {
+                    continue;
+                }
+                let peak = (gy.saturating_sub(1)..(gy + 2).min(ny))
+                    .flat_map(|yy| (gx.saturating_sub(1)..(gx + 2).min(nx)).map(move |xx| (xx, yy)))
+                    .all(|(xx, yy)| {
+                        let n = c[yy * nx + xx];
+                        n < v || (n == v && (yy, xx) >= (gy, gx))
+                    });
+                if peak {
+                    let (x, y) = ((gx * step + s) as f64, (gy * step + s) as f64);
+                    out.push(Detection {
+                        score,
+                        bbox: BBox {
+                            x0: x,
+                            y0: y,
+                            x1: x + s as f64,
+                            y1: y + s as f64,
+                        },
+                    });
+                }
+            }
+        }
+        out
+    }
+}
