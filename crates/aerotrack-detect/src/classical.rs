@@ -1,13 +1,15 @@
 //! The classical floor: a centre–surround local-contrast detector with no learning, the kind
-//! of blob detector small-target trackers used before networks. At each square size s of
-//! [`ContrastDetector::sides`] and each position of a grid of step ⌈s/4⌉, the contrast is
-//! |mean(inner) − mean(ring)| / (sd(ring) + sd(inner) + 0.02) on the luminance (the inner
-//! spread so that a box larger than the blob, half blob and half background, loses), the inner box s × s and
-//! the ring the 3s × 3s box around it less the inner one (both from integral images, so each
-//! costs four lookups); a position that is a maximum among its eight grid neighbours is an
-//! s × s box scored c / (1 + c); non-maximum suppression at IoU 0.3 across sizes keeps one
-//! box per blob. It sees anything that stands out from its surroundings (a vehicle, but also
-//! a wreck, a rock or a tree's shadow), which is what a learned detector has to beat.
+//! of blob detector small-target trackers used before networks. For each side s of
+//! [`ContrastDetector::sides`], boxes of s × s, 1.6s × s and s × 1.6s (the vehicle's aspect,
+//! lying and standing), at each position of a grid of step ⌈shorter side / 8⌉: the contrast
+//! is |mean(inner) − mean(ring)| / (sd(frame) + 0.02) on the luminance, the ring being the
+//! box three times as wide and high around the inner one less it (both from integral images,
+//! four lookups each). A difference of box means peaks where the box fits the blob: a larger
+//! box dilutes the blob, a smaller one's ring holds some of it. A position that is a maximum
+//! among its eight grid neighbours is a box scored c / (1 + c); non-maximum suppression at
+//! IoU 0.3 across sizes keeps one box per blob. It sees anything that stands out from its
+//! surroundings (a vehicle, but also a wreck, a rock, a bush or a tree's shadow), which is
+//! what a learned detector has to beat.
 
 use crate::boxes::{BBox, Detection, nms};
 
@@ -21,11 +23,12 @@ pub struct ContrastDetector {
 }
 
 impl Default for ContrastDetector {
-    /// Sides from 4 to 96 pixels in steps of about √2, a floor of 0.5 (a contrast of 1).
+    /// Sides from 4 to 96 pixels in steps of about √2, a floor of 0.25 (a contrast of a third
+    /// of the frame's spread), low so that faint large boxes are ranked too.
     fn default() -> Self {
         Self {
             sides: vec![4, 6, 8, 11, 16, 23, 32, 45, 64, 96],
-            min_score: 0.5,
+            min_score: 0.25,
         }
     }
 }
@@ -75,32 +78,44 @@ impl ContrastDetector {
             })
             .collect();
         let ii = Integral::new(&lum, w, h);
+        // the frame's own luminance spread: a contrast is counted in units of it
+        let (sum, sq) = ii.rect((0, 0), (w, h));
+        let n = (w * h).max(1) as f64;
+        let norm = ((sq / n - (sum / n) * (sum / n)).max(0.0)).sqrt() + 0.02;
         let mut all = Vec::new();
         for &s in &self.sides {
-            if 3 * s > w.min(h) {
-                continue;
+            // square, and the vehicle's aspect (about 1.6) lying and standing
+            let long = (s as f64 * 1.6).round() as usize;
+            for (bw, bh) in [(s, s), (long, s), (s, long)] {
+                if 3 * bw > w || 3 * bh > h {
+                    continue;
+                }
+                all.extend(self.at_size(&ii, (w, h), (bw, bh), norm));
             }
-            all.extend(self.at_side(&ii, (w, h), s));
         }
         nms(all, 0.3)
     }
 
-    /// The local maxima of the contrast at side `s`.
-    fn at_side(&self, ii: &Integral, (w, h): (usize, usize), s: usize) -> Vec<Detection> {
-        let step = s.div_ceil(4).max(1);
-        let (nx, ny) = ((w - 3 * s) / step + 1, (h - 3 * s) / step + 1);
+    /// The local maxima of the contrast for an inner box of `bw × bh`.
+    fn at_size(
+        &self,
+        ii: &Integral,
+        (w, h): (usize, usize),
+        (bw, bh): (usize, usize),
+        norm: f64,
+    ) -> Vec<Detection> {
+        let step = bw.min(bh).div_ceil(8).max(1);
+        let (nx, ny) = ((w - 3 * bw) / step + 1, (h - 3 * bh) / step + 1);
         let mut c = vec![0.0f64; nx * ny];
         for gy in 0..ny {
             for gx in 0..nx {
-                // the ring's corner, then the inner box s in from it
+                // the ring's corner, then the inner box one box in from it
                 let (x0, y0) = (gx * step, gy * step);
-                let (si, qi) = ii.rect((x0 + s, y0 + s), (x0 + 2 * s, y0 + 2 * s));
-                let (so, qo) = ii.rect((x0, y0), (x0 + 3 * s, y0 + 3 * s));
-                let (ni, nr) = ((s * s) as f64, (8 * s * s) as f64);
+                let (si, _) = ii.rect((x0 + bw, y0 + bh), (x0 + 2 * bw, y0 + 2 * bh));
+                let (so, _) = ii.rect((x0, y0), (x0 + 3 * bw, y0 + 3 * bh));
+                let (ni, nr) = ((bw * bh) as f64, (8 * bw * bh) as f64);
                 let (mr, mi) = ((so - si) / nr, si / ni);
-                let var_r = ((qo - qi) / nr - mr * mr).max(0.0);
-                let var_i = (qi / ni - mi * mi).max(0.0);
-                c[gy * nx + gx] = (mi - mr).abs() / (var_r.sqrt() + var_i.sqrt() + 0.02);
+                c[gy * nx + gx] = (mi - mr).abs() / norm;
             }
         }
         let mut out = Vec::new();
@@ -118,14 +133,14 @@ impl ContrastDetector {
                         n < v || (n == v && (yy, xx) >= (gy, gx))
                     });
                 if peak {
-                    let (x, y) = ((gx * step + s) as f64, (gy * step + s) as f64);
+                    let (x, y) = ((gx * step + bw) as f64, (gy * step + bh) as f64);
                     out.push(Detection {
                         score,
                         bbox: BBox {
                             x0: x,
                             y0: y,
-                            x1: x + s as f64,
-                            y1: y + s as f64,
+                            x1: x + bw as f64,
+                            y1: y + bh as f64,
                         },
                     });
                 }
