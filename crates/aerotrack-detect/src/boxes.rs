@@ -2,6 +2,7 @@
 //! into scored boxes, and greedy non-maximum suppression. Pixel coordinates from the image's
 //! top-left corner, x right and y down; a box is its edges.
 
+use crate::math::sigmoid;
 use crate::net::STRIDE;
 
 /// An axis-aligned box, pixel edges.
@@ -119,16 +120,6 @@ pub fn peaks(
     }
     sort_best_first(&mut out);
     out
-}
-
-/// σ(x), stable at both ends.
-pub fn sigmoid(x: f64) -> f64 {
-    if x >= 0.0 {
-        1.0 / (1.0 + libm::exp(-x))
-    } else {
-        let e = libm::exp(x);
-        e / (1.0 + e)
-    }
 }
 
 /// Sorts by score, best first; equal scores keep their order.

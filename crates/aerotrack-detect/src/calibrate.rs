@@ -6,7 +6,7 @@
 //! halved until the log-likelihood does not fall, in a fixed order; the same inputs give the
 //! same bits.
 
-use crate::boxes::sigmoid;
+use crate::math::{sigmoid, softplus};
 
 /// The smallest and largest score the logit is taken of (so a score of 0 or 1 stays finite).
 const EDGE: f64 = 1e-6;
@@ -43,8 +43,7 @@ impl Platt {
             .map(|(&s, &y)| {
                 let z = self.a * logit(s) + self.b;
                 // log σ(z) = −softplus(−z), log(1 − σ(z)) = −softplus(z)
-                let sp = |x: f64| x.max(0.0) + libm::log1p(libm::exp(-x.abs()));
-                if y { -sp(-z) } else { -sp(z) }
+                if y { -softplus(-z) } else { -softplus(z) }
             })
             .sum::<f64>()
             / n

@@ -24,7 +24,12 @@
 
 use aerotrack_kernels::SimdLevel;
 use aerotrack_kernels::gemm::{Start, sgemm_at};
-use candle_core::{CpuStorage, CustomOp3, Layout, Shape, Storage, Tensor};
+use candle_core::{CpuStorage, CustomOp3, Layout, Shape, Tensor};
+
+use crate::math::{f32_slice, on_f32};
+
+/// The op's name in errors.
+const OP: &str = "conv2d";
 use candle_core::{Result as CResult, bail};
 
 /// The geometry of one convolution: its stride and zero padding (the same along both axes),
@@ -253,26 +258,6 @@ struct Grads {
     db: Vec<f32>,
 }
 
-fn slice<'a>(s: &'a CpuStorage, l: &Layout, what: &str) -> CResult<&'a [f32]> {
-    let CpuStorage::F32(v) = s else {
-        bail!("conv2d: expected {what} in f32")
-    };
-    match l.contiguous_offsets() {
-        Some((a, b)) => Ok(&v[a..b]),
-        None => bail!("conv2d: expected {what} contiguous"),
-    }
-}
-
-/// Runs `f` on the contiguous `f32` data of a CPU tensor.
-fn on_data<R>(t: &Tensor, what: &str, f: impl FnOnce(&[f32]) -> R) -> CResult<R> {
-    let t = t.contiguous()?;
-    let (st, l) = t.storage_and_layout();
-    match &*st {
-        Storage::Cpu(cs) => Ok(f(slice(cs, l, what)?)),
-        _ => bail!("conv2d: runs on the CPU only"),
-    }
-}
-
 impl CustomOp3 for Conv2d {
     fn name(&self) -> &'static str {
         "aerotrack-conv2d"
@@ -288,9 +273,9 @@ impl CustomOp3 for Conv2d {
         l3: &Layout,
     ) -> CResult<(CpuStorage, Shape)> {
         let (x, w, b) = (
-            slice(s1, l1, "the input")?,
-            slice(s2, l2, "the weight")?,
-            slice(s3, l3, "the bias")?,
+            f32_slice(s1, l1, OP, "the input")?,
+            f32_slice(s2, l2, OP, "the weight")?,
+            f32_slice(s3, l3, OP, "the bias")?,
         );
         let d = self.dims(l1.dims(), l2.dims(), b.len())?;
         let y = self.forward(&d, x, w, b);
@@ -306,9 +291,9 @@ impl CustomOp3 for Conv2d {
         g: &Tensor,
     ) -> CResult<(Option<Tensor>, Option<Tensor>, Option<Tensor>)> {
         let d = self.dims(x.dims(), w.dims(), b.elem_count())?;
-        let grads = on_data(x, "the input", |xv| {
-            on_data(w, "the weight", |wv| {
-                on_data(g, "the gradient", |gv| self.backward(&d, xv, wv, gv))
+        let grads = on_f32(x, OP, "the input", |xv| {
+            on_f32(w, OP, "the weight", |wv| {
+                on_f32(g, OP, "the gradient", |gv| self.backward(&d, xv, wv, gv))
             })
         })???;
         let dev = x.device();

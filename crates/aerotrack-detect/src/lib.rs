@@ -19,7 +19,8 @@
 //! - [`pyramid`]: the image pyramid and which level owns which vehicle size;
 //! - [`train`]: training on crops of the frames, and the whole-frame detector;
 //! - [`calibrate`]: the score made a probability (Platt scaling) and its calibration error;
-//! - [`classical`]: the floor, a centre–surround local-contrast detector with no learning.
+//! - [`classical`]: the floor, a centre–surround local-contrast detector with no learning;
+//! - [`math`]: σ and softplus on the `libm` crate, shared by the ops.
 //!
 //! The convolution lives here, not in `aerotrack-kernels`, because only the rendered world's
 //! networks use it: the engine-free agents' code, and with it the fingerprint their results
@@ -49,6 +50,7 @@ pub mod conv;
 pub mod data;
 pub mod error;
 pub mod loss;
+pub mod math;
 pub mod metrics;
 pub mod net;
 pub mod pyramid;

@@ -14,27 +14,14 @@
 //! centres). log p = −softplus(−z) and log(1 − p) = −softplus(z), computed stably.
 
 use candle_core::{CpuStorage, CustomOp2, Layout, Shape, Tensor};
+
+use crate::math::{f32_slice, sigmoid, softplus};
 use candle_core::{Result as CResult, bail};
 
 /// The focusing exponent α.
 pub const ALPHA: i32 = 2;
 /// The exponent β that reduces the penalty near a centre.
 pub const BETA: i32 = 4;
-
-/// log(1 + eˣ) without overflow.
-fn softplus(x: f64) -> f64 {
-    x.max(0.0) + libm::log1p(libm::exp(-x.abs()))
-}
-
-/// σ(x) from one exponential of a non-positive number.
-fn sigmoid(x: f64) -> f64 {
-    if x >= 0.0 {
-        1.0 / (1.0 + libm::exp(-x))
-    } else {
-        let e = libm::exp(x);
-        e / (1.0 + e)
-    }
-}
 
 /// The loss of one cell and its derivative with respect to the logit.
 pub fn cell(z: f32, y: f32) -> (f64, f64) {
@@ -60,16 +47,6 @@ pub fn cell(z: f32, y: f32) -> (f64, f64) {
 /// The summed focal loss of logits against targets of the same shape.
 struct Focal;
 
-fn data<'a>(s: &'a CpuStorage, l: &Layout, what: &str) -> CResult<&'a [f32]> {
-    let CpuStorage::F32(v) = s else {
-        bail!("focal loss: expected {what} in f32")
-    };
-    match l.contiguous_offsets() {
-        Some((a, b)) => Ok(&v[a..b]),
-        None => bail!("focal loss: expected {what} contiguous"),
-    }
-}
-
 impl CustomOp2 for Focal {
     fn name(&self) -> &'static str {
         "aerotrack-focal"
@@ -89,7 +66,10 @@ impl CustomOp2 for Focal {
                 l2.dims()
             )
         }
-        let (z, y) = (data(s1, l1, "the logits")?, data(s2, l2, "the targets")?);
+        let (z, y) = (
+            f32_slice(s1, l1, "focal loss", "the logits")?,
+            f32_slice(s2, l2, "focal loss", "the targets")?,
+        );
         let total: f64 = z.iter().zip(y).map(|(&z, &y)| cell(z, y).0).sum();
         Ok((CpuStorage::F32(vec![total as f32]), Shape::from(())))
     }

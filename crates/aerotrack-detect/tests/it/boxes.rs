@@ -1,6 +1,7 @@
 //! IoU, peak decoding and non-maximum suppression.
 
-use aerotrack_detect::boxes::{BBox, Detection, nms, peaks, sigmoid};
+use aerotrack_detect::boxes::{BBox, Detection, nms, peaks};
+use aerotrack_detect::math::sigmoid;
 use aerotrack_detect::net::STRIDE;
 
 #[test]

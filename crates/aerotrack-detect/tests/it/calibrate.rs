@@ -1,8 +1,8 @@
 //! Platt scaling recovers a known logistic relation; the calibration error tells a calibrated
 //! score from a raw one.
 
-use aerotrack_detect::boxes::sigmoid;
 use aerotrack_detect::calibrate::{Platt, expected_calibration_error};
+use aerotrack_detect::math::sigmoid;
 use rand::{Rng, SeedableRng};
 use rand_pcg::Pcg64;
 
