@@ -39,6 +39,22 @@ impl BBox {
         ((self.x0 + self.x1) / 2.0, (self.y0 + self.y1) / 2.0)
     }
 
+    /// Its longer side (what the pyramid's levels are banded by).
+    pub fn longer_side(&self) -> f64 {
+        (self.x1 - self.x0).max(self.y1 - self.y0)
+    }
+
+    /// The box with every coordinate divided by `d` (a pyramid level's pixels), then moved
+    /// by −(dx, dy) (a crop's corner).
+    pub fn to_level(&self, d: f64, (dx, dy): (f64, f64)) -> BBox {
+        BBox {
+            x0: self.x0 / d - dx,
+            y0: self.y0 / d - dy,
+            x1: self.x1 / d - dx,
+            y1: self.y1 / d - dy,
+        }
+    }
+
     /// Intersection over union with `other` (0 when both are empty).
     pub fn iou(&self, other: &BBox) -> f64 {
         let w = (self.x1.min(other.x1) - self.x0.max(other.x0)).max(0.0);

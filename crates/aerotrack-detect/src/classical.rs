@@ -33,37 +33,30 @@ impl Default for ContrastDetector {
     }
 }
 
-/// Integral images of a value and of its square, `(w + 1) × (h + 1)`, row-major.
+/// The integral image of a value, `(w + 1) × (h + 1)`, row-major.
 struct Integral {
     w: usize,
     sum: Vec<f64>,
-    sq: Vec<f64>,
 }
 
 impl Integral {
     fn new(v: &[f64], w: usize, h: usize) -> Self {
         let stride = w + 1;
         let mut sum = vec![0.0; stride * (h + 1)];
-        let mut sq = vec![0.0; stride * (h + 1)];
         for y in 0..h {
-            let (mut row, mut row2) = (0.0, 0.0);
+            let mut row = 0.0;
             for x in 0..w {
-                let p = v[y * w + x];
-                row += p;
-                row2 += p * p;
+                row += v[y * w + x];
                 sum[(y + 1) * stride + x + 1] = sum[y * stride + x + 1] + row;
-                sq[(y + 1) * stride + x + 1] = sq[y * stride + x + 1] + row2;
             }
         }
-        Integral { w, sum, sq }
+        Integral { w, sum }
     }
 
-    /// Sum and sum of squares over [x0, x1) × [y0, y1) (clipped by the caller).
-    fn rect(&self, (x0, y0): (usize, usize), (x1, y1): (usize, usize)) -> (f64, f64) {
-        let s = self.w + 1;
-        let at = |t: &[f64], x: usize, y: usize| t[y * s + x];
-        let f = |t: &[f64]| at(t, x1, y1) - at(t, x0, y1) - at(t, x1, y0) + at(t, x0, y0);
-        (f(&self.sum), f(&self.sq))
+    /// The sum over [x0, x1) × [y0, y1) (inside the image: the caller's grid sees to it).
+    fn rect(&self, (x0, y0): (usize, usize), (x1, y1): (usize, usize)) -> f64 {
+        let at = |x: usize, y: usize| self.sum[y * (self.w + 1) + x];
+        at(x1, y1) - at(x0, y1) - at(x1, y0) + at(x0, y0)
     }
 }
 
@@ -79,9 +72,10 @@ impl ContrastDetector {
             .collect();
         let ii = Integral::new(&lum, w, h);
         // the frame's own luminance spread: a contrast is counted in units of it
-        let (sum, sq) = ii.rect((0, 0), (w, h));
-        let n = (w * h).max(1) as f64;
-        let norm = ((sq / n - (sum / n) * (sum / n)).max(0.0)).sqrt() + 0.02;
+        let n = lum.len().max(1) as f64;
+        let mean = lum.iter().sum::<f64>() / n;
+        let var = lum.iter().map(|v| (v - mean) * (v - mean)).sum::<f64>() / n;
+        let norm = var.sqrt() + 0.02;
         let mut all = Vec::new();
         for &s in &self.sides {
             // square, and the vehicle's aspect (about 1.6) lying and standing
@@ -111,8 +105,8 @@ impl ContrastDetector {
             for gx in 0..nx {
                 // the ring's corner, then the inner box one box in from it
                 let (x0, y0) = (gx * step, gy * step);
-                let (si, _) = ii.rect((x0 + bw, y0 + bh), (x0 + 2 * bw, y0 + 2 * bh));
-                let (so, _) = ii.rect((x0, y0), (x0 + 3 * bw, y0 + 3 * bh));
+                let si = ii.rect((x0 + bw, y0 + bh), (x0 + 2 * bw, y0 + 2 * bh));
+                let so = ii.rect((x0, y0), (x0 + 3 * bw, y0 + 3 * bh));
                 let (ni, nr) = ((bw * bh) as f64, (8 * bw * bh) as f64);
                 let (mr, mi) = ((so - si) / nr, si / ni);
                 c[gy * nx + gx] = (mi - mr).abs() / norm;

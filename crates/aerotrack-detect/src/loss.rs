@@ -15,7 +15,10 @@
 
 use candle_core::{CpuStorage, CustomOp2, Layout, Shape, Tensor};
 
-use crate::math::{f32_slice, sigmoid, softplus};
+use crate::math::{f32_slice, on_f32, sigmoid, softplus};
+
+/// The op's name in errors.
+const OP: &str = "focal loss";
 use candle_core::{Result as CResult, bail};
 
 /// The focusing exponent α.
@@ -67,8 +70,8 @@ impl CustomOp2 for Focal {
             )
         }
         let (z, y) = (
-            f32_slice(s1, l1, "focal loss", "the logits")?,
-            f32_slice(s2, l2, "focal loss", "the targets")?,
+            f32_slice(s1, l1, OP, "the logits")?,
+            f32_slice(s2, l2, OP, "the targets")?,
         );
         let total: f64 = z.iter().zip(y).map(|(&z, &y)| cell(z, y).0).sum();
         Ok((CpuStorage::F32(vec![total as f32]), Shape::from(())))
@@ -82,13 +85,14 @@ impl CustomOp2 for Focal {
         g: &Tensor,
     ) -> CResult<(Option<Tensor>, Option<Tensor>)> {
         let scale = f64::from(g.to_scalar::<f32>()?);
-        let zv = z.flatten_all()?.to_vec1::<f32>()?;
-        let yv = y.flatten_all()?.to_vec1::<f32>()?;
-        let d: Vec<f32> = zv
-            .iter()
-            .zip(&yv)
-            .map(|(&z, &y)| (scale * cell(z, y).1) as f32)
-            .collect();
+        let d: Vec<f32> = on_f32(z, OP, "the logits", |zv| {
+            on_f32(y, OP, "the targets", |yv| {
+                zv.iter()
+                    .zip(yv)
+                    .map(|(&z, &y)| (scale * cell(z, y).1) as f32)
+                    .collect()
+            })
+        })??;
         Ok((Some(Tensor::from_vec(d, z.dims(), z.device())?), None))
     }
 }

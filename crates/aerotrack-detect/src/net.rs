@@ -92,8 +92,17 @@ impl Layer {
         })
     }
 
-    fn forward(&self, x: &Tensor) -> CResult<Tensor> {
-        conv2d(x, &self.w, &self.b, self.op)
+    fn forward(&self, x: &Tensor, grad: bool) -> CResult<Tensor> {
+        if grad {
+            conv2d(x, &self.w, &self.b, self.op)
+        } else {
+            conv2d(
+                x,
+                &self.w.as_tensor().detach(),
+                &self.b.as_tensor().detach(),
+                self.op,
+            )
+        }
     }
 }
 
@@ -172,13 +181,26 @@ impl Net {
     /// # Errors
     /// A shape the layers do not take, named by the convolution.
     pub fn forward(&self, x: &Tensor) -> CResult<Output> {
+        self.run(x, true)
+    }
+
+    /// [`Net::forward`] on detached weights, for detection: the same bits, and candle
+    /// records no graph for a backward pass that never comes.
+    ///
+    /// # Errors
+    /// As [`Net::forward`].
+    pub fn infer(&self, x: &Tensor) -> CResult<Output> {
+        self.run(x, false)
+    }
+
+    fn run(&self, x: &Tensor, grad: bool) -> CResult<Output> {
         let mut h = x.clone();
         for l in &self.backbone {
-            h = l.forward(&h)?.relu()?;
+            h = l.forward(&h, grad)?.relu()?;
         }
         Ok(Output {
-            heat: self.heat.forward(&h)?,
-            size: self.size.forward(&h)?,
+            heat: self.heat.forward(&h, grad)?,
+            size: self.size.forward(&h, grad)?,
         })
     }
 }

@@ -23,7 +23,7 @@ use crate::data::FrameSample;
 use crate::error::Result;
 use crate::loss::focal_loss;
 use crate::net::{BOX_PLANES, Net, STRIDE};
-use crate::pyramid::{self, crop, level_size, owner, reports};
+use crate::pyramid::{crop, level_size, owner, reports};
 use crate::target::{Targets, targets};
 
 /// The training settings.
@@ -77,19 +77,15 @@ pub struct Detector {
     pub settings: TrainSettings,
 }
 
-/// The truth of a frame at level `k`, if the vehicle is a target there.
-fn truth_at(f: &FrameSample, k: usize, s: &TrainSettings) -> Option<BBox> {
+/// A frame's vehicle if it is a target (visible enough), with the level that owns it.
+fn target_of(f: &FrameSample, s: &TrainSettings) -> Option<(usize, BBox)> {
     let b = f.truth.filter(|_| f.visible_fraction >= s.min_visible)?;
-    let side = (b.x1 - b.x0).max(b.y1 - b.y0);
-    (owner(side, s.levels) == k).then(|| {
-        let d = (1u64 << k) as f64;
-        BBox {
-            x0: b.x0 / d,
-            y0: b.y0 / d,
-            x1: b.x1 / d,
-            y1: b.y1 / d,
-        }
-    })
+    Some((owner(b.longer_side(), s.levels), b))
+}
+
+/// A pyramid level's pixels per level pixel's frame pixels: 2ᵏ.
+fn scale_of(k: usize) -> f64 {
+    (1u64 << k) as f64
 }
 
 /// One crop: its level, its corner in level pixels, and its targets.
@@ -112,22 +108,17 @@ fn draw_crop(rng: &mut Pcg64Mcg, f: &FrameSample, s: &TrainSettings) -> Crop {
     let u = rng.random::<f64>();
     let side = s.crop;
     let (w, h) = (f.width as usize, f.height as usize);
-    let owned = f
-        .truth
-        .filter(|_| f.visible_fraction >= s.min_visible)
-        .map(|b| (owner((b.x1 - b.x0).max(b.y1 - b.y0), s.levels), b));
+    let owned = target_of(f, s);
+    let around = |rng: &mut Pcg64Mcg, b: &BBox, k: usize| {
+        let (cx, cy) = b.centre();
+        corner_around(rng, (cx / scale_of(k), cy / scale_of(k)), side)
+    };
     let (level, corner) = match owned {
-        Some((k, b)) if u < s.positive_share => {
-            let d = (1u64 << k) as f64;
-            let (cx, cy) = b.centre();
-            (k, corner_around(rng, (cx / d, cy / d), side))
-        }
+        Some((k, b)) if u < s.positive_share => (k, around(rng, &b, k)),
         _ if u < s.positive_share + s.confuser_share && !f.confusers.is_empty() => {
             let c = f.confusers[rng.random_range(0..f.confusers.len())];
-            let k = owner((c.x1 - c.x0).max(c.y1 - c.y0), s.levels);
-            let d = (1u64 << k) as f64;
-            let (cx, cy) = c.centre();
-            (k, corner_around(rng, (cx / d, cy / d), side))
+            let k = owner(c.longer_side(), s.levels);
+            (k, around(rng, &c, k))
         }
         _ => {
             let k = rng.random_range(0..s.levels);
@@ -137,12 +128,9 @@ fn draw_crop(rng: &mut Pcg64Mcg, f: &FrameSample, s: &TrainSettings) -> Crop {
             (k, (x, y))
         }
     };
-    let shifted = truth_at(f, level, s).map(|b| BBox {
-        x0: b.x0 - corner.0 as f64,
-        y0: b.y0 - corner.1 as f64,
-        x1: b.x1 - corner.0 as f64,
-        y1: b.y1 - corner.1 as f64,
-    });
+    let shifted = owned
+        .filter(|(k, _)| *k == level)
+        .map(|(k, b)| b.to_level(scale_of(k), (corner.0 as f64, corner.1 as f64)));
     let cells = side / STRIDE;
     // a vehicle whose centre falls outside the crop is not this crop's target
     let inside = shifted.filter(|b| {
@@ -265,27 +253,17 @@ impl Detector {
             crop(rgb, (width, height), k, (0, 0), (pw, ph), &mut x);
             let out = self
                 .net
-                .forward(&Tensor::from_vec(x, (1, 3, ph, pw), &Device::Cpu)?)?;
+                .infer(&Tensor::from_vec(x, (1, 3, ph, pw), &Device::Cpu)?)?;
             let heat = out.heat.flatten_all()?.to_vec1::<f32>()?;
             let size = out.size.flatten_all()?.to_vec1::<f32>()?;
-            let d = (1u64 << k) as f64;
+            let d = scale_of(k);
             let levels = self.settings.levels;
             all.extend(
                 peaks(&heat, &size, (ph / STRIDE, pw / STRIDE), min_score, d)
                     .into_iter()
-                    .filter(|p| {
-                        let side = (p.bbox.x1 - p.bbox.x0).max(p.bbox.y1 - p.bbox.y0) / d;
-                        reports(k, levels, side)
-                    }),
+                    .filter(|p| reports(k, levels, p.bbox.longer_side() / d)),
             );
         }
         Ok(nms(all, 0.5))
     }
-}
-
-/// The pyramid's owned size band, for reports: level k's longest side in frame pixels.
-pub fn band_of_level(k: usize) -> (f64, f64) {
-    let d = (1u64 << k) as f64;
-    let lo = if k == 0 { 0.0 } else { pyramid::OWN_MIN * d };
-    (lo, pyramid::OWN_MAX * d)
 }

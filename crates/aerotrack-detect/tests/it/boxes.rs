@@ -17,6 +17,16 @@ fn iou_of_shifted_and_nested_boxes() {
     assert_eq!(a.iou(&a), 1.0);
     let empty = BBox::centred(0.0, 0.0, 0.0, 0.0);
     assert_eq!(empty.iou(&empty), 0.0);
+    // a level's pixels are the frame's over 2^k, less the crop's corner
+    let l = BBox {
+        x0: 8.0,
+        y0: 4.0,
+        x1: 24.0,
+        y1: 12.0,
+    }
+    .to_level(4.0, (1.0, -2.0));
+    assert_eq!((l.x0, l.y0, l.x1, l.y1), (1.0, 3.0, 5.0, 5.0));
+    assert_eq!(l.longer_side(), 4.0);
 }
 
 #[test]

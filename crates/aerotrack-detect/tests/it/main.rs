@@ -8,4 +8,5 @@ mod data;
 mod loss;
 mod metrics;
 mod net;
+mod pyramid;
 mod target;

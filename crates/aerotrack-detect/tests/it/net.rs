@@ -27,6 +27,24 @@ fn the_heads_are_a_quarter_of_the_input() {
     assert_eq!(out.size.dims(), &[2, 4, 48 / STRIDE, 64 / STRIDE]);
 }
 
+#[test]
+fn inference_gives_the_training_forwards_bits() {
+    let n = net(1);
+    let mut rng = Pcg64::seed_from_u64(8);
+    let v: Vec<f32> = (0..2 * 3 * 32 * 48)
+        .map(|_| rng.random_range(-0.5f32..0.5))
+        .collect();
+    let x = Tensor::from_vec(v, (2, 3, 32, 48), &Device::Cpu).unwrap();
+    let (a, b) = (n.forward(&x).unwrap(), n.infer(&x).unwrap());
+    for (p, q) in [(&a.heat, &b.heat), (&a.size, &b.size)] {
+        let (p, q): (Vec<f32>, Vec<f32>) = (
+            p.flatten_all().unwrap().to_vec1().unwrap(),
+            q.flatten_all().unwrap().to_vec1().unwrap(),
+        );
+        assert!(p.iter().zip(&q).all(|(u, w)| u.to_bits() == w.to_bits()));
+    }
+}
+
 /// Images of noise with one bright 6 × 6 square each, and their centre heatmaps (1 at the
 /// square's cell, 0 elsewhere).
 fn squares(rng: &mut Pcg64, n: usize, side: usize) -> (Tensor, Tensor, Vec<usize>) {
