@@ -26,7 +26,7 @@ use aerotrack_kernels::SimdLevel;
 use aerotrack_kernels::gemm::{Start, sgemm_at};
 use candle_core::{CpuStorage, CustomOp3, Layout, Shape, Tensor};
 
-use crate::math::{f32_slice, on_f32};
+use aerotrack_kernels::ops::{f32_slice, with_f32};
 
 /// The op's name in errors.
 const OP: &str = "conv2d";
@@ -291,9 +291,9 @@ impl CustomOp3 for Conv2d {
         g: &Tensor,
     ) -> CResult<(Option<Tensor>, Option<Tensor>, Option<Tensor>)> {
         let d = self.dims(x.dims(), w.dims(), b.elem_count())?;
-        let grads = on_f32(x, OP, "the input", |xv| {
-            on_f32(w, OP, "the weight", |wv| {
-                on_f32(g, OP, "the gradient", |gv| self.backward(&d, xv, wv, gv))
+        let grads = with_f32(x, OP, "the input", |xv| {
+            with_f32(w, OP, "the weight", |wv| {
+                with_f32(g, OP, "the gradient", |gv| self.backward(&d, xv, wv, gv))
             })
         })???;
         let dev = x.device();

@@ -12,11 +12,11 @@
 //! log-uniformly over the design's range (20–400×) and at an aim of one of four kinds, the frame
 //! rendered, and the camera put back:
 //!
-//! - [`ShotKind::Centred`]: the vehicle at the image centre;
-//! - [`ShotKind::InView`]: the vehicle inside the central 80 % of the image;
-//! - [`ShotKind::Edge`]: 40–60 % of the field of view off-centre on one axis, partly visible
+//! - [`ProbeKind::Centred`]: the vehicle at the image centre;
+//! - [`ProbeKind::InView`]: the vehicle inside the central 80 % of the image;
+//! - [`ProbeKind::Edge`]: 40–60 % of the field of view off-centre on one axis, partly visible
 //!   or just outside;
-//! - [`ShotKind::Away`]: 0.6–3 fields of view away, the vehicle out of view: the frames
+//! - [`ProbeKind::Away`]: 0.6–3 fields of view away, the vehicle out of view: the frames
 //!   where everything the detector reports is a false positive, confusers included.
 //!
 //! A shot is rendered as if the camera had been there all along (no slew blur), with the
@@ -28,49 +28,16 @@
 use aerotrack_render::{
     Frame, FrameState, ID_OBJECT0, ObjectKind, RenderSettings, Renderer, Scene,
 };
-use aerotrack_sim::geometry::aim_at;
+use aerotrack_sim::probe;
 use aerotrack_sim::seed::{derive_seed, name_hash};
-use aerotrack_sim::{
-    CameraState, Controller, Env, GroundTruthController, STABILITY_SCENARIOS, World,
-};
+use aerotrack_sim::{Controller, Env, GroundTruthController, STABILITY_SCENARIOS, World};
 use rand::{Rng, SeedableRng};
 use rand_pcg::Pcg64Mcg;
 
 use crate::boxes::BBox;
 use crate::error::Result;
 
-/// How a shot is aimed (the stratum of the sampling design).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub enum ShotKind {
-    /// At the vehicle.
-    Centred,
-    /// The vehicle inside the central 80 % of the image.
-    InView,
-    /// The vehicle at the image's edge.
-    Edge,
-    /// The vehicle out of view.
-    Away,
-}
-
-impl ShotKind {
-    /// Every kind, in the shares' order.
-    pub const ALL: [ShotKind; 4] = [
-        ShotKind::Centred,
-        ShotKind::InView,
-        ShotKind::Edge,
-        ShotKind::Away,
-    ];
-
-    /// Its name in files and reports.
-    pub fn as_str(self) -> &'static str {
-        match self {
-            ShotKind::Centred => "centred",
-            ShotKind::InView => "in-view",
-            ShotKind::Edge => "edge",
-            ShotKind::Away => "away",
-        }
-    }
-}
+pub use aerotrack_sim::probe::ProbeKind;
 
 /// The sampling design's settings.
 #[derive(Clone, Debug, PartialEq)]
@@ -125,7 +92,7 @@ pub struct FrameSample {
     /// The camera's zoom.
     pub zoom: f64,
     /// How the shot was aimed.
-    pub kind: ShotKind,
+    pub kind: ProbeKind,
     /// Episode index in the data set.
     pub episode: u32,
     /// Simulator step of the shot.
@@ -137,38 +104,6 @@ pub struct FrameSample {
 /// The design's own stream of an episode seed.
 fn stream() -> u64 {
     name_hash("aerotrack-detect/shots")
-}
-
-/// A kind drawn with the (unnormalised) shares.
-fn draw_kind(rng: &mut Pcg64Mcg, shares: &[f64; 4]) -> ShotKind {
-    let total: f64 = shares.iter().sum();
-    let mut u = rng.random::<f64>() * total;
-    for (k, s) in ShotKind::ALL.iter().zip(shares) {
-        if u < *s {
-            return *k;
-        }
-        u -= s;
-    }
-    ShotKind::Away
-}
-
-/// The vehicle's offset from the image centre, as fractions of the fields of view.
-fn draw_offset(rng: &mut Pcg64Mcg, kind: ShotKind) -> (f64, f64) {
-    let mut sym = |a: f64, b: f64| {
-        let m = a + rng.random::<f64>() * (b - a);
-        if rng.random::<bool>() { m } else { -m }
-    };
-    let (major, minor) = match kind {
-        ShotKind::Centred => return (0.0, 0.0),
-        ShotKind::InView => return (sym(0.0, 0.4), sym(0.0, 0.4)),
-        ShotKind::Edge => (sym(0.4, 0.6), sym(0.0, 0.4)),
-        ShotKind::Away => (sym(0.6, 3.0), sym(0.0, 1.0)),
-    };
-    if rng.random::<bool>() {
-        (major, minor)
-    } else {
-        (minor, major)
-    }
 }
 
 /// A centre-relative box of the truth as a box from the top-left corner.
@@ -214,7 +149,7 @@ pub fn confuser_boxes(frame: &Frame) -> Vec<BBox> {
 }
 
 /// The sample of a rendered frame.
-fn sample_of(frame: &Frame, zoom: f64, kind: ShotKind, episode: u32, step: u32) -> FrameSample {
+fn sample_of(frame: &Frame, zoom: f64, kind: ProbeKind, episode: u32, step: u32) -> FrameSample {
     let t = &frame.truth;
     FrameSample {
         rgb: frame.rgb.clone(),
@@ -308,18 +243,10 @@ fn shots(
         }
         next_shot += rng.random_range(1..=gap);
         let info = *env.info();
-        let kind = draw_kind(&mut rng, &settings.shares);
+        let kind = probe::draw_kind(&mut rng, &settings.shares);
         let z = zoom(&mut rng);
-        let (u, v) = draw_offset(&mut rng, kind);
-        let (pan0, tilt0) = aim_at(info.uav_position, info.vehicle_position);
-        // a pan step moves the image by cos(tilt) of itself: divide it back out
-        let pan_scale = libm::cos(tilt0.to_radians()).max(0.2);
-        env.set_camera(CameraState {
-            pan_deg: pan0 + u * cfg.camera.hfov_rad(z).to_degrees() / pan_scale,
-            tilt_deg: tilt0 + v * cfg.camera.vfov_rad(z).to_degrees(),
-            roll_deg: info.commanded.roll_deg,
-            zoom: z,
-        });
+        let offset = probe::draw_offset(&mut rng, kind);
+        env.set_camera(probe::probe_camera(&cfg.camera, &info, offset, z));
         let state = FrameState::from_step(env.info(), None);
         let frame = renderer.render(scene, &state);
         out.push(sample_of(

@@ -15,7 +15,9 @@
 
 use candle_core::{CpuStorage, CustomOp2, Layout, Shape, Tensor};
 
-use crate::math::{f32_slice, on_f32, sigmoid, softplus};
+use aerotrack_kernels::ops::{f32_slice, with_f32};
+
+use crate::math::{sigmoid, softplus};
 
 /// The op's name in errors.
 const OP: &str = "focal loss";
@@ -85,8 +87,8 @@ impl CustomOp2 for Focal {
         g: &Tensor,
     ) -> CResult<(Option<Tensor>, Option<Tensor>)> {
         let scale = f64::from(g.to_scalar::<f32>()?);
-        let d: Vec<f32> = on_f32(z, OP, "the logits", |zv| {
-            on_f32(y, OP, "the targets", |yv| {
+        let d: Vec<f32> = with_f32(z, OP, "the logits", |zv| {
+            with_f32(y, OP, "the targets", |yv| {
                 zv.iter()
                     .zip(yv)
                     .map(|(&z, &y)| (scale * cell(z, y).1) as f32)

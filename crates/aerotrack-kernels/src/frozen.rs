@@ -449,6 +449,146 @@ impl FrozenNet {
     }
 }
 
+impl FrozenNet {
+    /// One sample's sequence of `x.len() / input` steps from the hidden state `h` (updated
+    /// to the state after the last step): `out` receives every step's head output row by
+    /// row, and `before(t, h)` sees the hidden state before step `t`. Bitwise one
+    /// [`FrozenNet::step_rows`] call per step: the layers before the recurrence and the head
+    /// run on blocks of up to the scratch's batch of steps (a row's chain of fused
+    /// multiply-adds is the same in any batch), only the recurrent product goes step by
+    /// step, so a long sequence reads the other weights once a block instead of once a
+    /// step.
+    pub fn sequence(
+        &self,
+        x: &[f32],
+        h: &mut [f32],
+        s: &mut Scratch,
+        out: &mut [f32],
+        before: &mut dyn FnMut(usize, &[f32]),
+    ) {
+        let ni = self.shape.input;
+        assert!(
+            ni > 0 && x.len().is_multiple_of(ni),
+            "input of {} values is not rows of {ni}",
+            x.len()
+        );
+        assert_eq!(h.len(), self.shape.hidden, "one hidden state");
+        assert_eq!(
+            out.len(),
+            x.len() / ni * self.shape.out,
+            "one output row a step"
+        );
+        #[cfg(target_arch = "x86_64")]
+        match (self.simd, self.wide) {
+            (SimdLevel::Avx512, _) => {
+                // SAFETY: as in `step_rows`, the CPU reported AVX-512F, AVX2 and FMA.
+                #[allow(unsafe_code)]
+                unsafe {
+                    self.sequence_avx512(x, h, s, out, before)
+                };
+                return;
+            }
+            (SimdLevel::Avx2, wide) => {
+                // SAFETY: as in `step_rows`, the CPU reported AVX2 and FMA.
+                #[allow(unsafe_code)]
+                unsafe {
+                    if wide {
+                        self.sequence_avx2_wide(x, h, s, out, before)
+                    } else {
+                        self.sequence_avx2(x, h, s, out, before)
+                    }
+                };
+                return;
+            }
+            (SimdLevel::Baseline, _) => {}
+        }
+        if self.wide {
+            self.sequence_body::<true>(x, h, s, out, before)
+        } else {
+            self.sequence_body::<false>(x, h, s, out, before)
+        }
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma")]
+    fn sequence_avx2(
+        &self,
+        x: &[f32],
+        h: &mut [f32],
+        s: &mut Scratch,
+        out: &mut [f32],
+        before: &mut dyn FnMut(usize, &[f32]),
+    ) {
+        self.sequence_body::<false>(x, h, s, out, before)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma")]
+    fn sequence_avx2_wide(
+        &self,
+        x: &[f32],
+        h: &mut [f32],
+        s: &mut Scratch,
+        out: &mut [f32],
+        before: &mut dyn FnMut(usize, &[f32]),
+    ) {
+        self.sequence_body::<true>(x, h, s, out, before)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx512f,avx2,fma")]
+    fn sequence_avx512(
+        &self,
+        x: &[f32],
+        h: &mut [f32],
+        s: &mut Scratch,
+        out: &mut [f32],
+        before: &mut dyn FnMut(usize, &[f32]),
+    ) {
+        self.sequence_body::<true>(x, h, s, out, before)
+    }
+
+    #[inline(always)]
+    fn sequence_body<const WIDE: bool>(
+        &self,
+        x: &[f32],
+        h: &mut [f32],
+        s: &mut Scratch,
+        out: &mut [f32],
+        before: &mut dyn FnMut(usize, &[f32]),
+    ) {
+        let (ni, n, no) = (self.shape.input, self.shape.hidden, self.shape.out);
+        let [p1, p2, pih, phh, ph] = &self.products;
+        let mut t0 = 0;
+        for block in x.chunks(s.batch * ni) {
+            let bsz = block.len() / ni;
+            layer::<WIDE>(bsz, block, ni, &self.w1t, p1, &self.b1, &mut s.a1, n);
+            layer::<WIDE>(bsz, &s.a1, n, &self.w2t, p2, &self.b2, &mut s.a2, n);
+            for v in s.a2[..bsz * n].iter_mut() {
+                *v = mish_f32(*v);
+            }
+            layer::<WIDE>(bsz, &s.a2, n, &self.wiht, pih, &self.bih, &mut s.gi, 3 * n);
+            for r in 0..bsz {
+                before(t0 + r, h);
+                layer::<WIDE>(1, h, n, &self.whht, phh, &self.bhh, &mut s.gh, 3 * n);
+                let gi = &s.gi[r * 3 * n..(r + 1) * 3 * n];
+                let m = &mut s.m[r * n..(r + 1) * n];
+                for j in 0..n {
+                    let (gx, gh) = (
+                        [gi[j], gi[n + j], gi[2 * n + j]],
+                        [s.gh[j], s.gh[n + j], s.gh[2 * n + j]],
+                    );
+                    h[j] = gru_unit(gx, gh, h[j]).3;
+                    m[j] = mish_f32(h[j]);
+                }
+            }
+            let y = &mut out[t0 * no..(t0 + bsz) * no];
+            layer::<WIDE>(bsz, &s.m, n, &self.wht, ph, &self.bh, y, no);
+            t0 += bsz;
+        }
+    }
+}
+
 /// One layer of `bsz` rows: row updates ([`affine_batch`]) below [`PRODUCT_ROWS`] rows,
 /// the matrix-product kernel from there on; the same bits either way.
 #[inline(always)]

@@ -30,22 +30,31 @@ use crate::cpu::dispatched;
 use crate::gemm::{PackedB, Start, gemm_packed, sgemm};
 use crate::math::{exp, gru_unit, mish_parts, sigmoid, tanh as tanh_f32};
 
-fn slice<'a>(s: &'a CpuStorage, l: &Layout, op: &str) -> CResult<&'a [f32]> {
+/// The contiguous `f32` values of a CPU storage (a custom op's operand), or an error naming
+/// the op and the operand.
+///
+/// # Errors
+/// A storage of another type, or a layout that is not contiguous.
+pub fn f32_slice<'a>(s: &'a CpuStorage, l: &Layout, op: &str, what: &str) -> CResult<&'a [f32]> {
     let CpuStorage::F32(v) = s else {
-        bail!("{op}: expected an f32 tensor")
+        bail!("{op}: expected {what} in f32")
     };
     match l.contiguous_offsets() {
         Some((a, b)) => Ok(&v[a..b]),
-        None => bail!("{op}: expected a contiguous tensor"),
+        None => bail!("{op}: expected {what} contiguous"),
     }
 }
 
-/// Runs `f` on the contiguous `f32` data of a CPU tensor.
-fn with_data<R>(t: &Tensor, op: &str, f: impl FnOnce(&[f32]) -> R) -> CResult<R> {
+/// Runs `f` on the contiguous `f32` values of a CPU tensor (a custom op's operand in its
+/// backward pass), or an error naming the op and the operand.
+///
+/// # Errors
+/// A tensor that is not an `f32` tensor on the CPU.
+pub fn with_f32<R>(t: &Tensor, op: &str, what: &str, f: impl FnOnce(&[f32]) -> R) -> CResult<R> {
     let t = t.contiguous()?;
     let (st, l) = t.storage_and_layout();
     match &*st {
-        Storage::Cpu(cs) => Ok(f(slice(cs, l, op)?)),
+        Storage::Cpu(cs) => Ok(f(f32_slice(cs, l, op, what)?)),
         _ => bail!("{op}: runs on the CPU only"),
     }
 }
@@ -115,9 +124,9 @@ impl CustomOp3 for Linear {
         l3: &Layout,
     ) -> CResult<(CpuStorage, Shape)> {
         let (x, w, b) = (
-            slice(s1, l1, "linear x")?,
-            slice(s2, l2, "linear weight")?,
-            slice(s3, l3, "linear bias")?,
+            f32_slice(s1, l1, "linear", "x")?,
+            f32_slice(s2, l2, "linear", "weight")?,
+            f32_slice(s3, l3, "linear", "bias")?,
         );
         let (n, k) = dims2(l1, "linear x")?;
         let (o, kw) = dims2(l2, "linear weight")?;
@@ -143,11 +152,11 @@ impl CustomOp3 for Linear {
         let (n, k) = x.dims2()?;
         let (o, _) = w.dims2()?;
         let (mut dx, mut dw, mut db) = (vec![0.0; n * k], vec![0.0; o * k], vec![0.0; o]);
-        with_data(g, "linear grad", |g| {
-            with_data(w, "linear weight", |w| {
+        with_f32(g, "linear", "grad", |g| {
+            with_f32(w, "linear", "weight", |w| {
                 sgemm((n, k, o), &mut dx, k, Start::Zero, g, (o, 1), w, (k, 1));
             })?;
-            with_data(x, "linear x", |x| {
+            with_f32(x, "linear", "x", |x| {
                 sgemm((o, k, n), &mut dw, k, Start::Zero, g, (1, o), x, (k, 1));
             })?;
             for row in g.chunks_exact(o) {
@@ -244,7 +253,7 @@ impl CustomOp1 for Activation {
     }
 
     fn cpu_fwd(&self, s: &CpuStorage, l: &Layout) -> CResult<(CpuStorage, Shape)> {
-        let x = slice(s, l, self.name())?;
+        let x = f32_slice(s, l, self.name(), "the input")?;
         let mut y = vec![0.0f32; x.len()];
         match self {
             Activation::Mish => mish_fwd(x, &mut y),
@@ -256,21 +265,21 @@ impl CustomOp1 for Activation {
     }
 
     fn bwd(&self, x: &Tensor, res: &Tensor, g: &Tensor) -> CResult<Option<Tensor>> {
-        let d = with_data(g, self.name(), |g| {
+        let d = with_f32(g, self.name(), "the gradient", |g| {
             let mut d = vec![0.0f32; g.len()];
             match self {
-                Activation::Mish => with_data(x, "mish", |x| mish_bwd(x, g, &mut d)),
-                Activation::Tanh => with_data(res, "tanh", |y| {
+                Activation::Mish => with_f32(x, "mish", "the input", |x| mish_bwd(x, g, &mut d)),
+                Activation::Tanh => with_f32(res, "tanh", "the output", |y| {
                     for ((d, &y), &gv) in d.iter_mut().zip(y).zip(g) {
                         *d = gv * (1.0 - y * y);
                     }
                 }),
-                Activation::Exp => with_data(res, "exp", |y| {
+                Activation::Exp => with_f32(res, "exp", "the output", |y| {
                     for ((d, &y), &gv) in d.iter_mut().zip(y).zip(g) {
                         *d = gv * y;
                     }
                 }),
-                Activation::Sigmoid => with_data(res, "sigmoid", |y| {
+                Activation::Sigmoid => with_f32(res, "sigmoid", "the output", |y| {
                     for ((d, &y), &gv) in d.iter_mut().zip(y).zip(g) {
                         *d = gv * (y * (1.0 - y));
                     }
@@ -350,14 +359,14 @@ impl CustomOp1 for SumAll {
     }
 
     fn cpu_fwd(&self, s: &CpuStorage, l: &Layout) -> CResult<(CpuStorage, Shape)> {
-        let x = slice(s, l, "sum")?;
+        let x = f32_slice(s, l, "sum", "the input")?;
         let mut out = [0.0f32];
         sum_fwd(x, &mut out);
         Ok((CpuStorage::F32(vec![out[0]]), Shape::from(())))
     }
 
     fn bwd(&self, x: &Tensor, _res: &Tensor, g: &Tensor) -> CResult<Option<Tensor>> {
-        let g = with_data(g, "sum grad", |g| g.first().copied())?;
+        let g = with_f32(g, "sum", "grad", |g| g.first().copied())?;
         let Some(g) = g else {
             bail!("sum: empty gradient")
         };
@@ -461,44 +470,43 @@ dispatched! {
     }
 }
 
-/// One GRU layer over whole sequences. Inputs: x `(B, L, k)`, h0 `(B, h)`, and the packed
-/// parameters W_ih `(3h, k)`, b_ih `(3h)`, W_hh `(3h, h)`, b_hh `(3h)`, flat in that order.
-/// Output: every hidden state `(B, L, h)`. The forward keeps r, z, n and W_hn·h + b_hn of
-/// every step for the backward pass.
-struct GruLayer {
+/// The recurrence of one GRU layer over whole sequences. Inputs: the input projections
+/// gi = x·W_ihᵀ + b_ih of every step `(B·L, 3h)` (sample `b·L + t`, as [`linear`] gives
+/// them), h0 `(B, h)` and b_hh `(3h)` flat in one vector, and W_hh `(3h, h)`. Output: every
+/// hidden state `(B·L, h)` in the same order. The forward keeps r, z, n and W_hn·h + b_hn
+/// of every step for the backward pass. Taking W_hh and W_ih as they are (the input
+/// projection is a [`linear`] before it) leaves candle no copy of the weights to make in
+/// either pass.
+struct GruRecurrence {
+    batch: usize,
+    steps: usize,
     hidden: usize,
     /// Whether a backward pass can follow (some input tracks gradients): only then are the
     /// gates saved.
     save: bool,
+    /// Whether h0 tracks a gradient; when it does not, the backward pass leaves its
+    /// gradient zero and skips the first step's recurrent product, which only it needs.
+    h0_grad: bool,
     saved: std::sync::Mutex<Vec<f32>>,
 }
 
-impl GruLayer {
-    fn shapes(&self, l1: &Layout, l2: &Layout, l3: &Layout) -> CResult<(usize, usize, usize)> {
-        let h = self.hidden;
-        let (b, l, k) = match l1.dims() {
-            [b, l, k] => (*b, *l, *k),
-            d => bail!("gru: x must be (B, L, k), got {d:?}"),
-        };
-        let want = 3 * h * k + 3 * h * h + 6 * h;
-        if h == 0 || l2.dims() != [b, h] || l3.shape().elem_count() != want {
+impl GruRecurrence {
+    fn check(&self, l1: &Layout, l2: &Layout, l3: &Layout) -> CResult<()> {
+        let (b, l, h) = (self.batch, self.steps, self.hidden);
+        if h == 0
+            || l1.dims() != [b * l, 3 * h]
+            || l2.dims() != [b * h + 3 * h]
+            || l3.dims() != [3 * h, h]
+        {
             bail!(
-                "gru: x {:?}, h0 {:?} and the {} packed parameters do not agree with h = {h}",
+                "gru: input projections {:?}, initial states and bias {:?} and W_hh {:?} do not \
+                 agree with B = {b}, L = {l}, h = {h}",
                 l1.dims(),
                 l2.dims(),
-                l3.shape().elem_count()
+                l3.dims()
             );
         }
-        Ok((b, l, k))
-    }
-
-    /// (W_ih, b_ih, W_hh, b_hh) from the packed parameters.
-    fn split<'a>(&self, p: &'a [f32], k: usize) -> (&'a [f32], &'a [f32], &'a [f32], &'a [f32]) {
-        let h = self.hidden;
-        let (wih, rest) = p.split_at(3 * h * k);
-        let (bih, rest) = rest.split_at(3 * h);
-        let (whh, bhh) = rest.split_at(3 * h * h);
-        (wih, bih, whh, bhh)
+        Ok(())
     }
 
     fn lock(&self) -> CResult<std::sync::MutexGuard<'_, Vec<f32>>> {
@@ -508,7 +516,7 @@ impl GruLayer {
     }
 }
 
-impl CustomOp3 for GruLayer {
+impl CustomOp3 for GruRecurrence {
     fn name(&self) -> &'static str {
         "aerotrack-gru"
     }
@@ -522,27 +530,14 @@ impl CustomOp3 for GruLayer {
         s3: &CpuStorage,
         l3: &Layout,
     ) -> CResult<(CpuStorage, Shape)> {
-        let (b, l, k) = self.shapes(l1, l2, l3)?;
-        let h = self.hidden;
-        let (x, h0, p) = (
-            slice(s1, l1, "gru x")?,
-            slice(s2, l2, "gru h0")?,
-            slice(s3, l3, "gru parameters")?,
+        self.check(l1, l2, l3)?;
+        let (b, l, h) = (self.batch, self.steps, self.hidden);
+        let (gi, hb, whh) = (
+            f32_slice(s1, l1, "gru", "the input projections")?,
+            f32_slice(s2, l2, "gru", "the initial states and bias")?,
+            f32_slice(s3, l3, "gru", "W_hh")?,
         );
-        let (wih, bih, whh, bhh) = self.split(p, k);
-        // the input projections of every step at once: gi = x·W_ihᵀ + b_ih, (B·L, 3h),
-        // written whole
-        let mut gi = scratch(b * l * 3 * h);
-        sgemm(
-            (b * l, 3 * h, k),
-            &mut gi,
-            3 * h,
-            Start::Row(bih),
-            x,
-            (k, 1),
-            wih,
-            (1, k),
-        );
+        let (h0, bhh) = hb.split_at(b * h);
         // both written whole below
         let mut hs = scratch(b * l * h);
         let mut saved = if self.save {
@@ -586,21 +581,19 @@ impl CustomOp3 for GruLayer {
             }
         }
         *self.lock()? = saved;
-        recycle(gi);
         recycle(gh);
-        Ok((CpuStorage::F32(hs), Shape::from((b, l, h))))
+        Ok((CpuStorage::F32(hs), Shape::from((b * l, h))))
     }
 
     fn bwd(
         &self,
-        x: &Tensor,
-        h0: &Tensor,
-        params: &Tensor,
+        _gi: &Tensor,
+        hb: &Tensor,
+        whh: &Tensor,
         res: &Tensor,
         grad: &Tensor,
     ) -> CResult<(Option<Tensor>, Option<Tensor>, Option<Tensor>)> {
-        let (b, l, k) = x.dims3()?;
-        let h = self.hidden;
+        let (b, l, h) = (self.batch, self.steps, self.hidden);
         // taken out of the op, to be recycled at the end (a second backward pass through
         // the same graph is an error)
         let saved = std::mem::take(&mut *self.lock()?);
@@ -609,28 +602,30 @@ impl CustomOp3 for GruLayer {
         }
         // read the inputs in place: hold their storages for the whole backward pass
         let held = [
-            h0.contiguous()?,
+            hb.contiguous()?,
             res.contiguous()?,
             grad.contiguous()?,
-            params.contiguous()?,
-            x.contiguous()?,
+            whh.contiguous()?,
         ];
         let guards: Vec<_> = held.iter().map(Tensor::storage_and_layout).collect();
         let mut data: Vec<&[f32]> = Vec::with_capacity(guards.len());
         for (st, l) in &guards {
             match &**st {
-                Storage::Cpu(cs) => data.push(slice(cs, l, "gru backward")?),
+                Storage::Cpu(cs) => data.push(f32_slice(cs, l, "gru backward", "an operand")?),
                 _ => bail!("gru: runs on the CPU only"),
             }
         }
-        let (h0, hs, gout, p, xv) = (data[0], data[1], data[2], data[3], data[4]);
-        let (wih, _, whh, _) = self.split(p, k);
-        // h_{t−1} of every (sequence, step), row-major (B·L, h); it and the two gate
-        // gradients below are written whole, so they come from the scratch pool unzeroed
+        let (hb, hs, gout, whh) = (data[0], data[1], data[2], data[3]);
+        let h0 = &hb[..b * h];
+        // h_{t−1} of every (sequence, step), row-major (B·L, h); it and the gate gradient
+        // of the recurrent product are written whole, so they come from the scratch pool
+        // unzeroed
         let hprev = previous_states(h0, hs, (b, l, h));
-        let mut dgi = scratch(b * l * 3 * h);
+        let mut dgi = vec![0.0f32; b * l * 3 * h];
         let mut dgh = scratch(b * l * 3 * h);
-        let mut carry = vec![0.0f32; b * h];
+        // dh0, then db_hh
+        let mut dhb = vec![0.0f32; b * h + 3 * h];
+        let (carry, dbhh) = dhb.split_at_mut(b * h);
         // W_hh (3h × h), packed once for the L steps
         let whh_p = PackedB::new(3 * h, h, whh, (h, 1));
         for t in (0..l).rev() {
@@ -645,36 +640,45 @@ impl CustomOp3 for GruLayer {
                     &mut dgh[row * 3 * h..(row + 1) * 3 * h],
                 );
             }
-            // carry += dgh_t·W_hh, (B × 3h)·(3h × h), rows of dgh at stride L·3h
-            let d = &dgh[t * 3 * h..];
-            gemm_packed(b, &mut carry, h, Start::C, d, (l * 3 * h, 1), &whh_p);
+            // carry += dgh_t·W_hh, (B × 3h)·(3h × h), rows of dgh at stride L·3h; at
+            // t = 0 the carry is dh0
+            if t > 0 || self.h0_grad {
+                let d = &dgh[t * 3 * h..];
+                gemm_packed(b, carry, h, Start::C, d, (l * 3 * h, 1), &whh_p);
+            } else {
+                carry.fill(0.0);
+            }
         }
+        // dW_hh = dghᵀ·h_prev, db_hh the column sums of dgh
         let n = b * l;
-        let dp = weight_grads((n, h, k), p.len(), &dgi, &dgh, xv, &hprev);
-        // dx = dgi·W_ih, (B·L × 3h)·(3h × k)
-        let mut dx = vec![0.0f32; n * k];
+        let mut dwhh = vec![0.0f32; 3 * h * h];
         sgemm(
-            (n, k, 3 * h),
-            &mut dx,
-            k,
+            (3 * h, h, n),
+            &mut dwhh,
+            h,
             Start::Zero,
-            &dgi,
-            (3 * h, 1),
-            wih,
-            (k, 1),
+            &dgh,
+            (1, 3 * h),
+            &hprev,
+            (h, 1),
         );
-        for v in [hprev, dgi, dgh, saved] {
+        for row in dgh.chunks_exact(3 * h) {
+            for (d, v) in dbhh.iter_mut().zip(row) {
+                *d += v;
+            }
+        }
+        for v in [hprev, dgh, saved] {
             recycle(v);
         }
         Ok((
-            Some(tensor(dx, &[b, l, k])?),
-            Some(tensor(carry, &[b, h])?),
-            Some(tensor(dp, params.dims())?),
+            Some(tensor(dgi, &[n, 3 * h])?),
+            Some(tensor(dhb, &[b * h + 3 * h])?),
+            Some(tensor(dwhh, &[3 * h, h])?),
         ))
     }
 }
 
-/// h_{t−1} of every (sequence, step) of a GRU layer's `(B, L, h)` states `hs` from `h0`,
+/// h_{t−1} of every (sequence, step) of a GRU layer's `(B·L, h)` states `hs` from `h0`,
 /// row-major (B·L, h), in an unzeroed scratch buffer (every entry is written).
 fn previous_states(h0: &[f32], hs: &[f32], (b, l, h): (usize, usize, usize)) -> Vec<f32> {
     let mut hprev = scratch(b * l * h);
@@ -686,84 +690,55 @@ fn previous_states(h0: &[f32], hs: &[f32], (b, l, h): (usize, usize, usize)) -> 
     hprev
 }
 
-/// The gradient of a GRU layer's `len` parameters (W_ih, b_ih, W_hh, b_hh, PyTorch's
-/// layout) from the gate gradients `dgi`, `dgh` of its `n` = B·L rows of `k` inputs `x`
-/// and previous states `hprev` of `h` values.
-fn weight_grads(
-    (n, h, k): (usize, usize, usize),
-    len: usize,
-    dgi: &[f32],
-    dgh: &[f32],
-    xv: &[f32],
-    hprev: &[f32],
-) -> Vec<f32> {
-    let mut dp = vec![0.0f32; len];
-    {
-        let (dwih, rest) = dp.split_at_mut(3 * h * k);
-        let (dbih, rest) = rest.split_at_mut(3 * h);
-        let (dwhh, dbhh) = rest.split_at_mut(3 * h * h);
-        // dW_ih = dgiᵀ·x, dW_hh = dghᵀ·h_prev, the biases the column sums
-        sgemm(
-            (3 * h, k, n),
-            dwih,
-            k,
-            Start::Zero,
-            dgi,
-            (1, 3 * h),
-            xv,
-            (k, 1),
-        );
-        sgemm(
-            (3 * h, h, n),
-            dwhh,
-            h,
-            Start::Zero,
-            dgh,
-            (1, 3 * h),
-            hprev,
-            (h, 1),
-        );
-        for (ri, rh) in dgi.chunks_exact(3 * h).zip(dgh.chunks_exact(3 * h)) {
-            for j in 0..3 * h {
-                dbih[j] += ri[j];
-                dbhh[j] += rh[j];
-            }
-        }
-    }
-    dp
-}
-
-/// Every hidden state `(B, L, h)` of a GRU layer (PyTorch's `nn.GRU` layout and gate
-/// order r, z, n) run over `B` sequences of `L` steps of x `(B, L, k)` from h0 `(B, h)`:
-/// r = σ(W_ir·x + b_ir + W_hr·h + b_hr), z = σ(W_iz·x + b_iz + W_hz·h + b_hz),
-/// n = tanh(W_in·x + b_in + r·(W_hn·h + b_hn)), h' = (1 − z)·n + z·h.
-/// One op for the whole layer: the input projection of all steps is one matrix product,
-/// and the backward pass runs the recurrence once. When no input tracks a gradient (a
-/// forward pass with detached weights, as in evaluation) the gates are not saved for one.
-pub fn gru(
+/// Every hidden state of a GRU layer (PyTorch's `nn.GRU` layout and gate order r, z, n)
+/// run over `B` sequences of `L` steps whose inputs x are given row by row `(B·L, k)`
+/// (sample `b·L + t`), from h0 `(B, h)`: r = σ(W_ir·x + b_ir + W_hr·h + b_hr),
+/// z = σ(W_iz·x + b_iz + W_hz·h + b_hz), n = tanh(W_in·x + b_in + r·(W_hn·h + b_hn)),
+/// h' = (1 − z)·n + z·h. Output `(B·L, h)` in the same order. Two ops: the input
+/// projection of every step as one [`linear`], and the recurrence, whose backward pass runs
+/// once over the sequence. When no input tracks a gradient (a forward pass with detached
+/// weights, as in evaluation) the gates are not saved for one.
+pub fn gru_rows(
     x: &Tensor,
     h0: &Tensor,
+    steps: usize,
     (w_ih, b_ih, w_hh, b_hh): (&Tensor, &Tensor, &Tensor, &Tensor),
 ) -> CResult<Tensor> {
-    let hidden = h0.dim(1)?;
-    let packed = Tensor::cat(
-        &[
-            &w_ih.flatten_all()?,
-            &b_ih.flatten_all()?,
-            &w_hh.flatten_all()?,
-            &b_hh.flatten_all()?,
-        ],
-        0,
-    )?;
-    x.contiguous()?.apply_op3(
-        &h0.contiguous()?,
-        &packed,
-        GruLayer {
+    let (batch, hidden) = h0.dims2()?;
+    let rows = x.dims2()?.0;
+    if steps == 0 || rows != batch * steps {
+        bail!(
+            "gru: {rows} input rows are not {batch} sequences of {steps} steps (h0 {:?})",
+            h0.dims()
+        );
+    }
+    let gi = linear(x, w_ih, b_ih)?;
+    let hb = Tensor::cat(&[&h0.flatten_all()?, &b_hh.flatten_all()?], 0)?;
+    let whh = w_hh.contiguous()?;
+    let save = gi.track_op() || hb.track_op() || whh.track_op();
+    gi.apply_op3(
+        &hb,
+        &whh,
+        GruRecurrence {
+            batch,
+            steps,
             hidden,
-            save: x.track_op() || h0.track_op() || packed.track_op(),
+            save,
+            h0_grad: h0.track_op(),
             saved: std::sync::Mutex::new(Vec::new()),
         },
     )
+}
+
+/// [`gru_rows`] on x `(B, L, k)`, every hidden state as `(B, L, h)`.
+pub fn gru(
+    x: &Tensor,
+    h0: &Tensor,
+    weights: (&Tensor, &Tensor, &Tensor, &Tensor),
+) -> CResult<Tensor> {
+    let (b, l, k) = x.dims3()?;
+    let h = h0.dim(1)?;
+    gru_rows(&x.reshape((b * l, k))?, h0, l, weights)?.reshape((b, l, h))
 }
 
 // ---------------------------------------------------------------------- policy head
@@ -804,7 +779,7 @@ impl<const H: usize, const C: usize> CustomOp2 for PolicyTerms<H, C> {
         s2: &CpuStorage,
         l2: &Layout,
     ) -> CResult<(CpuStorage, Shape)> {
-        let x = slice(s1, l1, "policy_terms logits")?;
+        let x = f32_slice(s1, l1, "policy_terms", "logits")?;
         let (n, w) = dims2(l1, "policy_terms logits")?;
         let a = actions::<H, C>(s2, l2, n)?;
         if w != H * C {
@@ -834,8 +809,8 @@ impl<const H: usize, const C: usize> CustomOp2 for PolicyTerms<H, C> {
     ) -> CResult<(Option<Tensor>, Option<Tensor>)> {
         let (n, w) = logits.dims2()?;
         let a: Vec<u32> = acts.flatten_all()?.to_vec1::<u32>()?;
-        let g = with_data(grad, "policy_terms grad", <[f32]>::to_vec)?;
-        let d = with_data(logits, "policy_terms logits", |x| {
+        let g = with_f32(grad, "policy_terms", "grad", <[f32]>::to_vec)?;
+        let d = with_f32(logits, "policy_terms", "logits", |x| {
             let mut d = vec![0.0f32; n * w];
             for i in 0..n {
                 let (gl, ge) = (g[2 * i], g[2 * i + 1]);

@@ -12,6 +12,8 @@
 //! recipe's typical size (`paper`: one episode of 350 steps, as at Algorithm 1's middle
 //! point; `lockstep`, `ours`: sixteen of 200 steps and two finished ones of 400, as the
 //! lock-step pool between two points), and prints a hash of the weights after them.
+//! `TRAIN_COST_THREADS=1` runs the critic's update steps on the calling thread instead of
+//! a second one (the recipe's `threads`; the weights do not change).
 //! `CANDLE_NUM_THREADS` and `RAYON_NUM_THREADS` must be set (`cargo run` sets both to 1,
 //! as the training binaries run): candle's pools otherwise spin beside the update.
 
@@ -33,12 +35,19 @@ fn usage() -> ! {
 }
 
 fn config(recipe: &str) -> TrainConfig {
-    match recipe {
+    let mut cfg = match recipe {
         "paper" => TrainConfig::paper(),
         "lockstep" => TrainConfig::default(),
         "ours" => TrainConfig::ours(),
         _ => usage(),
+    };
+    if let Some(t) = std::env::var("TRAIN_COST_THREADS")
+        .ok()
+        .and_then(|v| v.parse().ok())
+    {
+        cfg.threads = t;
     }
+    cfg
 }
 
 fn fnv(h: &mut u64, ac: &ActorCritic) {

@@ -231,8 +231,9 @@ impl Net {
     /// The forward pass over `B` sequences of `L` steps: `obs` is `(B, L, input)`, `h0` is
     /// `(B, h)` (each sequence's stored initial hidden state). Returns the head's output
     /// `(B·L, out)` in sequence-major order (sample `b·L + t`) and the last hidden `(B, h)`.
-    /// Built from the fused ops of [`aerotrack_kernels::ops`]: six fused nodes for the whole
-    /// sequence.
+    /// Built from the fused ops of [`aerotrack_kernels::ops`]: seven fused nodes for the
+    /// whole sequence, every activation kept as rows `(B·L, ·)` so that the backward pass
+    /// meets no reshape (each would be one more zero-filled gradient buffer and add).
     pub fn forward_seq(&self, obs: &Tensor, h0: &Tensor) -> Result<(Tensor, Tensor)> {
         let (b, l, _) = obs.dims3()?;
         let h = self.hidden;
@@ -240,9 +241,10 @@ impl Net {
         let x = obs.reshape((b * l, self.input))?;
         let a1 = ops::linear(&x, w(0), w(1))?;
         let a2 = ops::mish(&ops::linear(&a1, w(2), w(3))?)?;
-        let hs = ops::gru(&a2.reshape((b, l, h))?, h0, (w(4), w(6), w(5), w(7)))?;
-        let last = hs.narrow(1, l - 1, 1)?.squeeze(1)?;
-        let out = ops::linear(&ops::mish(&hs.reshape((b * l, h))?)?, w(8), w(9))?;
+        let hs = ops::gru_rows(&a2, h0, l, (w(4), w(6), w(5), w(7)))?;
+        // off the loss's path: no gradient flows through it
+        let last = hs.reshape((b, l, h))?.narrow(1, l - 1, 1)?.squeeze(1)?;
+        let out = ops::linear(&ops::mish(&hs)?, w(8), w(9))?;
         Ok((out, last))
     }
 

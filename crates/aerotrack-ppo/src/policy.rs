@@ -151,6 +151,47 @@ impl FrozenPolicy {
         s.head_c = head_c;
     }
 
+    /// The actor alone on a batch of input rows: the log-probabilities of
+    /// [`FrozenPolicy::step_batch`], bitwise, with every value left NaN, for a rollout
+    /// whose critic runs later over the whole stretch at once ([`FrozenPolicy::values`]).
+    pub fn act_batch(
+        &self,
+        obs: &[f32],
+        ha: &mut [f32],
+        s: &mut PolicyScratch,
+        out: &mut [PolicyOut],
+    ) {
+        let b = obs.len() / self.input();
+        let mut head_a = std::mem::take(&mut s.head_a);
+        self.actor.step_rows(obs, ha, &mut s.net, &mut head_a);
+        for (i, o) in out.iter_mut().take(b).enumerate() {
+            let mut lp = [0.0; HEADS * CHOICES];
+            lp.copy_from_slice(&head_a[i * HEADS * CHOICES..(i + 1) * HEADS * CHOICES]);
+            log_softmax_heads(&mut lp);
+            *o = PolicyOut {
+                log_probs: lp,
+                value: f32::NAN,
+            };
+        }
+        s.head_a = head_a;
+    }
+
+    /// The critic over one sample's input rows in order (`self.input()` values a row) from
+    /// the critic state `hc` (updated to the state after the last): `values[t]` is step
+    /// t's value and `before(t, hc)` sees the state before it, bitwise what
+    /// [`FrozenPolicy::step`] gives step by step. The scratch's batch is the block of
+    /// steps whose input layers run together ([`FrozenNet::sequence`]).
+    pub fn values(
+        &self,
+        rows: &[f32],
+        hc: &mut [f32],
+        s: &mut PolicyScratch,
+        values: &mut [f32],
+        before: &mut dyn FnMut(usize, &[f32]),
+    ) {
+        self.critic.sequence(rows, hc, &mut s.net, values, before);
+    }
+
     /// The critic alone on one observation, leaving `hc` untouched (a bootstrap value).
     pub fn peek_value(&self, obs: &[f32], hc: &[f32], s: &mut PolicyScratch) -> f32 {
         let mut h = std::mem::take(&mut s.hp);

@@ -220,18 +220,31 @@ impl Slot {
 }
 
 /// What every step of a segment reads: the config, the input scaling and row width, the
-/// training reward, and the zero critic state of the ablation without memory.
+/// training reward, the zero critic state of the ablation without memory, and whether the
+/// critic's rollout values wait for the update ([`DEFER_BLOCK`]).
 struct Stepping {
     scale: [f32; 5],
     width: usize,
     reward: TrainingReward,
     zero_h: Vec<f32>,
+    defer_critic: bool,
     cfg: TrainConfig,
 }
 
+/// With one environment (Algorithm 1) the rollout runs the actor alone, and the critic's
+/// values of the steps since the last update point wait until a point needs them
+/// ([`Trainer::critic_values`]); they then run as one sequence whose layers before the
+/// recurrence take blocks of this many steps. The values are bitwise the step-by-step
+/// ones (the critic changes only at update points), and the steps of an episode that
+/// ends without another point are never valued: the one-environment pool holds only the
+/// running episode. At batch 1 the actor's and the critic's weights together (≈ 0.9 MB
+/// at width 128) exceed a core's L2 cache on many machines, and one alone fits.
+const DEFER_BLOCK: usize = 64;
+
 /// The lock-step buffers of a segment of `n` slots: the batched frozen forward's inputs
 /// and outputs, one row per active slot (`active` lists their slots), and the batch
-/// step's actions (HOLD for a slot whose last episode is over) and outputs, one per slot.
+/// step's actions (HOLD for a slot whose last episode is over) and outputs, one per slot;
+/// the deferred critic's input rows and values (`seq`, `values`).
 struct Batch {
     scratch: PolicyScratch,
     active: Vec<usize>,
@@ -245,14 +258,17 @@ struct Batch {
     obs_out: Vec<[f64; 5]>,
     rewards: Vec<f64>,
     truncated: Vec<bool>,
+    seq: Vec<f32>,
+    values: Vec<f32>,
 }
 
 impl Batch {
     /// The buffers for `n` slots with hidden states of `h` values and input rows of
-    /// `width`.
-    fn new(n: usize, h: usize, width: usize) -> Self {
+    /// `width`, and scratch for the deferred critic's blocks when `defer`.
+    fn new(n: usize, h: usize, width: usize, defer: bool) -> Self {
+        let rows = if defer { n.max(DEFER_BLOCK) } else { n };
         Batch {
-            scratch: PolicyScratch::with_batch(h, n),
+            scratch: PolicyScratch::with_batch(h, rows),
             active: Vec::with_capacity(n),
             rows: vec![[0.0f32; Inputs::MAX]; n],
             obs: vec![0.0f32; n * width],
@@ -270,6 +286,8 @@ impl Batch {
             obs_out: vec![[0.0f64; 5]; n],
             rewards: vec![0.0f64; n],
             truncated: vec![false; n],
+            seq: Vec::new(),
+            values: Vec::new(),
         }
     }
 }
@@ -547,12 +565,14 @@ impl Trainer {
             self.start(slot, k, &mut venv, episodes.start)?;
             episodes.start += 1;
         }
-        let mut batch = Batch::new(n, cfg.hidden, cfg.inputs.width());
+        let defer_critic = cfg.envs == 1 && cfg.memory;
+        let mut batch = Batch::new(n, cfg.hidden, cfg.inputs.width(), defer_critic);
         let rule = Stepping {
             scale: cfg.obs_scale.map(|v| v as f32),
             width: cfg.inputs.width(),
             reward: TrainingReward::new(&cfg, self.world.base()),
             zero_h: vec![0.0f32; cfg.hidden],
+            defer_critic,
             cfg,
         };
         let mut waiting: Vec<Trajectory> = Vec::new();
@@ -581,7 +601,7 @@ impl Trainer {
             };
             let skip = cfg.envs == 1 && stopped_now;
             if clock.is_multiple_of(u64::from(cfg.update_every)) && !skip {
-                self.update_if_full(&rule, &mut slots, &waiting, &mut batch.scratch)?;
+                self.update_if_full(&rule, &mut slots, &waiting, &mut batch)?;
                 waiting.clear();
             }
             self.finish_episodes(
@@ -622,17 +642,25 @@ impl Trainer {
             b.hc[r * h..(r + 1) * h].copy_from_slice(&slot.hc);
         }
         let na = b.active.len();
-        self.frozen.step_batch(
-            &b.obs[..na * width],
-            &mut b.ha[..na * h],
-            &mut b.hc[..na * h],
-            &mut b.scratch,
-            &mut b.outs[..na],
-        );
+        if rule.defer_critic {
+            let (obs, ha) = (&b.obs[..na * width], &mut b.ha[..na * h]);
+            self.frozen
+                .act_batch(obs, ha, &mut b.scratch, &mut b.outs[..na]);
+        } else {
+            self.frozen.step_batch(
+                &b.obs[..na * width],
+                &mut b.ha[..na * h],
+                &mut b.hc[..na * h],
+                &mut b.scratch,
+                &mut b.outs[..na],
+            );
+        }
         for (r, &k) in b.active.iter().enumerate() {
             let slot = &mut slots[k];
             slot.ha.copy_from_slice(&b.ha[r * h..(r + 1) * h]);
-            slot.hc.copy_from_slice(&b.hc[r * h..(r + 1) * h]);
+            if !rule.defer_critic {
+                slot.hc.copy_from_slice(&b.hc[r * h..(r + 1) * h]);
+            }
             let u: [f64; HEADS] = std::array::from_fn(|_| slot.rng.random::<f64>());
             b.chosen[k] = choose(&b.outs[r].log_probs, Some(u));
             b.actions[k] = Action::from_indices(b.chosen[k]);
@@ -671,22 +699,33 @@ impl Trainer {
         slot.rsum = rsum_update(slot.rsum, r, cfg.rsum_pos_cap, cfg.rsum_neg_cap);
         let stopped = rsum_stops(slot.rsum, cfg.rsum_stop);
         if stopped {
-            // Algorithm 1: break before the transition is collected
+            // Algorithm 1: break before the transition is collected. A deferred critic has
+            // no value here, and needs none: a stopped episode's trajectory never enters
+            // the one-environment pool (no point at this step, and `finish_episodes` pools
+            // finished ones only for `envs > 1`); were it used, the NaN would stop the
+            // update as a non-finite loss.
             slot.traj.bootstrap = if cfg.rsum_bootstrap { out.value } else { 0.0 };
             slot.traj.finished = true;
             slot.done = true;
             slot.stopped = true;
         } else {
             if t.is_multiple_of(cfg.seq_len) {
-                slot.traj
-                    .chunk_hidden
-                    .push((slot.pre_ha.clone(), slot.pre_hc.clone()));
+                // a deferred critic fills in its state when it values the chunk
+                let hc = if rule.defer_critic {
+                    Vec::new()
+                } else {
+                    slot.pre_hc.clone()
+                };
+                slot.traj.chunk_hidden.push((slot.pre_ha.clone(), hc));
             }
             slot.traj.obs.push(row);
             slot.traj.actions.push(a);
             slot.traj.rewards.push(r as f32);
-            slot.traj.values.push(out.value);
+            if !rule.defer_critic {
+                slot.traj.values.push(out.value);
+            }
             if b.truncated[k] || slot.steps >= cfg.max_steps {
+                self.critic_values(rule, slot, b);
                 slot.traj.bootstrap =
                     self.bootstrap(rule, &observation, a, &slot.hc, &mut b.scratch);
                 slot.traj.finished = true;
@@ -718,6 +757,37 @@ impl Trainer {
         self.frozen.peek_value(&next[..rule.width], hc, scratch)
     }
 
+    /// A deferred critic's values of the slot's steps not yet valued, from its critic
+    /// state (advanced past them), and its states at the chunk starts among them; nothing
+    /// when the critic is not deferred or every step has its value.
+    fn critic_values(&self, rule: &Stepping, slot: &mut Slot, b: &mut Batch) {
+        let (t0, t1) = (slot.traj.values.len(), slot.traj.obs.len());
+        if !rule.defer_critic || t0 == t1 {
+            return;
+        }
+        let (w, l) = (rule.width, rule.cfg.seq_len);
+        b.seq.clear();
+        for row in &slot.traj.obs[t0..t1] {
+            b.seq.extend_from_slice(&row[..w]);
+        }
+        b.values.clear();
+        b.values.resize(t1 - t0, 0.0);
+        let chunks = &mut slot.traj.chunk_hidden;
+        let mut at_chunk = |i: usize, hc: &[f32]| {
+            if (t0 + i).is_multiple_of(l) {
+                chunks[(t0 + i) / l].1 = hc.to_vec();
+            }
+        };
+        self.frozen.values(
+            &b.seq,
+            &mut slot.hc,
+            &mut b.scratch,
+            &mut b.values,
+            &mut at_chunk,
+        );
+        slot.traj.values.extend_from_slice(&b.values);
+    }
+
     /// An update point: when the pool (the waiting trajectories and the active slots')
     /// holds at least a minibatch, every unfinished trajectory is bootstrapped from the
     /// critic and the networks are updated.
@@ -726,7 +796,7 @@ impl Trainer {
         rule: &Stepping,
         slots: &mut [Slot],
         waiting: &[Trajectory],
-        scratch: &mut PolicyScratch,
+        b: &mut Batch,
     ) -> Result<()> {
         let size: usize = waiting.iter().map(Trajectory::len).sum::<usize>()
             + slots
@@ -735,8 +805,12 @@ impl Trainer {
                 .map(|s| s.traj.len())
                 .sum::<usize>();
         if size >= rule.cfg.minibatch {
+            for slot in slots.iter_mut().filter(|s| s.active) {
+                self.critic_values(rule, slot, b);
+            }
             for slot in slots.iter_mut().filter(|s| s.active && !s.done) {
-                slot.traj.bootstrap = self.bootstrap(rule, &slot.obs, slot.last, &slot.hc, scratch);
+                slot.traj.bootstrap =
+                    self.bootstrap(rule, &slot.obs, slot.last, &slot.hc, &mut b.scratch);
             }
             self.run_update(slots, waiting)?;
         }

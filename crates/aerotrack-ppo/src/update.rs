@@ -172,19 +172,27 @@ fn finite(x: f64, what: &str) -> Result<f64> {
     }
 }
 
-/// The one persistent thread the critic's steps run on (started on first use; `None` if
-/// it cannot start, and the steps then run one after the other). Persistent, so its
-/// allocator heap and scratch buffers stay warm across updates.
-fn critic_pool() -> Option<&'static rayon::ThreadPool> {
-    static POOL: std::sync::OnceLock<Option<rayon::ThreadPool>> = std::sync::OnceLock::new();
-    POOL.get_or_init(|| {
-        rayon::ThreadPoolBuilder::new()
-            .num_threads(1)
-            .thread_name(|_| "aerotrack-critic".into())
-            .build()
-            .ok()
+/// The persistent thread the critic's steps of the calling thread's updates run on (started
+/// on its first update; `None` if it cannot start, and the steps then run one after the
+/// other). One per calling thread, so that trainings side by side in one process (the
+/// reproduction's workers) each have their own: a single one shared by all would queue
+/// every training's critic behind the others'. Persistent, so its allocator heap and
+/// scratch buffers stay warm across updates.
+fn critic_pool<R>(f: impl FnOnce(Option<&rayon::ThreadPool>) -> R) -> R {
+    thread_local! {
+        static POOL: std::cell::OnceCell<Option<rayon::ThreadPool>> =
+            const { std::cell::OnceCell::new() };
+    }
+    POOL.with(|p| {
+        let pool = p.get_or_init(|| {
+            rayon::ThreadPoolBuilder::new()
+                .num_threads(1)
+                .thread_name(|_| "aerotrack-critic".into())
+                .build()
+                .ok()
+        });
+        f(pool.as_ref())
     })
-    .as_ref()
 }
 
 /// What the actor's step measured.
@@ -254,7 +262,7 @@ fn both_steps(
     old: Option<&Tensor>,
     cfg: &TrainConfig,
 ) -> (Result<ActorStep>, Result<f64>) {
-    match (cfg.threads >= 2).then(critic_pool).flatten() {
+    let mut apart = |pool: Option<&rayon::ThreadPool>| match pool {
         Some(pool) => {
             let mut critic = None;
             let mut actor = None;
@@ -272,6 +280,11 @@ fn both_steps(
             actor_step(ac, adam_actor, batch, old, cfg),
             critic_step(ac, adam_critic, batch, cfg),
         ),
+    };
+    if cfg.threads >= 2 {
+        critic_pool(apart)
+    } else {
+        apart(None)
     }
 }
 

@@ -27,11 +27,11 @@
 //! at run time, so the SRM learns p̄ given what the agent is told.
 
 use aerotrack_sim::geometry::Num;
-use aerotrack_sim::geometry::aim_at;
+use aerotrack_sim::probe::{self, ProbeKind};
 use aerotrack_sim::seed::{derive_seed, name_hash};
 use aerotrack_sim::{
-    CameraState, Controller, Env, GroundTruthController, STABILITY_SCENARIOS, Scenario, SimConfig,
-    SrmInput, StepInfo, ValidConfig, World,
+    Controller, Env, GroundTruthController, STABILITY_SCENARIOS, Scenario, SimConfig, SrmInput,
+    StepInfo, ValidConfig, World,
 };
 use rand::{Rng, SeedableRng};
 use rand_pcg::Pcg64Mcg;
@@ -260,42 +260,14 @@ fn draw_zoom(rng: &mut Pcg64Mcg, lo: f64, hi: f64, design: &DataConfig) -> f64 {
     }
 }
 
-/// A probe stratum drawn with the (unnormalised) shares.
-fn draw_kind(rng: &mut Pcg64Mcg, shares: &[f64; 4]) -> SampleKind {
-    let total: f64 = shares.iter().sum();
-    let mut u = rng.random::<f64>() * total;
-    let kinds = [
-        SampleKind::Centred,
-        SampleKind::InView,
-        SampleKind::Edge,
-        SampleKind::Lost,
-    ];
-    for (k, s) in kinds.iter().zip(shares) {
-        if u < *s {
-            return *k;
+impl From<ProbeKind> for SampleKind {
+    fn from(k: ProbeKind) -> Self {
+        match k {
+            ProbeKind::Centred => SampleKind::Centred,
+            ProbeKind::InView => SampleKind::InView,
+            ProbeKind::Edge => SampleKind::Edge,
+            ProbeKind::Away => SampleKind::Lost,
         }
-        u -= s;
-    }
-    SampleKind::Lost
-}
-
-/// The vehicle's offset from the image centre as fractions (u, v) of the horizontal and
-/// vertical field of view, for a probe of `kind`.
-fn draw_offset(rng: &mut Pcg64Mcg, kind: SampleKind) -> (f64, f64) {
-    let mut sym = |a: f64, b: f64| {
-        let m = a + rng.random::<f64>() * (b - a);
-        if rng.random::<bool>() { m } else { -m }
-    };
-    let (major, minor) = match kind {
-        SampleKind::Tracking | SampleKind::Centred => return (0.0, 0.0),
-        SampleKind::InView => return (sym(0.0, 0.4), sym(0.0, 0.4)),
-        SampleKind::Edge => (sym(0.4, 0.6), sym(0.0, 0.4)),
-        SampleKind::Lost => (sym(0.6, 3.0), sym(0.0, 1.0)),
-    };
-    if rng.random::<bool>() {
-        (major, minor)
-    } else {
-        (minor, major)
     }
 }
 
@@ -312,9 +284,38 @@ fn sample_of(info: &StepInfo, kind: SampleKind, scenario: u8, episode: u32) -> S
     }
 }
 
+/// What [`generate_visiting`] shows its visitor of each sample as the sample is drawn:
+/// enough to render the very state in another world (`aerotrack-render`).
+#[derive(Clone, Copy, Debug)]
+pub struct Visit<'a> {
+    /// The sample, as it enters the data set.
+    pub sample: &'a SrmSample,
+    /// The simulator's state it was read from (for a probe, with the camera at the probe's
+    /// zoom and aim).
+    pub info: &'a StepInfo,
+    /// The state of the step before, whose camera gives a tracking sample's slew blur;
+    /// `None` for a probe, which the simulator renders as if the camera had been there all
+    /// along ([`Env::set_camera`]).
+    pub previous: Option<&'a StepInfo>,
+    /// The episode's seed (a rendered world's scene).
+    pub seed: u64,
+    /// The scenario's name.
+    pub scenario: &'static str,
+}
+
 /// Generates the data set of `config` in `world`'s seven stability scenarios
 /// (deterministic in both).
 pub fn generate(config: &DataConfig, world: &World) -> Result<Dataset> {
+    generate_visiting(config, world, &mut |_| {})
+}
+
+/// [`generate`], showing `visit` every sample with the state it came from, in the data
+/// set's order. The samples are bitwise those of [`generate`].
+pub fn generate_visiting(
+    config: &DataConfig,
+    world: &World,
+    visit: &mut dyn FnMut(&Visit<'_>),
+) -> Result<Dataset> {
     config.validate()?;
     let mut worlds: Vec<(Scenario, ValidConfig)> = Vec::with_capacity(STABILITY_SCENARIOS.len());
     for name in STABILITY_SCENARIOS {
@@ -327,16 +328,28 @@ pub fn generate(config: &DataConfig, world: &World) -> Result<Dataset> {
         let w = episode % worlds.len();
         let (scenario, cfg) = &worlds[w];
         let seed = scenario.episode_seed(config.seed, (episode / worlds.len()) as u64);
+        let from = samples.len();
+        let mut seen = |info: &StepInfo, previous: Option<&StepInfo>, out: &[SrmSample]| {
+            if let Some(sample) = out.last() {
+                visit(&Visit {
+                    sample,
+                    info,
+                    previous,
+                    seed,
+                    scenario: STABILITY_SCENARIOS[w],
+                });
+            }
+        };
         run_episode(
             &mut envs[w],
-            cfg.get(),
-            seed,
+            (cfg.get(), seed),
             config,
             quota,
-            w as u8,
-            episode as u32,
+            (w as u8, episode as u32),
             &mut samples,
+            &mut seen,
         );
+        debug_assert!(samples.len() == from + quota);
     }
     Ok(Dataset {
         config: config.clone(),
@@ -344,17 +357,20 @@ pub fn generate(config: &DataConfig, world: &World) -> Result<Dataset> {
     })
 }
 
-/// Runs one tracking episode and appends `quota` samples from it.
-#[allow(clippy::too_many_arguments)]
+/// The visitor of [`run_episode`]: each sample's state, the step before (a tracking
+/// sample's) and the samples so far, the new one last.
+type Seen<'a> = dyn FnMut(&StepInfo, Option<&StepInfo>, &[SrmSample]) + 'a;
+
+/// Runs one tracking episode of `cfg` from `seed` and appends `quota` samples from it,
+/// labelled with its (scenario, episode) indices, showing each to `seen`.
 fn run_episode(
     env: &mut Env,
-    cfg: &SimConfig,
-    seed: u64,
+    (cfg, seed): (&SimConfig, u64),
     design: &DataConfig,
     quota: usize,
-    scenario: u8,
-    episode: u32,
+    (scenario, episode): (u8, u32),
     out: &mut Vec<SrmSample>,
+    seen: &mut Seen<'_>,
 ) {
     let mut rng = Pcg64Mcg::seed_from_u64(derive_seed(seed, sampling_stream()));
     let (z_lo, z_hi) = (cfg.camera.zoom_min(), cfg.camera.zoom_max());
@@ -374,6 +390,7 @@ fn run_episode(
             next_target += rng.random_range(20..=120u32);
         }
         let action = controller.act(&obs, env.info());
+        let before = *env.info();
         obs = env.step(&action).observation;
         if step != next_snapshot {
             continue;
@@ -381,26 +398,18 @@ fn run_episode(
         next_snapshot += rng.random_range(1..=gap_max);
         let info = *env.info();
         out.push(sample_of(&info, SampleKind::Tracking, scenario, episode));
+        seen(&info, Some(&before), out);
         taken += 1;
-        let (pan0, tilt0) = aim_at(info.uav_position, info.vehicle_position);
         for _ in 0..design.probes_per_snapshot {
             if taken == quota {
                 break;
             }
-            let kind = draw_kind(&mut rng, &design.probe_shares);
+            let kind = probe::draw_kind(&mut rng, &design.probe_shares);
             let z = zoom(&mut rng);
-            let (u, v) = draw_offset(&mut rng, kind);
-            let hfov = cfg.camera.hfov_rad(z).to_degrees();
-            let vfov = cfg.camera.vfov_rad(z).to_degrees();
-            // A pan step moves the image by cos(tilt) of itself, so divide it back out.
-            let pan_scale = libm::cos(tilt0.to_radians()).max(0.2);
-            env.set_camera(CameraState {
-                pan_deg: pan0 + u * hfov / pan_scale,
-                tilt_deg: tilt0 + v * vfov,
-                roll_deg: info.commanded.roll_deg,
-                zoom: z,
-            });
-            out.push(sample_of(env.info(), kind, scenario, episode));
+            let offset = probe::draw_offset(&mut rng, kind);
+            env.set_camera(probe::probe_camera(&cfg.camera, &info, offset, z));
+            out.push(sample_of(env.info(), kind.into(), scenario, episode));
+            seen(env.info(), None, out);
             taken += 1;
         }
         obs = env.set_camera(info.commanded);

@@ -51,7 +51,9 @@ pub mod pipeline;
 pub mod train;
 
 pub use checkpoint::{CheckpointMeta, load, load_frozen, save};
-pub use data::{DataConfig, Dataset, SampleKind, Split, SrmSample, generate};
+pub use data::{
+    DataConfig, Dataset, SampleKind, Split, SrmSample, Visit, generate, generate_visiting,
+};
 pub use error::{Result, SrmError};
 pub use frozen::FrozenSrm;
 pub use model::{Architecture, Normalization, Srm};

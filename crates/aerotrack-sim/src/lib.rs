@@ -43,6 +43,7 @@ pub mod env;
 pub mod episode;
 pub mod error;
 mod handoff;
+pub mod probe;
 pub mod scenario;
 pub mod seed;
 pub mod sensor;

@@ -1,6 +1,6 @@
 //! The frames' labels against the truth, the design's strata, and the same bits twice.
 
-use aerotrack_detect::data::{DataSettings, ShotKind, generate};
+use aerotrack_detect::data::{DataSettings, ProbeKind, generate};
 use aerotrack_render::RenderSettings;
 use aerotrack_sim::World;
 
@@ -31,8 +31,8 @@ fn labels_come_from_the_truth_and_repeat() {
     for f in &a {
         assert_eq!(f.rgb.len(), 128 * 96 * 3);
         match (f.kind, f.truth) {
-            (ShotKind::Away, t) => assert!(t.is_none(), "an away shot sees the vehicle: {f:?}"),
-            (ShotKind::Centred, Some(b)) => {
+            (ProbeKind::Away, t) => assert!(t.is_none(), "an away shot sees the vehicle: {f:?}"),
+            (ProbeKind::Centred, Some(b)) => {
                 let (cx, cy) = b.centre();
                 assert!((cx - 64.0).abs() < 6.0 && (cy - 48.0).abs() < 6.0, "{b:?}");
                 centred += 1;

@@ -113,6 +113,50 @@ fn every_level_gives_the_same_bits() {
     assert_eq!(small[..batch * 72], large[..batch * 72]);
 }
 
+/// A sequence run in blocks gives bitwise one step at a time: every output, the state
+/// before every step and the final state, at every level, in blocks below and above
+/// `PRODUCT_ROWS` and with a last block shorter than the others.
+#[test]
+fn a_sequence_gives_the_bits_of_one_step_at_a_time() {
+    let shape = NetShape {
+        input: 9,
+        hidden: 72,
+        out: 21,
+    };
+    let net = random_net(shape, 8);
+    let steps = 45;
+    let mut rng = Pcg64Mcg::seed_from_u64(12);
+    let x: Vec<f32> = (0..steps * 9)
+        .map(|_| rng.random_range(-1.0f32..1.0))
+        .collect();
+    let h0: Vec<f32> = (0..72).map(|_| rng.random_range(-0.5f32..0.5)).collect();
+    let bits = |v: &[f32]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+    let (mut h, mut want_y, mut want_states) = (h0.clone(), Vec::new(), Vec::new());
+    let mut s1 = Scratch::new(72);
+    for t in 0..steps {
+        want_states.push(bits(&h));
+        let mut y = vec![0.0f32; 21];
+        net.step_rows(&x[t * 9..(t + 1) * 9], &mut h, &mut s1, &mut y);
+        want_y.extend(bits(&y));
+    }
+    let want_h = bits(&h);
+    for level in SimdLevel::ALL {
+        let net = net.clone().at_level(level);
+        for block in [1, 5, 8, 16, 64] {
+            let mut s = Scratch::with_batch(72, block);
+            let (mut h, mut y) = (h0.clone(), vec![0.0f32; steps * 21]);
+            let mut states = Vec::new();
+            net.sequence(&x, &mut h, &mut s, &mut y, &mut |t, h| {
+                assert_eq!(t, states.len());
+                states.push(bits(h));
+            });
+            assert_eq!(bits(&y), want_y, "{level}, blocks of {block}");
+            assert_eq!(states, want_states, "{level}, blocks of {block}");
+            assert_eq!(bits(&h), want_h, "{level}, blocks of {block}");
+        }
+    }
+}
+
 #[test]
 fn weights_of_the_wrong_size_are_errors() {
     let shape = NetShape {

@@ -214,6 +214,52 @@ fn the_batched_frozen_step_gives_bitwise_the_single_steps() {
 }
 
 /// The whole network: the fused forward and its gradients against the plain composition.
+/// The one-environment rollout's split: the actor alone (`act_batch`) gives the
+/// log-probabilities of the joint step, and the critic run later over the whole stretch
+/// (`values`, in blocks) gives its values and the states before each step, all bitwise.
+#[test]
+fn the_deferred_critic_gives_bitwise_the_joint_steps() {
+    let h = 128;
+    let frozen = FrozenPolicy::from_nets(&ActorCritic::init(h, 11).unwrap()).unwrap();
+    let steps = 150;
+    let rows: Vec<f32> = (0..steps * OBS_DIM)
+        .map(|i| libm::sinf(i as f32 * 0.37) * 0.6)
+        .collect();
+    let zero = PolicyOut {
+        log_probs: [0.0; HEADS * CHOICES],
+        value: 0.0,
+    };
+    let bits = |v: &[f32]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+    let (mut ha, mut hc) = (vec![0.1f32; h], vec![-0.2f32; h]);
+    let (mut ha2, hc0) = (ha.clone(), hc.clone());
+    let mut s = PolicyScratch::new(h);
+    let mut s2 = PolicyScratch::with_batch(h, 64);
+    let (mut want_values, mut want_states) = (Vec::new(), Vec::new());
+    for t in 0..steps {
+        let row = &rows[t * OBS_DIM..(t + 1) * OBS_DIM];
+        want_states.push(bits(&hc));
+        let joint = frozen.step(row, &mut ha, &mut hc, &mut s);
+        want_values.push(joint.value.to_bits());
+        let mut alone = [zero];
+        frozen.act_batch(row, &mut ha2, &mut s2, &mut alone);
+        assert_eq!(
+            bits(&alone[0].log_probs),
+            bits(&joint.log_probs),
+            "step {t}"
+        );
+        assert!(alone[0].value.is_nan());
+    }
+    assert_eq!(bits(&ha2), bits(&ha));
+    let (mut hc2, mut values) = (hc0, vec![0.0f32; steps]);
+    let mut states = Vec::new();
+    frozen.values(&rows, &mut hc2, &mut s2, &mut values, &mut |_, hc| {
+        states.push(bits(hc))
+    });
+    assert_eq!(bits(&values), want_values);
+    assert_eq!(states, want_states);
+    assert_eq!(bits(&hc2), bits(&hc));
+}
+
 #[test]
 fn network_forward_and_gradients_match_the_plain_composition() {
     let ac = ActorCritic::init(16, 11).unwrap();

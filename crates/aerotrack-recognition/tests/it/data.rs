@@ -2,7 +2,7 @@
 //! the episode split and config validation.
 
 use aerotrack_recognition::data::CSV_HEADER;
-use aerotrack_recognition::{DataConfig, SampleKind, SrmError, generate};
+use aerotrack_recognition::{DataConfig, SampleKind, SrmError, generate, generate_visiting};
 
 use crate::tiny_data;
 
@@ -77,6 +77,46 @@ fn zooms_cover_the_whole_range() {
         .fold(f64::MAX, f64::min);
     let zmax = d.samples.iter().map(|s| s.input.zoom).fold(0.0, f64::max);
     assert!(zmin < 2.0 && zmax > 390.0, "zoom in [{zmin}, {zmax}]");
+}
+
+/// The visitor sees every sample once, in order, with the state it was read from: a
+/// tracking sample with the step before it, a probe without; and visiting changes no bit.
+#[test]
+fn the_visitor_sees_each_sample_with_its_state() {
+    let cfg = DataConfig {
+        samples: 400,
+        seed: 9,
+        ..DataConfig::default()
+    };
+    let world = aerotrack_sim::World::paper();
+    let mut seen = Vec::new();
+    let visited = generate_visiting(&cfg, &world, &mut |v| {
+        assert_eq!(v.sample.step, v.info.step);
+        assert_eq!(v.sample.label.to_bits(), v.info.teacher_p.to_bits());
+        assert_eq!(v.sample.input, v.info.srm);
+        assert_eq!(
+            aerotrack_sim::STABILITY_SCENARIOS[usize::from(v.sample.scenario)],
+            v.scenario
+        );
+        match (v.sample.kind, v.previous) {
+            (SampleKind::Tracking, Some(p)) => assert_eq!(p.step + 1, v.info.step),
+            (SampleKind::Tracking, None) => panic!("a tracking sample without its step before"),
+            (_, p) => assert!(p.is_none(), "a probe with a step before"),
+        }
+        seen.push((*v.sample, v.seed));
+    })
+    .unwrap();
+    let plain = generate(&cfg, &world).unwrap();
+    assert_eq!(visited.to_csv(), plain.to_csv());
+    assert_eq!(seen.len(), plain.samples.len());
+    for ((s, seed), p) in seen.iter().zip(&plain.samples) {
+        assert_eq!(s, p);
+        let scenario = world
+            .scenario(aerotrack_sim::STABILITY_SCENARIOS[usize::from(p.scenario)])
+            .unwrap();
+        let round = u64::from(p.episode) / aerotrack_sim::STABILITY_SCENARIOS.len() as u64;
+        assert_eq!(*seed, scenario.episode_seed(cfg.seed, round));
+    }
 }
 
 #[test]
