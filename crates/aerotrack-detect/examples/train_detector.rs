@@ -1,9 +1,13 @@
 //! A trial of the detector: `cargo run --release -p aerotrack-detect --example
-//! train_detector -- [TRAIN_FRAMES] [STEPS] [WIDTH]` renders training frames (root seed 0)
-//! and held-out frames (root seed 1), trains, and prints AP50 and false positives per frame
-//! by the vehicle's size (√ of its hull area at 1024 × 768, the bands).
+//! train_detector -- [TRAIN_FRAMES] [STEPS] [WIDTH] [MINE_EVERY]` renders training frames
+//! (root seed 0), calibration frames (root seed 2) and held-out frames (root seed 1),
+//! trains (mining hard negatives every MINE_EVERY steps, 0 for none), and prints AP50 and
+//! false positives per frame by the vehicle's size (√ of its hull area at 1024 × 768, the
+//! issue's bands), the top box's calibration (Platt scaling fitted on the calibration
+//! frames, its error on the held-out ones) and how often the top box is a confuser.
 
 use aerotrack_detect::boxes::Detection;
+use aerotrack_detect::calibrate::{Platt, expected_calibration_error};
 use aerotrack_detect::classical::ContrastDetector;
 use aerotrack_detect::data::{DataSettings, FrameSample, generate};
 use aerotrack_detect::metrics::{
@@ -52,6 +56,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let n: usize = args.first().map_or(Ok(600), |s| s.parse())?;
     let steps: usize = args.get(1).map_or(Ok(1000), |s| s.parse())?;
     let width: u32 = args.get(2).map_or(Ok(256), |s| s.parse())?;
+    let mine_every: usize = args.get(3).map_or(Ok(0), |s| s.parse())?;
     let world = World::paper();
     let cfg = world.config("rectilinear")?;
     let render = RenderSettings {
@@ -69,24 +74,26 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         &world,
         &render,
     )?;
-    let test = generate(
-        &DataSettings {
+    let held_out = |seed: u64| {
+        let settings = DataSettings {
             frames: 300,
-            seed: 1,
+            seed,
             ..DataSettings::default()
-        },
-        &world,
-        &render,
-    )?;
+        };
+        generate(&settings, &world, &render)
+    };
+    let (test, calibration) = (held_out(1)?, held_out(2)?);
     println!(
-        "rendered {} + {} frames in {:.1} s",
+        "rendered {} + {} + {} frames in {:.1} s",
         train_frames.len(),
+        calibration.len(),
         test.len(),
         t0.elapsed().as_secs_f64()
     );
     let t1 = std::time::Instant::now();
     let settings = TrainSettings {
         steps,
+        mine_every,
         ..TrainSettings::default()
     };
     let mut avg = 0.0;
@@ -105,40 +112,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         }
     })?;
     println!("{} parameters", det.net.parameters());
-    let mut shown = 0;
-    for f in test
-        .iter()
-        .filter(|f| f.truth.is_some() && f.visible_fraction >= 0.5)
-    {
-        let d = det.detect(&f.rgb, (f.width as usize, f.height as usize), 0.05)?;
-        let t = f
-            .truth
-            .unwrap_or(aerotrack_detect::boxes::BBox::centred(0.0, 0.0, 0.0, 0.0));
-        let top = d.first().map(|x| {
-            (
-                x.score,
-                x.bbox.centre(),
-                x.bbox.x1 - x.bbox.x0,
-                x.bbox.y1 - x.bbox.y0,
-                x.bbox.iou(&t),
-            )
-        });
-        println!(
-            "truth {:?} {:.0}x{:.0}: top {top:.2?} of {}",
-            t.centre(),
-            t.x1 - t.x0,
-            t.y1 - t.y0,
-            d.len()
-        );
-        shown += 1;
-        if shown == 12 {
-            break;
-        }
-    }
     let net = |f: &FrameSample| {
         det.detect(&f.rgb, (f.width as usize, f.height as usize), 0.05)
             .unwrap_or_default()
     };
+    show_some(&net, &test);
+    calibration_report(&net, &calibration, &test);
     let contrast = ContrastDetector::default();
     let floor = |f: &FrameSample| contrast.detect(&f.rgb, (f.width as usize, f.height as usize));
     for band in [
@@ -163,4 +142,70 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         }
     }
     Ok(())
+}
+
+/// The top box of the first twelve held-out frames with a vehicle at least half visible.
+fn show_some(det: &DetectFn<'_>, test: &[FrameSample]) {
+    let with_vehicle = test
+        .iter()
+        .filter(|f| f.truth.is_some() && f.visible_fraction >= 0.5);
+    for f in with_vehicle.take(12) {
+        let d = det(f);
+        let t = f
+            .truth
+            .unwrap_or(aerotrack_detect::boxes::BBox::centred(0.0, 0.0, 0.0, 0.0));
+        let top = d.first().map(|x| {
+            (
+                x.score,
+                x.bbox.centre(),
+                x.bbox.x1 - x.bbox.x0,
+                x.bbox.y1 - x.bbox.y0,
+                x.bbox.iou(&t),
+            )
+        });
+        println!(
+            "truth {:?} {:.0}x{:.0}: top {top:.2?} of {}",
+            t.centre(),
+            t.x1 - t.x0,
+            t.y1 - t.y0,
+            d.len()
+        );
+    }
+}
+
+/// Each frame's top box as (score, whether it is the vehicle at IoU 0.5, whether it is a
+/// confuser at IoU 0.5); frames without a box are left out.
+fn top_boxes(det: &DetectFn<'_>, frames: &[FrameSample]) -> Vec<(f64, bool, bool)> {
+    frames
+        .iter()
+        .filter_map(|f| {
+            let top = *det(f).first()?;
+            let vehicle = f.truth.is_some_and(|t| t.iou(&top.bbox) >= 0.5);
+            let confuser = f.confusers.iter().any(|c| c.iou(&top.bbox) >= 0.5);
+            Some((top.score, vehicle, confuser))
+        })
+        .collect()
+}
+
+/// The top box's score as the probability that it is the vehicle (`detector_p`): Platt
+/// scaling fitted on the calibration frames, the calibration error (10 bins) of the raw and
+/// the scaled score on the held-out frames, and how often the top box is a confuser.
+fn calibration_report(det: &DetectFn<'_>, calibration: &[FrameSample], test: &[FrameSample]) {
+    let fit = top_boxes(det, calibration);
+    let (scores, labels): (Vec<f64>, Vec<bool>) = fit.iter().map(|t| (t.0, t.1)).unzip();
+    let platt = Platt::fit(&scores, &labels);
+    let held = top_boxes(det, test);
+    let (raw, truth): (Vec<f64>, Vec<bool>) = held.iter().map(|t| (t.0, t.1)).unzip();
+    let scaled: Vec<f64> = raw.iter().map(|&s| platt.apply(s)).collect();
+    let confusers = held.iter().filter(|t| t.2).count();
+    println!(
+        "top box: Platt a {:.3} b {:.3} from {} frames; held-out ECE raw {:.4}, calibrated {:.4} ({} frames with a box); the top box is a confuser in {confusers} of them, the vehicle in {}",
+        platt.a,
+        platt.b,
+        fit.len(),
+        expected_calibration_error(&raw, &truth, 10),
+        expected_calibration_error(&scaled, &truth, 10),
+        held.len(),
+        truth.iter().filter(|v| **v).count()
+    );
 }

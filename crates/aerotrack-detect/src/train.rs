@@ -11,6 +11,16 @@
 //! [`TrainSettings::size_weight`] × the L1 error of the box (ln w, ln h, the centre's offset) at
 //! the centres, both over
 //! the number of centres (at least one); Adam with the gradient's norm clipped at 10.
+//!
+//! **Hard negatives mined from whole frames** (bootstrapping, Sung & Poggio 1998): every
+//! [`TrainSettings::mine_every`] steps the detector as it stands runs on
+//! [`TrainSettings::mine_frames`] whole training frames, and each of its boxes scoring at
+//! least [`TrainSettings::mine_score`] that is not the vehicle (IoU below 0.5 with the truth,
+//! AP50's rule) joins a pool of the latest [`MINED_POOL`]. From then on a crop is drawn
+//! around one of them with [`TrainSettings::mined_share`] (its level the one that reported
+//! it), the rest as before; its targets still come from the truth, so a near miss of the
+//! vehicle teaches the vehicle's true box. The confusers' crops teach the negatives we know
+//! of; mining finds the ones the detector itself makes (trees, rocks, road marks).
 
 use aerotrack_kernels::Adam;
 use aerotrack_kernels::ops::sum_all;
@@ -49,6 +59,25 @@ pub struct TrainSettings {
     pub size_weight: f64,
     /// The least visible share of a vehicle that is a target.
     pub min_visible: f64,
+    /// Steps between two mining rounds of hard negatives (0: no mining).
+    pub mine_every: usize,
+    /// Whole training frames a mining round runs the detector on.
+    pub mine_frames: usize,
+    /// The least score of a box that is mined.
+    pub mine_score: f64,
+    /// Share of crops drawn around mined boxes, once there are any.
+    pub mined_share: f64,
+}
+
+/// The most mined boxes kept (the latest).
+pub const MINED_POOL: usize = 4_000;
+
+/// A mined false positive: its frame, the level that reported it, its centre there.
+#[derive(Clone, Copy, Debug)]
+struct Mined {
+    frame: usize,
+    level: usize,
+    centre: (f64, f64),
 }
 
 impl Default for TrainSettings {
@@ -64,6 +93,10 @@ impl Default for TrainSettings {
             confuser_share: 0.25,
             size_weight: 1.0,
             min_visible: 0.25,
+            mine_every: 0,
+            mine_frames: 200,
+            mine_score: 0.3,
+            mined_share: 0.25,
         }
     }
 }
@@ -103,30 +136,19 @@ fn corner_around(rng: &mut Pcg64Mcg, (cx, cy): (f64, f64), side: usize) -> (i64,
     (one(cx), one(cy))
 }
 
-/// Draws one crop of frame `f` as the settings say.
-fn draw_crop(rng: &mut Pcg64Mcg, f: &FrameSample, s: &TrainSettings) -> Crop {
-    let u = rng.random::<f64>();
+/// Draws one crop of frame `f` as the settings say, or around the mined box `mined` (of
+/// this frame) when given.
+fn draw_crop(
+    rng: &mut Pcg64Mcg,
+    f: &FrameSample,
+    s: &TrainSettings,
+    mined: Option<&Mined>,
+) -> Crop {
     let side = s.crop;
-    let (w, h) = (f.width as usize, f.height as usize);
     let owned = target_of(f, s);
-    let around = |rng: &mut Pcg64Mcg, b: &BBox, k: usize| {
-        let (cx, cy) = b.centre();
-        corner_around(rng, (cx / scale_of(k), cy / scale_of(k)), side)
-    };
-    let (level, corner) = match owned {
-        Some((k, b)) if u < s.positive_share => (k, around(rng, &b, k)),
-        _ if u < s.positive_share + s.confuser_share && !f.confusers.is_empty() => {
-            let c = f.confusers[rng.random_range(0..f.confusers.len())];
-            let k = owner(c.longer_side(), s.levels);
-            (k, around(rng, &c, k))
-        }
-        _ => {
-            let k = rng.random_range(0..s.levels);
-            let (lw, lh) = level_size(w, h, k);
-            let x = rng.random_range(0..=lw.saturating_sub(side)) as i64;
-            let y = rng.random_range(0..=lh.saturating_sub(side)) as i64;
-            (k, (x, y))
-        }
+    let (level, corner) = match mined {
+        Some(m) => (m.level, corner_around(rng, m.centre, side)),
+        None => draw_corner(rng, f, s, owned),
     };
     let shifted = owned
         .filter(|(k, _)| *k == level)
@@ -144,18 +166,58 @@ fn draw_crop(rng: &mut Pcg64Mcg, f: &FrameSample, s: &TrainSettings) -> Crop {
     }
 }
 
-/// The batch's inputs and stacked targets, and its number of centres.
+/// A crop's level and corner in frame `f`: around its vehicle, around a confuser, or
+/// anywhere, by the shares.
+fn draw_corner(
+    rng: &mut Pcg64Mcg,
+    f: &FrameSample,
+    s: &TrainSettings,
+    owned: Option<(usize, BBox)>,
+) -> (usize, (i64, i64)) {
+    let u = rng.random::<f64>();
+    let side = s.crop;
+    let (w, h) = (f.width as usize, f.height as usize);
+    let around = |rng: &mut Pcg64Mcg, b: &BBox, k: usize| {
+        let (cx, cy) = b.centre();
+        corner_around(rng, (cx / scale_of(k), cy / scale_of(k)), side)
+    };
+    match owned {
+        Some((k, b)) if u < s.positive_share => (k, around(rng, &b, k)),
+        _ if u < s.positive_share + s.confuser_share && !f.confusers.is_empty() => {
+            let c = f.confusers[rng.random_range(0..f.confusers.len())];
+            let k = owner(c.longer_side(), s.levels);
+            (k, around(rng, &c, k))
+        }
+        _ => {
+            let k = rng.random_range(0..s.levels);
+            let (lw, lh) = level_size(w, h, k);
+            let x = rng.random_range(0..=lw.saturating_sub(side)) as i64;
+            let y = rng.random_range(0..=lh.saturating_sub(side)) as i64;
+            (k, (x, y))
+        }
+    }
+}
+
+/// The batch's inputs and stacked targets, and its number of centres. A crop is drawn
+/// around a mined box with the mined share when the pool holds any (one more uniform
+/// then: an empty pool draws exactly what training without mining draws).
 fn batch(
     rng: &mut Pcg64Mcg,
     frames: &[FrameSample],
     s: &TrainSettings,
+    mined: &[Mined],
 ) -> Result<(Tensor, [Tensor; 3], f64)> {
     let side = s.crop;
     let cells = side / STRIDE;
     let (mut x, mut heat, mut size, mut mask) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
     for _ in 0..s.batch {
-        let f = &frames[rng.random_range(0..frames.len())];
-        let c = draw_crop(rng, f, s);
+        let pick = (!mined.is_empty() && rng.random::<f64>() < s.mined_share)
+            .then(|| &mined[rng.random_range(0..mined.len())]);
+        let f = match pick {
+            Some(m) => &frames[m.frame],
+            None => &frames[rng.random_range(0..frames.len())],
+        };
+        let c = draw_crop(rng, f, s, pick);
         crop(
             &f.rgb,
             (f.width as usize, f.height as usize),
@@ -211,8 +273,12 @@ pub fn train(
     let vars = net.vars();
     let mut adam = Adam::new(&vars, s.lr, 0.9, 0.999, 1e-8);
     let mut rng = Pcg64Mcg::seed_from_u64(s.seed ^ 0x5eed_c0de);
+    let mut mined = Vec::new();
     for step in 0..s.steps {
-        let (x, [heat, size, mask], centres) = batch(&mut rng, frames, s)?;
+        if s.mine_every > 0 && step > 0 && step.is_multiple_of(s.mine_every) {
+            mine(&net, frames, s, step / s.mine_every, &mut mined)?;
+        }
+        let (x, [heat, size, mask], centres) = batch(&mut rng, frames, s, &mined)?;
         let out = net.forward(&x)?;
         let focal = focal_loss(&out.heat, &heat)?;
         let l1 = sum_all(&((&out.size - &size)?.abs()? * &mask)?)?;
@@ -228,6 +294,70 @@ pub fn train(
     })
 }
 
+/// One mining round: the network as it stands on `s.mine_frames` training frames (drawn
+/// from the round's own stream), its boxes that are not the vehicle added to `pool`, the
+/// oldest dropped beyond [`MINED_POOL`].
+fn mine(
+    net: &Net,
+    frames: &[FrameSample],
+    s: &TrainSettings,
+    round: usize,
+    pool: &mut Vec<Mined>,
+) -> Result<()> {
+    let mut rng = Pcg64Mcg::seed_from_u64(s.seed ^ 0x6d69_6e65 ^ ((round as u64) << 32));
+    for _ in 0..s.mine_frames.min(frames.len()) {
+        let i = rng.random_range(0..frames.len());
+        let f = &frames[i];
+        let dims = (f.width as usize, f.height as usize);
+        for d in detect_with(net, s.levels, &f.rgb, dims, s.mine_score)? {
+            if f.truth.is_some_and(|t| t.iou(&d.bbox) >= 0.5) {
+                continue;
+            }
+            let level = owner(d.bbox.longer_side(), s.levels);
+            let (cx, cy) = d.bbox.centre();
+            let k = scale_of(level);
+            pool.push(Mined {
+                frame: i,
+                level,
+                centre: (cx / k, cy / k),
+            });
+        }
+    }
+    let extra = pool.len().saturating_sub(MINED_POOL);
+    pool.drain(..extra);
+    Ok(())
+}
+
+/// The boxes of a frame by `net` on a pyramid of `levels` ([`Detector::detect`]).
+fn detect_with(
+    net: &Net,
+    levels: usize,
+    rgb: &[u8],
+    (width, height): (usize, usize),
+    min_score: f64,
+) -> Result<Vec<Detection>> {
+    let mut all = Vec::new();
+    for k in 0..levels {
+        let (lw, lh) = level_size(width, height, k);
+        if lw < STRIDE || lh < STRIDE {
+            break;
+        }
+        let (pw, ph) = (lw.div_ceil(STRIDE) * STRIDE, lh.div_ceil(STRIDE) * STRIDE);
+        let mut x = Vec::with_capacity(3 * pw * ph);
+        crop(rgb, (width, height), k, (0, 0), (pw, ph), &mut x);
+        let out = net.infer(&Tensor::from_vec(x, (1, 3, ph, pw), &Device::Cpu)?)?;
+        let heat = out.heat.flatten_all()?.to_vec1::<f32>()?;
+        let size = out.size.flatten_all()?.to_vec1::<f32>()?;
+        let d = scale_of(k);
+        all.extend(
+            peaks(&heat, &size, (ph / STRIDE, pw / STRIDE), min_score, d)
+                .into_iter()
+                .filter(|p| reports(k, levels, p.bbox.longer_side() / d)),
+        );
+    }
+    Ok(nms(all, 0.5))
+}
+
 impl Detector {
     /// The boxes of a frame (`rgb`, `width × height`), best first: every level of the
     /// pyramid run whole (padded to a multiple of 4), each level's peaks scoring at least
@@ -239,31 +369,9 @@ impl Detector {
     pub fn detect(
         &self,
         rgb: &[u8],
-        (width, height): (usize, usize),
+        dims: (usize, usize),
         min_score: f64,
     ) -> Result<Vec<Detection>> {
-        let mut all = Vec::new();
-        for k in 0..self.settings.levels {
-            let (lw, lh) = level_size(width, height, k);
-            if lw < STRIDE || lh < STRIDE {
-                break;
-            }
-            let (pw, ph) = (lw.div_ceil(STRIDE) * STRIDE, lh.div_ceil(STRIDE) * STRIDE);
-            let mut x = Vec::with_capacity(3 * pw * ph);
-            crop(rgb, (width, height), k, (0, 0), (pw, ph), &mut x);
-            let out = self
-                .net
-                .infer(&Tensor::from_vec(x, (1, 3, ph, pw), &Device::Cpu)?)?;
-            let heat = out.heat.flatten_all()?.to_vec1::<f32>()?;
-            let size = out.size.flatten_all()?.to_vec1::<f32>()?;
-            let d = scale_of(k);
-            let levels = self.settings.levels;
-            all.extend(
-                peaks(&heat, &size, (ph / STRIDE, pw / STRIDE), min_score, d)
-                    .into_iter()
-                    .filter(|p| reports(k, levels, p.bbox.longer_side() / d)),
-            );
-        }
-        Ok(nms(all, 0.5))
+        detect_with(&self.net, self.settings.levels, rgb, dims, min_score)
     }
 }

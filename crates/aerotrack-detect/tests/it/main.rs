@@ -10,3 +10,4 @@ mod metrics;
 mod net;
 mod pyramid;
 mod target;
+mod train;
