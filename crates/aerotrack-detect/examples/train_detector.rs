@@ -1,10 +1,11 @@
 //! A trial of the detector: `cargo run --release -p aerotrack-detect --example
-//! train_detector -- [TRAIN_FRAMES] [STEPS] [WIDTH] [MINE_EVERY]` renders training frames
+//! train_detector -- [TRAIN_FRAMES] [STEPS] [WIDTH] [MINE_EVERY] [OUT_DIR]` renders training frames
 //! (root seed 0), calibration frames (root seed 2) and held-out frames (root seed 1),
 //! trains (mining hard negatives every MINE_EVERY steps, 0 for none), and prints AP50 and
 //! false positives per frame by the vehicle's size (√ of its hull area at 1024 × 768, the
 //! issue's bands), the top box's calibration (Platt scaling fitted on the calibration
-//! frames, its error on the held-out ones) and how often the top box is a confuser.
+//! frames, its error on the held-out ones) and how often the top box is a confuser; with
+//! OUT_DIR it saves the calibrated detector there (`aerotrack_detect::checkpoint`).
 
 use aerotrack_detect::boxes::Detection;
 use aerotrack_detect::calibrate::{Platt, expected_calibration_error};
@@ -57,6 +58,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let steps: usize = args.get(1).map_or(Ok(1000), |s| s.parse())?;
     let width: u32 = args.get(2).map_or(Ok(256), |s| s.parse())?;
     let mine_every: usize = args.get(3).map_or(Ok(0), |s| s.parse())?;
+    let out = args.get(4).map(std::path::PathBuf::from);
     let world = World::paper();
     let cfg = world.config("rectilinear")?;
     let render = RenderSettings {
@@ -97,7 +99,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         ..TrainSettings::default()
     };
     let mut avg = 0.0;
-    let det = train(&train_frames, &settings, |step, loss| {
+    let mut det = train(&train_frames, &settings, |step, loss| {
         avg = if step == 0 {
             loss
         } else {
@@ -117,7 +119,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             .unwrap_or_default()
     };
     show_some(&net, &test);
-    calibration_report(&net, &calibration, &test);
+    let platt = calibration_report(&net, &calibration, &test);
     let contrast = ContrastDetector::default();
     let floor = |f: &FrameSample| contrast.detect(&f.rgb, (f.width as usize, f.height as usize));
     for band in [
@@ -140,6 +142,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 op.map_or(f64::NAN, |o| o.recall)
             );
         }
+    }
+    det.calibration = platt;
+    if let Some(dir) = out {
+        aerotrack_detect::checkpoint::save(&det, &dir)?;
+        println!("saved the calibrated detector to {}", dir.display());
     }
     Ok(())
 }
@@ -190,7 +197,11 @@ fn top_boxes(det: &DetectFn<'_>, frames: &[FrameSample]) -> Vec<(f64, bool, bool
 /// The top box's score as the probability that it is the vehicle (`detector_p`): Platt
 /// scaling fitted on the calibration frames, the calibration error (10 bins) of the raw and
 /// the scaled score on the held-out frames, and how often the top box is a confuser.
-fn calibration_report(det: &DetectFn<'_>, calibration: &[FrameSample], test: &[FrameSample]) {
+fn calibration_report(
+    det: &DetectFn<'_>,
+    calibration: &[FrameSample],
+    test: &[FrameSample],
+) -> Platt {
     let fit = top_boxes(det, calibration);
     let (scores, labels): (Vec<f64>, Vec<bool>) = fit.iter().map(|t| (t.0, t.1)).unzip();
     let platt = Platt::fit(&scores, &labels);
@@ -208,4 +219,5 @@ fn calibration_report(det: &DetectFn<'_>, calibration: &[FrameSample], test: &[F
         held.len(),
         truth.iter().filter(|v| **v).count()
     );
+    platt
 }

@@ -17,7 +17,7 @@ fn logit(s: f64) -> f64 {
 }
 
 /// A fitted Platt scaling.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Platt {
     /// The logit's slope.
     pub a: f64,

@@ -117,6 +117,15 @@ fn from_centre(b: [[f64; 2]; 2], width: u32, height: u32) -> BBox {
     }
 }
 
+/// The visible mask's box of a rendered frame (pixels from the top-left corner); `None`
+/// when no pixel sees the vehicle.
+pub fn truth_box(frame: &Frame) -> Option<BBox> {
+    let t = &frame.truth;
+    t.bbox_px
+        .filter(|_| t.vehicle_pixels > 0)
+        .map(|b| from_centre(b, frame.width, frame.height))
+}
+
 /// The pixel boxes of the vehicle-sized confusers (wrecks and car-sized rocks) of a frame,
 /// from its id buffer, in id order.
 pub fn confuser_boxes(frame: &Frame) -> Vec<BBox> {
@@ -155,10 +164,7 @@ fn sample_of(frame: &Frame, zoom: f64, kind: ProbeKind, episode: u32, step: u32)
         rgb: frame.rgb.clone(),
         width: frame.width,
         height: frame.height,
-        truth: t
-            .bbox_px
-            .filter(|_| t.vehicle_pixels > 0)
-            .map(|b| from_centre(b, frame.width, frame.height)),
+        truth: truth_box(frame),
         visible_fraction: t.visible_fraction,
         hull_area_px: t.hull_area_px,
         zoom,

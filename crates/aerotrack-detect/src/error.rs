@@ -18,6 +18,9 @@ pub enum DetectError {
     /// Settings that cannot work (the message names them).
     #[error("{0}")]
     Settings(String),
+    /// A checkpoint that cannot be written or read (the message names the file and what).
+    #[error("detector checkpoint {0}")]
+    Checkpoint(String),
 }
 
 /// The crate's result.

@@ -45,6 +45,7 @@
 
 pub mod boxes;
 pub mod calibrate;
+pub mod checkpoint;
 pub mod classical;
 pub mod conv;
 pub mod data;

@@ -29,6 +29,7 @@ use rand::{Rng, SeedableRng};
 use rand_pcg::Pcg64Mcg;
 
 use crate::boxes::{BBox, Detection, nms, peaks};
+use crate::calibrate::Platt;
 use crate::data::FrameSample;
 use crate::error::Result;
 use crate::loss::focal_loss;
@@ -37,7 +38,7 @@ use crate::pyramid::{crop, level_size, owner, reports};
 use crate::target::{Targets, targets};
 
 /// The training settings.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct TrainSettings {
     /// Root seed of the weights and the crops.
     pub seed: u64,
@@ -101,13 +102,17 @@ impl Default for TrainSettings {
     }
 }
 
-/// A trained detector: its network and the settings it was trained with.
+/// A trained detector: its network, the settings it was trained with, and the scaling
+/// that makes its top box's score a probability ([`Detector::probability`]).
 #[derive(Debug)]
 pub struct Detector {
     /// The network.
     pub net: Net,
     /// How it was trained (the pyramid's levels are read from it).
     pub settings: TrainSettings,
+    /// The top box's score → the probability that it is the vehicle: the identity until
+    /// fitted on held-out frames ([`Platt::fit`]).
+    pub calibration: Platt,
 }
 
 /// A frame's vehicle if it is a target (visible enough), with the level that owns it.
@@ -291,6 +296,7 @@ pub fn train(
     Ok(Detector {
         net,
         settings: s.clone(),
+        calibration: Platt::IDENTITY,
     })
 }
 
@@ -373,5 +379,21 @@ impl Detector {
         min_score: f64,
     ) -> Result<Vec<Detection>> {
         detect_with(&self.net, self.settings.levels, rgb, dims, min_score)
+    }
+
+    /// The frame's top box after non-maximum suppression and its calibrated probability of
+    /// being the vehicle (`detector_p`), truth-free; `None` when no box scores at least
+    /// `min_score`.
+    ///
+    /// # Errors
+    /// Candle's.
+    pub fn probability(
+        &self,
+        rgb: &[u8],
+        dims: (usize, usize),
+        min_score: f64,
+    ) -> Result<Option<(Detection, f64)>> {
+        let top = self.detect(rgb, dims, min_score)?.into_iter().next();
+        Ok(top.map(|d| (d, self.calibration.apply(d.score))))
     }
 }

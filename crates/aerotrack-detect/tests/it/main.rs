@@ -2,6 +2,7 @@
 
 mod boxes;
 mod calibrate;
+mod checkpoint;
 mod classical;
 mod conv;
 mod data;

@@ -6,7 +6,8 @@ use aerotrack_detect::train::{TrainSettings, train};
 use aerotrack_render::RenderSettings;
 use aerotrack_sim::World;
 
-fn frames() -> Vec<aerotrack_detect::data::FrameSample> {
+/// Twelve small frames of one episode.
+pub fn frames() -> Vec<aerotrack_detect::data::FrameSample> {
     let world = World::paper();
     let cfg = world.config("rectilinear").unwrap();
     let render = RenderSettings {

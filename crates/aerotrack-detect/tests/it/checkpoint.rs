@@ -1,0 +1,84 @@
+//! Checkpoints: a saved detector loads with the same bits, settings and calibration, and
+//! detects the same boxes; edited or foreign files are errors that name what is wrong.
+
+use aerotrack_detect::calibrate::Platt;
+use aerotrack_detect::checkpoint::{META_FILE, WEIGHTS_FILE, load, save, weights_hash};
+use aerotrack_detect::train::{TrainSettings, train};
+
+fn tmp(name: &str) -> std::path::PathBuf {
+    let d = std::env::temp_dir().join(format!("aerotrack-detect-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    d
+}
+
+fn trained() -> (
+    aerotrack_detect::train::Detector,
+    Vec<aerotrack_detect::data::FrameSample>,
+) {
+    let frames = crate::train::frames();
+    let s = TrainSettings {
+        steps: 3,
+        batch: 2,
+        crop: 32,
+        levels: 2,
+        ..TrainSettings::default()
+    };
+    let mut det = train(&frames, &s, |_, _| {}).unwrap();
+    det.calibration = Platt { a: 1.5, b: -0.25 };
+    (det, frames)
+}
+
+#[test]
+fn a_saved_detector_loads_bitwise_and_detects_the_same() {
+    let (det, frames) = trained();
+    let dir = tmp("round-trip");
+    save(&det, &dir).unwrap();
+    let back = load(&dir).unwrap();
+    assert_eq!(
+        weights_hash(&back.net).unwrap(),
+        weights_hash(&det.net).unwrap()
+    );
+    assert_eq!(back.settings, det.settings);
+    assert_eq!(back.calibration, det.calibration);
+    let f = &frames[0];
+    let dims = (f.width as usize, f.height as usize);
+    let (a, b) = (
+        det.detect(&f.rgb, dims, 0.0).unwrap(),
+        back.detect(&f.rgb, dims, 0.0).unwrap(),
+    );
+    assert!(!a.is_empty());
+    assert_eq!(format!("{a:?}"), format!("{b:?}"));
+    let (top, p) = back.probability(&f.rgb, dims, 0.0).unwrap().unwrap();
+    assert_eq!(format!("{top:?}"), format!("{:?}", a[0]));
+    assert_eq!(p, det.calibration.apply(a[0].score));
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn edited_or_missing_files_are_errors_naming_them() {
+    let (det, _) = trained();
+    let dir = tmp("edited");
+    save(&det, &dir).unwrap();
+    // a weight changed after saving: the hash no longer agrees
+    let path = dir.join(WEIGHTS_FILE);
+    let mut bytes = std::fs::read(&path).unwrap();
+    let last = bytes.len() - 1;
+    bytes[last] ^= 0x01;
+    std::fs::write(&path, &bytes).unwrap();
+    let e = load(&dir).unwrap_err().to_string();
+    assert!(
+        e.contains("weights hash") && e.contains(WEIGHTS_FILE),
+        "{e}"
+    );
+    // a truncated file
+    std::fs::write(&path, &bytes[..bytes.len() / 2]).unwrap();
+    let e = load(&dir).unwrap_err().to_string();
+    assert!(e.contains("not a valid safetensors file"), "{e}");
+    // bad JSON, then no files at all
+    std::fs::write(dir.join(META_FILE), "{ not json").unwrap();
+    let e = load(&dir).unwrap_err().to_string();
+    assert!(e.contains(META_FILE), "{e}");
+    let _ = std::fs::remove_dir_all(&dir);
+    let e = load(&dir).unwrap_err().to_string();
+    assert!(e.contains(META_FILE), "{e}");
+}
