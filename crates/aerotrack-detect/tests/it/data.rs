@@ -4,7 +4,8 @@ use aerotrack_detect::data::{DataSettings, ProbeKind, generate};
 use aerotrack_render::RenderSettings;
 use aerotrack_sim::World;
 
-fn small() -> (DataSettings, RenderSettings) {
+/// 24 frames of two episodes at 128 × 96 in the rectilinear scenario.
+pub fn small() -> (DataSettings, RenderSettings) {
     let world = World::paper();
     let cfg = world.config("rectilinear").unwrap();
     let render = RenderSettings {

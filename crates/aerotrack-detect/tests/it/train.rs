@@ -3,24 +3,16 @@
 
 use aerotrack_detect::data::{DataSettings, generate};
 use aerotrack_detect::train::{TrainSettings, train};
-use aerotrack_render::RenderSettings;
 use aerotrack_sim::World;
 
-/// Twelve small frames of one episode.
+/// Twelve small frames of one episode ([`crate::data::small`]'s first).
 pub fn frames() -> Vec<aerotrack_detect::data::FrameSample> {
-    let world = World::paper();
-    let cfg = world.config("rectilinear").unwrap();
-    let render = RenderSettings {
-        width: 128,
-        height: 96,
-        ..RenderSettings::for_config(cfg.get())
-    };
+    let (settings, render) = crate::data::small();
     let settings = DataSettings {
         frames: 12,
-        frames_per_episode: 12,
-        ..DataSettings::default()
+        ..settings
     };
-    generate(&settings, &world, &render).unwrap()
+    generate(&settings, &World::paper(), &render).unwrap()
 }
 
 fn weights(frames: &[aerotrack_detect::data::FrameSample], s: &TrainSettings) -> Vec<u32> {
