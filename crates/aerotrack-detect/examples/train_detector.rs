@@ -1,11 +1,13 @@
 //! A trial of the detector: `cargo run --release -p aerotrack-detect --example
-//! train_detector -- [TRAIN_FRAMES] [STEPS] [WIDTH] [MINE_EVERY] [OUT_DIR]` renders training frames
+//! train_detector -- [TRAIN_FRAMES] [STEPS] [WIDTH] [MINE_EVERY] [OUT_DIR] [ZOOM_MIN]` renders
+//! training frames
 //! (root seed 0), calibration frames (root seed 2) and held-out frames (root seed 1),
 //! trains (mining hard negatives every MINE_EVERY steps, 0 for none), and prints AP50 and
 //! false positives per frame by the vehicle's size (√ of its hull area at 1024 × 768, the
 //! issue's bands), the top box's calibration (Platt scaling fitted on the calibration
 //! frames, its error on the held-out ones) and how often the top box is a confuser; with
-//! OUT_DIR it saves the calibrated detector there (`aerotrack_detect::checkpoint`).
+//! OUT_DIR it saves the calibrated detector there (`aerotrack_detect::checkpoint`). Every
+//! set's zooms are drawn log-uniformly from ZOOM_MIN (default the design's 20×) to 400×.
 
 use aerotrack_detect::boxes::Detection;
 use aerotrack_detect::calibrate::{Platt, expected_calibration_error};
@@ -59,6 +61,14 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let width: u32 = args.get(2).map_or(Ok(256), |s| s.parse())?;
     let mine_every: usize = args.get(3).map_or(Ok(0), |s| s.parse())?;
     let out = args.get(4).map(std::path::PathBuf::from);
+    let design = DataSettings {
+        zoom: [
+            args.get(5)
+                .map_or(Ok(DataSettings::default().zoom[0]), |s| s.parse())?,
+            DataSettings::default().zoom[1],
+        ],
+        ..DataSettings::default()
+    };
     let world = World::paper();
     let cfg = world.config("rectilinear")?;
     let render = RenderSettings {
@@ -71,7 +81,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let train_frames = generate(
         &DataSettings {
             frames: n,
-            ..DataSettings::default()
+            ..design.clone()
         },
         &world,
         &render,
@@ -80,7 +90,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         let settings = DataSettings {
             frames: 300,
             seed,
-            ..DataSettings::default()
+            ..design.clone()
         };
         generate(&settings, &world, &render)
     };
