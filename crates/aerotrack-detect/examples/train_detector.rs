@@ -20,38 +20,32 @@ use aerotrack_detect::train::{TrainSettings, train};
 use aerotrack_render::RenderSettings;
 use aerotrack_sim::World;
 
-/// AP50 and false positives per frame over the held-out frames whose vehicle's size (√ of
-/// its hull area scaled to 1024 × 768) is in `band`, with every frame without a vehicle;
-/// frames with a vehicle less than half visible count neither way.
-/// A detector run on one frame.
-type DetectFn<'a> = dyn Fn(&FrameSample) -> Vec<Detection> + 'a;
-
 /// Frames judged, AP50, false positives per frame at 0.5, the operating point at ≤ 0.05.
 type Judged = (usize, f64, f64, Option<OperatingPoint>);
 
-fn judge(
-    det: &DetectFn<'_>,
-    frames: &[FrameSample],
-    band: (f64, f64),
-) -> Result<Judged, Box<dyn std::error::Error>> {
+/// AP50 and false positives per frame over the held-out frames whose vehicle's size (√ of
+/// its hull area scaled to 1024 × 768) is in `band`, with every frame without a vehicle;
+/// frames with a vehicle less than half visible count neither way. `dets[i]` are a
+/// detector's boxes of `frames[i]`.
+fn judge(dets: &[Vec<Detection>], frames: &[FrameSample], band: (f64, f64)) -> Judged {
     let mut results = Vec::new();
-    for f in frames {
+    for (f, d) in frames.iter().zip(dets) {
         let partly = f.truth.is_some() && f.visible_fraction < 0.5;
         let size = f.hull_area_px.sqrt() * 1024.0 / f64::from(f.width);
         if partly || (f.truth.is_some() && !(size >= band.0 && size < band.1)) {
             continue;
         }
         results.push(FrameResult {
-            detections: det(f),
+            detections: d.clone(),
             truth: f.truth,
         });
     }
-    Ok((
+    (
         results.len(),
         average_precision(&results, 0.5),
         false_positives_per_frame(&results, 0.5, 0.5),
         operating_point(&results, 0.5, 0.05),
-    ))
+    )
 }
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
@@ -124,14 +118,22 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         }
     })?;
     println!("{} parameters", det.net.parameters());
-    let net = |f: &FrameSample| {
-        det.detect(&f.rgb, (f.width as usize, f.height as usize), 0.05)
-            .unwrap_or_default()
+    // every frame judged once by each detector
+    let dims = |f: &FrameSample| (f.width as usize, f.height as usize);
+    let run = |frames: &[FrameSample]| {
+        frames
+            .iter()
+            .map(|f| det.detect(&f.rgb, dims(f), 0.05))
+            .collect::<Result<Vec<_>, _>>()
     };
-    show_some(&net, &test);
-    let platt = calibration_report(&net, &calibration, &test);
+    let (net, on_calibration) = (run(&test)?, run(&calibration)?);
     let contrast = ContrastDetector::default();
-    let floor = |f: &FrameSample| contrast.detect(&f.rgb, (f.width as usize, f.height as usize));
+    let floor: Vec<Vec<Detection>> = test
+        .iter()
+        .map(|f| contrast.detect(&f.rgb, dims(f)))
+        .collect();
+    show_some(&net, &test);
+    let platt = calibration_report((&on_calibration, &calibration), (&net, &test));
     for band in [
         (0.0, 32.0),
         (32.0, 64.0),
@@ -141,9 +143,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         (64.0, 1e9),
         (0.0, 1e9),
     ] {
-        let detectors: [(&str, &DetectFn<'_>); 2] = [("network", &net), ("contrast", &floor)];
-        for (name, d) in detectors {
-            let (frames, ap, fp, op) = judge(d, &test, band)?;
+        for (name, d) in [("network", &net), ("contrast", &floor)] {
+            let (frames, ap, fp, op) = judge(d, &test, band);
             println!(
                 "{name:8} size at 1024 x 768 {:>4.0}-{:<4.0} px: {frames:4} frames, AP50 {ap:.3}, FP/frame at 0.5 {fp:.3}; at <= 0.05 FP/frame: threshold {:.3}, recall {:.3}",
                 band.0,
@@ -162,12 +163,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
 }
 
 /// The top box of the first twelve held-out frames with a vehicle at least half visible.
-fn show_some(det: &DetectFn<'_>, test: &[FrameSample]) {
+fn show_some(dets: &[Vec<Detection>], test: &[FrameSample]) {
     let with_vehicle = test
         .iter()
-        .filter(|f| f.truth.is_some() && f.visible_fraction >= 0.5);
-    for f in with_vehicle.take(12) {
-        let d = det(f);
+        .zip(dets)
+        .filter(|(f, _)| f.truth.is_some() && f.visible_fraction >= 0.5);
+    for (f, d) in with_vehicle.take(12) {
         let t = f
             .truth
             .unwrap_or(aerotrack_detect::boxes::BBox::centred(0.0, 0.0, 0.0, 0.0));
@@ -192,11 +193,12 @@ fn show_some(det: &DetectFn<'_>, test: &[FrameSample]) {
 
 /// Each frame's top box as (score, whether it is the vehicle at IoU 0.5, whether it is a
 /// confuser at IoU 0.5); frames without a box are left out.
-fn top_boxes(det: &DetectFn<'_>, frames: &[FrameSample]) -> Vec<(f64, bool, bool)> {
+fn top_boxes(dets: &[Vec<Detection>], frames: &[FrameSample]) -> Vec<(f64, bool, bool)> {
     frames
         .iter()
-        .filter_map(|f| {
-            let top = *det(f).first()?;
+        .zip(dets)
+        .filter_map(|(f, d)| {
+            let top = *d.first()?;
             let vehicle = f.truth.is_some_and(|t| t.iou(&top.bbox) >= 0.5);
             let confuser = f.confusers.iter().any(|c| c.iou(&top.bbox) >= 0.5);
             Some((top.score, vehicle, confuser))
@@ -208,14 +210,13 @@ fn top_boxes(det: &DetectFn<'_>, frames: &[FrameSample]) -> Vec<(f64, bool, bool
 /// scaling fitted on the calibration frames, the calibration error (10 bins) of the raw and
 /// the scaled score on the held-out frames, and how often the top box is a confuser.
 fn calibration_report(
-    det: &DetectFn<'_>,
-    calibration: &[FrameSample],
-    test: &[FrameSample],
+    calibration: (&[Vec<Detection>], &[FrameSample]),
+    test: (&[Vec<Detection>], &[FrameSample]),
 ) -> Platt {
-    let fit = top_boxes(det, calibration);
+    let fit = top_boxes(calibration.0, calibration.1);
     let (scores, labels): (Vec<f64>, Vec<bool>) = fit.iter().map(|t| (t.0, t.1)).unzip();
     let platt = Platt::fit(&scores, &labels);
-    let held = top_boxes(det, test);
+    let held = top_boxes(test.0, test.1);
     let (raw, truth): (Vec<f64>, Vec<bool>) = held.iter().map(|t| (t.0, t.1)).unzip();
     let scaled: Vec<f64> = raw.iter().map(|&s| platt.apply(s)).collect();
     let confusers = held.iter().filter(|t| t.2).count();

@@ -29,11 +29,12 @@ struct Row {
     top_is_vehicle: bool,
 }
 
-/// The renderers of the scenarios and the scenes of the episodes met so far.
+/// The renderers of the scenarios met so far, and the scene of the episode being visited
+/// (the data set visits its episodes one after the other, so one scene at a time).
 struct Cameras {
     width: u32,
     renderers: HashMap<&'static str, (Renderer, RenderSettings)>,
-    scenes: HashMap<u64, Scene>,
+    scene: Option<(u64, Scene)>,
 }
 
 impl Cameras {
@@ -56,10 +57,10 @@ impl Cameras {
             self.renderers.insert(v.scenario, (r, render));
         }
         let (renderer, render) = self.renderers.get_mut(v.scenario).ok_or("renderer")?;
-        let scene = match self.scenes.entry(v.seed) {
-            std::collections::hash_map::Entry::Occupied(e) => e.into_mut(),
-            std::collections::hash_map::Entry::Vacant(e) => e.insert(Scene::new(v.seed, render)?),
-        };
+        if self.scene.as_ref().is_none_or(|(seed, _)| *seed != v.seed) {
+            self.scene = Some((v.seed, Scene::new(v.seed, render)?));
+        }
+        let scene = &self.scene.as_ref().ok_or("scene")?.1;
         let frame = renderer.render(scene, &FrameState::from_step(v.info, v.previous));
         let dims = (frame.width as usize, frame.height as usize);
         let top = det.probability(&frame.rgb, dims, 0.05)?;
@@ -146,7 +147,7 @@ fn main() -> Result<(), Box<dyn Error>> {
     let mut cameras = Cameras {
         width,
         renderers: HashMap::new(),
-        scenes: HashMap::new(),
+        scene: None,
     };
     let (mut rows, mut index, mut failed) = (Vec::new(), 0usize, None);
     let t0 = std::time::Instant::now();

@@ -1,14 +1,17 @@
 //! Detector checkpoints: `DIR/detector.safetensors` (every variable of the network, f32,
 //! named `backbone.{i}.weight` / `.bias`, `heat.*`, `size.*`) and `DIR/detector.json` (the
 //! training settings, the calibration, the parameter count and an FNV-1a hash of the
-//! weights' bits). Loading checks every name, shape and the hash, so a file from another
-//! network or an edited one is an error naming what is wrong, never a silently different
-//! detector. Both files are written to temporary names and renamed, so a run killed while
-//! saving leaves the previous checkpoint whole.
+//! weights' bits). The directory is a committed folder ([`aerotrack_files::Staging`], under
+//! its lock): both files become live together, so a run killed while saving leaves the
+//! previous checkpoint whole, and a file edited afterwards fails the folder's manifest.
+//! Loading ([`aerotrack_files::resolve`], which also reads a plain directory of the two
+//! files) checks every name, shape and the weights' hash, so a file from another network or
+//! an edited one is an error naming what is wrong, never a silently different detector.
 
 use std::collections::HashMap;
 use std::path::Path;
 
+use aerotrack_files::{Fnv64, Resolved, Staging, lock_dir, resolve, write_atomic};
 use candle_core::{Device, Tensor};
 use safetensors::tensor::{Dtype, SafeTensors, TensorView};
 use serde::{Deserialize, Serialize};
@@ -59,30 +62,22 @@ fn names(net: &Net) -> Vec<String> {
 /// # Errors
 /// Candle's.
 pub fn weights_hash(net: &Net) -> Result<String> {
-    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    let mut h = Fnv64::new();
     for v in net.vars() {
         for x in v.flatten_all()?.to_vec1::<f32>()? {
-            for b in x.to_bits().to_le_bytes() {
-                h ^= u64::from(b);
-                h = h.wrapping_mul(0x0000_0100_0000_01b3);
-            }
+            h.write(&x.to_le_bytes());
         }
     }
-    Ok(format!("{h:016x}"))
+    Ok(h.hex())
 }
 
-fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
-    let tmp = path.with_extension("tmp");
-    std::fs::write(&tmp, bytes).map_err(|e| err(&tmp, e))?;
-    std::fs::rename(&tmp, path).map_err(|e| err(path, e))
-}
-
-/// Writes `det` into `dir` (created if missing).
+/// Writes `det` into `dir` (created if missing) as a new committed generation, holding the
+/// folder's lock.
 ///
 /// # Errors
-/// The files cannot be written; candle's.
+/// Another run holds the folder; the files cannot be written; candle's.
 pub fn save(det: &Detector, dir: &Path) -> Result<()> {
-    std::fs::create_dir_all(dir).map_err(|e| err(dir, e))?;
+    let _lock = lock_dir(dir).map_err(|e| err(dir, e))?;
     let vars = det.net.vars();
     let mut data = Vec::with_capacity(vars.len());
     for v in &vars {
@@ -104,8 +99,18 @@ pub fn save(det: &Detector, dir: &Path) -> Result<()> {
         weights_hash: weights_hash(&det.net)?,
     };
     let json = serde_json::to_string_pretty(&meta).map_err(|e| err(dir, e))?;
-    write_atomic(&dir.join(WEIGHTS_FILE), &buffer)?;
-    write_atomic(&dir.join(META_FILE), json.as_bytes())
+    let stage = Staging::new(dir).map_err(|e| err(dir, e))?;
+    for (name, bytes) in [(WEIGHTS_FILE, &buffer[..]), (META_FILE, json.as_bytes())] {
+        let path = stage.path().join(name);
+        write_atomic(&path, bytes).map_err(|e| err(&path, e))?;
+    }
+    stage.commit().map_err(|e| err(dir, e))?;
+    Ok(())
+}
+
+/// The checked bytes of the file `name` of a resolved checkpoint.
+fn read(r: &Resolved, name: &str) -> Result<Vec<u8>> {
+    r.read(name).map_err(|e| err(&r.dir.join(name), e))
 }
 
 /// Reads the detector in `dir`.
@@ -114,11 +119,12 @@ pub fn save(det: &Detector, dir: &Path) -> Result<()> {
 /// A missing or unreadable file, bad JSON, a tensor missing, extra, of another shape or
 /// type, or weights whose hash is not the recorded one: each names the file and what.
 pub fn load(dir: &Path) -> Result<Detector> {
-    let meta_path = dir.join(META_FILE);
-    let text = std::fs::read_to_string(&meta_path).map_err(|e| err(&meta_path, e))?;
+    let r = resolve(dir).map_err(|e| err(dir, e))?;
+    let meta_path = r.dir.join(META_FILE);
+    let text = String::from_utf8(read(&r, META_FILE)?).map_err(|e| err(&meta_path, e))?;
     let meta: Meta = serde_json::from_str(&text).map_err(|e| err(&meta_path, e))?;
-    let path = dir.join(WEIGHTS_FILE);
-    let bytes = std::fs::read(&path).map_err(|e| err(&path, e))?;
+    let path = r.dir.join(WEIGHTS_FILE);
+    let bytes = read(&r, WEIGHTS_FILE)?;
     let st = SafeTensors::deserialize(&bytes)
         .map_err(|e| err(&path, format!("not a valid safetensors file: {e}")))?;
     let net = Net::new(|| 0.0)?;

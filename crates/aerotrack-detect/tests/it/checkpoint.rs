@@ -59,26 +59,48 @@ fn edited_or_missing_files_are_errors_naming_them() {
     let (det, _) = trained();
     let dir = tmp("edited");
     save(&det, &dir).unwrap();
-    // a weight changed after saving: the hash no longer agrees
-    let path = dir.join(WEIGHTS_FILE);
-    let mut bytes = std::fs::read(&path).unwrap();
+    let live = aerotrack_files::resolve(&dir).unwrap();
+    assert!(live.is_committed(), "saved as a committed folder");
+    // a weight changed after saving: the folder's manifest refuses the file
+    let path = live.dir.join(WEIGHTS_FILE);
+    let good = std::fs::read(&path).unwrap();
+    let mut bytes = good.clone();
     let last = bytes.len() - 1;
     bytes[last] ^= 0x01;
     std::fs::write(&path, &bytes).unwrap();
     let e = load(&dir).unwrap_err().to_string();
+    assert!(e.contains(WEIGHTS_FILE) && e.contains("manifest"), "{e}");
+    // the same files as a plain directory: the weights' own hash refuses them
+    let plain = tmp("plain");
+    std::fs::create_dir_all(&plain).unwrap();
+    std::fs::copy(live.dir.join(META_FILE), plain.join(META_FILE)).unwrap();
+    std::fs::write(plain.join(WEIGHTS_FILE), &good).unwrap();
+    assert_eq!(
+        weights_hash(&load(&plain).unwrap().net).unwrap(),
+        weights_hash(&det.net).unwrap()
+    );
+    std::fs::write(plain.join(WEIGHTS_FILE), &bytes).unwrap();
+    let e = load(&plain).unwrap_err().to_string();
     assert!(
         e.contains("weights hash") && e.contains(WEIGHTS_FILE),
         "{e}"
     );
     // a truncated file
-    std::fs::write(&path, &bytes[..bytes.len() / 2]).unwrap();
-    let e = load(&dir).unwrap_err().to_string();
+    std::fs::write(plain.join(WEIGHTS_FILE), &good[..good.len() / 2]).unwrap();
+    let e = load(&plain).unwrap_err().to_string();
     assert!(e.contains("not a valid safetensors file"), "{e}");
     // bad JSON, then no files at all
-    std::fs::write(dir.join(META_FILE), "{ not json").unwrap();
-    let e = load(&dir).unwrap_err().to_string();
+    std::fs::write(plain.join(META_FILE), "{ not json").unwrap();
+    let e = load(&plain).unwrap_err().to_string();
     assert!(e.contains(META_FILE), "{e}");
+    let _ = std::fs::remove_dir_all(&plain);
+    let e = load(&plain).unwrap_err().to_string();
+    assert!(e.contains(META_FILE), "{e}");
+    // saving again replaces the generation whole: the edit is gone
+    save(&det, &dir).unwrap();
+    assert_eq!(
+        weights_hash(&load(&dir).unwrap().net).unwrap(),
+        weights_hash(&det.net).unwrap()
+    );
     let _ = std::fs::remove_dir_all(&dir);
-    let e = load(&dir).unwrap_err().to_string();
-    assert!(e.contains(META_FILE), "{e}");
 }
