@@ -3,16 +3,20 @@
 //! world, `world.toml`) to `--out`, replacing the folder's previous files as a whole.
 //!
 //! `cargo run --release --example evaluate -- --controller pid [--compare ground-truth]
-//! [--protocol all] [--world FILE.toml] [--episodes N] [--out DIR] [--seed 0] [--threads N]
-//! [--allow-other-world]`
+//! [--protocol all] [--world FILE.toml] [--sensor default|ideal|detector:DIR] [--episodes N]
+//! [--out DIR] [--seed 0] [--threads N] [--allow-other-world]`
+//!
+//! With `--sensor detector:DIR` every controller sees through the rendered world's detector
+//! (frames at 512 × 384); p̄ and CLE in the tables stay the simulator's truth.
 
 use std::process::ExitCode;
 
 use aerotrack_cli::cli::{exit_with, failure, parse_args, say, usage_error, writable_dir};
 use aerotrack_cli::progress::Progress;
 use aerotrack_eval::{ControllerFactory, EvalConfig, EvalError, Protocol, evaluate};
+use aerotrack_examples::{DETECTOR_SENSOR, factories_seeing, world_sensor};
 use aerotrack_registry::ToolError;
-use aerotrack_registry::{self as registry, CONTROLLERS};
+use aerotrack_registry::{self as registry, CONTROLLERS, SENSORS};
 use clap::Parser;
 
 #[derive(Parser)]
@@ -27,6 +31,8 @@ struct Args {
     /// The world file (as configs/world.toml; default: the paper's world).
     #[arg(long, value_name = "FILE.toml")]
     world: Option<std::path::PathBuf>,
+    #[arg(long, default_value = "default", help = format!("Sensor: {SENSORS}, or {DETECTOR_SENSOR} (the rendered world's detector)"))]
+    sensor: String,
     /// Episodes per stability scenario and robustness runs (default: the paper's 30 and 50).
     #[arg(long)]
     episodes: Option<u32>,
@@ -50,11 +56,8 @@ fn main() -> ExitCode {
         return exit_with(&e);
     }
     let names: Vec<String> = std::iter::once(a.controller).chain(a.compare).collect();
-    let built = registry::world(a.world.as_deref(), "default").and_then(|world| {
-        let factories = names
-            .iter()
-            .map(|n| registry::controller_factory(n, &world, a.allow_other_world))
-            .collect::<Result<Vec<_>, _>>()?;
+    let built = registry::world(a.world.as_deref(), world_sensor(&a.sensor)).and_then(|world| {
+        let factories = factories_seeing(&names, &world, a.allow_other_world, &a.sensor)?;
         Ok((world, factories))
     });
     let (world, factories) = match built {

@@ -5,11 +5,18 @@
 //! `cargo run --release --example trace -- [--world FILE.toml] [--scenario normal] [--seed 0]
 //! [--steps 400] [--controller ground-truth] [--sensor default|ideal]
 //! [--recognizer teacher|srm:DIR] [--allow-other-world]`
+//!
+//! With `--sensor detector:DIR` the controller sees through the rendered world's detector
+//! (frames at 512 × 384; the line's `detector`: `aerotrack_examples::detector_trace_line`);
+//! the reward stays the one of the simulator's sensor: the simulator computes it.
 
 use std::io::Write;
 use std::process::ExitCode;
 
 use aerotrack_cli::cli::{exit_with, failure, parse_args, stdout_failed};
+use aerotrack_examples::{
+    DETECTOR_SENSOR, detector_of, detector_trace_line, traced_episode, world_sensor,
+};
 use aerotrack_registry::{self as registry, RECOGNIZERS, SENSORS};
 use aerotrack_sim::{Env, TraceRecord};
 use clap::Parser;
@@ -24,7 +31,7 @@ struct Args {
     /// vibration, robustness, or one the world file adds.
     #[arg(long, default_value = "normal")]
     scenario: String,
-    #[arg(long, default_value = "default", help = format!("Sensor: {SENSORS} (default: the detector; ideal: the ground truth)"))]
+    #[arg(long, default_value = "default", help = format!("Sensor: {SENSORS} (default: the simulator's detector model; ideal: the ground truth), or {DETECTOR_SENSOR} (the rendered world's detector)"))]
     sensor: String,
     #[arg(long, default_value = "teacher", help = format!("The reward's recognizer: {RECOGNIZERS}; with an SRM each line gains srm_p and the reward uses it, as in training"))]
     recognizer: String,
@@ -35,18 +42,20 @@ struct Args {
 
 fn main() -> ExitCode {
     let a: Args = parse_args();
-    let built = registry::world(a.episode.world.as_deref(), &a.sensor).and_then(|world| {
-        let config = world.config(&a.scenario)?;
-        let factory =
-            registry::controller_factory(&a.episode.controller, &world, a.allow_other_world)?;
-        let reward = registry::recognizer(&a.recognizer, &world, a.allow_other_world)?;
-        Ok((world, config, factory, reward))
-    });
-    let (world, config, factory, reward) = match built {
+    let built =
+        registry::world(a.episode.world.as_deref(), world_sensor(&a.sensor)).and_then(|world| {
+            let config = world.config(&a.scenario)?;
+            let factory =
+                registry::controller_factory(&a.episode.controller, &world, a.allow_other_world)?;
+            let reward = registry::recognizer(&a.recognizer, &world, a.allow_other_world)?;
+            let detector = detector_of(&a.sensor, "--sensor")?;
+            Ok((world, config, factory, reward, detector))
+        });
+    let (world, config, factory, reward, detector) = match built {
         Ok(b) => b,
         Err(e) => return exit_with(&e),
     };
-    let mut controller = match factory(config.get()) {
+    let controller = match factory(config.get()) {
         Ok(c) => c,
         Err(e) => return failure(e),
     };
@@ -55,8 +64,14 @@ fn main() -> ExitCode {
         None => Env::new(&config),
         Some(r) => Env::with_recognizer(&config, r.clone()),
     };
+    let run = (a.episode.seed, a.episode.steps);
+    let (frames, readings) = match traced_episode(&mut env, controller, detector, config.get(), run)
+    {
+        Ok(r) => r,
+        Err(e) => return failure(e),
+    };
     let mut out = std::io::BufWriter::new(std::io::stdout().lock());
-    for frame in env.episode(controller.as_mut(), a.episode.seed, a.episode.steps) {
+    for (i, frame) in frames.iter().enumerate() {
         let mut record = TraceRecord::new(
             &frame.info,
             &frame.observation,
@@ -66,7 +81,12 @@ fn main() -> ExitCode {
         if frame.step == 0 {
             record.world = Some(world.hash().to_string());
         }
-        if let Err(e) = serde_json::to_writer(&mut out, &record)
+        let line = match readings.get(i) {
+            None => serde_json::to_value(&record),
+            Some(r) => detector_trace_line(record, r, frame.observation.0),
+        };
+        if let Err(e) = line
+            .and_then(|v| serde_json::to_writer(&mut out, &v))
             .map_err(std::io::Error::from)
             .and_then(|()| writeln!(out))
         {

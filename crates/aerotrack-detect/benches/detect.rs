@@ -73,7 +73,7 @@ fn whole_frames(c: &mut Criterion) {
     let det = Detector {
         net: Net::new(|| rng.random_range(-1.0f32..1.0)).unwrap(),
         settings: TrainSettings::default(),
-        calibration: aerotrack_detect::calibrate::Platt::IDENTITY,
+        calibration: aerotrack_detect::calibrate::ZoomCalibration::IDENTITY,
     };
     for (w, h) in [(256usize, 192usize), (512, 384)] {
         let rgb: Vec<u8> = (0..w * h * 3).map(|i| (i * 7 % 251) as u8).collect();

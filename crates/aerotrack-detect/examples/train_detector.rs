@@ -4,17 +4,19 @@
 //! (root seed 0), calibration frames (root seed 2) and held-out frames (root seed 1),
 //! trains (mining hard negatives every MINE_EVERY steps, 0 for none), and prints AP50 and
 //! false positives per frame by the vehicle's size (√ of its hull area at 1024 × 768, the
-//! issue's bands), the top box's calibration (Platt scaling fitted on the calibration
-//! frames, its error on the held-out ones) and how often the top box is a confuser; with
+//! issue's bands), the top box's calibration (one Platt scaling and the zoom calibration
+//! fitted on the calibration frames, their errors on the held-out ones by zoom band) and
+//! how often the top box is a confuser; with
 //! OUT_DIR it saves the calibrated detector there (`aerotrack_detect::checkpoint`). Every
 //! set's zooms are drawn log-uniformly from ZOOM_MIN (default the design's 20×) to 400×.
 
 use aerotrack_detect::boxes::Detection;
-use aerotrack_detect::calibrate::{Platt, expected_calibration_error};
+use aerotrack_detect::calibrate::calibration_report;
 use aerotrack_detect::classical::ContrastDetector;
 use aerotrack_detect::data::{DataSettings, FrameSample, generate};
 use aerotrack_detect::metrics::{
     FrameResult, OperatingPoint, average_precision, false_positives_per_frame, operating_point,
+    top_boxes,
 };
 use aerotrack_detect::train::{TrainSettings, train};
 use aerotrack_render::RenderSettings;
@@ -133,7 +135,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         .map(|f| contrast.detect(&f.rgb, dims(f)))
         .collect();
     show_some(&net, &test);
-    let platt = calibration_report((&on_calibration, &calibration), (&net, &test));
+    let report = calibration_report(
+        &top_boxes(&on_calibration, &calibration),
+        &top_boxes(&net, &test),
+    );
+    print!("{report}");
     for band in [
         (0.0, 32.0),
         (32.0, 64.0),
@@ -154,7 +160,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             );
         }
     }
-    det.calibration = platt;
+    det.calibration = report.zoom;
     if let Some(dir) = out {
         aerotrack_detect::checkpoint::save(&det, &dir)?;
         println!("saved the calibrated detector to {}", dir.display());
@@ -189,46 +195,4 @@ fn show_some(dets: &[Vec<Detection>], test: &[FrameSample]) {
             d.len()
         );
     }
-}
-
-/// Each frame's top box as (score, whether it is the vehicle at IoU 0.5, whether it is a
-/// confuser at IoU 0.5); frames without a box are left out.
-fn top_boxes(dets: &[Vec<Detection>], frames: &[FrameSample]) -> Vec<(f64, bool, bool)> {
-    frames
-        .iter()
-        .zip(dets)
-        .filter_map(|(f, d)| {
-            let top = *d.first()?;
-            let vehicle = f.truth.is_some_and(|t| t.iou(&top.bbox) >= 0.5);
-            let confuser = f.confusers.iter().any(|c| c.iou(&top.bbox) >= 0.5);
-            Some((top.score, vehicle, confuser))
-        })
-        .collect()
-}
-
-/// The top box's score as the probability that it is the vehicle (`detector_p`): Platt
-/// scaling fitted on the calibration frames, the calibration error (10 bins) of the raw and
-/// the scaled score on the held-out frames, and how often the top box is a confuser.
-fn calibration_report(
-    calibration: (&[Vec<Detection>], &[FrameSample]),
-    test: (&[Vec<Detection>], &[FrameSample]),
-) -> Platt {
-    let fit = top_boxes(calibration.0, calibration.1);
-    let (scores, labels): (Vec<f64>, Vec<bool>) = fit.iter().map(|t| (t.0, t.1)).unzip();
-    let platt = Platt::fit(&scores, &labels);
-    let held = top_boxes(test.0, test.1);
-    let (raw, truth): (Vec<f64>, Vec<bool>) = held.iter().map(|t| (t.0, t.1)).unzip();
-    let scaled: Vec<f64> = raw.iter().map(|&s| platt.apply(s)).collect();
-    let confusers = held.iter().filter(|t| t.2).count();
-    println!(
-        "top box: Platt a {:.3} b {:.3} from {} frames; held-out ECE raw {:.4}, calibrated {:.4} ({} frames with a box); the top box is a confuser in {confusers} of them, the vehicle in {}",
-        platt.a,
-        platt.b,
-        fit.len(),
-        expected_calibration_error(&raw, &truth, 10),
-        expected_calibration_error(&scaled, &truth, 10),
-        held.len(),
-        truth.iter().filter(|v| **v).count()
-    );
-    platt
 }

@@ -1,12 +1,15 @@
 //! A first look at the detector against the teacher (issue 29, item 3), on the states of the
 //! SRM's own data set: `cargo run --release -p aerotrack-detect --example versus_teacher --
-//! DETECTOR_DIR [EVERY] [WIDTH] [CSV]` draws the default design's 24,000 states
+//! DETECTOR_DIR [EVERY] [WIDTH] [CSV] [NOISE_SEED]` draws the default design's 24,000 states
 //! (`aerotrack_recognition::generate_visiting`, root seed 0, as the reproduction's SRM),
 //! renders every EVERY-th (default 10) at WIDTH × 3/4 (default 512) with its episode's scene
 //! and judges it with the saved detector: `detector_p` (the top box's calibrated probability,
 //! 0 without a box) beside the teacher's p̄. It prints Spearman's rank correlation, both
 //! means by stratum and by zoom band, and how often the top box is the vehicle, and writes
-//! every state to CSV (default `target/versus_teacher.csv`).
+//! every state to CSV (default `target/versus_teacher.csv`), its index in the data set
+//! first. NOISE_SEED (default 0) renders the same states with another draw of the sensor
+//! noise (`RenderSettings::noise_seed`), for the spread of `detector_p` the noise alone
+//! makes.
 
 use std::collections::HashMap;
 use std::error::Error;
@@ -33,6 +36,7 @@ struct Row {
 /// (the data set visits its episodes one after the other, so one scene at a time).
 struct Cameras {
     width: u32,
+    noise_seed: u64,
     renderers: HashMap<&'static str, (Renderer, RenderSettings)>,
     scene: Option<(u64, Scene)>,
 }
@@ -50,6 +54,7 @@ impl Cameras {
                 width: self.width,
                 height: self.width * 3 / 4,
                 threads: 2,
+                noise_seed: self.noise_seed,
                 ..RenderSettings::for_config(cfg.get())
             };
             let sim = cfg.get();
@@ -63,7 +68,7 @@ impl Cameras {
         let scene = &self.scene.as_ref().ok_or("scene")?.1;
         let frame = renderer.render(scene, &FrameState::from_step(v.info, v.previous));
         let dims = (frame.width as usize, frame.height as usize);
-        let top = det.probability(&frame.rgb, dims, 0.05)?;
+        let top = det.probability(&frame.rgb, dims, v.info.camera.zoom, 0.05)?;
         let truth = aerotrack_detect::data::truth_box(&frame);
         let top_is_vehicle = match (top, truth) {
             (Some((d, _)), Some(t)) => t.iou(&d.bbox) >= 0.5,
@@ -136,16 +141,18 @@ fn main() -> Result<(), Box<dyn Error>> {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let dir = args
         .first()
-        .ok_or("usage: versus_teacher DETECTOR_DIR [EVERY] [WIDTH] [CSV]")?;
+        .ok_or("usage: versus_teacher DETECTOR_DIR [EVERY] [WIDTH] [CSV] [NOISE_SEED]")?;
     let every: usize = args.get(1).map_or(Ok(10), |s| s.parse())?;
     let width: u32 = args.get(2).map_or(Ok(512), |s| s.parse())?;
     let csv = args
         .get(3)
         .map_or("target/versus_teacher.csv", String::as_str);
+    let noise_seed: u64 = args.get(4).map_or(Ok(0), |s| s.parse())?;
     let det = aerotrack_detect::checkpoint::load(std::path::Path::new(dir))?;
     let world = World::paper();
     let mut cameras = Cameras {
         width,
+        noise_seed,
         renderers: HashMap::new(),
         scene: None,
     };
@@ -157,7 +164,7 @@ fn main() -> Result<(), Box<dyn Error>> {
             return;
         }
         match cameras.judge(&world, &det, v) {
-            Ok(row) => rows.push(row),
+            Ok(row) => rows.push((index - 1, row)),
             Err(e) => failed = Some(e.to_string()),
         }
     })?;
@@ -169,8 +176,9 @@ fn main() -> Result<(), Box<dyn Error>> {
         rows.len(),
         t0.elapsed().as_secs_f64()
     );
-    report(&rows);
     write_csv(csv, &rows)?;
+    let rows: Vec<Row> = rows.into_iter().map(|(_, r)| r).collect();
+    report(&rows);
     println!("wrote {csv}");
     Ok(())
 }
@@ -204,13 +212,13 @@ fn report(rows: &[Row]) {
     }
 }
 
-fn write_csv(path: &str, rows: &[Row]) -> Result<(), Box<dyn Error>> {
+fn write_csv(path: &str, rows: &[(usize, Row)]) -> Result<(), Box<dyn Error>> {
     let mut out = String::from(
-        "scenario,kind,zoom,range_m,blur_px,visible_fraction,teacher_p,detector_p,top_is_vehicle\n",
+        "index,scenario,kind,zoom,range_m,blur_px,visible_fraction,teacher_p,detector_p,top_is_vehicle\n",
     );
-    for r in rows {
+    for (i, r) in rows {
         out.push_str(&format!(
-            "{},{},{:.3},{:.2},{:.3},{:.4},{:.6},{:.6},{}\n",
+            "{i},{},{},{:.3},{:.2},{:.3},{:.4},{:.6},{:.6},{}\n",
             r.scenario,
             r.kind.as_str(),
             r.zoom,
@@ -222,6 +230,6 @@ fn write_csv(path: &str, rows: &[Row]) -> Result<(), Box<dyn Error>> {
             u8::from(r.top_is_vehicle)
         ));
     }
-    std::fs::write(path, out)?;
+    aerotrack_files::write_atomic(std::path::Path::new(path), out.as_bytes())?;
     Ok(())
 }

@@ -16,7 +16,7 @@ use candle_core::{Device, Tensor};
 use safetensors::tensor::{Dtype, SafeTensors, TensorView};
 use serde::{Deserialize, Serialize};
 
-use crate::calibrate::Platt;
+use crate::calibrate::ZoomCalibration;
 use crate::error::{DetectError, Result};
 use crate::net::Net;
 use crate::train::{Detector, TrainSettings};
@@ -31,8 +31,8 @@ pub const META_FILE: &str = "detector.json";
 pub struct Meta {
     /// How the network was trained.
     pub settings: TrainSettings,
-    /// The top box's score → probability scaling.
-    pub calibration: Platt,
+    /// The top box's score and the zoom → probability scaling.
+    pub calibration: ZoomCalibration,
     /// Trainable parameters.
     pub parameters: usize,
     /// FNV-1a over every weight's bits in [`Net::vars`] order, hexadecimal.
@@ -108,9 +108,11 @@ pub fn save(det: &Detector, dir: &Path) -> Result<()> {
     Ok(())
 }
 
-/// The checked bytes of the file `name` of a resolved checkpoint.
+/// The checked bytes of the file `name` of a resolved checkpoint (the file layer's error
+/// names the file).
 fn read(r: &Resolved, name: &str) -> Result<Vec<u8>> {
-    r.read(name).map_err(|e| err(&r.dir.join(name), e))
+    r.read(name)
+        .map_err(|e| DetectError::Checkpoint(e.to_string()))
 }
 
 /// Reads the detector in `dir`.

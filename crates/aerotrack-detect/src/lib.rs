@@ -19,6 +19,8 @@
 //! - [`pyramid`]: the image pyramid and which level owns which vehicle size;
 //! - [`train`]: training on crops of the frames, and the whole-frame detector;
 //! - [`calibrate`]: the score made a probability (Platt scaling) and its calibration error;
+//! - [`sensor`]: the detector as the agent's sensor, each simulator frame rendered and read,
+//!   and [`sensor::Seeing`], any controller behind it;
 //! - [`classical`]: the floor, a centre–surround local-contrast detector with no learning;
 //! - [`math`]: σ and softplus on the `libm` crate, shared by the ops.
 //!
@@ -55,6 +57,7 @@ pub mod math;
 pub mod metrics;
 pub mod net;
 pub mod pyramid;
+pub mod sensor;
 pub mod target;
 pub mod train;
 

@@ -141,3 +141,34 @@ pub struct OperatingPoint {
     /// False positives per frame.
     pub fp_per_frame: f64,
 }
+
+/// A frame's top box as the calibration sees it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TopBox {
+    /// Its raw score.
+    pub score: f64,
+    /// The camera's zoom in the frame.
+    pub zoom: f64,
+    /// Whether it is the vehicle (IoU ≥ 0.5 with the truth box, AP50's rule).
+    pub vehicle: bool,
+    /// Whether it is one of the vehicle-sized confusers (IoU ≥ 0.5 with one's box).
+    pub confuser: bool,
+}
+
+/// The top box of each frame that has one: `dets[i]` are the boxes of `frames[i]`, best
+/// first, as [`crate::train::Detector::detect`] returns them.
+pub fn top_boxes(dets: &[Vec<Detection>], frames: &[crate::data::FrameSample]) -> Vec<TopBox> {
+    frames
+        .iter()
+        .zip(dets)
+        .filter_map(|(f, d)| {
+            let top = *d.first()?;
+            Some(TopBox {
+                score: top.score,
+                zoom: f.zoom,
+                vehicle: f.truth.is_some_and(|t| t.iou(&top.bbox) >= 0.5),
+                confuser: f.confusers.iter().any(|c| c.iou(&top.bbox) >= 0.5),
+            })
+        })
+        .collect()
+}

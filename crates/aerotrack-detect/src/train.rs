@@ -29,7 +29,7 @@ use rand::{Rng, SeedableRng};
 use rand_pcg::Pcg64Mcg;
 
 use crate::boxes::{BBox, Detection, nms, peaks};
-use crate::calibrate::Platt;
+use crate::calibrate::ZoomCalibration;
 use crate::data::FrameSample;
 use crate::error::Result;
 use crate::loss::focal_loss;
@@ -110,9 +110,9 @@ pub struct Detector {
     pub net: Net,
     /// How it was trained (the pyramid's levels are read from it).
     pub settings: TrainSettings,
-    /// The top box's score → the probability that it is the vehicle: the identity until
-    /// fitted on held-out frames ([`Platt::fit`]).
-    pub calibration: Platt,
+    /// The top box's score and the camera's zoom → the probability that the box is the
+    /// vehicle: the identity until fitted on held-out frames ([`ZoomCalibration::fit`]).
+    pub calibration: ZoomCalibration,
 }
 
 /// A frame's vehicle if it is a target (visible enough), with the level that owns it.
@@ -296,7 +296,7 @@ pub fn train(
     Ok(Detector {
         net,
         settings: s.clone(),
-        calibration: Platt::IDENTITY,
+        calibration: ZoomCalibration::IDENTITY,
     })
 }
 
@@ -382,8 +382,8 @@ impl Detector {
     }
 
     /// The frame's top box after non-maximum suppression and its calibrated probability of
-    /// being the vehicle (`detector_p`), truth-free; `None` when no box scores at least
-    /// `min_score`.
+    /// being the vehicle at the camera's `zoom` (`detector_p`), truth-free; `None` when no
+    /// box scores at least `min_score`.
     ///
     /// # Errors
     /// Candle's.
@@ -391,9 +391,10 @@ impl Detector {
         &self,
         rgb: &[u8],
         dims: (usize, usize),
+        zoom: f64,
         min_score: f64,
     ) -> Result<Option<(Detection, f64)>> {
         let top = self.detect(rgb, dims, min_score)?.into_iter().next();
-        Ok(top.map(|d| (d, self.calibration.apply(d.score))))
+        Ok(top.map(|d| (d, self.calibration.apply(d.score, zoom))))
     }
 }

@@ -499,7 +499,7 @@ impl Renderer {
     fn quantise_all(&self, scene: &Scene, state: &FrameState, frame: &mut Frame) {
         let chunk = BAND_ROWS * self.settings.width as usize;
         let noise = self.settings.noise.then(|| Noise {
-            seed: hash(scene.seed(), tag::NOISE, 0, 0),
+            seed: hash(scene.seed(), tag::NOISE, self.settings.noise_seed, 0),
             frame: u64::from(state.frame),
             read2: (self.settings.read_noise * self.settings.read_noise) as f32,
             shot: self.settings.shot_noise as f32,

@@ -61,6 +61,10 @@ pub struct RenderSettings {
     pub read_noise: f64,
     /// Shot noise: the variance added per unit of linear signal.
     pub shot_noise: f64,
+    /// The noise's own seed, mixed into its hash beside the episode seed (default 0): the
+    /// same scene and camera with another draw of the sensor noise, e.g. to measure how
+    /// much a detector's output moves with the noise alone.
+    pub noise_seed: u64,
     /// The ground's texture on; off gives a uniform sand albedo (used by the tests that
     /// measure contrast and edges).
     pub texture: bool,
@@ -88,6 +92,7 @@ impl Default for RenderSettings {
             noise: true,
             read_noise: 0.004,
             shot_noise: 0.0004,
+            noise_seed: 0,
             texture: true,
             object_range_m: 3000.0,
         }

@@ -1,7 +1,7 @@
 //! Checkpoints: a saved detector loads with the same bits, settings and calibration, and
 //! detects the same boxes; edited or foreign files are errors that name what is wrong.
 
-use aerotrack_detect::calibrate::Platt;
+use aerotrack_detect::calibrate::ZoomCalibration;
 use aerotrack_detect::checkpoint::{META_FILE, WEIGHTS_FILE, load, save, weights_hash};
 use aerotrack_detect::train::{TrainSettings, train};
 
@@ -24,7 +24,13 @@ fn trained() -> (
         ..TrainSettings::default()
     };
     let mut det = train(&frames, &s, |_, _| {}).unwrap();
-    det.calibration = Platt { a: 1.5, b: -0.25 };
+    det.calibration = ZoomCalibration {
+        bias: -0.25,
+        score: 1.5,
+        zoom: 0.5,
+        score_by_zoom: 0.25,
+        hinges: [0.5, -0.25, 0.125, 0.0, -0.5, 0.75],
+    };
     (det, frames)
 }
 
@@ -48,9 +54,9 @@ fn a_saved_detector_loads_bitwise_and_detects_the_same() {
     );
     assert!(!a.is_empty());
     assert_eq!(format!("{a:?}"), format!("{b:?}"));
-    let (top, p) = back.probability(&f.rgb, dims, 0.0).unwrap().unwrap();
+    let (top, p) = back.probability(&f.rgb, dims, 80.0, 0.0).unwrap().unwrap();
     assert_eq!(format!("{top:?}"), format!("{:?}", a[0]));
-    assert_eq!(p, det.calibration.apply(a[0].score));
+    assert_eq!(p, det.calibration.apply(a[0].score, 80.0));
     let _ = std::fs::remove_dir_all(&dir);
 }
 

@@ -10,5 +10,6 @@ mod loss;
 mod metrics;
 mod net;
 mod pyramid;
+mod sensor;
 mod target;
 mod train;

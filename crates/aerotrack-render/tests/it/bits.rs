@@ -117,4 +117,23 @@ fn the_seed_decides_the_scene() {
     let d = r.render(&crate::scene(1, &settings), &s2);
     assert_ne!(a.rgb, d.rgb);
     assert_eq!(a.ids, d.ids);
+    // Another noise seed: the same scene and camera, only the noise drawn anew.
+    let other = RenderSettings {
+        noise_seed: 3,
+        ..settings.clone()
+    };
+    let e = crate::renderer(&other).render(&crate::scene(1, &other), &s);
+    assert_ne!(a.rgb, e.rgb);
+    assert_eq!((&a.ids, &a.truth), (&e.ids, &e.truth));
+    let bits = |f: &Frame| f.depth.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+    assert_eq!(bits(&a), bits(&e));
+    // the difference is noise-sized: a few levels of 255 on average
+    let mean_abs = a
+        .rgb
+        .iter()
+        .zip(&e.rgb)
+        .map(|(x, y)| x.abs_diff(*y) as f64)
+        .sum::<f64>()
+        / a.rgb.len() as f64;
+    assert!(mean_abs > 0.1 && mean_abs < 8.0, "{mean_abs}");
 }
