@@ -9,15 +9,16 @@
 //! every state to CSV (default `target/versus_teacher.csv`), its index in the data set
 //! first. NOISE_SEED (default 0) renders the same states with another draw of the sensor
 //! noise (`RenderSettings::noise_seed`), for the spread of `detector_p` the noise alone
-//! makes.
+//! makes. The CSV is written every 500 states and a rerun with the same detector and
+//! arguments resumes from it (its first line records them; other ones are refused).
 
-use std::collections::HashMap;
+use std::collections::{BTreeMap, HashMap};
 use std::error::Error;
 
 use aerotrack_detect::train::Detector;
 use aerotrack_recognition::{DataConfig, SampleKind, Visit, generate_visiting};
 use aerotrack_render::{FrameState, RenderSettings, Renderer, Scene};
-use aerotrack_sim::World;
+use aerotrack_sim::{STABILITY_SCENARIOS, World};
 
 /// One judged state.
 struct Row {
@@ -156,15 +157,29 @@ fn main() -> Result<(), Box<dyn Error>> {
         renderers: HashMap::new(),
         scene: None,
     };
-    let (mut rows, mut index, mut failed) = (Vec::new(), 0usize, None);
+    let stamp = format!(
+        "# weights {} calibration {} width {width} noise_seed {noise_seed} every {every}",
+        aerotrack_detect::checkpoint::weights_hash(&det.net)?,
+        serde_json::to_string(&det.calibration)?
+    );
+    let mut lines = resume(csv, &stamp)?;
+    let (before, mut index, mut failed) = (lines.len(), 0usize, None);
     let t0 = std::time::Instant::now();
     generate_visiting(&DataConfig::default(), &world, &mut |v| {
         index += 1;
-        if (index - 1) % every.max(1) != 0 || failed.is_some() {
+        let i = index - 1;
+        if i % every.max(1) != 0 || failed.is_some() || lines.contains_key(&i) {
             return;
         }
         match cameras.judge(&world, &det, v) {
-            Ok(row) => rows.push((index - 1, row)),
+            Ok(row) => {
+                lines.insert(i, csv_line(i, &row));
+                if (lines.len() - before) % 500 == 0
+                    && let Err(e) = write_csv(csv, &stamp, &lines)
+                {
+                    failed = Some(e.to_string());
+                }
+            }
             Err(e) => failed = Some(e.to_string()),
         }
     })?;
@@ -172,15 +187,96 @@ fn main() -> Result<(), Box<dyn Error>> {
         return Err(e.into());
     }
     println!(
-        "{} states judged in {:.1} s",
-        rows.len(),
+        "{} states judged in {:.1} s ({before} from {csv})",
+        lines.len() - before,
         t0.elapsed().as_secs_f64()
     );
-    write_csv(csv, &rows)?;
-    let rows: Vec<Row> = rows.into_iter().map(|(_, r)| r).collect();
-    report(&rows);
+    write_csv(csv, &stamp, &lines)?;
+    let rows = lines
+        .values()
+        .map(|l| parse_row(l))
+        .collect::<Option<Vec<Row>>>();
+    report(&rows.ok_or("a row of the CSV does not parse")?);
     println!("wrote {csv}");
     Ok(())
+}
+
+const HEADER: &str =
+    "index,scenario,kind,zoom,range_m,blur_px,visible_fraction,teacher_p,detector_p,top_is_vehicle";
+
+/// The rows of an earlier run of the same detector and arguments (`stamp`), by index; none
+/// when the file is missing.
+fn resume(path: &str, stamp: &str) -> Result<BTreeMap<usize, String>, Box<dyn Error>> {
+    let Ok(text) = std::fs::read_to_string(path) else {
+        return Ok(BTreeMap::new());
+    };
+    let mut it = text.lines();
+    if it.next() != Some(stamp) || it.next() != Some(HEADER) {
+        return Err(
+            format!("{path} holds another run's states (remove it to start afresh)").into(),
+        );
+    }
+    let mut out = BTreeMap::new();
+    for line in it {
+        let i = line.split(',').next().and_then(|f| f.parse().ok());
+        let i = i.ok_or_else(|| format!("{path}: a row without an index: {line}"))?;
+        out.insert(i, line.to_string());
+    }
+    Ok(out)
+}
+
+fn csv_line(i: usize, r: &Row) -> String {
+    format!(
+        "{i},{},{},{:.3},{:.2},{:.3},{:.4},{:.6},{:.6},{}",
+        r.scenario,
+        r.kind.as_str(),
+        r.zoom,
+        r.range_m,
+        r.blur_px,
+        r.visible,
+        r.teacher,
+        r.detector,
+        u8::from(r.top_is_vehicle)
+    )
+}
+
+fn parse_row(line: &str) -> Option<Row> {
+    let f: Vec<&str> = line.split(',').collect();
+    let [
+        _,
+        scenario,
+        kind,
+        zoom,
+        range,
+        blur,
+        visible,
+        teacher,
+        detector,
+        top,
+    ] = f[..]
+    else {
+        return None;
+    };
+    Some(Row {
+        scenario: STABILITY_SCENARIOS.iter().find(|s| **s == scenario)?,
+        kind: *SampleKind::ALL.iter().find(|k| k.as_str() == kind)?,
+        zoom: zoom.parse().ok()?,
+        range_m: range.parse().ok()?,
+        blur_px: blur.parse().ok()?,
+        visible: visible.parse().ok()?,
+        teacher: teacher.parse().ok()?,
+        detector: detector.parse().ok()?,
+        top_is_vehicle: top == "1",
+    })
+}
+
+fn write_csv(path: &str, stamp: &str, lines: &BTreeMap<usize, String>) -> std::io::Result<()> {
+    let mut out = format!("{stamp}\n{HEADER}\n");
+    for l in lines.values() {
+        out.push_str(l);
+        out.push('\n');
+    }
+    aerotrack_files::write_atomic(std::path::Path::new(path), out.as_bytes())
 }
 
 fn report(rows: &[Row]) {
@@ -210,26 +306,4 @@ fn report(rows: &[Row]) {
             .collect();
         summary(&format!("tracking, zoom {lo:.0}-{hi:.0}"), &of);
     }
-}
-
-fn write_csv(path: &str, rows: &[(usize, Row)]) -> Result<(), Box<dyn Error>> {
-    let mut out = String::from(
-        "index,scenario,kind,zoom,range_m,blur_px,visible_fraction,teacher_p,detector_p,top_is_vehicle\n",
-    );
-    for (i, r) in rows {
-        out.push_str(&format!(
-            "{i},{},{},{:.3},{:.2},{:.3},{:.4},{:.6},{:.6},{}\n",
-            r.scenario,
-            r.kind.as_str(),
-            r.zoom,
-            r.range_m,
-            r.blur_px,
-            r.visible,
-            r.teacher,
-            r.detector,
-            u8::from(r.top_is_vehicle)
-        ));
-    }
-    aerotrack_files::write_atomic(std::path::Path::new(path), out.as_bytes())?;
-    Ok(())
 }
