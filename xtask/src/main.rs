@@ -7,7 +7,9 @@
 //! ([`aerotrack_repro::sweep::sweep`]); `ablations` trains every recipe of the method with
 //! one part taken away ([`aerotrack_repro::ablations::ablations`]); `study` trains N seeds of
 //! `ours` and `paper` and writes the power calculation and the agent-level comparisons
-//! ([`aerotrack_repro::study::study`]).
+//! ([`aerotrack_repro::study::study`]); `rendered` trains the rendered world's detector,
+//! puts its p̄ beside the teacher's on the SRM's states and trains the SRM on it
+//! ([`aerotrack_repro::rendered::rendered`]).
 //!
 //! ```text
 //! cargo xtask reproduce [--quick] [--check] [--fresh] [--episodes N] [--world FILE.toml]
@@ -17,6 +19,7 @@
 //!     [--threads N]
 //! cargo xtask study [--quick] [--fresh] [--seeds N] [--episodes N] [--out DIR]
 //!     [--checkpoints DIR] [--threads N] [--ro-ours LIST --ro-paper LIST]
+//! cargo xtask rendered [--quick] [--fresh] [--out DIR] [--checkpoints DIR]
 //! cargo xtask label-older PAGE
 //! ```
 
@@ -52,6 +55,9 @@ enum Command {
     /// Enough seeds to decide: N seeds of ours and paper, the power calculation first, into
     /// docs/results/STUDY.md.
     Study(aerotrack_repro::study::StudyArgs),
+    /// The rendered world: a detector trained on its frames, against the teacher on the
+    /// SRM's states, and the SRM trained on it, into docs/results/RENDERED.md.
+    Rendered(aerotrack_repro::rendered::RenderedArgs),
     /// Labels a page the reproduction does not regenerate (SWEEP.md, ABLATIONS.md,
     /// STUDY.md) as made by older code, so that `reproduce --check` accepts it as such.
     LabelOlder {
@@ -81,6 +87,10 @@ fn main() -> ExitCode {
             Err(e) => exit_with(&e),
         },
         Command::Study(args) => match aerotrack_repro::study::study(&args, root) {
+            Ok(()) => ExitCode::SUCCESS,
+            Err(e) => exit_with(&e),
+        },
+        Command::Rendered(args) => match aerotrack_repro::rendered::rendered(&args, root) {
             Ok(()) => ExitCode::SUCCESS,
             Err(e) => exit_with(&e),
         },

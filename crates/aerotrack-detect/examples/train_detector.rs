@@ -14,41 +14,10 @@ use aerotrack_detect::boxes::Detection;
 use aerotrack_detect::calibrate::calibration_report;
 use aerotrack_detect::classical::ContrastDetector;
 use aerotrack_detect::data::{DataSettings, FrameSample, generate};
-use aerotrack_detect::metrics::{
-    FrameResult, OperatingPoint, average_precision, false_positives_per_frame, operating_point,
-    top_boxes,
-};
+use aerotrack_detect::metrics::{SIZE_BANDS, judge_band, top_boxes};
 use aerotrack_detect::train::{TrainSettings, train};
 use aerotrack_render::RenderSettings;
 use aerotrack_sim::World;
-
-/// Frames judged, AP50, false positives per frame at 0.5, the operating point at ≤ 0.05.
-type Judged = (usize, f64, f64, Option<OperatingPoint>);
-
-/// AP50 and false positives per frame over the held-out frames whose vehicle's size (√ of
-/// its hull area scaled to 1024 × 768) is in `band`, with every frame without a vehicle;
-/// frames with a vehicle less than half visible count neither way. `dets[i]` are a
-/// detector's boxes of `frames[i]`.
-fn judge(dets: &[Vec<Detection>], frames: &[FrameSample], band: (f64, f64)) -> Judged {
-    let mut results = Vec::new();
-    for (f, d) in frames.iter().zip(dets) {
-        let partly = f.truth.is_some() && f.visible_fraction < 0.5;
-        let size = f.hull_area_px.sqrt() * 1024.0 / f64::from(f.width);
-        if partly || (f.truth.is_some() && !(size >= band.0 && size < band.1)) {
-            continue;
-        }
-        results.push(FrameResult {
-            detections: d.clone(),
-            truth: f.truth,
-        });
-    }
-    (
-        results.len(),
-        average_precision(&results, 0.5),
-        false_positives_per_frame(&results, 0.5, 0.5),
-        operating_point(&results, 0.5, 0.05),
-    )
-}
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let args: Vec<String> = std::env::args().skip(1).collect();
@@ -140,23 +109,18 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         &top_boxes(&net, &test),
     );
     print!("{report}");
-    for band in [
-        (0.0, 32.0),
-        (32.0, 64.0),
-        (64.0, 128.0),
-        (128.0, 256.0),
-        (256.0, 1e9),
-        (64.0, 1e9),
-        (0.0, 1e9),
-    ] {
+    for band in SIZE_BANDS {
         for (name, d) in [("network", &net), ("contrast", &floor)] {
-            let (frames, ap, fp, op) = judge(d, &test, band);
+            let j = judge_band(d, &test, band, false);
             println!(
-                "{name:8} size at 1024 x 768 {:>4.0}-{:<4.0} px: {frames:4} frames, AP50 {ap:.3}, FP/frame at 0.5 {fp:.3}; at <= 0.05 FP/frame: threshold {:.3}, recall {:.3}",
+                "{name:8} size at 1024 x 768 {:>4.0}-{:<4.0} px: {:4} frames, AP50 {:.3}, FP/frame at 0.5 {:.3}; at <= 0.05 FP/frame: threshold {:.3}, recall {:.3}",
                 band.0,
                 band.1.min(9999.0),
-                op.map_or(f64::NAN, |o| o.threshold),
-                op.map_or(f64::NAN, |o| o.recall)
+                j.frames,
+                j.ap50,
+                j.fp_per_frame,
+                j.operating.map_or(f64::NAN, |o| o.threshold),
+                j.operating.map_or(f64::NAN, |o| o.recall)
             );
         }
     }

@@ -361,11 +361,11 @@ pub const ZOOM_BANDS: [(f64, f64); 7] = [
     (45.0, 55.0),
     (55.0, 100.0),
     (100.0, 200.0),
-    (200.0, f64::INFINITY),
+    (200.0, f64::MAX),
 ];
 
 /// How the held-out top boxes of one zoom band come out.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct BandRow {
     /// The band's lower and upper zoom.
     pub band: (f64, f64),
@@ -379,7 +379,7 @@ pub struct BandRow {
 }
 
 /// Both scalings fitted on one set of top boxes and judged on another.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct CalibrationReport {
     /// One Platt scaling over every zoom.
     pub platt: Platt,

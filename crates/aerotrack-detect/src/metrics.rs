@@ -107,7 +107,7 @@ pub fn operating_point(frames: &[FrameResult], iou: f64, max_fp: f64) -> Option<
     }
     let n = frames.len() as f64;
     let mut best = OperatingPoint {
-        threshold: f64::INFINITY,
+        threshold: f64::MAX,
         recall: 0.0,
         fp_per_frame: 0.0,
     };
@@ -132,7 +132,7 @@ pub fn operating_point(frames: &[FrameResult], iou: f64, max_fp: f64) -> Option<
 }
 
 /// A score threshold and what the detector does at it.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct OperatingPoint {
     /// Detections scoring at least this are reported.
     pub threshold: f64,
@@ -171,4 +171,65 @@ pub fn top_boxes(dets: &[Vec<Detection>], frames: &[crate::data::FrameSample]) -
             })
         })
         .collect()
+}
+
+/// The size bands AP50 is reported in: √ of the vehicle's hull area scaled to 1024 × 768
+/// pixels, under 32, 32–64, 64–128, 128–256, 256 and more, 64 and more (the bar's band),
+/// and all sizes.
+pub const SIZE_BANDS: [(f64, f64); 7] = [
+    (0.0, 32.0),
+    (32.0, 64.0),
+    (64.0, 128.0),
+    (128.0, 256.0),
+    (256.0, f64::MAX),
+    (64.0, f64::MAX),
+    (0.0, f64::MAX),
+];
+
+/// How a detector did on the held-out frames of one band.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct BandJudged {
+    /// Frames counted (those with a vehicle in the band and every frame without one).
+    pub frames: usize,
+    /// AP50.
+    pub ap50: f64,
+    /// False positives a frame at a score of 0.5.
+    pub fp_per_frame: f64,
+    /// The operating point with at most 0.05 false positives a frame.
+    pub operating: Option<OperatingPoint>,
+}
+
+/// A frame's vehicle size as the bands read it: √ of its hull area scaled to 1024 × 768.
+pub fn size_at_1024(f: &crate::data::FrameSample) -> f64 {
+    f.hull_area_px.sqrt() * 1024.0 / f64::from(f.width)
+}
+
+/// AP50 and false positives a frame over the held-out `frames` whose vehicle is in
+/// `band` (of [`size_at_1024`], or of the zoom with `by_zoom`), with every frame without a
+/// vehicle; frames whose vehicle is less than half visible count neither way (the
+/// literature's "difficult" objects). `dets[i]` are a detector's boxes of `frames[i]`.
+pub fn judge_band(
+    dets: &[Vec<Detection>],
+    frames: &[crate::data::FrameSample],
+    band: (f64, f64),
+    by_zoom: bool,
+) -> BandJudged {
+    let mut results = Vec::new();
+    for (f, d) in frames.iter().zip(dets) {
+        let partly = f.truth.is_some() && f.visible_fraction < 0.5;
+        let x = if by_zoom { f.zoom } else { size_at_1024(f) };
+        if partly || (f.truth.is_some() && !(x >= band.0 && x < band.1)) {
+            continue;
+        }
+        results.push(FrameResult {
+            detections: d.clone(),
+            truth: f.truth,
+        });
+    }
+    BandJudged {
+        frames: results.len(),
+        ap50: average_precision(&results, 0.5),
+        fp_per_frame: false_positives_per_frame(&results, 0.5, 0.5),
+        operating: operating_point(&results, 0.5, 0.05),
+    }
 }

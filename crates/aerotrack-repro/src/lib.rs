@@ -32,6 +32,7 @@ pub mod pages;
 pub mod plan;
 pub mod provenance;
 pub mod quickstart;
+pub mod rendered;
 pub mod reproduce;
 pub mod stages;
 pub mod study;

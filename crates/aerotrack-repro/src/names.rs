@@ -41,6 +41,11 @@ pub const QUOTED: [(&str, &str, &str); 3] = [
     (STUDY_PAGE, STUDY_CSV, "study"),
 ];
 
+/// The rendered world's page (`cargo xtask rendered`).
+pub const RENDERED_PAGE: &str = "RENDERED.md";
+/// The rendered world's folder of CSV files.
+pub const RENDERED_DIR: &str = "rendered";
+
 /// The ablations' folder of figures and CSV files.
 pub const ABLATIONS_DIR: &str = "ablations";
 

@@ -22,10 +22,18 @@ pub enum Tool {
     Ablations,
     /// `cargo xtask study`.
     Study,
+    /// `cargo xtask rendered`.
+    Rendered,
 }
 
 /// Every tool, in one list.
-pub const TOOLS: [Tool; 4] = [Tool::Reproduce, Tool::Sweep, Tool::Ablations, Tool::Study];
+pub const TOOLS: [Tool; 5] = [
+    Tool::Reproduce,
+    Tool::Sweep,
+    Tool::Ablations,
+    Tool::Study,
+    Tool::Rendered,
+];
 
 /// What `cargo xtask reproduce` writes: the pages, figures and CSV of
 /// [`crate::pages::report::write_results`] and the run record.
@@ -57,6 +65,9 @@ pub const ABLATION_ENTRIES: [&str; 2] = [crate::names::ABLATIONS_PAGE, crate::na
 /// What `cargo xtask study` writes.
 pub const STUDY_ENTRIES: [&str; 2] = [crate::names::STUDY_PAGE, crate::names::STUDY_DIR];
 
+/// What `cargo xtask rendered` writes.
+pub const RENDERED_ENTRIES: [&str; 2] = [crate::names::RENDERED_PAGE, crate::names::RENDERED_DIR];
+
 impl Tool {
     /// The entries this tool writes.
     pub fn entries(self) -> &'static [&'static str] {
@@ -65,6 +76,7 @@ impl Tool {
             Tool::Sweep => &SWEEP_ENTRIES,
             Tool::Ablations => &ABLATION_ENTRIES,
             Tool::Study => &STUDY_ENTRIES,
+            Tool::Rendered => &RENDERED_ENTRIES,
         }
     }
 }
@@ -119,7 +131,8 @@ mod tests {
         all.dedup();
         assert_eq!(all.len(), n, "no entry has two writers");
         // every entry of the committed folder has a writer, and every writer's entry is
-        // there, but the study's until its (hours-long) run is committed
+        // there, but the study's and the rendered world's until their (hours-long) runs are
+        // committed
         let mut found: Vec<String> = std::fs::read_dir(&committed)
             .unwrap()
             .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
@@ -128,7 +141,10 @@ mod tests {
         found.sort_unstable();
         let expected: Vec<&str> = all
             .into_iter()
-            .filter(|e| found.iter().any(|f| f == e) || !STUDY_ENTRIES.contains(e))
+            .filter(|e| {
+                found.iter().any(|f| f == e)
+                    || !(STUDY_ENTRIES.contains(e) || RENDERED_ENTRIES.contains(e))
+            })
             .collect();
         assert_eq!(found, expected);
     }
