@@ -1,7 +1,7 @@
 //! Fingerprints of the code behind `cargo xtask rendered` beyond what the results
 //! fingerprint (`aerotrack_registry::RESULTS_HASH`) covers: `AEROTRACK_RENDER_HASH` of the
 //! rendered world, the detector and the command's stages that decide a cached detector or
-//! a cached reading (every file under their `src`, their manifests, and the whole
+//! a cached reading or episode (every file under their `src`, their manifests, and the whole
 //! `Cargo.lock`: a dependency's version can move a rendered pixel or a trained weight), the
 //! key of the caches; `AEROTRACK_RENDERED_PAGE_HASH` of those and the rest of the command's
 //! module (its page), recorded on the page. Editing the page's text re-renders nothing; the
@@ -58,8 +58,9 @@ fn main() {
         println!("cargo:rerun-if-changed={}", c.display());
     }
     let module = manifest.join("src/rendered");
-    // the stages whose code decides a cached detector or a cached state's reading
-    for stage in ["detector.rs", "versus.rs"] {
+    // the stages whose code decides a cached detector, a cached state's reading or a
+    // cached episode of the rendered world
+    for stage in ["detector.rs", "versus.rs", "world.rs"] {
         cached.push(module.join(stage));
     }
     cached.push(root.join("Cargo.lock"));

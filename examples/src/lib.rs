@@ -91,22 +91,6 @@ pub fn world_sensor(sensor: &str) -> &str {
     }
 }
 
-/// `inner`'s controllers behind the detector: each episode's controller gets its own
-/// rendered camera ([`aerotrack_detect::sensor::DetectorSensor`]) for the episode's world.
-pub fn seeing_factory(
-    inner: Box<aerotrack_eval::ControllerFactory<'static>>,
-    detector: std::sync::Arc<aerotrack_detect::train::Detector>,
-    settings: aerotrack_detect::sensor::SensorSettings,
-) -> Box<aerotrack_eval::ControllerFactory<'static>> {
-    use aerotrack_detect::sensor::{DetectorSensor, Seeing};
-    Box::new(move |config: &aerotrack_sim::SimConfig| {
-        let controller = inner(config)?;
-        let sensor = DetectorSensor::new(detector.clone(), config, settings.clone())
-            .map_err(|e| e.to_string())?;
-        Ok(Box::new(Seeing::new(controller, sensor)) as Box<dyn aerotrack_sim::Controller>)
-    })
-}
-
 /// One episode of `controller` in `env` for `trace`, seen through `detector` when there is
 /// one: the frames, and with a detector each frame's reading (the last frame's too, on which
 /// no controller acts).
@@ -193,7 +177,11 @@ pub fn factories_seeing(
             let f = aerotrack_registry::controller_factory(n, world, allow_other_world)?;
             Ok(match &detector {
                 None => f,
-                Some(d) => seeing_factory(f, d.clone(), Default::default()),
+                Some(d) => aerotrack_repro::rendered::world::seeing_factory(
+                    f,
+                    d.clone(),
+                    Default::default(),
+                ),
             })
         })
         .collect()

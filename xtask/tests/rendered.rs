@@ -1,7 +1,9 @@
 //! `cargo xtask rendered --quick`: the page with its provenance (the rendered code
 //! fingerprint), the tables of the detector, of its calibration and of the detector against
-//! the teacher, the CSVs; a rerun that reuses the cached detector and every cached state and
-//! writes the same page but its cost line; and a results folder it may not use refused as a
+//! the teacher, of the SRM trained on `detector_p`, of the agents trained with it and of the
+//! controllers in the rendered world beside the engine-free one, the CSVs; a rerun that
+//! reuses the cached detector, every cached state, every agent and every rendered episode
+//! and writes the same page but its cost line; and a results folder it may not use refused as a
 //! usage error. Everything is written under the target directory.
 
 use std::path::{Path, PathBuf};
@@ -51,11 +53,29 @@ fn a_quick_run_writes_its_page_and_a_rerun_reuses_the_caches() {
         "## The detector against the teacher",
         "| tracking, zoom 45–55× |",
         "## The SRM trained on `detector_p`",
+        "(only the states read: the plumbing, not a finding)",
+        "## Agents trained with the SRM of `detector_p`",
+        "| `ours, detector SRM` | 1 |",
+        "Probability of improvement",
+        "## The agents in the rendered world",
+        "| `ours, detector SRM (seed 0)` |",
+        "| `quantized-truth` |",
+        "48 of its 48 (controller, scenario) units rendered in it",
         "## Cost",
     ] {
         assert!(page.contains(section), "missing {section}:\n{page}");
     }
-    for csv in ["sizes.csv", "zooms.csv", "states.csv"] {
+    assert!(
+        page.contains("agents=ours:0-1,ours@srm-detector:0-1"),
+        "{page}"
+    );
+    for csv in [
+        "sizes.csv",
+        "zooms.csv",
+        "states.csv",
+        "agents.csv",
+        "world.csv",
+    ] {
         let t = std::fs::read_to_string(out.join("rendered").join(csv)).unwrap();
         assert!(t.starts_with("# provenance: tool=rendered"), "{csv}");
         assert!(t.lines().count() > 3, "{csv}: {t}");
@@ -68,24 +88,93 @@ fn a_quick_run_writes_its_page_and_a_rerun_reuses_the_caches() {
     let log = text(&second.stdout);
     assert!(log.contains("detector: reused"), "{log}");
     assert!(log.contains("(0 this run)"), "{log}");
+    assert!(
+        log.contains(
+            "detector SRM: ours: 2 agents of 60 episodes (seed 0: reused, seed 1: reused)"
+        ),
+        "{log}"
+    );
     let again = std::fs::read_to_string(out.join("RENDERED.md")).unwrap();
+    assert!(
+        again.contains("0 of its 48 (controller, scenario) units rendered in it"),
+        "{again}"
+    );
     assert_eq!(without_cost(&again), without_cost(&page));
     assert_eq!(
         std::fs::read_to_string(out.join("rendered/states.csv")).unwrap(),
         states
     );
+    // --check regenerates from the complete caches and finds nothing
+    let check = |ck: &Path, out: &Path| {
+        xtask(&[
+            "rendered",
+            "--quick",
+            "--check",
+            "--checkpoints",
+            ck.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ])
+    };
+    let ok = check(&ck, &out);
+    assert!(ok.status.success(), "{}", text(&ok.stderr));
+    assert!(
+        text(&ok.stdout).contains("6 files regenerated from the caches and compared"),
+        "{}",
+        text(&ok.stdout)
+    );
+    // a CSV whose numbers changed is a difference
+    let world = out.join("rendered/world.csv");
+    let csv = std::fs::read_to_string(&world).unwrap();
+    std::fs::write(&world, csv.replacen("engine-free,", "engine-free,9", 1)).unwrap();
+    let bad = check(&ck, &out);
+    assert_eq!(bad.status.code(), Some(1), "{}", text(&bad.stdout));
+    assert!(
+        text(&bad.stdout).contains("rendered/world.csv: 1 of"),
+        "{}",
+        text(&bad.stdout)
+    );
+    // a CSV that claims another code is named with both fingerprints, without regenerating
+    let code = csv
+        .split("code=")
+        .nth(1)
+        .unwrap()
+        .split(' ')
+        .next()
+        .unwrap();
+    std::fs::write(
+        &world,
+        csv.replace(&format!("code={code}"), "code=0123456789abcdef"),
+    )
+    .unwrap();
+    let stale = check(&ck, &out);
+    assert_eq!(stale.status.code(), Some(1), "{}", text(&stale.stdout));
+    let said = text(&stale.stdout);
+    assert!(
+        said.contains(
+            "rendered/world.csv: claims to be current but was made by code 0123456789abcdef"
+        ) && said.contains(code),
+        "{said}"
+    );
+    assert!(!said.contains("regenerated from the caches"), "{said}");
 }
 
 #[test]
-fn a_results_folder_holding_a_foreign_entry_is_a_usage_error() {
-    let (ck, out) = (dir("rendered-ck2"), dir("rendered-foreign"));
-    std::fs::create_dir_all(&out).unwrap();
-    std::fs::write(out.join("notes.txt"), "mine").unwrap();
-    let o = rendered(&ck, &out);
-    assert_eq!(o.status.code(), Some(2), "{}", text(&o.stderr));
-    assert!(text(&o.stderr).contains("--out"), "{}", text(&o.stderr));
-    assert_eq!(
-        std::fs::read_to_string(out.join("notes.txt")).unwrap(),
-        "mine"
+fn check_without_a_page_fails() {
+    let (ck, out) = (dir("rendered-ck3"), dir("rendered-none"));
+    let o = xtask(&[
+        "rendered",
+        "--quick",
+        "--check",
+        "--checkpoints",
+        ck.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(1), "{}", text(&o.stderr));
+    assert!(
+        text(&o.stdout).contains("RENDERED.md: not in"),
+        "{}",
+        text(&o.stdout)
     );
 }

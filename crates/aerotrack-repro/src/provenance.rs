@@ -190,7 +190,13 @@ impl Record {
 
     /// Whether this record is of the code that stands in `world`.
     pub fn is_current(&self, world: &str) -> bool {
-        self.code == aerotrack_registry::RESULTS_HASH && self.world == world
+        self.is_current_for(aerotrack_registry::RESULTS_HASH, world)
+    }
+
+    /// Whether this record is of the code fingerprinted `code` in `world` (the rendered
+    /// page records a fingerprint of its own).
+    pub fn is_current_for(&self, code: &str, world: &str) -> bool {
+        self.code == code && self.world == world
     }
 }
 
@@ -234,14 +240,19 @@ pub fn mask_date(text: &str) -> String {
 /// the ablations, the study): `None` when it is of the code that stands or is labelled as
 /// older; otherwise the problem, naming the page and both fingerprints.
 pub fn judge(name: &str, text: &str, world: &str) -> Option<String> {
-    let current = aerotrack_registry::RESULTS_HASH;
+    judge_against(name, text, world, aerotrack_registry::RESULTS_HASH)
+}
+
+/// [`judge`] against the fingerprint `current` (the rendered page's own,
+/// `crate::rendered::code_hash`).
+pub fn judge_against(name: &str, text: &str, world: &str, current: &str) -> Option<String> {
     match Record::parse(text) {
         None => Some(format!(
             "  {name}: records no provenance; regenerate it, or label it as older code \
              (`cargo xtask label-older {name}`)"
         )),
         Some(p) if p.status == OLDER => None,
-        Some(p) if p.is_current(world) => None,
+        Some(p) if p.is_current_for(current, world) => None,
         Some(p) => Some(format!(
             "  {name}: claims to be current but was made by code {} in world {}; the code \
              that stands is {current} in world {world}: regenerate it (`cargo xtask {}`) or \

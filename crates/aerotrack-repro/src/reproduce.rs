@@ -144,7 +144,8 @@ fn finish(plan: &Plan, outcome: &Outcome, files: &[String], total: f64) -> Resul
         .readme
         .then(|| crate::pages::report::readme_block(outcome));
     if plan.check {
-        let ok = crate::output::check::run(plan, files, readme.as_deref())?;
+        let rendered = crate::rendered::judge_committed(&plan.out, plan.world.hash())?;
+        let ok = crate::output::check::run(plan, files, readme.as_deref(), rendered)?;
         aerotrack_cli::cli::say(format_args!("total {total:.1} s"));
         return Ok(ok);
     }

@@ -7,7 +7,9 @@
 //! record's date is masked (the one field that changes between two runs of the same code).
 //! The pages the reproduction does not regenerate (the map, the ablations, the study) are
 //! judged by their provenance instead: one that claims to be of the code that stands and is
-//! not is a difference, named with both fingerprints.
+//! not is a difference, named with both fingerprints; so is the rendered world's page and
+//! its CSVs, against the rendered code fingerprint (`cargo xtask rendered --check` compares
+//! more).
 
 use std::collections::BTreeSet;
 use std::path::Path;
@@ -39,6 +41,7 @@ fn listing(dir: &Path) -> Result<BTreeSet<String>> {
             .is_file()
             && !name.starts_with('.')
             && name != RUN_PAGE
+            && name != crate::names::RENDERED_PAGE
             && !crate::names::QUOTED
                 .iter()
                 .any(|(page, _, _)| *page == name)
@@ -107,8 +110,14 @@ fn quoted(plan: &Plan) -> Result<Vec<String>> {
 }
 
 /// Compares `plan.out` (committed) with `plan.write_dir` (regenerated); prints the
-/// differences and returns whether there are none.
-pub fn run(plan: &Plan, written: &[String], readme: Option<&str>) -> Result<bool> {
+/// differences, with the `others` a caller judged (the rendered page's provenance), and
+/// returns whether there are none.
+pub fn run(
+    plan: &Plan,
+    written: &[String],
+    readme: Option<&str>,
+    others: Vec<String>,
+) -> Result<bool> {
     let (committed, fresh) = (&plan.out, &plan.write_dir);
     let mut names = listing(committed)?;
     names.extend(written.iter().filter(|n| n.as_str() != RUN_PAGE).cloned());
@@ -143,6 +152,7 @@ pub fn run(plan: &Plan, written: &[String], readme: Option<&str>) -> Result<bool
         }
     }
     problems.extend(quoted(plan)?);
+    problems.extend(others);
     if let Some(block) = readme {
         let path = plan.root.join("README.md");
         let text = std::fs::read_to_string(&path).map_err(|e| io(&path, e))?;

@@ -55,7 +55,7 @@ pub struct Judgement {
 #[derive(Debug)]
 pub struct Judged {
     /// The calibrated detector.
-    pub detector: Detector,
+    pub detector: std::sync::Arc<Detector>,
     /// Its figures.
     pub judgement: Judgement,
     /// Whether this run trained it (else it came from the cache).
@@ -94,7 +94,7 @@ pub fn ensure(s: &RenderedSettings, world: &World, cache: &Path, fresh: bool) ->
     {
         aerotrack_cli::cli::say(format_args!("detector: reused from {}", dir.display()));
         return Ok(Judged {
-            detector,
+            detector: std::sync::Arc::new(detector),
             judgement,
             trained: false,
         });
@@ -145,7 +145,7 @@ pub fn ensure(s: &RenderedSettings, world: &World, cache: &Path, fresh: bool) ->
         dir.display()
     ));
     Ok(Judged {
-        detector,
+        detector: std::sync::Arc::new(detector),
         judgement,
         trained: true,
     })

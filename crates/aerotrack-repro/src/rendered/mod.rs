@@ -11,9 +11,11 @@
 //! is missing (the states' CSV resumes where a killed run stopped). The page is written
 //! through [`crate::output::folder`] as the other tools' pages are.
 
+pub mod agents;
 pub mod detector;
 pub mod page;
 pub mod versus;
+pub mod world;
 
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -55,10 +57,19 @@ pub struct RenderedArgs {
     /// under target/, never docs/results: the plumbing, in a minute or two.
     #[arg(long)]
     pub quick: bool,
+    /// The rendered world's protocols at the paper's full size (30 episodes per stability
+    /// scenario, 50 robustness runs; hours of rendering) instead of the default reduced one.
+    #[arg(long)]
+    pub full_world: bool,
     /// Results directory (default docs/results; target/aerotrack/rendered-quick with
     /// --quick).
     #[arg(long)]
     pub out: Option<PathBuf>,
+    /// Compare instead of write: the committed page's and CSVs' provenance against the code
+    /// that stands and, when the caches of a complete run are here, the page and CSVs
+    /// regenerated from them (into the checkpoints' folder); exit 1 on a difference.
+    #[arg(long)]
+    pub check: bool,
     /// Checkpoint reuse (`--fresh` renders and trains again) and where caches are kept.
     #[command(flatten)]
     pub run: aerotrack_cli::options::RunOptions,
@@ -67,7 +78,7 @@ pub struct RenderedArgs {
 /// The sizes of a run.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct RenderedSettings {
-    /// `default` or `quick`.
+    /// `default`, `full-world` or `quick`.
     pub kind: String,
     /// Frame width in pixels (the height is three quarters of it).
     pub width: u32,
@@ -87,12 +98,19 @@ pub struct RenderedSettings {
     pub noise_every: usize,
     /// Rendering threads.
     pub threads: usize,
+    /// The rendered world's protocols: episodes per stability scenario.
+    pub world_episodes: u32,
+    /// Robustness runs.
+    pub world_runs: u32,
+    /// Steps after the reset frame (the paper: 400).
+    pub world_steps: u32,
 }
 
 impl RenderedSettings {
     /// The full run: the detector of MODEL.md §8's trials (4,000 frames at 512 × 384,
     /// 16,000 steps, mining every 2,000), 1,500 frames each to calibrate and to judge, every
-    /// state rendered, every fifth again with noise seed 1.
+    /// state rendered, every fifth again with noise seed 1; the rendered world's protocols
+    /// at 10 episodes per stability scenario and 20 robustness runs.
     pub fn full() -> Self {
         Self {
             kind: "default".into(),
@@ -104,6 +122,19 @@ impl RenderedSettings {
             every: 1,
             noise_every: 5,
             threads: 2,
+            world_episodes: 10,
+            world_runs: 20,
+            world_steps: 400,
+        }
+    }
+
+    /// [`Self::full`] with the rendered world's protocols at the paper's size.
+    pub fn full_world() -> Self {
+        Self {
+            kind: "full-world".into(),
+            world_episodes: 30,
+            world_runs: 50,
+            ..Self::full()
         }
     }
 
@@ -119,6 +150,10 @@ impl RenderedSettings {
             every: 400,
             noise_every: 5,
             threads: 2,
+            world_episodes: 1,
+            world_runs: 1,
+            // the robustness protocol needs the signal's return (frame 120) and a few after
+            world_steps: 130,
         }
     }
 
@@ -131,32 +166,53 @@ impl RenderedSettings {
     }
 }
 
+/// The marker a complete run leaves in its cache (what `--check` regenerates from).
+const COMPLETE: &str = "complete";
+
 /// Runs `cargo xtask rendered` from the workspace `root`.
 ///
 /// # Errors
 /// A results folder that cannot be used (a usage error naming `--out`); rendering,
-/// training or writing failures.
+/// training or writing failures; with `--check`, a difference.
 pub fn rendered(args: &RenderedArgs, root: &Path) -> Result<()> {
-    let start = Instant::now();
-    let settings = if args.quick {
-        RenderedSettings::quick()
-    } else {
-        RenderedSettings::full()
+    let settings = match (args.quick, args.full_world) {
+        (true, true) => {
+            return Err(ToolError::Usage(
+                "--full-world and --quick exclude each other".into(),
+            ));
+        }
+        (true, false) => RenderedSettings::quick(),
+        (false, true) => RenderedSettings::full_world(),
+        (false, false) => RenderedSettings::full(),
     };
     let out = match (&args.out, args.quick) {
         (Some(o), _) => o.clone(),
         (None, true) => root.join("target/aerotrack/rendered-quick"),
         (None, false) => root.join("docs/results"),
     };
-    let folder =
-        crate::output::folder::begin(&out, "--out", crate::output::folder::Tool::Rendered)?;
     let checkpoints = args
         .run
         .checkpoints
         .clone()
         .unwrap_or_else(|| root.join("target/aerotrack"));
     let cache = checkpoints.join(format!("rendered-{}", settings.key()));
-    std::fs::create_dir_all(&cache).map_err(|e| aerotrack_registry::error::io(&cache, e))?;
+    if args.check {
+        return check(args, &settings, &out, &checkpoints, &cache, root);
+    }
+    write(args, &settings, &out, &cache, root)
+}
+
+/// Every stage, then the page into `out`; marks the cache complete.
+fn write(
+    args: &RenderedArgs,
+    settings: &RenderedSettings,
+    out: &Path,
+    cache: &Path,
+    root: &Path,
+) -> Result<()> {
+    let start = Instant::now();
+    let folder = crate::output::folder::begin(out, "--out", crate::output::folder::Tool::Rendered)?;
+    std::fs::create_dir_all(cache).map_err(|e| aerotrack_registry::error::io(cache, e))?;
     aerotrack_cli::cli::say(format_args!(
         "cargo xtask rendered: the detector and the SRM's states ({}, frames at {} px), cache {} → {}",
         settings.kind,
@@ -165,28 +221,183 @@ pub fn rendered(args: &RenderedArgs, root: &Path) -> Result<()> {
         out.display()
     ));
     let world = aerotrack_sim::World::paper();
-    let judged = detector::ensure(&settings, &world, &cache, args.run.fresh)?;
-    let states = versus::states(&settings, &world, &cache, &judged.detector)?;
-    let srm = versus::srm_on_detector(&settings, &world, &states)?;
+    let judged = detector::ensure(settings, &world, cache, args.run.fresh)?;
+    let states = versus::states(settings, &world, cache, &judged.detector)?;
+    let srm = versus::srm_on_detector(settings, &world, &states, cache)?;
+    let rewards = match &srm {
+        Some(srm) => Some(agents::rewards(
+            agents::plan(settings, root, &args.run)?,
+            srm,
+        )?),
+        None => None,
+    };
+    let worlds = match &rewards {
+        Some(r) => Some(world::worlds(settings, r, &judged.detector, cache)?),
+        None => None,
+    };
     let cost = start.elapsed().as_secs_f64();
     page::write(
         folder.path(),
         &page::Inputs {
-            settings: &settings,
+            settings,
             world: &world,
             judged: &judged,
             states: &states,
             srm: srm.as_ref(),
+            rewards: rewards.as_ref(),
+            worlds: worlds.as_ref(),
+            root,
             seconds: cost,
         },
     )?;
-    crate::output::folder::commit(folder, &out)?;
+    crate::output::folder::commit(folder, out)?;
+    aerotrack_registry::error::write_atomic(&cache.join(COMPLETE), settings.key().as_bytes())?;
     aerotrack_cli::cli::say(format_args!(
         "rendered: {} → {} in {cost:.0} s",
         crate::names::RENDERED_PAGE,
         out.display()
     ));
     Ok(())
+}
+
+/// The provenance problems of the rendered page and its CSVs in the results folder `out`:
+/// each that claims to be of the code that stands ([`code_hash`], in `world`) and is not,
+/// named with both fingerprints; nothing when the page is not there (the CSVs of a page
+/// labelled as older are not judged).
+///
+/// # Errors
+/// A file that cannot be read.
+pub fn judge_committed(out: &Path, world: &str) -> Result<Vec<String>> {
+    use crate::names::{RENDERED_DIR, RENDERED_PAGE};
+    use crate::provenance::{OLDER, Record, judge_against};
+    let read =
+        |p: &Path| std::fs::read_to_string(p).map_err(|e| aerotrack_registry::error::io(p, e));
+    let page = out.join(RENDERED_PAGE);
+    if !page.is_file() {
+        return Ok(Vec::new());
+    }
+    let text = read(&page)?;
+    let current = code_hash();
+    let mut problems: Vec<String> = judge_against(RENDERED_PAGE, &text, world, &current)
+        .into_iter()
+        .collect();
+    if Record::parse(&text).is_some_and(|p| p.status == OLDER) {
+        return Ok(problems);
+    }
+    for name in csv_names(&out.join(RENDERED_DIR))? {
+        let path = out.join(RENDERED_DIR).join(&name);
+        let label = format!("{RENDERED_DIR}/{name}");
+        problems.extend(judge_against(&label, &read(&path)?, world, &current));
+    }
+    Ok(problems)
+}
+
+/// The CSV files of a folder, sorted (none when it does not exist).
+fn csv_names(dir: &Path) -> Result<Vec<String>> {
+    let mut names = Vec::new();
+    let Ok(entries) = std::fs::read_dir(dir) else {
+        return Ok(names);
+    };
+    for e in entries {
+        let e = e.map_err(|err| aerotrack_registry::error::io(dir, err))?;
+        let name = e.file_name().to_string_lossy().to_string();
+        if name.ends_with(".csv") {
+            names.push(name);
+        }
+    }
+    names.sort();
+    Ok(names)
+}
+
+/// `--check`: the committed page's and CSVs' provenance ([`judge_committed`]); when the
+/// caches of a complete run with these settings are here, the page (but its cost section)
+/// and every CSV regenerated from them into the checkpoints' `rendered-check` and compared
+/// with the committed ones, the provenance's date masked.
+fn check(
+    args: &RenderedArgs,
+    settings: &RenderedSettings,
+    out: &Path,
+    checkpoints: &Path,
+    cache: &Path,
+    root: &Path,
+) -> Result<()> {
+    use crate::names::{RENDERED_DIR, RENDERED_PAGE};
+    use crate::provenance::mask_date;
+    let world = aerotrack_sim::World::paper();
+    let mut problems = Vec::new();
+    if !out.join(RENDERED_PAGE).is_file() {
+        problems.push(format!(
+            "  {RENDERED_PAGE}: not in {}; run `cargo xtask rendered`",
+            out.display()
+        ));
+    }
+    problems.extend(judge_committed(out, world.hash())?);
+    let mut compared = 0;
+    if problems.is_empty() && cache.join(COMPLETE).is_file() {
+        let fresh = checkpoints.join("rendered-check");
+        write(args, settings, &fresh, cache, root)?;
+        let read = |p: &Path| {
+            std::fs::read_to_string(p)
+                .map(|t| mask_date(&t))
+                .map_err(|e| aerotrack_registry::error::io(p, e))
+        };
+        let page = |t: String| t.split("## Cost").next().unwrap_or_default().to_string();
+        let mut pairs = vec![(
+            RENDERED_PAGE.to_string(),
+            page(read(&out.join(RENDERED_PAGE))?),
+            page(read(&fresh.join(RENDERED_PAGE))?),
+        )];
+        let mut names = csv_names(&out.join(RENDERED_DIR))?;
+        names.extend(csv_names(&fresh.join(RENDERED_DIR))?);
+        names.sort();
+        names.dedup();
+        for name in names {
+            let (a, b) = (
+                out.join(RENDERED_DIR).join(&name),
+                fresh.join(RENDERED_DIR).join(&name),
+            );
+            let label = format!("{RENDERED_DIR}/{name}");
+            match (a.is_file(), b.is_file()) {
+                (true, true) => pairs.push((label, read(&a)?, read(&b)?)),
+                (false, _) => problems.push(format!("  {label}: new, not committed")),
+                (true, false) => problems.push(format!("  {label}: no longer written")),
+            }
+        }
+        for (name, old, new) in pairs {
+            compared += 1;
+            if old != new {
+                let (k, n, shown) = crate::output::check::line_diff(&old, &new);
+                let mut p = format!("  {name}: {k} of {n} lines differ");
+                for s in shown {
+                    p.push('\n');
+                    p.push_str(&s);
+                }
+                problems.push(p);
+            }
+        }
+    } else if problems.is_empty() {
+        aerotrack_cli::cli::say(format_args!(
+            "check: the caches of a complete run with these settings are not in {} (the \
+             detector, the states and the rendered episodes cost an hour or more to make \
+             again): the provenance only",
+            cache.display()
+        ));
+    }
+    if problems.is_empty() {
+        aerotrack_cli::cli::say(format_args!(
+            "check: ok ({compared} files regenerated from the caches and compared; the \
+             provenance of {} is of the code that stands)",
+            out.join(RENDERED_PAGE).display()
+        ));
+        return Ok(());
+    }
+    for p in &problems {
+        aerotrack_cli::cli::say(format_args!("{p}"));
+    }
+    Err(ToolError::Inconsistent(format!(
+        "check: FAILED, {} differences; rerun `cargo xtask rendered` and commit the results",
+        problems.len()
+    )))
 }
 
 /// A failure of the detector's crate as the tools' error.

@@ -11,8 +11,16 @@ use aerotrack_registry::error::{Result, io, write_atomic};
 use aerotrack_sim::World;
 
 use super::RenderedSettings;
+use super::agents::{DETECTOR, Rewards, TEACHER};
 use super::detector::{BandLine, Judged};
 use super::versus::{HEADER, SrmOnDetector, StateRow, States, csv_line};
+use super::world::{Figures, Worlds};
+use crate::pages::text::text_table;
+use aerotrack_ppo::run::Provenance;
+use aerotrack_registry::recipes::OURS;
+
+/// The detector family's name in the page's provenance.
+const DETECTOR_AGENTS: &str = "ours@srm-detector";
 use crate::names::{RENDERED_DIR, RENDERED_PAGE};
 use crate::provenance::Record;
 
@@ -27,15 +35,38 @@ pub struct Inputs<'a> {
     pub judged: &'a Judged,
     /// The SRM's states as the detector read them.
     pub states: &'a States,
-    /// The SRM trained on `detector_p` (only when every state was read).
+    /// The SRM trained on `detector_p` (only when every state was read, or `--quick`).
     pub srm: Option<&'a SrmOnDetector>,
+    /// The agents trained with it beside the reproduction's (with the SRM).
+    pub rewards: Option<&'a Rewards>,
+    /// Every controller in the rendered world and engine-free.
+    pub worlds: Option<&'a Worlds>,
+    /// The workspace root (paths on the page are relative to it).
+    pub root: &'a Path,
     /// The run's wall time, seconds.
     pub seconds: f64,
 }
 
+impl Inputs<'_> {
+    /// `path` relative to the workspace root when inside it.
+    fn show(&self, path: &Path) -> String {
+        path.strip_prefix(self.root)
+            .unwrap_or(path)
+            .display()
+            .to_string()
+    }
+}
+
 /// The page's provenance: the rendered code fingerprint in place of the results one.
 fn record(i: &Inputs<'_>) -> Record {
-    let mut r = Record::now("rendered", &i.settings.kind, i.world.hash(), "none".into());
+    let agents = i.rewards.map_or("none".into(), |r| {
+        let seeds = |a: &[crate::stages::PpoOutcome]| a.iter().map(|x| x.seed).collect();
+        crate::provenance::agents_field(&[
+            (OURS, seeds(&r.teacher.1)),
+            (DETECTOR_AGENTS, seeds(&r.detector.1)),
+        ])
+    });
+    let mut r = Record::now("rendered", &i.settings.kind, i.world.hash(), agents);
     r.code = super::code_hash();
     r
 }
@@ -86,6 +117,18 @@ pub fn write(dir: &Path, i: &Inputs<'_>) -> Result<()> {
         states.push('\n');
     }
     write_atomic(&sub.join("states.csv"), states.as_bytes())?;
+    if let Some(w) = i.worlds {
+        write_atomic(
+            &sub.join("world.csv"),
+            format!("{}\n{}", rec.csv_line(), world_csv(w)).as_bytes(),
+        )?;
+    }
+    if let Some(r) = i.rewards {
+        write_atomic(
+            &sub.join("agents.csv"),
+            format!("{}\n{}", rec.csv_line(), agents_csv(r)).as_bytes(),
+        )?;
+    }
     write_atomic(&dir.join(RENDERED_PAGE), markdown(i, &rec).as_bytes())
 }
 
@@ -161,13 +204,15 @@ fn markdown(i: &Inputs<'_>, rec: &Record) -> String {
     detector_section(&mut p, jm);
     versus_section(&mut p, i);
     srm_section(&mut p, i);
+    agents_section(&mut p, i);
+    world_section(&mut p, i);
     let _ = writeln!(p, "## Not yet on this page\n");
     let _ = writeln!(
         p,
-        "The agents in the rendered world with the detector in the loop (issue 29, item 5), the engine-free simulator's speed against the rendered world's (item 6), and agents trained on the SRM of `detector_p` (item 4's second half) are not run by this command yet.\n"
+        "The engine-free simulator's speed against the rendered world's (issue 29, item 6) and the reproduction's verdicts on the rendered world's tables are not run by this command yet.\n"
     );
     let _ = writeln!(p, "## Cost\n");
-    let _ = writeln!(
+    let _ = write!(
         p,
         "On the machine that wrote this page (the only part of it that depends on the machine): the detector {} ({:.0} s when it was trained, calibrated and judged); the network takes {:.1} ms a held-out frame and the floor {:.1} ms, one thread; {} states rendered and read by this run ({:.0} s); the whole run {:.0} s.",
         if i.judged.trained {
@@ -182,7 +227,115 @@ fn markdown(i: &Inputs<'_>, rec: &Record) -> String {
         i.states.seconds,
         i.seconds
     );
+    if let Some(w) = i.worlds {
+        let _ = write!(
+            p,
+            " The rendered world's stage took {:.0} s: {} of its {} (controller, scenario) units rendered in it ({:.0} s of rendering, reading and acting, {} episodes at a time), the rest from the cache.",
+            w.seconds,
+            w.rendered_units.0,
+            w.rendered_units.1,
+            w.render_seconds,
+            w.config.threads.unwrap_or(1)
+        );
+    }
+    if let Some(r) = i.rewards {
+        let all: Vec<&crate::stages::PpoOutcome> =
+            r.teacher.1.iter().chain(&r.detector.1).collect();
+        let trained: Vec<&&crate::stages::PpoOutcome> = all
+            .iter()
+            .filter(|a| a.provenance != Provenance::Reused)
+            .collect();
+        let _ = write!(
+            p,
+            " The agents' stage took {:.0} s: {} of its {} agents trained or resumed in it ({:.0} s of training, side by side on {} threads), the rest reused from matching checkpoints.",
+            r.seconds,
+            trained.len(),
+            all.len(),
+            trained.iter().fold(0.0, |sum, a| sum + a.seconds),
+            r.plan.threads
+        );
+    }
+    p.push('\n');
     p
+}
+
+/// The agents' CSV: one row per agent of each family.
+fn agents_csv(r: &Rewards) -> String {
+    let [t, d] = r.figures();
+    let tail = r.analyses[0].first().map_or(100, |a| a.iq[0].tail_steps);
+    let mut csv = format!("reward,recipe,training_seed,cle_deg,ro_pct,outfov_runs,p_last{tail}\n");
+    for (name, agents, figures) in [
+        ("teacher-srm", &r.teacher.1, &t),
+        ("detector-srm", &r.detector.1, &d),
+    ] {
+        for (a, f) in agents.iter().zip(figures) {
+            let _ = writeln!(
+                csv,
+                "{name},{},{},{:.6},{:.6},{},{:.6}",
+                a.recipe, a.seed, f.cle_deg, f.ro, f.out_fov, f.p_tail
+            );
+        }
+    }
+    csv
+}
+
+fn agents_section(p: &mut String, i: &Inputs<'_>) {
+    let _ = writeln!(p, "## Agents trained with the SRM of `detector_p`\n");
+    let Some(r) = i.rewards else {
+        let _ = writeln!(p, "Not run: there is no SRM on `detector_p` (see above).\n");
+        return;
+    };
+    let plan = &r.plan;
+    let sizes = &plan.sizes;
+    let _ = writeln!(
+        p,
+        "The paper's pipeline closed: {} agents of `{OURS}` (training seeds {}–{}, {} episodes, checkpoints chosen on validation episodes) trained engine-free with the SRM above as the reward's recogniser, beside the reproduction's `{OURS}` agents of the same seeds, whose SRM learned the teacher's p̄ (weights `{}` and `{}`); both run through the paper's protocols on the reproduction's episodes ({} per stability scenario, {} robustness runs) beside the baselines, in the simulator with its own sensor ([{RENDERED_DIR}/agents.csv]({RENDERED_DIR}/agents.csv)). CLE: the mean over the stability scenarios in degrees; Ro: the robustness protocol's total; p̄: the teacher's, over the stability episodes' last frames.\n",
+        r.detector.1.len(),
+        r.detector.1.first().map_or(0, |a| a.seed),
+        r.detector.1.last().map_or(0, |a| a.seed),
+        sizes.train.episodes,
+        r.teacher.0.weights_hash,
+        r.detector.0.weights_hash,
+        sizes.eval.stability_episodes,
+        sizes.eval.robustness_runs,
+    );
+    let [t, d] = r.figures();
+    let mut rows = Vec::new();
+    for (label, agents, figures) in [(TEACHER, &r.teacher.1, &t), (DETECTOR, &r.detector.1, &d)] {
+        for (a, f) in agents.iter().zip(figures) {
+            rows.push(vec![
+                format!("`{label}`"),
+                a.seed.to_string(),
+                format!("{:.4}", f.cle_deg),
+                format!("{:.2}", f.ro),
+                f.out_fov.to_string(),
+                format!("{:.3}", f.p_tail),
+            ]);
+        }
+    }
+    let tail = r.analyses[0].first().map_or(100, |a| a.iq[0].tail_steps);
+    p.push_str(&text_table(
+        &[
+            "agents",
+            "training seed",
+            "CLE °",
+            "Ro total %",
+            "outFoV runs",
+            &format!("p̄ last {tail} frames"),
+        ],
+        &rows,
+    ));
+    let _ = writeln!(
+        p,
+        "\nAgent-level comparisons: each family's agents a matrix of agents × scenarios, each interval a 95 % percentile interval of {} bootstrap replicates resampling the agents jointly over the scenarios; a baseline is one row.\n",
+        aerotrack_stats::agents::BOOTSTRAP_REPLICATES
+    );
+    p.push_str(&crate::pages::agents::comparisons(
+        (TEACHER, &r.analyses[0]),
+        (DETECTOR, &r.analyses[1]),
+        &crate::plan::BASELINES,
+    ));
+    p.push('\n');
 }
 
 fn detector_section(p: &mut String, jm: &super::detector::Judgement) {
@@ -353,7 +506,7 @@ fn srm_section(p: &mut String, i: &Inputs<'_>) {
     let Some(srm) = i.srm else {
         let _ = writeln!(
             p,
-            "Not run: the SRM needs every state's `detector_p`, and these settings render every {} (the default settings render them all).\n",
+            "Not run: the SRM needs every state's `detector_p`, and these settings render every {} (the default settings render them all; `--quick` trains it on the states it read, as plumbing).\n",
             ordinal(i.settings.every)
         );
         return;
@@ -362,10 +515,16 @@ fn srm_section(p: &mut String, i: &Inputs<'_>) {
     let bar = 0.05f64.max(1.5 * floor);
     let _ = writeln!(
         p,
-        "The paper's §3.2 from pixels: the same data set, split, normalisation, initialisation and training as the reproduction's SRM, each state's label the detector's p̄. {} training and {} validation states; weights `{}`.\n\n| | MAE |\n|---|---:|\n| validation, against `detector_p` | {:.4} |\n| the best constant | {:.4} |\n| validation, against the teacher's p̄ | {:.4} |\n| label noise: `detector_p` of the same state with another noise seed ({} validation states) | {:.4} |\n| the SRM against those other labels | {:.4} |\n\nThe bar (issue 29): held-out MAE ≤ 0.05 or ≤ 1.5× the label-noise floor, whichever is larger, here {bar:.4}: **{}**.\n",
+        "The paper's §3.2 from pixels: the same data set, split, normalisation, initialisation and training as the reproduction's SRM, each state's label the detector's p̄{}. {} training and {} validation states; weights `{}`, saved as the reward of the agents below (the recogniser `srm:{}`).\n\n| | MAE |\n|---|---:|\n| validation, against `detector_p` | {:.4} |\n| the best constant | {:.4} |\n| validation, against the teacher's p̄ | {:.4} |\n| label noise: `detector_p` of the same state with another noise seed ({} validation states) | {:.4} |\n| the SRM against those other labels | {:.4} |\n\nThe bar (issue 29): held-out MAE ≤ 0.05 or ≤ 1.5× the label-noise floor, whichever is larger, here {bar:.4}: **{}**.\n",
+        if srm.every_state {
+            ""
+        } else {
+            " (only the states read: the plumbing, not a finding)"
+        },
         srm.sizes.0,
         srm.sizes.1,
         srm.weights_hash,
+        i.show(&srm.dir),
         srm.val_mae,
         srm.constant_mae,
         srm.teacher_mae,
@@ -374,4 +533,108 @@ fn srm_section(p: &mut String, i: &Inputs<'_>) {
         srm.srm_vs_noise,
         if srm.val_mae <= bar { "met" } else { "not met" }
     );
+}
+
+fn opt_step(s: Option<u32>) -> String {
+    s.map_or("never".into(), |k| k.to_string())
+}
+
+/// The rendered world's CSV: one row per controller and world.
+fn world_csv(w: &Worlds) -> String {
+    let mut csv = String::from(
+        "controller,world,cle_deg,ro_pct,outfov_runs,p_tail,p_reach_step,teacher_p_tail\n",
+    );
+    for c in &w.controllers {
+        for (world, f) in [("engine-free", &c.engine_free), ("rendered", &c.rendered)] {
+            let _ = writeln!(
+                csv,
+                "{},{world},{:.6},{:.6},{},{:.6},{},{}",
+                c.name.replace(',', ";"),
+                f.cle_deg,
+                f.ro,
+                f.out_fov,
+                f.p_tail,
+                f.p_reach.map_or(String::new(), |k| k.to_string()),
+                f.teacher_tail.map_or(String::new(), |t| format!("{t:.6}"))
+            );
+        }
+    }
+    csv
+}
+
+/// A plain sentence on one controller's gap between the worlds.
+fn gap_sentence(name: &str, e: &Figures, r: &Figures) -> String {
+    let ratio = if e.cle_deg > 0.0 {
+        format!(" ({:.2}×)", r.cle_deg / e.cle_deg)
+    } else {
+        String::new()
+    };
+    format!(
+        "`{name}`: CLE {:.4}° engine-free, {:.4}° through the detector{ratio}; Ro {:.2} % and {:.2} % ({} and {} runs out of view at the signal's return); p̄ over the last frames {:.3} (the teacher's) and {:.3} (`detector_p`).",
+        e.cle_deg, r.cle_deg, e.ro, r.ro, e.out_fov, r.out_fov, e.p_tail, r.p_tail
+    )
+}
+
+fn world_section(p: &mut String, i: &Inputs<'_>) {
+    let _ = writeln!(p, "## The agents in the rendered world\n");
+    let Some(w) = i.worlds else {
+        let _ = writeln!(p, "Not run: it needs the agents above.\n");
+        return;
+    };
+    let c = &w.config;
+    let _ = writeln!(
+        p,
+        "The paper's protocols with every controller seeing through the detector: each simulator frame rendered at {} × {} in its episode's scene and read, the top box the observation, with the simulator sensor's latency and signal cut ([{RENDERED_DIR}/world.csv]({RENDERED_DIR}/world.csv)); beside them the same controllers on the same episodes in the engine-free simulator with its own sensor. A reduced size ({} episodes per stability scenario, {} robustness runs, {} steps, root seed {}; `--full-world` runs the paper's 30 and 50). CLE and Ro are the simulator's truth in both worlds; p̄ is the teacher's engine-free and the detector's `detector_p` in the rendered world (the teacher's p̄ of the same frames beside it), over the last {} frames of the stability episodes (the rendered world's series ends a frame earlier: the frame after the last action is not rendered); \"reaches\" is the first step the mean p̄ is ≥ {}. `quantized-truth` acts on the truth, not on the observation: it is the same controller in both worlds.\n",
+        i.settings.width,
+        i.settings.width * 3 / 4,
+        c.stability_episodes,
+        c.robustness_runs,
+        c.steps,
+        c.root_seed,
+        aerotrack_eval::metrics::IMAGE_QUALITY_TAIL,
+        aerotrack_eval::metrics::IMAGE_QUALITY_TARGET,
+    );
+    let rows: Vec<Vec<String>> = w
+        .controllers
+        .iter()
+        .map(|x| {
+            let (e, r) = (&x.engine_free, &x.rendered);
+            vec![
+                format!("`{}`", x.name),
+                format!("{:.4}", e.cle_deg),
+                format!("{:.4}", r.cle_deg),
+                format!("{:.2}", e.ro),
+                format!("{:.2}", r.ro),
+                format!("{:.3}", e.p_tail),
+                format!("{:.3}", r.p_tail),
+                r.teacher_tail.map_or("—".into(), |t| format!("{t:.3}")),
+                opt_step(e.p_reach),
+                opt_step(r.p_reach),
+            ]
+        })
+        .collect();
+    p.push_str(&text_table(
+        &[
+            "controller",
+            "CLE ° engine-free",
+            "CLE ° rendered",
+            "Ro % engine-free",
+            "Ro % rendered",
+            "p̄ engine-free",
+            "`detector_p` rendered",
+            "teacher p̄ rendered",
+            "reaches, engine-free",
+            "reaches, rendered",
+        ],
+        &rows,
+    ));
+    p.push('\n');
+    for x in &w.controllers {
+        let _ = writeln!(
+            p,
+            "- {}",
+            gap_sentence(&x.name, &x.engine_free, &x.rendered)
+        );
+    }
+    p.push('\n');
 }

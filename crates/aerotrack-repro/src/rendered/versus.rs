@@ -318,11 +318,14 @@ pub fn states(s: &RenderedSettings, world: &World, cache: &Path, det: &Detector)
     })
 }
 
-/// The SRM trained on `detector_p`, judged.
+/// The SRM trained on `detector_p`, judged, and saved as a checkpoint (the reward of the
+/// agents of [`super::agents`]).
 #[derive(Clone, Debug, PartialEq)]
 pub struct SrmOnDetector {
     /// Training and validation states.
     pub sizes: (usize, usize),
+    /// Whether it was trained on every state of the data set (else on those read: `--quick`).
+    pub every_state: bool,
     /// Validation MAE against the detector's labels.
     pub val_mae: f64,
     /// The best constant's.
@@ -336,25 +339,42 @@ pub struct SrmOnDetector {
     pub srm_vs_noise: f64,
     /// Its weights hash.
     pub weights_hash: String,
+    /// Its checkpoint directory (`srm-detector` in the cache).
+    pub dir: PathBuf,
 }
 
+/// The checkpoint directory of the SRM on `detector_p` in a cache.
+pub const SRM_DIR: &str = "srm-detector";
+
 /// Trains the SRM exactly as `aerotrack_recognition::pipeline` does (the same split,
-/// normalisation, initialisation and training) on the detector's labels; `None` unless
-/// every state was read.
+/// normalisation, initialisation and training) on the detector's labels and saves it into
+/// `cache`/[`SRM_DIR`] (the training is deterministic: a rerun writes the same bits). The
+/// default run reads every state; `--quick` trains on the states it read (the plumbing);
+/// `None` for any other run that did not read every state.
 ///
 /// # Errors
-/// The SRM's training.
+/// The SRM's training or its checkpoint.
 pub fn srm_on_detector(
     s: &RenderedSettings,
     world: &World,
     states: &States,
+    cache: &Path,
 ) -> Result<Option<SrmOnDetector>> {
-    if s.every != 1 || states.rows.len() != states.data.samples.len() {
+    let every_state = states.rows.len() == states.data.samples.len();
+    if !every_state && s.kind != "quick" {
         return Ok(None);
     }
-    let mut data = states.data.clone();
-    for (sample, row) in data.samples.iter_mut().zip(&states.rows) {
+    // the states read, in data-set order, each labelled with its detector_p
+    let mut data = Dataset {
+        config: states.data.config.clone(),
+        samples: Vec::with_capacity(states.rows.len()),
+    };
+    let mut index = Vec::with_capacity(states.rows.len());
+    for row in &states.rows {
+        let mut sample = states.data.samples[row.index];
         sample.label = row.detector;
+        data.samples.push(sample);
+        index.push(row.index);
     }
     let config = TrainConfig::default();
     let split = data.split(config.val_fraction)?;
@@ -369,13 +389,13 @@ pub fn srm_on_detector(
         .val
         .iter()
         .zip(&pred)
-        .map(|(&i, &q)| (f64::from(q) - teacher[i].label).abs())
+        .map(|(&i, &q)| (f64::from(q) - teacher[index[i]].label).abs())
         .sum::<f64>()
         / n;
     let other: HashMap<usize, f64> = states.noise.iter().copied().collect();
     let (mut floor, mut vs, mut count) = (0.0, 0.0, 0usize);
     for (&i, &q) in split.val.iter().zip(&pred) {
-        if let Some(&p2) = other.get(&i) {
+        if let Some(&p2) = other.get(&index[i]) {
             floor += (states.rows[i].detector - p2).abs();
             vs += (f64::from(q) - p2).abs();
             count += 1;
@@ -388,15 +408,19 @@ pub fn srm_on_detector(
         &config,
         trainer.log(),
         world.hash(),
-        "",
+        &format!("rendered {} (labels: detector_p)", super::cache_hash()),
     )?;
+    let dir = cache.join(SRM_DIR);
+    aerotrack_recognition::save(&dir, trainer.srm(), &meta)?;
     Ok(Some(SrmOnDetector {
         sizes: (train.len(), val.len()),
+        every_state,
         val_mae: mae(&pred, &val),
         constant_mae: constant_baseline_mae(&train, &val),
         teacher_mae,
         noise_floor: (floor / c, count),
         srm_vs_noise: vs / c,
         weights_hash: meta.weights_hash,
+        dir,
     }))
 }

@@ -1,0 +1,375 @@
+//! The agent in the rendered world (issue 29, item 5): the paper's stability,
+//! image-quality and robustness protocols with every controller seeing through the
+//! detector (each simulator frame rendered and read, [`aerotrack_detect::sensor::Seeing`]),
+//! beside the same protocols, episodes and controllers in the engine-free simulator with
+//! its own sensor.
+//!
+//! CLE and Ro are the simulator's truth in both worlds (the same vehicle, the same camera);
+//! the image quality of the rendered world is the detector's `detector_p` of each frame
+//! read (the paper's p̄ is its detector's), with the teacher's p̄ of the same frames beside
+//! it. The frame after an episode's last action is not rendered, so the rendered world's
+//! p̄ series ends one frame earlier.
+//!
+//! Each (controller, scenario) is cached in the run's cache as JSON under a key of the
+//! controller's identity, the protocol's sizes and the detector, so a killed run resumes
+//! where it stopped at that granularity.
+
+use std::path::Path;
+use std::sync::Arc;
+use std::time::Instant;
+
+use aerotrack_detect::sensor::{DetectorSensor, Seeing, SensorSettings, Sink};
+use aerotrack_detect::train::Detector;
+use aerotrack_eval::metrics::{IMAGE_QUALITY_TAIL, IMAGE_QUALITY_TARGET};
+use aerotrack_eval::{ControllerFactory, EpisodeRecord, EvalConfig, run_scenarios};
+use aerotrack_registry as registry;
+use aerotrack_registry::error::{Result, ToolError, io, write_atomic};
+use aerotrack_sim::{ROBUSTNESS_SCENARIO, STABILITY_SCENARIOS};
+use serde::{Deserialize, Serialize};
+
+use super::RenderedSettings;
+use super::agents::Rewards;
+use crate::stages::PpoOutcome;
+
+/// `controller` (made for the world `config`) behind `detector`: its own rendered camera
+/// for that world, every reading copied to `sink` when there is one.
+///
+/// # Errors
+/// The sensor's, as one line.
+pub fn behind_detector(
+    controller: Box<dyn aerotrack_sim::Controller>,
+    config: &aerotrack_sim::SimConfig,
+    detector: &Arc<Detector>,
+    settings: &SensorSettings,
+    sink: Option<&Sink>,
+) -> std::result::Result<Box<dyn aerotrack_sim::Controller>, String> {
+    let mut sensor = DetectorSensor::new(detector.clone(), config, settings.clone())
+        .map_err(|e| e.to_string())?;
+    if let Some(s) = sink {
+        sensor = sensor.with_sink(s.clone());
+    }
+    Ok(Box::new(Seeing::new(controller, sensor)))
+}
+
+/// `inner`'s controllers behind `detector` ([`behind_detector`]): each episode's
+/// controller gets its own rendered camera for the episode's world.
+pub fn seeing_factory(
+    inner: Box<ControllerFactory<'static>>,
+    detector: Arc<Detector>,
+    settings: SensorSettings,
+) -> Box<ControllerFactory<'static>> {
+    Box::new(move |config: &aerotrack_sim::SimConfig| {
+        behind_detector(inner(config)?, config, &detector, &settings, None)
+    })
+}
+
+/// One controller's episodes of one scenario in the rendered world, as cached.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct Seen {
+    /// The episodes, the simulator's records (truth, the teacher's p̄).
+    pub records: Vec<EpisodeRecord>,
+    /// Per episode, `detector_p` of each frame read (frames 0 … steps − 1).
+    pub detector_p: Vec<Vec<f64>>,
+    /// Wall time when it ran, seconds (machine-dependent).
+    pub seconds: f64,
+}
+
+/// One controller's figures in one world.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Figures {
+    /// Mean CLE in degrees over the stability scenarios (each scenario's mean).
+    pub cle_deg: f64,
+    /// Total Ro (%).
+    pub ro: f64,
+    /// Robustness runs out of view when the signal returns.
+    pub out_fov: usize,
+    /// Mean p̄ over the stability episodes' last frames (`detector_p` in the rendered
+    /// world, the teacher's engine-free).
+    pub p_tail: f64,
+    /// The first step the mean p̄ reaches the target.
+    pub p_reach: Option<u32>,
+    /// The teacher's p̄ over the same frames (the rendered world's only).
+    pub teacher_tail: Option<f64>,
+}
+
+/// A controller judged in both worlds.
+#[derive(Clone, Debug)]
+pub struct Compared {
+    /// Its name on the page.
+    pub name: String,
+    /// Engine-free, with the simulator's sensor.
+    pub engine_free: Figures,
+    /// Rendered, through the detector.
+    pub rendered: Figures,
+}
+
+/// Both worlds' figures for every controller, with what the stage did.
+#[derive(Clone, Debug)]
+pub struct Worlds {
+    /// The protocols' sizes (both worlds).
+    pub config: EvalConfig,
+    /// Per controller.
+    pub controllers: Vec<Compared>,
+    /// (controller, scenario) units rendered by this run, and all of them.
+    pub rendered_units: (usize, usize),
+    /// Wall time of the stage, seconds.
+    pub seconds: f64,
+    /// Rendering and reading time of the units run here, seconds (machine-dependent).
+    pub render_seconds: f64,
+}
+
+/// The protocols' sizes in both worlds: the reproduction's episodes (root seed, steps,
+/// world) with the rendered run's counts.
+pub fn config(s: &RenderedSettings, base: &EvalConfig) -> EvalConfig {
+    EvalConfig {
+        stability_episodes: s.world_episodes,
+        robustness_runs: s.world_runs,
+        steps: s.world_steps,
+        ..base.clone()
+    }
+}
+
+/// The controllers of item 5 (name on the page, identity for the cache, factory): one agent
+/// of each recipe and of the detector's reward (the first training seed), PID, `predictive`
+/// and `quantized-truth`.
+fn controllers(
+    rewards: &Rewards,
+    paper: &PpoOutcome,
+) -> Result<Vec<(String, String, Box<ControllerFactory<'static>>)>> {
+    let world = &rewards.plan.world;
+    let mut out = Vec::new();
+    let agents = [
+        ("ours", rewards.teacher.1.first()),
+        ("paper", Some(paper)),
+        ("ours, detector SRM", rewards.detector.1.first()),
+    ];
+    for (label, agent) in agents {
+        let a = agent.ok_or_else(|| ToolError::Inconsistent(format!("no agent of {label}")))?;
+        out.push((
+            format!("{label} (seed {})", a.seed),
+            format!("ppo {}", a.hash),
+            registry::agent_factory(&a.selected, world, false, "ppo")?,
+        ));
+    }
+    for name in ["pid", "predictive", "quantized-truth"] {
+        out.push((
+            name.to_string(),
+            name.to_string(),
+            registry::controller_factory(name, world, false)?,
+        ));
+    }
+    Ok(out)
+}
+
+/// The scenarios of both protocols with their episode counts.
+fn units(config: &EvalConfig) -> Vec<(&'static str, u32)> {
+    let mut u: Vec<(&'static str, u32)> = STABILITY_SCENARIOS
+        .iter()
+        .map(|s| (*s, config.stability_episodes))
+        .collect();
+    u.push((ROBUSTNESS_SCENARIO, config.robustness_runs));
+    u
+}
+
+/// Runs one unit through the detector, or loads it from `path`.
+fn seen_unit(
+    config: &EvalConfig,
+    scenario: &str,
+    episodes: u32,
+    factory: &ControllerFactory<'_>,
+    detector: &Arc<Detector>,
+    sensor: &SensorSettings,
+    path: &Path,
+) -> Result<(Seen, bool)> {
+    if let Ok(text) = std::fs::read_to_string(path)
+        && let Ok(seen) = serde_json::from_str::<Seen>(&text)
+    {
+        return Ok((seen, false));
+    }
+    let t0 = Instant::now();
+    let sink = Sink::default();
+    let seeing = |c: &aerotrack_sim::SimConfig| {
+        behind_detector(factory(c)?, c, detector, sensor, Some(&sink))
+    };
+    let records = run_scenarios(config, &[scenario], episodes, &seeing, &|| {})?;
+    let readings = sink
+        .lock()
+        .map_err(|_| ToolError::Inconsistent("the detector's readings were lost".into()))?
+        .clone();
+    let mut by_episode: std::collections::HashMap<u64, Vec<(u32, f64)>> =
+        std::collections::HashMap::new();
+    for r in readings {
+        by_episode
+            .entry(r.seed)
+            .or_default()
+            .push((r.step, r.detector_p));
+    }
+    let mut detector_p = Vec::with_capacity(records.len());
+    for e in &records {
+        let mut got = by_episode.remove(&e.seed).unwrap_or_default();
+        got.sort_by_key(|&(step, _)| step);
+        let want = config.steps as usize;
+        if got.len() != want || got.iter().enumerate().any(|(k, &(s, _))| s as usize != k) {
+            return Err(ToolError::Inconsistent(format!(
+                "{scenario} episode {} (seed {}): the detector read {} frames, expected {want} \
+                 (a sensor failed)",
+                e.episode,
+                e.seed,
+                got.len()
+            )));
+        }
+        detector_p.push(got.into_iter().map(|(_, p)| p).collect());
+    }
+    let seen = Seen {
+        records,
+        detector_p,
+        seconds: t0.elapsed().as_secs_f64(),
+    };
+    let text = serde_json::to_string(&seen).map_err(|e| ToolError::Inconsistent(e.to_string()))?;
+    write_atomic(path, text.as_bytes())?;
+    Ok((seen, true))
+}
+
+/// The stability records with each frame's p̄ replaced by `detector_p` (the frames read).
+fn with_detector_p(seen: &[&Seen]) -> Vec<EpisodeRecord> {
+    seen.iter()
+        .flat_map(|s| s.records.iter().zip(&s.detector_p))
+        .map(|(e, ps)| {
+            let mut e = e.clone();
+            e.steps.truncate(ps.len());
+            for (step, &p) in e.steps.iter_mut().zip(ps) {
+                step.teacher_p = p;
+            }
+            e
+        })
+        .collect()
+}
+
+/// A controller's figures from its stability and robustness records; `p_records` are the
+/// stability records whose p̄ the image quality reads.
+fn figures(
+    config: &EvalConfig,
+    stability: &[EpisodeRecord],
+    p_records: &[EpisodeRecord],
+    robustness: &[EpisodeRecord],
+    teacher: bool,
+) -> Result<Figures> {
+    use aerotrack_eval::metrics::{image_quality, robustness as ro_of, summarize_all};
+    let summaries = summarize_all(stability)?;
+    let cles: Vec<f64> = summaries
+        .iter()
+        .filter_map(|s| s.cle_deg.as_ref().map(|c| c.mean))
+        .collect();
+    let iq = image_quality(p_records, IMAGE_QUALITY_TAIL, IMAGE_QUALITY_TARGET)?;
+    let ro = ro_of(robustness, config.return_frame())?;
+    let teacher_tail = if teacher {
+        let t = image_quality(stability, IMAGE_QUALITY_TAIL, IMAGE_QUALITY_TARGET)?;
+        Some(t.tail_mean)
+    } else {
+        None
+    };
+    Ok(Figures {
+        cle_deg: cles.iter().sum::<f64>() / cles.len().max(1) as f64,
+        ro: ro.total.ro_pct.unwrap_or(f64::NAN),
+        out_fov: ro.out_fov.runs,
+        p_tail: iq.tail_mean,
+        p_reach: iq.step_to_target,
+        teacher_tail,
+    })
+}
+
+/// Runs (or loads) every controller in both worlds.
+///
+/// # Errors
+/// A controller that cannot be built, an evaluation or a sensor failure, the cache.
+pub fn worlds(
+    s: &RenderedSettings,
+    rewards: &Rewards,
+    detector: &Arc<Detector>,
+    cache: &Path,
+) -> Result<Worlds> {
+    let t0 = Instant::now();
+    let plan = &rewards.plan;
+    let config = config(s, &plan.sizes.eval);
+    let recipe = aerotrack_registry::recipes::recipe(aerotrack_registry::recipes::PAPER)
+        .ok_or_else(|| ToolError::Inconsistent("the recipe paper is not in the registry".into()))?;
+    let (paper, _) = crate::stages::stage_ppo(plan, &rewards.teacher.0, &recipe, plan.seed)?;
+    let sensor = SensorSettings {
+        width: s.width,
+        ..SensorSettings::default()
+    };
+    let dir = cache.join("world");
+    std::fs::create_dir_all(&dir).map_err(|e| io(&dir, e))?;
+    let weights =
+        aerotrack_detect::checkpoint::weights_hash(&detector.net).map_err(super::detect_error)?;
+    let controllers = controllers(rewards, &paper)?;
+    let mut out = Vec::new();
+    let (mut fresh, mut total, mut render_seconds) = (0, 0, 0.0);
+    for (name, identity, factory) in &controllers {
+        let mut seen = Vec::new();
+        for (scenario, episodes) in units(&config) {
+            let key = {
+                let mut h = aerotrack_files::Fnv64::new();
+                h.write(
+                    format!(
+                        "{identity}\n{scenario} {episodes} {} {} {weights} {sensor:?}",
+                        config.root_seed, config.steps
+                    )
+                    .as_bytes(),
+                );
+                h.hex()
+            };
+            let path = dir.join(format!("{scenario}-{key}.json"));
+            let (unit, ran) = seen_unit(
+                &config,
+                scenario,
+                episodes,
+                factory.as_ref(),
+                detector,
+                &sensor,
+                &path,
+            )?;
+            total += 1;
+            if ran {
+                fresh += 1;
+                render_seconds += unit.seconds;
+                aerotrack_cli::cli::say(format_args!(
+                    "rendered world: {name}, {scenario}: {episodes} episodes in {:.0} s",
+                    unit.seconds
+                ));
+            }
+            seen.push(unit);
+        }
+        let (stab, robust) = seen.split_at(STABILITY_SCENARIOS.len());
+        let stability: Vec<EpisodeRecord> = stab.iter().flat_map(|u| u.records.clone()).collect();
+        let robustness: Vec<EpisodeRecord> =
+            robust.iter().flat_map(|u| u.records.clone()).collect();
+        let p_records = with_detector_p(&stab.iter().collect::<Vec<_>>());
+        let rendered = figures(&config, &stability, &p_records, &robustness, true)?;
+        out.push((name.clone(), rendered));
+    }
+    // the engine-free world: the same controllers, episodes and sizes, the simulator's sensor
+    let mut controllers_out = Vec::new();
+    for ((name, rendered), (_, _, factory)) in out.into_iter().zip(&controllers) {
+        let stability =
+            aerotrack_eval::run_stability(&config, factory.as_ref(), &aerotrack_eval::no_progress)?;
+        let robustness = aerotrack_eval::run_robustness(
+            &config,
+            factory.as_ref(),
+            &aerotrack_eval::no_progress,
+        )?;
+        let engine_free = figures(&config, &stability, &stability, &robustness, false)?;
+        controllers_out.push(Compared {
+            name,
+            engine_free,
+            rendered,
+        });
+    }
+    Ok(Worlds {
+        config,
+        controllers: controllers_out,
+        rendered_units: (fresh, total),
+        seconds: t0.elapsed().as_secs_f64(),
+        render_seconds,
+    })
+}
