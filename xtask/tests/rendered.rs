@@ -24,6 +24,18 @@ fn rendered(ck: &Path, out: &Path) -> Output {
     ])
 }
 
+fn check(ck: &Path, out: &Path) -> Output {
+    xtask(&[
+        "rendered",
+        "--quick",
+        "--check",
+        "--checkpoints",
+        ck.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ])
+}
+
 fn dir(name: &str) -> PathBuf {
     let d = Path::new(env!("CARGO_TARGET_TMPDIR")).join(name);
     let _ = std::fs::remove_dir_all(&d);
@@ -105,17 +117,6 @@ fn a_quick_run_writes_its_page_and_a_rerun_reuses_the_caches() {
         states
     );
     // --check regenerates from the complete caches and finds nothing
-    let check = |ck: &Path, out: &Path| {
-        xtask(&[
-            "rendered",
-            "--quick",
-            "--check",
-            "--checkpoints",
-            ck.to_str().unwrap(),
-            "--out",
-            out.to_str().unwrap(),
-        ])
-    };
     let ok = check(&ck, &out);
     assert!(ok.status.success(), "{}", text(&ok.stderr));
     assert!(
@@ -162,15 +163,7 @@ fn a_quick_run_writes_its_page_and_a_rerun_reuses_the_caches() {
 #[test]
 fn check_without_a_page_fails() {
     let (ck, out) = (dir("rendered-ck3"), dir("rendered-none"));
-    let o = xtask(&[
-        "rendered",
-        "--quick",
-        "--check",
-        "--checkpoints",
-        ck.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-    ]);
+    let o = check(&ck, &out);
     assert_eq!(o.status.code(), Some(1), "{}", text(&o.stderr));
     assert!(
         text(&o.stdout).contains("RENDERED.md: not in"),
