@@ -404,3 +404,57 @@ fn check(
 pub(crate) fn detect_error(e: aerotrack_detect::DetectError) -> ToolError {
     ToolError::Inconsistent(format!("detector: {e}"))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::names::{RENDERED_DIR, RENDERED_PAGE};
+    use crate::provenance::{OLDER, Record};
+
+    fn folder(name: &str, page_code: &str, csv_code: &str, status: &str) -> std::path::PathBuf {
+        let dir =
+            std::env::temp_dir().join(format!("aerotrack-judge-{name}-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(dir.join(RENDERED_DIR)).unwrap();
+        let record = |code: &str| {
+            let mut r = Record::now("rendered", "default", "w", "none".into());
+            r.code = code.into();
+            r.status = status.into();
+            r
+        };
+        let page = format!("# page\n\n{}\ntext\n", record(page_code).header());
+        std::fs::write(dir.join(RENDERED_PAGE), page).unwrap();
+        let csv = format!("{}\na,b\n1,2\n", record(csv_code).csv_line());
+        std::fs::write(dir.join(RENDERED_DIR).join("x.csv"), csv).unwrap();
+        dir
+    }
+
+    #[test]
+    fn the_rendered_page_and_its_csvs_are_judged_against_the_rendered_fingerprint() {
+        let current = code_hash();
+        let ok = folder("ok", &current, &current, "current");
+        assert!(judge_committed(&ok, "w").unwrap().is_empty());
+        // the engine-free fingerprint alone is not the rendered page's
+        let csv = folder("csv", &current, aerotrack_registry::RESULTS_HASH, "current");
+        let problems = judge_committed(&csv, "w").unwrap();
+        assert_eq!(problems.len(), 1, "{problems:?}");
+        assert!(
+            problems[0].contains("rendered/x.csv")
+                && problems[0].contains(aerotrack_registry::RESULTS_HASH)
+                && problems[0].contains(&current),
+            "{problems:?}"
+        );
+        // another world is a difference too
+        assert_eq!(judge_committed(&ok, "v").unwrap().len(), 2);
+        // a page labelled as older speaks for its CSVs
+        let older = folder("older", "0123456789abcdef", "0123456789abcdef", OLDER);
+        assert!(judge_committed(&older, "w").unwrap().is_empty());
+        // no page, nothing to judge
+        let none =
+            std::env::temp_dir().join(format!("aerotrack-judge-none-{}", std::process::id()));
+        assert!(judge_committed(&none, "w").unwrap().is_empty());
+        for d in [ok, csv, older] {
+            let _ = std::fs::remove_dir_all(d);
+        }
+    }
+}
