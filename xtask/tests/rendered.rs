@@ -72,7 +72,8 @@ fn a_quick_run_writes_its_page_and_a_rerun_reuses_the_caches() {
         "## The agents in the rendered world",
         "| `ours, detector SRM (seed 0)` |",
         "| `quantized-truth` |",
-        "48 of its 48 (controller, scenario) units rendered in it",
+        "56 of its 56 (controller, scenario) units rendered in it",
+        "Each agent's verdicts on the paper's claims in both worlds",
         "## Cost",
     ] {
         assert!(page.contains(section), "missing {section}:\n{page}");
@@ -108,7 +109,7 @@ fn a_quick_run_writes_its_page_and_a_rerun_reuses_the_caches() {
     );
     let again = std::fs::read_to_string(out.join("RENDERED.md")).unwrap();
     assert!(
-        again.contains("0 of its 48 (controller, scenario) units rendered in it"),
+        again.contains("0 of its 56 (controller, scenario) units rendered in it"),
         "{again}"
     );
     assert_eq!(without_cost(&again), without_cost(&page));

@@ -150,8 +150,8 @@ impl RenderedSettings {
             every: 400,
             noise_every: 5,
             threads: 2,
-            world_episodes: 1,
-            world_runs: 1,
+            world_episodes: 2,
+            world_runs: 2,
             // the robustness protocol needs the signal's return (frame 120) and a few after
             world_steps: 130,
         }

@@ -209,7 +209,7 @@ fn markdown(i: &Inputs<'_>, rec: &Record) -> String {
     let _ = writeln!(p, "## Not yet on this page\n");
     let _ = writeln!(
         p,
-        "The engine-free simulator's speed against the rendered world's (issue 29, item 6) and the reproduction's verdicts on the rendered world's tables are not run by this command yet.\n"
+        "The engine-free simulator's speed against the rendered world's (issue 29, item 6) is not run by this command yet.\n"
     );
     let _ = writeln!(p, "## Cost\n");
     let _ = write!(
@@ -637,4 +637,67 @@ fn world_section(p: &mut String, i: &Inputs<'_>) {
         );
     }
     p.push('\n');
+    verdicts_table(p, w);
+}
+
+/// Each agent's verdicts on the paper's claims, engine-free → rendered, judged by the
+/// reproduction's rules with the agent as `ppo` beside `pid` and `ground-truth` of the
+/// same world.
+fn verdicts_table(p: &mut String, w: &Worlds) {
+    let _ = writeln!(
+        p,
+        "Each agent's verdicts on the paper's claims in both worlds (engine-free → rendered), by the reproduction's rules with the agent beside `pid` and `ground-truth` of the same world, on these episodes (one agent each, not the reproduction's seeds; the image-quality claims read `detector_p` in the rendered world):\n"
+    );
+    let Some(first) = w.verdicts.iter().find_map(|v| v.engine_free.as_ref().ok()) else {
+        for v in &w.verdicts {
+            if let Err(e) = &v.engine_free {
+                let _ = writeln!(p, "- `{}`: no verdicts ({e})", v.agent);
+            }
+        }
+        p.push('\n');
+        return;
+    };
+    let mut headers = vec!["source".to_string(), "claim".into(), "paper".into()];
+    headers.extend(w.verdicts.iter().map(|v| format!("`{}`", v.agent)));
+    let level = |r: &std::result::Result<Vec<crate::analysis::claims::Claim>, String>, i: usize| {
+        r.as_ref()
+            .ok()
+            .and_then(|c| c.get(i))
+            .map_or("—".to_string(), |c| c.level.to_string())
+    };
+    let mut changed = Vec::new();
+    let rows: Vec<Vec<String>> = first
+        .iter()
+        .enumerate()
+        .map(|(i, c)| {
+            let mut r = vec![c.source.to_string(), c.claim.clone(), c.paper.clone()];
+            for v in &w.verdicts {
+                let (e, x) = (level(&v.engine_free, i), level(&v.rendered, i));
+                if e != x {
+                    changed.push(format!("`{}` on “{}” ({e} → {x})", v.agent, c.claim));
+                }
+                r.push(format!("{e} → {x}"));
+            }
+            r
+        })
+        .collect();
+    let refs: Vec<&str> = headers.iter().map(String::as_str).collect();
+    p.push_str(&text_table(&refs, &rows));
+    p.push('\n');
+    if changed.is_empty() {
+        let _ = writeln!(p, "No verdict changes between the worlds.\n");
+    } else {
+        let _ = writeln!(
+            p,
+            "The verdicts the detector changes: {}.\n",
+            changed.join("; ")
+        );
+    }
+    for v in &w.verdicts {
+        for (world, r) in [("engine-free", &v.engine_free), ("rendered", &v.rendered)] {
+            if let Err(e) = r {
+                let _ = writeln!(p, "- `{}`, {world}: no verdicts ({e})", v.agent);
+            }
+        }
+    }
 }

@@ -8,7 +8,8 @@
 //! the image quality of the rendered world is the detector's `detector_p` of each frame
 //! read (the paper's p̄ is its detector's), with the teacher's p̄ of the same frames beside
 //! it. The frame after an episode's last action is not rendered, so the rendered world's
-//! p̄ series ends one frame earlier.
+//! stability episodes end one frame earlier (their CLE and p̄ over frames 0 … steps − 1).
+//! Each agent's claims are judged in both worlds as the reproduction judges them.
 //!
 //! Each (controller, scenario) is cached in the run's cache as JSON under a key of the
 //! controller's identity, the protocol's sizes and the detector, so a killed run resumes
@@ -29,7 +30,8 @@ use serde::{Deserialize, Serialize};
 
 use super::RenderedSettings;
 use super::agents::Rewards;
-use crate::stages::PpoOutcome;
+use crate::analysis::claims::{Analysis, Claim};
+use crate::stages::{PpoOutcome, Runs};
 
 /// `controller` (made for the world `config`) behind `detector`: its own rendered camera
 /// for that world, every reading copied to `sink` when there is one.
@@ -103,6 +105,19 @@ pub struct Compared {
     pub rendered: Figures,
 }
 
+/// One agent's verdicts on the paper's claims in both worlds, as the reproduction judges
+/// them (the agent as `ppo` beside `pid` and `ground-truth` of the same world), or why there
+/// are none.
+#[derive(Clone, Debug)]
+pub struct Verdicts {
+    /// The agent's name on the page.
+    pub agent: String,
+    /// Engine-free.
+    pub engine_free: std::result::Result<Vec<Claim>, String>,
+    /// Rendered, through the detector (image quality: `detector_p`).
+    pub rendered: std::result::Result<Vec<Claim>, String>,
+}
+
 /// Both worlds' figures for every controller, with what the stage did.
 #[derive(Clone, Debug)]
 pub struct Worlds {
@@ -110,6 +125,8 @@ pub struct Worlds {
     pub config: EvalConfig,
     /// Per controller.
     pub controllers: Vec<Compared>,
+    /// Per agent.
+    pub verdicts: Vec<Verdicts>,
     /// (controller, scenario) units rendered by this run, and all of them.
     pub rendered_units: (usize, usize),
     /// Wall time of the stage, seconds.
@@ -130,8 +147,8 @@ pub fn config(s: &RenderedSettings, base: &EvalConfig) -> EvalConfig {
 }
 
 /// The controllers of item 5 (name on the page, identity for the cache, factory): one agent
-/// of each recipe and of the detector's reward (the first training seed), PID, `predictive`
-/// and `quantized-truth`.
+/// of each recipe and of the detector's reward (the first training seed), PID, the
+/// ground-truth tracker (the verdicts' third controller), `predictive` and `quantized-truth`.
 fn controllers(
     rewards: &Rewards,
     paper: &PpoOutcome,
@@ -151,7 +168,7 @@ fn controllers(
             registry::agent_factory(&a.selected, world, false, "ppo")?,
         ));
     }
-    for name in ["pid", "predictive", "quantized-truth"] {
+    for name in ["pid", "ground-truth", "predictive", "quantized-truth"] {
         out.push((
             name.to_string(),
             name.to_string(),
@@ -245,14 +262,14 @@ fn with_detector_p(seen: &[&Seen]) -> Vec<EpisodeRecord> {
         .collect()
 }
 
-/// A controller's figures from its stability and robustness records; `p_records` are the
-/// stability records whose p̄ the image quality reads.
+/// A controller's figures from its stability records (CLE and p̄ from the same records),
+/// its robustness records, and the stability records whose p̄ is the teacher's when the
+/// first ones' is not.
 fn figures(
     config: &EvalConfig,
     stability: &[EpisodeRecord],
-    p_records: &[EpisodeRecord],
     robustness: &[EpisodeRecord],
-    teacher: bool,
+    teacher: Option<&[EpisodeRecord]>,
 ) -> Result<Figures> {
     use aerotrack_eval::metrics::{image_quality, robustness as ro_of, summarize_all};
     let summaries = summarize_all(stability)?;
@@ -260,13 +277,11 @@ fn figures(
         .iter()
         .filter_map(|s| s.cle_deg.as_ref().map(|c| c.mean))
         .collect();
-    let iq = image_quality(p_records, IMAGE_QUALITY_TAIL, IMAGE_QUALITY_TARGET)?;
+    let iq = image_quality(stability, IMAGE_QUALITY_TAIL, IMAGE_QUALITY_TARGET)?;
     let ro = ro_of(robustness, config.return_frame())?;
-    let teacher_tail = if teacher {
-        let t = image_quality(stability, IMAGE_QUALITY_TAIL, IMAGE_QUALITY_TARGET)?;
-        Some(t.tail_mean)
-    } else {
-        None
+    let teacher_tail = match teacher {
+        Some(t) => Some(image_quality(t, IMAGE_QUALITY_TAIL, IMAGE_QUALITY_TARGET)?.tail_mean),
+        None => None,
     };
     Ok(Figures {
         cle_deg: cles.iter().sum::<f64>() / cles.len().max(1) as f64,
@@ -344,13 +359,23 @@ pub fn worlds(
         let stability: Vec<EpisodeRecord> = stab.iter().flat_map(|u| u.records.clone()).collect();
         let robustness: Vec<EpisodeRecord> =
             robust.iter().flat_map(|u| u.records.clone()).collect();
+        // the rendered world's stability episodes end at the last frame read
         let p_records = with_detector_p(&stab.iter().collect::<Vec<_>>());
-        let rendered = figures(&config, &stability, &p_records, &robustness, true)?;
-        out.push((name.clone(), rendered));
+        let teacher: Vec<EpisodeRecord> = stability
+            .iter()
+            .map(|e| {
+                let mut e = e.clone();
+                e.steps.truncate(config.steps as usize);
+                e
+            })
+            .collect();
+        let rendered = figures(&config, &p_records, &robustness, Some(&teacher))?;
+        out.push((name.clone(), rendered, (p_records, robustness)));
     }
     // the engine-free world: the same controllers, episodes and sizes, the simulator's sensor
     let mut controllers_out = Vec::new();
-    for ((name, rendered), (_, _, factory)) in out.into_iter().zip(&controllers) {
+    let mut records = Vec::new();
+    for ((name, rendered, seen), (_, _, factory)) in out.into_iter().zip(&controllers) {
         let stability =
             aerotrack_eval::run_stability(&config, factory.as_ref(), &aerotrack_eval::no_progress)?;
         let robustness = aerotrack_eval::run_robustness(
@@ -358,18 +383,61 @@ pub fn worlds(
             factory.as_ref(),
             &aerotrack_eval::no_progress,
         )?;
-        let engine_free = figures(&config, &stability, &stability, &robustness, false)?;
+        let engine_free = figures(&config, &stability, &robustness, None)?;
         controllers_out.push(Compared {
             name,
             engine_free,
             rendered,
         });
+        records.push([(stability, robustness), seen]);
     }
+    let verdicts = verdicts(&config, &controllers_out, &records);
     Ok(Worlds {
         config,
         controllers: controllers_out,
+        verdicts,
         rendered_units: (fresh, total),
         seconds: t0.elapsed().as_secs_f64(),
         render_seconds,
     })
 }
+
+/// Each agent's claims in each world: the agent as `ppo` beside `pid` and `ground-truth`
+/// ([`Analysis::new`]); `records[c][w]` is controller `c`'s (stability, robustness) in world
+/// `w` (0 engine-free, 1 rendered), the controllers in [`controllers`]' order (the three
+/// agents, then `pid` and `ground-truth`).
+fn verdicts(
+    config: &EvalConfig,
+    controllers: &[Compared],
+    records: &[[(Vec<EpisodeRecord>, Vec<EpisodeRecord>); 2]],
+) -> Vec<Verdicts> {
+    let judge = |agent: usize, world: usize| -> std::result::Result<Vec<Claim>, String> {
+        let (pid, gt) = (AGENTS, AGENTS + 1);
+        let pick = |i: usize| &records[i][world];
+        let runs = Runs {
+            config: config.clone(),
+            names: vec!["ppo".into(), "pid".into(), "ground-truth".into()],
+            stability: [agent, pid, gt]
+                .iter()
+                .map(|&i| Arc::new(pick(i).0.clone()))
+                .collect(),
+            robustness: [agent, pid, gt]
+                .iter()
+                .map(|&i| Arc::new(pick(i).1.clone()))
+                .collect(),
+        };
+        Analysis::new(&runs)
+            .map(|a| a.claims)
+            .map_err(|e| e.to_string())
+    };
+    (0..AGENTS.min(controllers.len()))
+        .map(|a| Verdicts {
+            agent: controllers[a].name.clone(),
+            engine_free: judge(a, 0),
+            rendered: judge(a, 1),
+        })
+        .collect()
+}
+
+/// The agents lead the controller list.
+const AGENTS: usize = 3;
