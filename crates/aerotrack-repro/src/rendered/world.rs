@@ -293,6 +293,62 @@ fn figures(
     })
 }
 
+/// What every unit of the rendered world shares.
+struct Camera<'a> {
+    config: &'a EvalConfig,
+    detector: &'a Arc<Detector>,
+    sensor: &'a SensorSettings,
+    dir: &'a Path,
+    weights: &'a str,
+}
+
+impl Camera<'_> {
+    /// One controller's units (the stability scenarios, then the robustness one), each run
+    /// through the detector or loaded from its cache file; with how many ran and their time.
+    fn controller(
+        &self,
+        name: &str,
+        identity: &str,
+        factory: &ControllerFactory<'_>,
+    ) -> Result<(Vec<Seen>, usize, f64)> {
+        let (config, sensor, weights) = (self.config, self.sensor, self.weights);
+        let (mut seen, mut ran, mut secs) = (Vec::new(), 0, 0.0);
+        for (scenario, episodes) in units(config) {
+            let key = {
+                let mut h = aerotrack_files::Fnv64::new();
+                h.write(
+                    format!(
+                        "{identity}\n{scenario} {episodes} {} {} {weights} {sensor:?}",
+                        config.root_seed, config.steps
+                    )
+                    .as_bytes(),
+                );
+                h.hex()
+            };
+            let path = self.dir.join(format!("{scenario}-{key}.json"));
+            let (unit, fresh) = seen_unit(
+                config,
+                scenario,
+                episodes,
+                factory,
+                self.detector,
+                sensor,
+                &path,
+            )?;
+            if fresh {
+                ran += 1;
+                secs += unit.seconds;
+                aerotrack_cli::cli::say(format_args!(
+                    "rendered world: {name}, {scenario}: {episodes} episodes in {:.0} s",
+                    unit.seconds
+                ));
+            }
+            seen.push(unit);
+        }
+        Ok((seen, ran, secs))
+    }
+}
+
 /// Runs (or loads) every controller in both worlds.
 ///
 /// # Errors
@@ -321,40 +377,17 @@ pub fn worlds(
     let mut out = Vec::new();
     let (mut fresh, mut total, mut render_seconds) = (0, 0, 0.0);
     for (name, identity, factory) in &controllers {
-        let mut seen = Vec::new();
-        for (scenario, episodes) in units(&config) {
-            let key = {
-                let mut h = aerotrack_files::Fnv64::new();
-                h.write(
-                    format!(
-                        "{identity}\n{scenario} {episodes} {} {} {weights} {sensor:?}",
-                        config.root_seed, config.steps
-                    )
-                    .as_bytes(),
-                );
-                h.hex()
-            };
-            let path = dir.join(format!("{scenario}-{key}.json"));
-            let (unit, ran) = seen_unit(
-                &config,
-                scenario,
-                episodes,
-                factory.as_ref(),
-                detector,
-                &sensor,
-                &path,
-            )?;
-            total += 1;
-            if ran {
-                fresh += 1;
-                render_seconds += unit.seconds;
-                aerotrack_cli::cli::say(format_args!(
-                    "rendered world: {name}, {scenario}: {episodes} episodes in {:.0} s",
-                    unit.seconds
-                ));
-            }
-            seen.push(unit);
-        }
+        let here = Camera {
+            config: &config,
+            detector,
+            sensor: &sensor,
+            dir: &dir,
+            weights: &weights,
+        };
+        let (seen, ran, secs) = here.controller(name, identity, factory.as_ref())?;
+        total += seen.len();
+        fresh += ran;
+        render_seconds += secs;
         let (stab, robust) = seen.split_at(STABILITY_SCENARIOS.len());
         let stability: Vec<EpisodeRecord> = stab.iter().flat_map(|u| u.records.clone()).collect();
         let robustness: Vec<EpisodeRecord> =
