@@ -204,9 +204,10 @@ pub fn size_at_1024(f: &crate::data::FrameSample) -> f64 {
     f.hull_area_px.sqrt() * 1024.0 / f64::from(f.width)
 }
 
-/// AP50 and false positives a frame over the held-out `frames` whose vehicle is in
-/// `band` (of [`size_at_1024`], or of the zoom with `by_zoom`), with every frame without a
-/// vehicle; frames whose vehicle is less than half visible count neither way (the
+/// AP50 and false positives a frame over the held-out `frames` in `band`: of
+/// [`size_at_1024`], the vehicle's unclipped projected size, which a frame without the
+/// vehicle in view has too (it counts at the magnification it was taken at), or of the zoom
+/// with `by_zoom`. Frames whose vehicle is less than half visible count neither way (the
 /// literature's "difficult" objects). `dets[i]` are a detector's boxes of `frames[i]`.
 pub fn judge_band(
     dets: &[Vec<Detection>],
@@ -218,7 +219,7 @@ pub fn judge_band(
     for (f, d) in frames.iter().zip(dets) {
         let partly = f.truth.is_some() && f.visible_fraction < 0.5;
         let x = if by_zoom { f.zoom } else { size_at_1024(f) };
-        if partly || (f.truth.is_some() && !(x >= band.0 && x < band.1)) {
+        if partly || !(x >= band.0 && x < band.1) {
             continue;
         }
         results.push(FrameResult {

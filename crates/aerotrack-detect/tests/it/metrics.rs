@@ -97,3 +97,49 @@ fn the_operating_point_is_the_lowest_threshold_within_the_false_positive_budget(
     let p = aerotrack_detect::metrics::operating_point(&frames, 0.5, 0.0).unwrap();
     assert_eq!((p.threshold, p.recall, p.fp_per_frame), (0.9, 0.5, 0.0));
 }
+
+/// A held-out frame of 512 pixels' width with the vehicle's projected size `side` (at 1024 ×
+/// 768: √ of the hull area) and zoom `zoom`, in view (with its box) or not.
+fn frame(side: f64, zoom: f64, in_view: bool) -> aerotrack_detect::data::FrameSample {
+    let half = side / 2.0;
+    aerotrack_detect::data::FrameSample {
+        rgb: Vec::new(),
+        width: 512,
+        height: 384,
+        truth: in_view.then(|| BBox::centred(100.0, 100.0, half, half)),
+        visible_fraction: if in_view { 1.0 } else { 0.0 },
+        hull_area_px: half * half,
+        zoom,
+        kind: aerotrack_detect::data::ProbeKind::Centred,
+        episode: 0,
+        step: 0,
+        confusers: Vec::new(),
+    }
+}
+
+#[test]
+fn every_frame_is_judged_in_its_own_size_band_and_its_own_zoom_band() {
+    use aerotrack_detect::metrics::judge_band;
+    // a long-focus frame with the vehicle found, and a wide-angle frame without the vehicle
+    // in view holding a false box: the false box is charged to the small vehicles' band,
+    // where that frame's magnification puts it, not to the large ones'
+    let frames = [frame(128.0, 300.0, true), frame(8.0, 2.0, false)];
+    let dets = vec![
+        vec![Detection {
+            score: 0.9,
+            bbox: BBox::centred(100.0, 100.0, 64.0, 64.0),
+        }],
+        vec![det(0.9, 300.0)],
+    ];
+    let large = judge_band(&dets, &frames, (64.0, f64::MAX), false);
+    assert_eq!(
+        (large.frames, large.ap50, large.fp_per_frame),
+        (1, 1.0, 0.0)
+    );
+    let small = judge_band(&dets, &frames, (0.0, 32.0), false);
+    assert_eq!((small.frames, small.fp_per_frame), (1, 1.0));
+    let long = judge_band(&dets, &frames, (200.0, f64::MAX), true);
+    assert_eq!((long.frames, long.fp_per_frame), (1, 0.0));
+    let wide = judge_band(&dets, &frames, (0.0, 5.0), true);
+    assert_eq!((wide.frames, wide.fp_per_frame), (1, 1.0));
+}

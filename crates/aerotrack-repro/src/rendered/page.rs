@@ -342,7 +342,7 @@ fn detector_section(p: &mut String, jm: &super::detector::Judgement) {
     let _ = writeln!(p, "## The detector on held-out frames\n");
     let _ = writeln!(
         p,
-        "AP50 and false positives a frame at a score of 0.5, and the recall at the lowest threshold with at most 0.05 false positives a frame, by the vehicle's size (√ of its hull area at 1024 × 768; frames without the vehicle count in every band, frames with it less than half visible in none), beside the local-contrast floor ([{RENDERED_DIR}/sizes.csv]({RENDERED_DIR}/sizes.csv)). The bar (issue 29): AP50 ≥ 0.9 with ≤ 0.05 false positives a frame for vehicles of 64 px and more.\n"
+        "AP50 and false positives a frame at a score of 0.5, and the recall at the lowest threshold with at most 0.05 false positives a frame, by the vehicle's size (√ of its unclipped projected hull area at 1024 × 768, which a frame without the vehicle in view has too: every frame counts in the band of the magnification it was taken at; frames with the vehicle less than half visible in none), beside the local-contrast floor ([{RENDERED_DIR}/sizes.csv]({RENDERED_DIR}/sizes.csv)). The bar (issue 29): AP50 ≥ 0.9 with ≤ 0.05 false positives a frame for vehicles of 64 px and more.\n"
     );
     let _ = writeln!(
         p,
