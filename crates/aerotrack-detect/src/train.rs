@@ -88,7 +88,9 @@ impl Default for TrainSettings {
             steps: 3_000,
             batch: 16,
             crop: 64,
-            levels: 4,
+            // five: a fifth level raised every size band's AP50 on the held-out frames over
+            // 1-400x and halved the false boxes a frame (docs/MODEL.md section 8)
+            levels: 5,
             lr: 2e-3,
             positive_share: 0.5,
             confuser_share: 0.25,
