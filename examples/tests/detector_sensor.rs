@@ -8,7 +8,6 @@ use std::process::Command;
 
 use aerotrack_detect::data::{DataSettings, generate};
 use aerotrack_detect::train::{TrainSettings, train};
-use aerotrack_render::RenderSettings;
 use aerotrack_sim::World;
 
 fn bin(name: &str) -> Command {
@@ -26,12 +25,7 @@ fn toy_detector() -> PathBuf {
     let dir = std::env::temp_dir().join(format!("aerotrack-sensor-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     let world = World::paper();
-    let cfg = world.config("rectilinear").unwrap();
-    let render = RenderSettings {
-        width: 128,
-        height: 96,
-        ..RenderSettings::for_config(cfg.get())
-    };
+    let render = aerotrack_detect::data::frame_settings(&world, 128, 1).unwrap();
     let data = DataSettings {
         frames: 12,
         frames_per_episode: 12,

@@ -12,7 +12,6 @@
 use aerotrack_detect::calibrate::calibration_report;
 use aerotrack_detect::data::{DataSettings, FrameSample, generate};
 use aerotrack_detect::metrics::{TopBox, top_boxes};
-use aerotrack_render::RenderSettings;
 use aerotrack_sim::World;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
@@ -26,13 +25,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let zoom_min: f64 = args.get(3).map_or(Ok(1.0), |s| s.parse())?;
     let mut det = aerotrack_detect::checkpoint::load(&dir)?;
     let world = World::paper();
-    let cfg = world.config("rectilinear")?;
-    let render = RenderSettings {
-        width,
-        height: width * 3 / 4,
-        threads: 2,
-        ..RenderSettings::for_config(cfg.get())
-    };
+    let render = aerotrack_detect::data::frame_settings(&world, width, 2)?;
     let t0 = std::time::Instant::now();
     let mut judged = Vec::new();
     let hash = aerotrack_detect::checkpoint::weights_hash(&det.net)?;

@@ -5,7 +5,6 @@
 
 use aerotrack_detect::boxes::BBox;
 use aerotrack_detect::data::{DataSettings, generate};
-use aerotrack_render::RenderSettings;
 use aerotrack_sim::World;
 
 fn outline(rgb: &mut [u8], (w, h): (usize, usize), b: &BBox, colour: [u8; 3]) {
@@ -30,13 +29,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let frames: usize = args.get(1).map_or(Ok(16), |s| s.parse())?;
     let seed: u64 = args.get(2).map_or(Ok(0), |s| s.parse())?;
     let world = World::paper();
-    let cfg = world.config("rectilinear")?;
-    let render = RenderSettings {
-        width: 256,
-        height: 192,
-        threads: 2,
-        ..RenderSettings::for_config(cfg.get())
-    };
+    let render = aerotrack_detect::data::frame_settings(&world, 256, 2)?;
     let settings = DataSettings {
         frames,
         seed,

@@ -16,7 +16,6 @@ use aerotrack_detect::classical::ContrastDetector;
 use aerotrack_detect::data::{DataSettings, FrameSample, generate};
 use aerotrack_detect::metrics::{SIZE_BANDS, judge_band, top_boxes};
 use aerotrack_detect::train::{TrainSettings, train};
-use aerotrack_render::RenderSettings;
 use aerotrack_sim::World;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
@@ -35,13 +34,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         ..DataSettings::default()
     };
     let world = World::paper();
-    let cfg = world.config("rectilinear")?;
-    let render = RenderSettings {
-        width,
-        height: width * 3 / 4,
-        threads: 2,
-        ..RenderSettings::for_config(cfg.get())
-    };
+    let render = aerotrack_detect::data::frame_settings(&world, width, 2)?;
     let t0 = std::time::Instant::now();
     let train_frames = generate(
         &DataSettings {

@@ -175,6 +175,22 @@ fn sample_of(frame: &Frame, zoom: f64, kind: ProbeKind, episode: u32, step: u32)
     }
 }
 
+/// The render settings of the detector's frames in `world`: `width` × ¾ of it on `threads`,
+/// the camera and vehicle of the rectilinear scenario (every stability scenario shares
+/// them; [`generate`] renders each episode in its own scenario's scene).
+///
+/// # Errors
+/// A world without the rectilinear scenario.
+pub fn frame_settings(world: &World, width: u32, threads: usize) -> Result<RenderSettings> {
+    let cfg = world.config("rectilinear")?;
+    Ok(RenderSettings {
+        width,
+        height: width * 3 / 4,
+        threads,
+        ..RenderSettings::for_config(cfg.get())
+    })
+}
+
 /// Renders the data set of `settings` in `world`'s stability scenarios with `render`
 /// (deterministic in all three; the renderer's threads do not change a bit).
 ///

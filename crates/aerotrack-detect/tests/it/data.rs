@@ -7,12 +7,7 @@ use aerotrack_sim::World;
 /// 24 frames of two episodes at 128 × 96 in the rectilinear scenario.
 pub fn small() -> (DataSettings, RenderSettings) {
     let world = World::paper();
-    let cfg = world.config("rectilinear").unwrap();
-    let render = RenderSettings {
-        width: 128,
-        height: 96,
-        ..RenderSettings::for_config(cfg.get())
-    };
+    let render = aerotrack_detect::data::frame_settings(&world, 128, 1).unwrap();
     let settings = DataSettings {
         frames: 24,
         frames_per_episode: 12,

@@ -66,13 +66,7 @@ const JUDGEMENT_FILE: &str = "judgement.json";
 
 /// The render settings of every frame of the stage.
 pub(crate) fn render_settings(s: &RenderedSettings, world: &World) -> Result<RenderSettings> {
-    let cfg = world.config("rectilinear")?;
-    Ok(RenderSettings {
-        width: s.width,
-        height: s.width * 3 / 4,
-        threads: s.threads,
-        ..RenderSettings::for_config(cfg.get())
-    })
+    aerotrack_detect::data::frame_settings(world, s.width, s.threads).map_err(detect_error)
 }
 
 /// The cached detector and judgement in `cache` if both load (and `fresh` is off), else a
