@@ -57,9 +57,7 @@ impl BBox {
 
     /// Intersection over union with `other` (0 when both are empty).
     pub fn iou(&self, other: &BBox) -> f64 {
-        let w = (self.x1.min(other.x1) - self.x0.max(other.x0)).max(0.0);
-        let h = (self.y1.min(other.y1) - self.y0.max(other.y0)).max(0.0);
-        let inter = w * h;
+        let inter = intersection(self, other);
         let union = self.area() + other.area() - inter;
         if union > 0.0 { inter / union } else { 0.0 }
     }
@@ -141,6 +139,37 @@ pub fn peaks(
 /// Sorts by score, best first; equal scores keep their order.
 pub fn sort_best_first(d: &mut [Detection]) {
     d.sort_by(|a, b| b.score.total_cmp(&a.score));
+}
+
+/// The share of a box's area that must lie inside a better-scored, larger box for
+/// [`suppress_parts`] to drop it.
+pub const PART_INSIDE: f64 = 0.8;
+
+/// The area `a` and `b` share.
+pub fn intersection(a: &BBox, b: &BBox) -> f64 {
+    let w = (a.x1.min(b.x1) - a.x0.max(b.x0)).max(0.0);
+    let h = (a.y1.min(b.y1) - a.y0.max(b.y0)).max(0.0);
+    w * h
+}
+
+/// Drops the boxes that are parts of a better one: best first (`d` sorted so, as [`nms`]
+/// leaves it), a box is kept unless at least `inside` of its area lies within a kept box of
+/// larger area. A detector run over a pyramid finds the windscreen or the roof of a large
+/// vehicle as a small vehicle on a finer level, a box inside the vehicle's own that IoU-based
+/// suppression keeps (their IoU is the part's share of the whole, often under 0.5). The top
+/// box is never dropped.
+pub fn suppress_parts(d: Vec<Detection>, inside: f64) -> Vec<Detection> {
+    let mut kept: Vec<Detection> = Vec::with_capacity(d.len());
+    for x in d {
+        let area = x.bbox.area();
+        let part = kept
+            .iter()
+            .any(|k| k.bbox.area() > area && intersection(&k.bbox, &x.bbox) >= inside * area);
+        if !part {
+            kept.push(x);
+        }
+    }
+    kept
 }
 
 /// Greedy non-maximum suppression: best first, a box is kept unless it overlaps a kept one

@@ -89,6 +89,11 @@ pub struct FrameSample {
     pub visible_fraction: f64,
     /// The projected hull area of the whole vehicle, px² at this resolution.
     pub hull_area_px: f64,
+    /// The hull area the vehicle would have with the camera aimed at it at the same zoom,
+    /// px² at this resolution: the shot's magnification, defined whether or not the vehicle
+    /// is in view (the unclipped projection of a vehicle far off the axis is stretched, and
+    /// meaningless behind the camera).
+    pub centred_area_px: f64,
     /// The camera's zoom.
     pub zoom: f64,
     /// How the shot was aimed.
@@ -157,8 +162,18 @@ pub fn confuser_boxes(frame: &Frame) -> Vec<BBox> {
     boxes.into_iter().flatten().collect()
 }
 
+/// What a frame's sample records of its shot beside the frame itself.
+#[derive(Clone, Copy, Debug)]
+struct Shot {
+    zoom: f64,
+    centred_area_px: f64,
+    kind: ProbeKind,
+    episode: u32,
+    step: u32,
+}
+
 /// The sample of a rendered frame.
-fn sample_of(frame: &Frame, zoom: f64, kind: ProbeKind, episode: u32, step: u32) -> FrameSample {
+fn sample_of(frame: &Frame, shot: Shot) -> FrameSample {
     let t = &frame.truth;
     FrameSample {
         rgb: frame.rgb.clone(),
@@ -167,10 +182,11 @@ fn sample_of(frame: &Frame, zoom: f64, kind: ProbeKind, episode: u32, step: u32)
         truth: truth_box(frame),
         visible_fraction: t.visible_fraction,
         hull_area_px: t.hull_area_px,
-        zoom,
-        kind,
-        episode,
-        step,
+        centred_area_px: shot.centred_area_px,
+        zoom: shot.zoom,
+        kind: shot.kind,
+        episode: shot.episode,
+        step: shot.step,
         confusers: confuser_boxes(frame),
     }
 }
@@ -268,16 +284,25 @@ fn shots(
         let kind = probe::draw_kind(&mut rng, &settings.shares);
         let z = zoom(&mut rng);
         let offset = probe::draw_offset(&mut rng, kind);
+        // The magnification: the same zoom aimed at the vehicle, on a copy (the sensor's
+        // noise stream of the episode stays as it is).
+        let centred_full = {
+            let mut aimed = env.clone();
+            aimed.set_camera(probe::probe_camera(&cfg.camera, &info, (0.0, 0.0), z));
+            aimed.info().view.full_area_px
+        };
         env.set_camera(probe::probe_camera(&cfg.camera, &info, offset, z));
         let state = FrameState::from_step(env.info(), None);
         let frame = renderer.render(scene, &state);
-        out.push(sample_of(
-            &frame,
-            env.info().camera.zoom,
+        let scale = f64::from(frame.width) / f64::from(cfg.camera.width());
+        let shot = Shot {
+            zoom: env.info().camera.zoom,
+            centred_area_px: centred_full * scale * scale,
             kind,
             episode,
             step,
-        ));
+        };
+        out.push(sample_of(&frame, shot));
         taken += 1;
         obs = env.set_camera(info.commanded);
     }

@@ -199,14 +199,18 @@ pub struct BandJudged {
     pub operating: Option<OperatingPoint>,
 }
 
-/// A frame's vehicle size as the bands read it: √ of its hull area scaled to 1024 × 768.
+/// A frame's vehicle size as the bands read it: √ of the hull area the vehicle has with the
+/// camera aimed at it at the frame's zoom ([`FrameSample::centred_area_px`]), scaled to
+/// 1024 × 768 — the shot's magnification, which a frame without the vehicle in view has too.
+///
+/// [`FrameSample::centred_area_px`]: crate::data::FrameSample::centred_area_px
 pub fn size_at_1024(f: &crate::data::FrameSample) -> f64 {
-    f.hull_area_px.sqrt() * 1024.0 / f64::from(f.width)
+    f.centred_area_px.sqrt() * 1024.0 / f64::from(f.width)
 }
 
 /// AP50 and false positives a frame over the held-out `frames` in `band`: of
-/// [`size_at_1024`], the vehicle's unclipped projected size, which a frame without the
-/// vehicle in view has too (it counts at the magnification it was taken at), or of the zoom
+/// [`size_at_1024`], the vehicle's size at the shot's magnification, which a frame without
+/// the vehicle in view has too (it counts at the magnification it was taken at), or of the zoom
 /// with `by_zoom`. Frames whose vehicle is less than half visible count neither way (the
 /// literature's "difficult" objects). `dets[i]` are a detector's boxes of `frames[i]`.
 pub fn judge_band(

@@ -28,7 +28,7 @@ use candle_core::{Device, Tensor};
 use rand::{Rng, SeedableRng};
 use rand_pcg::Pcg64Mcg;
 
-use crate::boxes::{BBox, Detection, nms, peaks};
+use crate::boxes::{BBox, Detection, PART_INSIDE, nms, peaks, suppress_parts};
 use crate::calibrate::ZoomCalibration;
 use crate::data::FrameSample;
 use crate::error::Result;
@@ -370,7 +370,8 @@ impl Detector {
     /// The boxes of a frame (`rgb`, `width × height`), best first: every level of the
     /// pyramid run whole (padded to a multiple of 4), each level's peaks scoring at least
     /// `min_score` kept where their size is in that level's band, then non-maximum
-    /// suppression at IoU 0.5 across the levels.
+    /// suppression at IoU 0.5 across the levels, then the parts of a better box dropped
+    /// ([`suppress_parts`] at [`PART_INSIDE`]; the mining of hard negatives sees the parts).
     ///
     /// # Errors
     /// Candle's.
@@ -380,7 +381,8 @@ impl Detector {
         dims: (usize, usize),
         min_score: f64,
     ) -> Result<Vec<Detection>> {
-        detect_with(&self.net, self.settings.levels, rgb, dims, min_score)
+        let boxes = detect_with(&self.net, self.settings.levels, rgb, dims, min_score)?;
+        Ok(suppress_parts(boxes, PART_INSIDE))
     }
 
     /// The frame's top box after non-maximum suppression and its calibrated probability of

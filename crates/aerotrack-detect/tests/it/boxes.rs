@@ -1,6 +1,6 @@
 //! IoU, peak decoding and non-maximum suppression.
 
-use aerotrack_detect::boxes::{BBox, Detection, nms, peaks};
+use aerotrack_detect::boxes::{BBox, Detection, PART_INSIDE, nms, peaks, suppress_parts};
 use aerotrack_detect::math::sigmoid;
 use aerotrack_detect::net::STRIDE;
 
@@ -74,4 +74,37 @@ fn nms_keeps_the_best_of_overlapping_boxes() {
     assert_eq!(scores, vec![0.9, 0.7]);
     // with a looser threshold both overlapping boxes stay
     assert_eq!(nms(vec![det(0.8, 2.0), det(0.9, 0.0)], 0.7).len(), 2);
+}
+
+#[test]
+fn a_box_inside_a_better_larger_box_is_a_part_of_it() {
+    let det = |score, cx, w, h| Detection {
+        score,
+        bbox: BBox::centred(cx, 0.0, w, h),
+    };
+    // the vehicle's box, a windscreen wholly inside it (IoU 0.1: NMS keeps it), a box half
+    // inside it, and a box elsewhere
+    let boxes = vec![
+        det(0.9, 0.0, 40.0, 20.0),
+        det(0.6, 5.0, 10.0, 8.0),
+        det(0.55, 20.0, 10.0, 8.0),
+        det(0.5, 100.0, 10.0, 8.0),
+    ];
+    assert_eq!(nms(boxes.clone(), 0.5).len(), 4);
+    let kept: Vec<f64> = suppress_parts(boxes, PART_INSIDE)
+        .iter()
+        .map(|d| d.score)
+        .collect();
+    assert_eq!(kept, vec![0.9, 0.55, 0.5]);
+    // a better box inside a worse, larger one stays, and so does the larger one: only a
+    // box that scores lower than its container is its part
+    let kept = suppress_parts(
+        vec![det(0.9, 0.0, 10.0, 8.0), det(0.6, 0.0, 40.0, 20.0)],
+        0.8,
+    );
+    assert_eq!(kept.len(), 2);
+    // the share decides: 4 of 8 px² inside is a part at 0.5, not at 0.8
+    let half = vec![det(0.9, 0.0, 4.0, 4.0), det(0.5, 2.0, 4.0, 2.0)];
+    assert_eq!(suppress_parts(half.clone(), 0.8).len(), 2);
+    assert_eq!(suppress_parts(half, 0.5).len(), 1);
 }

@@ -31,6 +31,14 @@ fn labels_come_from_the_truth_and_repeat() {
             (ProbeKind::Centred, Some(b)) => {
                 let (cx, cy) = b.centre();
                 assert!((cx - 64.0).abs() < 6.0 && (cy - 48.0).abs() < 6.0, "{b:?}");
+                // aimed at the vehicle, the shot's magnification is its own projection
+                let rel = (f.centred_area_px - f.hull_area_px).abs() / f.hull_area_px;
+                assert!(
+                    rel < 0.02,
+                    "{} against {}",
+                    f.centred_area_px,
+                    f.hull_area_px
+                );
                 centred += 1;
             }
             (_, Some(b)) => {
@@ -43,6 +51,11 @@ fn labels_come_from_the_truth_and_repeat() {
             (_, None) => assert!(f.visible_fraction < 0.5, "{f:?}"),
         }
         assert!((20.0..=400.0).contains(&f.zoom), "{}", f.zoom);
+        assert!(
+            f.centred_area_px.is_finite() && f.centred_area_px > 0.0,
+            "every shot has a magnification: {}",
+            f.centred_area_px
+        );
     }
     assert!(centred >= 1, "no centred shot in 24");
     let b = generate(&settings, &world, &render).unwrap();

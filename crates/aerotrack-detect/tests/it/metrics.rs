@@ -98,8 +98,10 @@ fn the_operating_point_is_the_lowest_threshold_within_the_false_positive_budget(
     assert_eq!((p.threshold, p.recall, p.fp_per_frame), (0.9, 0.5, 0.0));
 }
 
-/// A held-out frame of 512 pixels' width with the vehicle's projected size `side` (at 1024 ×
-/// 768: √ of the hull area) and zoom `zoom`, in view (with its box) or not.
+/// A held-out frame of 512 pixels' width with the vehicle's size `side` at the shot's
+/// magnification (at 1024 × 768: √ of the hull area aimed at it) and zoom `zoom`, in view
+/// (with its box) or not; out of view, its unclipped projection is stretched 40-fold, as far
+/// off the axis, and must not decide its band.
 fn frame(side: f64, zoom: f64, in_view: bool) -> aerotrack_detect::data::FrameSample {
     let half = side / 2.0;
     aerotrack_detect::data::FrameSample {
@@ -108,7 +110,12 @@ fn frame(side: f64, zoom: f64, in_view: bool) -> aerotrack_detect::data::FrameSa
         height: 384,
         truth: in_view.then(|| BBox::centred(100.0, 100.0, half, half)),
         visible_fraction: if in_view { 1.0 } else { 0.0 },
-        hull_area_px: half * half,
+        hull_area_px: if in_view {
+            half * half
+        } else {
+            1600.0 * half * half
+        },
+        centred_area_px: half * half,
         zoom,
         kind: aerotrack_detect::data::ProbeKind::Centred,
         episode: 0,
@@ -122,7 +129,8 @@ fn every_frame_is_judged_in_its_own_size_band_and_its_own_zoom_band() {
     use aerotrack_detect::metrics::judge_band;
     // a long-focus frame with the vehicle found, and a wide-angle frame without the vehicle
     // in view holding a false box: the false box is charged to the small vehicles' band,
-    // where that frame's magnification puts it, not to the large ones'
+    // where that frame's magnification puts it, not to the large ones' (where its stretched
+    // projection, 320 px, would put it)
     let frames = [frame(128.0, 300.0, true), frame(8.0, 2.0, false)];
     let dets = vec![
         vec![Detection {

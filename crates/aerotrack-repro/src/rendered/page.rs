@@ -154,6 +154,9 @@ fn band_text(b: (f64, f64), unit: &str) -> String {
 }
 
 fn judged_cells(j: &BandJudged) -> String {
+    if j.frames == 0 {
+        return "0 | — | — | —".into();
+    }
     let op = match j.operating {
         None => "—".to_string(),
         Some(o) if o.threshold > 1.0 => "0 (no box at that rate)".to_string(),
