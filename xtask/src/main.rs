@@ -9,7 +9,8 @@
 //! `ours` and `paper` and writes the power calculation and the agent-level comparisons
 //! ([`aerotrack_repro::study::study`]); `rendered` trains the rendered world's detector,
 //! puts its p̄ beside the teacher's on the SRM's states and trains the SRM on it
-//! ([`aerotrack_repro::rendered::rendered`]).
+//! ([`aerotrack_repro::rendered::rendered`]); `budget` trains `ours` for several training
+//! lengths over a few seeds, the training-budget curve ([`aerotrack_repro::budget::budget`]).
 //!
 //! ```text
 //! cargo xtask reproduce [--quick] [--check] [--fresh] [--episodes N] [--world FILE.toml]
@@ -20,6 +21,8 @@
 //! cargo xtask study [--quick] [--fresh] [--seeds N] [--episodes N] [--out DIR]
 //!     [--checkpoints DIR] [--threads N] [--ro-ours LIST --ro-paper LIST]
 //! cargo xtask rendered [--quick] [--fresh] [--out DIR] [--checkpoints DIR]
+//! cargo xtask budget [--quick] [--fresh] [--seeds N] [--budgets LIST] [--out DIR]
+//!     [--checkpoints DIR] [--threads N]
 //! cargo xtask label-older PAGE
 //! ```
 
@@ -58,8 +61,11 @@ enum Command {
     /// The rendered world: a detector trained on its frames, against the teacher on the
     /// SRM's states, and the SRM trained on it, into docs/results/RENDERED.md.
     Rendered(aerotrack_repro::rendered::RenderedArgs),
+    /// The training-budget curve: ours trained for several training lengths over a few
+    /// seeds, into docs/results/BUDGET.md.
+    Budget(aerotrack_repro::budget::BudgetArgs),
     /// Labels a page the reproduction does not regenerate (SWEEP.md, ABLATIONS.md,
-    /// STUDY.md) as made by older code, so that `reproduce --check` accepts it as such.
+    /// STUDY.md, BUDGET.md) as made by older code, so that `reproduce --check` accepts it as such.
     LabelOlder {
         /// The page, e.g. docs/results/SWEEP.md.
         page: std::path::PathBuf,
@@ -91,6 +97,10 @@ fn main() -> ExitCode {
             Err(e) => exit_with(&e),
         },
         Command::Rendered(args) => match aerotrack_repro::rendered::rendered(&args, root) {
+            Ok(()) => ExitCode::SUCCESS,
+            Err(e) => exit_with(&e),
+        },
+        Command::Budget(args) => match aerotrack_repro::budget::budget(&args, root) {
             Ok(()) => ExitCode::SUCCESS,
             Err(e) => exit_with(&e),
         },

@@ -85,7 +85,7 @@ impl Figures {
 }
 
 /// The figures' names and digits, in [`Figures::get`] order.
-const COLUMNS: [(&str, usize); 4] = [
+pub(crate) const COLUMNS: [(&str, usize); 4] = [
     ("AR (paper's reward)", 2),
     ("CLE °", 4),
     ("frames to p̄ ≥ 0.9", 1),
@@ -94,6 +94,8 @@ const COLUMNS: [(&str, usize); 4] = [
 
 /// One recipe's agents and their figures.
 pub struct Row {
+    /// What the charts call it (the recipe's name here; the budget page's training length).
+    pub label: String,
     /// The recipe.
     pub recipe: Recipe,
     /// Its agents.
@@ -158,6 +160,7 @@ pub fn ablations(args: &AblationArgs, root: &Path) -> Result<()> {
             .map(|r| Analysis::new(r).map(|a| Figures::of(&a)))
             .collect::<Result<Vec<_>>>()?;
         rows.push(Row {
+            label: recipe.name.to_string(),
             recipe,
             agents,
             figures,
@@ -175,7 +178,7 @@ pub fn ablations(args: &AblationArgs, root: &Path) -> Result<()> {
 }
 
 /// The IQM and 95 % interval of figure `k` over a row's seeds (`salt` seeds the bootstrap).
-fn estimate(row: &Row, k: usize) -> Option<aerotrack_stats::Interval> {
+pub(crate) fn estimate(row: &Row, k: usize) -> Option<aerotrack_stats::Interval> {
     let v: Vec<f64> = row
         .figures
         .iter()
@@ -186,12 +189,12 @@ fn estimate(row: &Row, k: usize) -> Option<aerotrack_stats::Interval> {
 }
 
 /// The IQM [95 % CI] of figure `k` over a row's seeds.
-fn cell(row: &Row, k: usize) -> String {
+pub(crate) fn cell(row: &Row, k: usize) -> String {
     interval_text(estimate(row, k), COLUMNS[k].1)
 }
 
 /// A dot-and-whisker chart of figure `k` (IQM and interval) per recipe, as SVG.
-fn chart(rows: &[Row], k: usize, title: &str) -> String {
+pub(crate) fn chart(rows: &[Row], k: usize, title: &str) -> String {
     let (w, row_h, left, right) = (640.0, 26.0, 150.0, 30.0);
     let h = 50.0 + row_h * rows.len() as f64 + 30.0;
     let est: Vec<Option<aerotrack_stats::Interval>> = rows.iter().map(|r| estimate(r, k)).collect();
@@ -230,7 +233,7 @@ fn chart(rows: &[Row], k: usize, title: &str) -> String {
             "<text x=\"{:.1}\" y=\"{:.1}\" font-size=\"12\" text-anchor=\"end\">{}</text>",
             left - 8.0,
             y + 4.0,
-            r.recipe.name
+            r.label
         );
         if let Some(e) = e {
             let colour = match r.recipe.name {
@@ -253,7 +256,7 @@ fn chart(rows: &[Row], k: usize, title: &str) -> String {
 }
 
 /// The training return per window of `window` episodes, averaged over the seeds' logs.
-fn mean_curve(logs: &[Vec<f64>], window: usize) -> Vec<f64> {
+pub(crate) fn mean_curve(logs: &[Vec<f64>], window: usize) -> Vec<f64> {
     let n = logs.iter().map(Vec::len).min().unwrap_or(0) / window.max(1);
     (0..n)
         .map(|b| {

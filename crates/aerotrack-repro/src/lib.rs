@@ -26,6 +26,7 @@
 // commands (reproduce, sweep, ablations, quickstart), which may use any layer.
 pub mod ablations;
 pub mod analysis;
+pub mod budget;
 pub mod names;
 pub mod output;
 pub mod pages;

@@ -35,11 +35,19 @@ pub const STUDY_CSV: &str = "study/study.csv";
 /// The pages the reproduction quotes or sits beside but does not regenerate, each with the
 /// file beside it that holds its numbers and the `cargo xtask` command that writes both:
 /// `--check` judges their provenance instead.
-pub const QUOTED: [(&str, &str, &str); 3] = [
+pub const QUOTED: [(&str, &str, &str); 4] = [
     (SWEEP_PAGE, "sweep/summary.csv", "sweep"),
     (ABLATIONS_PAGE, "ablations/ablations.csv", "ablations"),
     (STUDY_PAGE, STUDY_CSV, "study"),
+    (BUDGET_PAGE, BUDGET_CSV, "budget"),
 ];
+
+/// The training-budget curve's page (`cargo xtask budget`).
+pub const BUDGET_PAGE: &str = "BUDGET.md";
+/// Its folder of figures and CSV files.
+pub const BUDGET_DIR: &str = "budget";
+/// Its CSV, one row per agent (under [`BUDGET_DIR`]).
+pub const BUDGET_CSV: &str = "budget/budget.csv";
 
 /// The rendered world's page (`cargo xtask rendered`).
 pub const RENDERED_PAGE: &str = "RENDERED.md";

@@ -246,37 +246,36 @@ fn longest_first(plan: &Plan, recipes: &[Recipe], jobs: &[(usize, u64)]) -> Vec<
     order
 }
 
-/// Stage 2 for several recipes: every (recipe, seed) run of `recipes`, trained side by side
-/// on up to `plan.threads` workers (each run's weights do not depend on what runs beside
-/// it: its arithmetic is its own and single-threaded per network), returned per recipe in
-/// seed order with a detail line each.
-pub(crate) fn stage_families(
-    plan: &Plan,
+/// One training run: the plan whose sizes it trains with, its recipe and its training seed.
+pub(crate) type Job<'a> = (&'a Plan, &'a Recipe, u64);
+
+/// Every job of `jobs` trained, resumed or reused side by side on up to `threads` workers,
+/// started in `order` (indices into `jobs`; each run's weights do not depend on what runs
+/// beside it or when: its arithmetic is its own and single-threaded per network), returned
+/// in job order.
+pub(crate) fn stage_jobs(
+    jobs: &[Job<'_>],
+    order: &[usize],
     srm: &SrmOutcome,
-    recipes: &[Recipe],
-) -> Result<Vec<(Vec<PpoOutcome>, String)>> {
-    let seeds = plan.sizes.seeds as usize;
-    let jobs: Vec<(usize, u64)> = (0..recipes.len())
-        .flat_map(|r| (0..seeds).map(move |k| (r, k as u64)))
-        .collect();
-    let order = longest_first(plan, recipes, &jobs);
+    threads: usize,
+) -> Result<Vec<(PpoOutcome, String)>> {
     let next = std::sync::atomic::AtomicUsize::new(0);
     type Slot = Option<Result<(PpoOutcome, String)>>;
     let done: std::sync::Mutex<Vec<Slot>> =
         std::sync::Mutex::new((0..jobs.len()).map(|_| None).collect());
-    let workers = plan.threads.clamp(1, jobs.len().max(1));
+    let workers = threads.clamp(1, jobs.len().max(1));
     std::thread::scope(|scope| {
         for _ in 0..workers {
             scope.spawn(|| {
                 loop {
                     let i = next.fetch_add(1, std::sync::atomic::Ordering::SeqCst);
                     let Some(&j) = order.get(i) else { break };
-                    let (r, k) = jobs[j];
-                    let out = stage_ppo(plan, srm, &recipes[r], plan.seed + k);
+                    let (plan, recipe, seed) = jobs[j];
+                    let out = stage_ppo(plan, srm, recipe, seed);
                     if let Ok((agent, detail)) = &out {
                         aerotrack_cli::cli::say(format_args!(
                             "  {} seed {}: {detail}",
-                            recipes[r].name, agent.seed
+                            recipe.name, agent.seed
                         ));
                     }
                     if let Ok(mut d) = done.lock() {
@@ -286,10 +285,31 @@ pub(crate) fn stage_families(
             });
         }
     });
-    let done = done
-        .into_inner()
-        .map_err(|_| ToolError::Inconsistent("a training worker panicked".into()))?;
-    let mut results = done.into_iter();
+    done.into_inner()
+        .map_err(|_| ToolError::Inconsistent("a training worker panicked".into()))?
+        .into_iter()
+        .map(|r| r.ok_or_else(|| ToolError::Inconsistent("a training did not finish".into()))?)
+        .collect()
+}
+
+/// Stage 2 for several recipes: every (recipe, seed) run of `recipes`, trained side by side
+/// on up to `plan.threads` workers ([`stage_jobs`]), returned per recipe in seed order with
+/// a detail line each.
+pub(crate) fn stage_families(
+    plan: &Plan,
+    srm: &SrmOutcome,
+    recipes: &[Recipe],
+) -> Result<Vec<(Vec<PpoOutcome>, String)>> {
+    let seeds = plan.sizes.seeds as usize;
+    let pairs: Vec<(usize, u64)> = (0..recipes.len())
+        .flat_map(|r| (0..seeds).map(move |k| (r, k as u64)))
+        .collect();
+    let order = longest_first(plan, recipes, &pairs);
+    let jobs: Vec<Job<'_>> = pairs
+        .iter()
+        .map(|&(r, k)| (plan, &recipes[r], plan.seed + k))
+        .collect();
+    let mut results = stage_jobs(&jobs, &order, srm, plan.threads)?.into_iter();
     let mut families = Vec::new();
     for recipe in recipes {
         let mut agents = Vec::new();
@@ -297,8 +317,7 @@ pub(crate) fn stage_families(
         for _ in 0..seeds {
             let (agent, _) = results
                 .next()
-                .flatten()
-                .ok_or_else(|| ToolError::Inconsistent("a training did not finish".into()))??;
+                .ok_or_else(|| ToolError::Inconsistent("a training did not finish".into()))?;
             details.push(format!(
                 "seed {}: {}",
                 agent.seed,

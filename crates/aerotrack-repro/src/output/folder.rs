@@ -24,15 +24,18 @@ pub enum Tool {
     Study,
     /// `cargo xtask rendered`.
     Rendered,
+    /// `cargo xtask budget`.
+    Budget,
 }
 
 /// Every tool, in one list.
-pub const TOOLS: [Tool; 5] = [
+pub const TOOLS: [Tool; 6] = [
     Tool::Reproduce,
     Tool::Sweep,
     Tool::Ablations,
     Tool::Study,
     Tool::Rendered,
+    Tool::Budget,
 ];
 
 /// What `cargo xtask reproduce` writes: the pages, figures and CSV of
@@ -68,6 +71,9 @@ pub const STUDY_ENTRIES: [&str; 2] = [crate::names::STUDY_PAGE, crate::names::ST
 /// What `cargo xtask rendered` writes.
 pub const RENDERED_ENTRIES: [&str; 2] = [crate::names::RENDERED_PAGE, crate::names::RENDERED_DIR];
 
+/// What `cargo xtask budget` writes.
+pub const BUDGET_ENTRIES: [&str; 2] = [crate::names::BUDGET_PAGE, crate::names::BUDGET_DIR];
+
 impl Tool {
     /// The entries this tool writes.
     pub fn entries(self) -> &'static [&'static str] {
@@ -77,6 +83,7 @@ impl Tool {
             Tool::Ablations => &ABLATION_ENTRIES,
             Tool::Study => &STUDY_ENTRIES,
             Tool::Rendered => &RENDERED_ENTRIES,
+            Tool::Budget => &BUDGET_ENTRIES,
         }
     }
 }
@@ -131,8 +138,8 @@ mod tests {
         all.dedup();
         assert_eq!(all.len(), n, "no entry has two writers");
         // every entry of the committed folder has a writer, and every writer's entry is
-        // there, but the study's and the rendered world's until their (hours-long) runs are
-        // committed
+        // there, but the study's, the rendered world's and the budget curve's until their
+        // (hours-long) runs are committed
         let mut found: Vec<String> = std::fs::read_dir(&committed)
             .unwrap()
             .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
@@ -143,7 +150,9 @@ mod tests {
             .into_iter()
             .filter(|e| {
                 found.iter().any(|f| f == e)
-                    || !(STUDY_ENTRIES.contains(e) || RENDERED_ENTRIES.contains(e))
+                    || !(STUDY_ENTRIES.contains(e)
+                        || RENDERED_ENTRIES.contains(e)
+                        || BUDGET_ENTRIES.contains(e))
             })
             .collect();
         assert_eq!(found, expected);
