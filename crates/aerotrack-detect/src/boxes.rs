@@ -153,8 +153,8 @@ pub fn intersection(a: &BBox, b: &BBox) -> f64 {
 }
 
 /// Drops the boxes that are parts of a better one: best first (`d` sorted so, as [`nms`]
-/// leaves it), a box is kept unless at least `inside` of its area lies within a kept box of
-/// larger area. A detector run over a pyramid finds the windscreen or the roof of a large
+/// leaves it), a box is kept unless at least `inside` of its area (and some of it) lies
+/// within a kept box of larger area. A detector run over a pyramid finds the windscreen or the roof of a large
 /// vehicle as a small vehicle on a finer level, a box inside the vehicle's own that IoU-based
 /// suppression keeps (their IoU is the part's share of the whole, often under 0.5). The top
 /// box is never dropped.
@@ -162,9 +162,10 @@ pub fn suppress_parts(d: Vec<Detection>, inside: f64) -> Vec<Detection> {
     let mut kept: Vec<Detection> = Vec::with_capacity(d.len());
     for x in d {
         let area = x.bbox.area();
-        let part = kept
-            .iter()
-            .any(|k| k.bbox.area() > area && intersection(&k.bbox, &x.bbox) >= inside * area);
+        let part = kept.iter().any(|k| {
+            let shared = intersection(&k.bbox, &x.bbox);
+            k.bbox.area() > area && shared > 0.0 && shared >= inside * area
+        });
         if !part {
             kept.push(x);
         }

@@ -12,7 +12,7 @@
 //!   heatmap head and a box-size head);
 //! - [`target`]: an image's training targets from its truth box;
 //! - [`boxes`]: boxes, IoU, the heatmap's peaks decoded into scored boxes, non-maximum
-//!   suppression;
+//!   suppression and the dropping of boxes that are parts of a better one;
 //! - [`metrics`]: AP50 and false positives per frame over held-out frames;
 //! - [`data`]: the frames, camera states around a tracked vehicle rendered and labelled
 //!   from the truth buffer;

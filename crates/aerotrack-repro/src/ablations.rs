@@ -104,6 +104,16 @@ pub struct Row {
     pub figures: Vec<Figures>,
 }
 
+/// Each agent's figures from its runs (a family's [`stages::stage_eval`] output).
+///
+/// # Errors
+/// An analysis that fails (as the reproduction's).
+pub(crate) fn figures_of(runs: &[crate::stages::Runs]) -> Result<Vec<Figures>> {
+    runs.iter()
+        .map(|r| Analysis::new(r).map(|a| Figures::of(&a)))
+        .collect()
+}
+
 /// Runs the ablations for the workspace at `root`.
 ///
 /// # Errors
@@ -155,15 +165,11 @@ pub fn ablations(args: &AblationArgs, root: &Path) -> Result<()> {
     let (runs, _) = stages::stage_eval(&base, &refs)?;
     let mut rows = Vec::new();
     for ((recipe, agents), runs) in families.into_iter().zip(runs) {
-        let figures = runs
-            .iter()
-            .map(|r| Analysis::new(r).map(|a| Figures::of(&a)))
-            .collect::<Result<Vec<_>>>()?;
         rows.push(Row {
             label: recipe.name.to_string(),
             recipe,
             agents,
-            figures,
+            figures: figures_of(&runs)?,
         });
     }
     let total = start.elapsed().as_secs_f64();

@@ -12,8 +12,7 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use crate::ablations::{COLUMNS, Figures, Row, cell, chart, estimate, mean_curve};
-use crate::analysis::claims::Analysis;
+use crate::ablations::{COLUMNS, Row, cell, chart, estimate, figures_of, mean_curve};
 use crate::names::{BUDGET_DIR as DIR, BUDGET_PAGE as PAGE};
 use crate::pages::text::text_table;
 use crate::plan::{self, Plan, ReproduceArgs};
@@ -27,6 +26,8 @@ pub const DEFAULT_BUDGETS: [u64; 5] = [2_000, 4_000, 8_000, 16_000, 32_000];
 pub const QUICK_BUDGETS: [u64; 2] = [6, 12];
 /// Agents per length by default (even, so that two cores stay busy).
 pub const DEFAULT_SEEDS: u32 = 4;
+/// The longest training length a training config accepts.
+const MAX_EPISODES: u64 = 100_000_000;
 /// The window of the learning curves at the default lengths, episodes (shorter runs use a
 /// tenth of the shortest).
 const WINDOW: usize = 200;
@@ -65,9 +66,12 @@ fn sizes(args: &BudgetArgs) -> Result<(Vec<u64>, u32, bool)> {
             DEFAULT_BUDGETS.to_vec()
         }
     });
-    if budgets.is_empty() || budgets.contains(&0) || budgets.windows(2).any(|w| w[0] >= w[1]) {
+    if budgets.is_empty()
+        || budgets.iter().any(|&b| !(1..=MAX_EPISODES).contains(&b))
+        || budgets.windows(2).any(|w| w[0] >= w[1])
+    {
         return Err(usage(format!(
-            "--budgets must be training lengths of at least 1 episode, strictly increasing, got {budgets:?}"
+            "--budgets must be training lengths of 1 to {MAX_EPISODES} episodes, strictly increasing, got {budgets:?}"
         )));
     }
     let seeds = args
@@ -92,20 +96,15 @@ fn reproduction_plan(args: &BudgetArgs, root: &Path) -> Result<Plan> {
     )
 }
 
-/// The plan of one training length: the reproduction's with that length (the
-/// reproduction's own length keeps its plan, so its checkpoints are reused) and `seeds`.
-fn plan_of(
-    args: &BudgetArgs,
-    root: &Path,
-    episodes: u64,
-    reference: u64,
-    seeds: u32,
-) -> Result<Plan> {
+/// The plan of one training length: the reproduction's with that length and `seeds` (at
+/// the reproduction's own length the agents are the reproduction's: an agent's identity is
+/// its training config, world and validation, not the plan's kind or its number of seeds).
+fn plan_of(args: &BudgetArgs, root: &Path, episodes: u64, seeds: u32) -> Result<Plan> {
     let mut p = Plan::new(
         &ReproduceArgs {
             quick: args.quick,
             run: args.run.clone(),
-            episodes: (episodes != reference).then_some(episodes),
+            episodes: Some(episodes),
             ..ReproduceArgs::default()
         },
         root,
@@ -125,7 +124,7 @@ pub fn budget(args: &BudgetArgs, root: &Path) -> Result<()> {
     let reference = reproduction_plan(args, root)?.sizes.train.episodes;
     let plans = budgets
         .iter()
-        .map(|&b| plan_of(args, root, b, reference, seeds))
+        .map(|&b| plan_of(args, root, b, seeds))
         .collect::<Result<Vec<_>>>()?;
     let base = &plans[0];
     let (quick_dir, key) = match (args.quick, default) {
@@ -161,19 +160,21 @@ pub fn budget(args: &BudgetArgs, root: &Path) -> Result<()> {
     let train_start = Instant::now();
     let mut trained = stages::stage_jobs(&jobs, &order, &srm, base.threads)?.into_iter();
     let train_secs = train_start.elapsed().as_secs_f64();
+    let families: Vec<Vec<PpoOutcome>> = budgets
+        .iter()
+        .map(|_| trained.by_ref().take(seeds as usize).map(|a| a.0).collect())
+        .collect();
+    // the protocols do not depend on the training length: every family on the same
+    // episodes, the baselines once
+    let refs: Vec<&[PpoOutcome]> = families.iter().map(Vec::as_slice).collect();
+    let (runs, _) = stages::stage_eval(base, &refs)?;
     let mut rows = Vec::new();
-    for (p, &b) in plans.iter().zip(&budgets) {
-        let agents: Vec<PpoOutcome> = trained.by_ref().take(seeds as usize).map(|a| a.0).collect();
-        let (runs, _) = stages::stage_eval(p, &[agents.as_slice()])?;
-        let figures = runs[0]
-            .iter()
-            .map(|r| Analysis::new(r).map(|a| Figures::of(&a)))
-            .collect::<Result<Vec<_>>>()?;
+    for ((agents, runs), &b) in families.into_iter().zip(runs).zip(&budgets) {
         rows.push(Row {
             label: format!("{} episodes", thousands(b)),
             recipe: ours,
             agents,
-            figures,
+            figures: figures_of(&runs)?,
         });
     }
     let total = start.elapsed().as_secs_f64();
@@ -265,7 +266,9 @@ fn summary(p: &Page) -> String {
                 .map(|a| a.best.map_or(a.episodes, |x| x.episode))
                 .collect();
             chosen.sort_unstable();
-            let mut v = vec![thousands(b), thousands(chosen[chosen.len() / 2])];
+            let n = chosen.len();
+            let median = (chosen[(n - 1) / 2] + chosen[n / 2]) / 2;
+            let mut v = vec![thousands(b), thousands(median)];
             v.extend((0..COLUMNS.len()).map(|k| cell(r, k)));
             let low = r.figures.iter().filter(|f| f.ro <= 10.0).count();
             v.push(format!("{low} of {}", r.figures.len()));
@@ -397,6 +400,7 @@ fn curves_svg(p: &Page, curves: &[Vec<Vec<f64>>]) -> String {
     let hi = values().fold(f64::NEG_INFINITY, f64::max).max(lo + 1e-9);
     let x = |e: f64| left + (w - left - right) * e / longest;
     let y = |v: f64| (h - bottom) - (h - bottom - 40.0) * (v - lo) / (hi - lo);
+    let digits = if hi - lo < 10.0 { 2 } else { 0 };
     const COLOURS: [&str; 6] = [
         "#fdae61", "#f46d43", "#1b7837", "#4575b4", "#313695", "#762a83",
     ];
@@ -408,8 +412,8 @@ fn curves_svg(p: &Page, curves: &[Vec<Vec<f64>>]) -> String {
          <line x1=\"{left}\" y1=\"40\" x2=\"{left}\" y2=\"{:.1}\" stroke=\"black\"/>\n\
          <text x=\"{left}\" y=\"{:.1}\" font-size=\"10\">0</text>\n\
          <text x=\"{:.1}\" y=\"{:.1}\" font-size=\"10\" text-anchor=\"end\">{} episodes</text>\n\
-         <text x=\"{:.1}\" y=\"{:.1}\" font-size=\"10\" text-anchor=\"end\">{hi:.0}</text>\n\
-         <text x=\"{:.1}\" y=\"{:.1}\" font-size=\"10\" text-anchor=\"end\">{lo:.0}</text>\n",
+         <text x=\"{:.1}\" y=\"{:.1}\" font-size=\"10\" text-anchor=\"end\">{hi:.digits$}</text>\n\
+         <text x=\"{:.1}\" y=\"{:.1}\" font-size=\"10\" text-anchor=\"end\">{lo:.digits$}</text>\n",
         h - bottom,
         w - right,
         h - bottom,
@@ -514,7 +518,12 @@ fn write_page(out: &Path, p: &Page) -> Result<()> {
     let _ = write!(
         page,
         "## Cost\n\nOn the machine that wrote this page (the only part of it that depends on the machine): {trained} agents trained (or resumed) in the run that wrote it, the rest reused from matching checkpoints, {} at a time; training or loading them took {:.0} s, the whole run {:.0} s. An agent's training time grows with its length (the table's last column).\n",
-        b.threads, p.train_secs, p.total
+        b.threads.clamp(
+            1,
+            p.rows.iter().map(|r| r.agents.len()).sum::<usize>().max(1)
+        ),
+        p.train_secs,
+        p.total
     );
     write_atomic(
         &dir.join("cle.svg"),

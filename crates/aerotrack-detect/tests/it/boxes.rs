@@ -107,4 +107,7 @@ fn a_box_inside_a_better_larger_box_is_a_part_of_it() {
     let half = vec![det(0.9, 0.0, 4.0, 4.0), det(0.5, 2.0, 4.0, 2.0)];
     assert_eq!(suppress_parts(half.clone(), 0.8).len(), 2);
     assert_eq!(suppress_parts(half, 0.5).len(), 1);
+    // a box without area shares nothing with a box elsewhere: it is no part of it
+    let empty = vec![det(0.9, 0.0, 40.0, 20.0), det(0.5, 100.0, 0.0, 0.0)];
+    assert_eq!(suppress_parts(empty, 0.8).len(), 2);
 }

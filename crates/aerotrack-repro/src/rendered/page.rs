@@ -345,7 +345,7 @@ fn detector_section(p: &mut String, jm: &super::detector::Judgement) {
     let _ = writeln!(p, "## The detector on held-out frames\n");
     let _ = writeln!(
         p,
-        "AP50 and false positives a frame at a score of 0.5, and the recall at the lowest threshold with at most 0.05 false positives a frame, by the vehicle's size (√ of its unclipped projected hull area at 1024 × 768, which a frame without the vehicle in view has too: every frame counts in the band of the magnification it was taken at; frames with the vehicle less than half visible in none), beside the local-contrast floor ([{RENDERED_DIR}/sizes.csv]({RENDERED_DIR}/sizes.csv)). The bar (issue 29): AP50 ≥ 0.9 with ≤ 0.05 false positives a frame for vehicles of 64 px and more.\n"
+        "AP50 and false positives a frame at a score of 0.5, and the recall at the lowest threshold with at most 0.05 false positives a frame, by the vehicle's size at the shot's magnification (√ of the hull area it has with the camera aimed at it at the shot's zoom, at 1024 × 768, which a frame without the vehicle in view has too: every frame counts in the band of the magnification it was taken at; frames with the vehicle less than half visible in none), beside the local-contrast floor ([{RENDERED_DIR}/sizes.csv]({RENDERED_DIR}/sizes.csv)). The bar (issue 29): AP50 ≥ 0.9 with ≤ 0.05 false positives a frame for vehicles of 64 px and more.\n"
     );
     let _ = writeln!(
         p,
