@@ -2,12 +2,12 @@
 //! every agent and the learning curves, a rerun that reuses every checkpoint, and the
 //! command line's errors. Everything is written under the target directory.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::Output;
 
 mod common;
 
-use common::{text, xtask};
+use common::{committed_results, fresh, succeeded, usage_errors, xtask};
 
 fn budget(ck: &Path, out: &Path) -> Output {
     xtask(&[
@@ -24,12 +24,8 @@ fn budget(ck: &Path, out: &Path) -> Output {
 
 #[test]
 fn a_tiny_budget_curve_writes_its_page_and_a_rerun_reuses_every_agent() {
-    let tmp = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("xtask-budget-quick");
-    let _ = std::fs::remove_dir_all(&tmp);
-    let (ck, out) = (tmp.join("checkpoints"), tmp.join("results"));
-    let first = budget(&ck, &out);
-    let stdout = text(&first.stdout);
-    assert!(first.status.success(), "{stdout}\n{}", text(&first.stderr));
+    let (ck, out) = fresh("xtask-budget-quick");
+    let stdout = succeeded(&budget(&ck, &out));
     assert_eq!(stdout.matches(": trained ").count(), 4, "{stdout}");
 
     let page = std::fs::read_to_string(out.join("BUDGET.md")).unwrap();
@@ -71,9 +67,7 @@ fn a_tiny_budget_curve_writes_its_page_and_a_rerun_reuses_every_agent() {
     }
 
     // a rerun trains nothing and writes the same CSV
-    let again = budget(&ck, &out);
-    let stdout = text(&again.stdout);
-    assert!(again.status.success(), "{stdout}\n{}", text(&again.stderr));
+    let stdout = succeeded(&budget(&ck, &out));
     assert_eq!(stdout.matches(": reused ").count(), 4, "{stdout}");
     assert_eq!(stdout.matches(": trained ").count(), 0, "{stdout}");
     let again_csv = std::fs::read_to_string(out.join("budget/budget.csv")).unwrap();
@@ -92,26 +86,16 @@ fn a_tiny_budget_curve_writes_its_page_and_a_rerun_reuses_every_agent() {
 
 #[test]
 fn bad_budget_options_exit_2_naming_the_option() {
-    let tmp = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("xtask-budget-bad");
-    let ck = tmp.join("ck");
-    let ck = ck.to_str().unwrap();
-    let committed = Path::new(env!("CARGO_MANIFEST_DIR")).join("../docs/results");
-    let committed = committed.to_str().unwrap();
-    for (args, names) in [
-        (vec!["--budgets", "8,4"], "--budgets"),
-        (vec!["--budgets", "0"], "--budgets"),
-        (vec!["--budgets", "x"], "--budgets"),
-        (vec!["--seeds", "0"], "--seeds"),
-        (vec!["--out", committed], "--out"),
-    ] {
-        let mut all = vec!["budget", "--quick", "--checkpoints", ck];
-        all.extend(args);
-        let o = xtask(&all);
-        assert_eq!(o.status.code(), Some(2), "{all:?}: {}", text(&o.stderr));
-        assert!(
-            text(&o.stderr).contains(names),
-            "{all:?}: {}",
-            text(&o.stderr)
-        );
-    }
+    let (ck, _) = fresh("xtask-budget-bad");
+    let committed = committed_results();
+    usage_errors(
+        &["budget", "--quick", "--checkpoints", ck.to_str().unwrap()],
+        &[
+            (vec!["--budgets", "8,4"], "--budgets"),
+            (vec!["--budgets", "0"], "--budgets"),
+            (vec!["--budgets", "x"], "--budgets"),
+            (vec!["--seeds", "0"], "--seeds"),
+            (vec!["--out", &committed], "--out"),
+        ],
+    );
 }

@@ -2,12 +2,12 @@
 //! provenance record, the CSV with one row per agent, a rerun that reuses every checkpoint,
 //! and the command line's errors. Everything is written under the target directory.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::Output;
 
 mod common;
 
-use common::{text, xtask};
+use common::{committed_results, fresh, succeeded, usage_errors, xtask};
 
 /// Per-seed Ro given to the power calculation (inputs, not expected results).
 const RO_OURS: &str = "7.7,20.7,31.6,40.0,54.0";
@@ -34,12 +34,8 @@ fn study(ck: &Path, out: &Path) -> Output {
 
 #[test]
 fn a_tiny_study_writes_its_page_and_a_rerun_reuses_every_agent() {
-    let tmp = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("xtask-study-quick");
-    let _ = std::fs::remove_dir_all(&tmp);
-    let (ck, out) = (tmp.join("checkpoints"), tmp.join("results"));
-    let first = study(&ck, &out);
-    let stdout = text(&first.stdout);
-    assert!(first.status.success(), "{stdout}\n{}", text(&first.stderr));
+    let (ck, out) = fresh("xtask-study-quick");
+    let stdout = succeeded(&study(&ck, &out));
     assert_eq!(stdout.matches(": trained ").count(), 4, "{stdout}");
 
     let page = std::fs::read_to_string(out.join("STUDY.md")).unwrap();
@@ -69,9 +65,7 @@ fn a_tiny_study_writes_its_page_and_a_rerun_reuses_every_agent() {
     assert!(rows.iter().all(|r| r.len() == 6));
 
     // a rerun trains nothing and writes the same CSV
-    let again = study(&ck, &out);
-    let stdout = text(&again.stdout);
-    assert!(again.status.success(), "{stdout}\n{}", text(&again.stderr));
+    let stdout = succeeded(&study(&ck, &out));
     assert_eq!(stdout.matches(": reused ").count(), 4, "{stdout}");
     assert_eq!(stdout.matches(": trained ").count(), 0, "{stdout}");
     assert_eq!(
@@ -82,25 +76,15 @@ fn a_tiny_study_writes_its_page_and_a_rerun_reuses_every_agent() {
 
 #[test]
 fn bad_study_options_exit_2_naming_the_option() {
-    let tmp = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("xtask-study-bad");
-    let ck = tmp.join("ck");
-    let ck = ck.to_str().unwrap();
-    let committed = Path::new(env!("CARGO_MANIFEST_DIR")).join("../docs/results");
-    let committed = committed.to_str().unwrap();
-    for (args, names) in [
-        (vec!["--seeds", "1"], "--seeds"),
-        (vec!["--ro-ours", "1,2"], "--ro-paper"),
-        (vec!["--out", committed], "--out"),
-        (vec!["--only", "ours:x"], "--only"),
-    ] {
-        let mut all = vec!["study", "--quick", "--checkpoints", ck];
-        all.extend(args);
-        let o = xtask(&all);
-        assert_eq!(o.status.code(), Some(2), "{all:?}: {}", text(&o.stderr));
-        assert!(
-            text(&o.stderr).contains(names),
-            "{all:?}: {}",
-            text(&o.stderr)
-        );
-    }
+    let (ck, _) = fresh("xtask-study-bad");
+    let committed = committed_results();
+    usage_errors(
+        &["study", "--quick", "--checkpoints", ck.to_str().unwrap()],
+        &[
+            (vec!["--seeds", "1"], "--seeds"),
+            (vec!["--ro-ours", "1,2"], "--ro-paper"),
+            (vec!["--out", &committed], "--out"),
+            (vec!["--only", "ours:x"], "--only"),
+        ],
+    );
 }
