@@ -13,6 +13,7 @@
 
 pub mod agents;
 pub mod detector;
+pub mod findings;
 pub mod page;
 pub mod versus;
 pub mod world;

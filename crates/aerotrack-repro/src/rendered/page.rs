@@ -117,6 +117,15 @@ pub fn write(dir: &Path, i: &Inputs<'_>) -> Result<()> {
         states.push('\n');
     }
     write_atomic(&sub.join("states.csv"), states.as_bytes())?;
+    write_atomic(
+        &sub.join("disagreement.csv"),
+        format!(
+            "{}\n{}",
+            rec.csv_line(),
+            super::findings::map_csv(&i.states.rows)
+        )
+        .as_bytes(),
+    )?;
     if let Some(w) = i.worlds {
         write_atomic(
             &sub.join("world.csv"),
@@ -495,6 +504,8 @@ fn versus_section(p: &mut String, i: &Inputs<'_>) {
         summary_row(p, &format!("tracking, zoom {lo}–{hi}×"), &of);
     }
     p.push('\n');
+    let teacher = &i.world.base().teacher;
+    super::findings::section(p, rows, teacher.e0, teacher.e1);
 }
 
 fn ordinal(k: usize) -> String {
@@ -535,6 +546,41 @@ fn srm_section(p: &mut String, i: &Inputs<'_>) {
         floor,
         srm.srm_vs_noise,
         if srm.val_mae <= bar { "met" } else { "not met" }
+    );
+    knn_paragraph(p, i);
+}
+
+/// What any function of the SRM's inputs could reach: the nearest-neighbour estimate on
+/// both labels, beside the two SRMs.
+fn knn_paragraph(p: &mut String, i: &Inputs<'_>) {
+    let data = &i.states.data;
+    if i.states.rows.len() != data.samples.len() {
+        return;
+    }
+    let Ok(split) = data.split(aerotrack_recognition::TrainConfig::default().val_fraction) else {
+        return;
+    };
+    let detector: Vec<f64> = i.states.rows.iter().map(|r| r.detector).collect();
+    let teacher: Vec<f64> = data.samples.iter().map(|s| s.label).collect();
+    let k = super::findings::KNN_K;
+    let (Some(d), Some(t)) = (
+        super::findings::knn_mae(data, &detector, &split, k),
+        super::findings::knn_mae(data, &teacher, &split, k),
+    ) else {
+        return;
+    };
+    let Some(teacher_srm) = i
+        .rewards
+        .and_then(|r| r.teacher.0.val_mae)
+        .map(|m| format!("validation MAE {m:.4} (the reproduction's SRM)"))
+    else {
+        return;
+    };
+    let _ = writeln!(
+        p,
+        "The same network on the same states reaches {srm_t} on the teacher's labels; a {k}-nearest-neighbour regression on the same inputs (the four state features z-scored over the training states, and f; each validation state predicted by its neighbours among the training states) reaches {t:.4} on the teacher's labels and {d:.4} on `detector_p`. By either learner the detector's p̄ is several times harder to predict from the SRM's inputs than the teacher's, and the sensor noise alone ({floor:.4}, the floor above) is well under the SRM's error: the rest is what the detector's reading depends on and the SRM's inputs do not hold — above all the scene around the vehicle (its clutter and confusers) and how the vehicle looks in it — which differs from state to state but not between noise seeds, so the floor does not count it (the teacher's p̄ has no scene, which is why the same inputs predict it so well).\n",
+        srm_t = teacher_srm,
+        floor = i.srm.map_or(f64::NAN, |s| s.noise_floor.0)
     );
 }
 
