@@ -64,6 +64,10 @@ fn a_quick_run_writes_its_page_and_a_rerun_reuses_the_caches() {
         "| zoom | frames | the top box is the vehicle |",
         "## The detector against the teacher",
         "| tracking, zoom 45–55× |",
+        "### Calibration curves",
+        "### The transfer probability function",
+        "### One factor at a time",
+        "### Where they disagree",
         "## The SRM trained on `detector_p`",
         "(only the states read: the plumbing, not a finding)",
         "## Agents trained with the SRM of `detector_p`",
@@ -88,6 +92,7 @@ fn a_quick_run_writes_its_page_and_a_rerun_reuses_the_caches() {
         "states.csv",
         "agents.csv",
         "world.csv",
+        "disagreement.csv",
     ] {
         let t = std::fs::read_to_string(out.join("rendered").join(csv)).unwrap();
         assert!(t.starts_with("# provenance: tool=rendered"), "{csv}");
@@ -121,7 +126,7 @@ fn a_quick_run_writes_its_page_and_a_rerun_reuses_the_caches() {
     let ok = check(&ck, &out);
     assert!(ok.status.success(), "{}", text(&ok.stderr));
     assert!(
-        text(&ok.stdout).contains("6 files regenerated from the caches and compared"),
+        text(&ok.stdout).contains("7 files regenerated from the caches and compared"),
         "{}",
         text(&ok.stdout)
     );
