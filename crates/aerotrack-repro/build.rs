@@ -59,8 +59,8 @@ fn main() {
     }
     let module = manifest.join("src/rendered");
     // the stages whose code decides a cached detector, a cached state's reading or a
-    // cached episode of the rendered world
-    for stage in ["detector.rs", "versus.rs", "world.rs"] {
+    // cached episode of the rendered world or a cached timing of Algorithm 1
+    for stage in ["detector.rs", "speed.rs", "versus.rs", "world.rs"] {
         cached.push(module.join(stage));
     }
     cached.push(root.join("Cargo.lock"));

@@ -16,6 +16,7 @@
 //! it, the calibrated probability that it is the vehicle (`detector_p`).
 
 use std::sync::{Arc, Mutex};
+use std::time::Instant;
 
 use aerotrack_render::{FrameState, RenderSettings, Renderer, Scene};
 use aerotrack_sim::{Action, Controller, Observation, SimConfig, StepInfo};
@@ -84,6 +85,8 @@ pub struct DetectorSensor {
     previous: Option<StepInfo>,
     pending: Option<Option<(Detection, f64)>>,
     sink: Option<Sink>,
+    /// Seconds spent rendering and detecting so far.
+    spent: (f64, f64),
 }
 
 impl std::fmt::Debug for DetectorSensor {
@@ -124,6 +127,7 @@ impl DetectorSensor {
             previous: None,
             pending: None,
             sink: None,
+            spent: (0.0, 0.0),
         })
     }
 
@@ -156,8 +160,10 @@ impl DetectorSensor {
             .scene
             .as_ref()
             .ok_or_else(|| DetectError::Settings("sensor: a frame read before reset".into()))?;
+        let clock = Instant::now();
         let state = FrameState::from_step(info, self.previous.as_ref());
         let frame = self.renderer.render(scene, &state);
+        let rendered = Instant::now();
         let dims = (frame.width as usize, frame.height as usize);
         let top = self.detector.probability(
             &frame.rgb,
@@ -165,8 +171,16 @@ impl DetectorSensor {
             info.camera.zoom,
             self.settings.min_score,
         )?;
+        self.spent.0 += (rendered - clock).as_secs_f64();
+        self.spent.1 += rendered.elapsed().as_secs_f64();
         self.previous = Some(*info);
         Ok(top)
+    }
+
+    /// Seconds this sensor has spent rendering frames and running the detector on them
+    /// (machine-dependent).
+    pub fn seconds(&self) -> (f64, f64) {
+        self.spent
     }
 
     /// Reads the frame whose truth is `info` and returns it with the observation a

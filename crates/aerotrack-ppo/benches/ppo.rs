@@ -246,7 +246,7 @@ fn benches(c: &mut Criterion) {
     let mut acr = Adam::new(ac.critic.vars(), 2e-4, 0.9, 0.999, 1e-8);
     g.sample_size(20);
     g.bench_function("update_recurrent_256", |b| {
-        b.iter(|| update_point(&ac, &mut aa, &mut acr, &pool, &cfg, &mut rng).unwrap())
+        b.iter(|| update_point(&ac, (&mut aa, &mut acr), &pool, (&cfg, false), &mut rng).unwrap())
     });
 
     // the same 256 samples as 16 sequences of 16 steps, ours and the plain-candle baseline
@@ -257,7 +257,7 @@ fn benches(c: &mut Criterion) {
         ..TrainConfig::default()
     };
     g.bench_function("update_recurrent_256_seq16", |b| {
-        b.iter(|| update_point(&ac, &mut aa, &mut acr, &pool, &cfg16, &mut rng).unwrap())
+        b.iter(|| update_point(&ac, (&mut aa, &mut acr), &pool, (&cfg16, false), &mut rng).unwrap())
     });
     // the default: the critic's step on a second thread beside the actor's
     let cfg16x2 = TrainConfig {
@@ -265,7 +265,9 @@ fn benches(c: &mut Criterion) {
         ..cfg16.clone()
     };
     g.bench_function("update_recurrent_256_seq16_2threads", |b| {
-        b.iter(|| update_point(&ac, &mut aa, &mut acr, &pool, &cfg16x2, &mut rng).unwrap())
+        b.iter(|| {
+            update_point(&ac, (&mut aa, &mut acr), &pool, (&cfg16x2, false), &mut rng).unwrap()
+        })
     });
     let (mut ba, mut bc) = (Baseline::new(20, h), Baseline::new(1, h));
     let xs = Tensor::from_vec(

@@ -106,7 +106,8 @@ fn points(recipe: &str, n: u64) {
     let t0 = Instant::now();
     let mut updates = 0;
     for _ in 0..n {
-        let st = update_point(&ac, &mut aa, &mut acr, &pool, &cfg, &mut rng).expect("update");
+        let st =
+            update_point(&ac, (&mut aa, &mut acr), &pool, (&cfg, false), &mut rng).expect("update");
         updates += st.minibatches;
     }
     let secs = t0.elapsed().as_secs_f64();

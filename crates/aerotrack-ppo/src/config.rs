@@ -97,6 +97,21 @@ pub struct TrainConfig {
     /// its first step from 40, 60, …, 300 and its length from 5, 10, …, 40 steps
     /// (`train::CUT_STARTS`, `train::CUT_LENGTHS`); false keeps the scenario's own cut.
     pub random_cuts: bool,
+    /// A warm start from demonstrations (a departure from the paper, issue 30): the first
+    /// `demo_episodes` training episodes are acted by the `predictive` baseline on the
+    /// agent's own observations, and their update points train the actor by behaviour
+    /// cloning (the log-probability of the baseline's action, on the same replayed
+    /// sequences, no entropy bonus) and the critic as always. 0: none. A multiple of
+    /// `checkpoint_every`, so that a segment is all demonstrations or none.
+    #[serde(skip_serializing_if = "is_zero")]
+    pub demo_episodes: u64,
+}
+
+/// Whether `n` is 0 (a field left at its default is not written, so configs from before
+/// it existed keep their text).
+#[allow(clippy::trivially_copy_pass_by_ref)]
+fn is_zero(n: &u64) -> bool {
+    *n == 0
 }
 
 /// What the networks read each step.
@@ -180,6 +195,7 @@ impl Default for TrainConfig {
             p_term: true,
             memory: true,
             random_cuts: false,
+            demo_episodes: 0,
         }
     }
 }
@@ -327,6 +343,18 @@ impl TrainConfig {
         }
         check_u("checkpoint_every", self.checkpoint_every, 1, 100_000_000)?;
         check_u("threads", self.threads as u64, 1, 256)?;
+        if self.demo_episodes > self.episodes
+            || !self.demo_episodes.is_multiple_of(self.checkpoint_every)
+        {
+            return Err(invalid(
+                "demo_episodes",
+                format!(
+                    "at most episodes = {} and a multiple of checkpoint_every = {}",
+                    self.episodes, self.checkpoint_every
+                ),
+                self.demo_episodes,
+            ));
+        }
         check_f("centring_weight", self.centring_weight, 0.0, 1e3, false)?;
         check_f(
             "centring_scale_deg",

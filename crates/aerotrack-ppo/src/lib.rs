@@ -57,6 +57,7 @@ pub mod policy;
 pub mod ppo;
 pub mod quick_eval;
 pub mod run;
+pub mod sight;
 pub mod train;
 pub mod update;
 

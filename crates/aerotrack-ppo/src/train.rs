@@ -6,9 +6,13 @@
 //! checkpoint continues bitwise as if it had never stopped.
 
 use std::sync::Arc;
+use std::time::Instant;
 
+use aerotrack_predictive::PredictiveController;
 use aerotrack_sim::seed::derive_seed;
-use aerotrack_sim::{Action, Env, Observation, Recognizer, StepBuffers, StepInfo, VecEnv, World};
+use aerotrack_sim::{
+    Action, Controller, Env, Observation, Recognizer, StepBuffers, StepInfo, VecEnv, World,
+};
 use rand::{Rng, SeedableRng};
 use rand_pcg::Pcg64Mcg;
 use serde::{Deserialize, Serialize};
@@ -19,6 +23,7 @@ use crate::inputs::{NO_ACTION, TrainingReward, input_row};
 use crate::net::{ActorCritic, HEADS};
 use crate::policy::{FrozenPolicy, PolicyOut, PolicyScratch, choose};
 use crate::ppo::{rsum_stops, rsum_update};
+use crate::sight::{Sight, Timings, lap};
 use crate::update::{Trajectory, UpdateStats, update_point};
 use aerotrack_kernels::Adam;
 
@@ -190,6 +195,8 @@ struct Slot {
     active: bool,
     done: bool,
     stopped: bool,
+    /// The demonstrator acting in this episode (a warm start's episodes only).
+    expert: Option<PredictiveController>,
 }
 
 impl Slot {
@@ -215,6 +222,7 @@ impl Slot {
             active: false,
             done: false,
             stopped: false,
+            expert: None,
         }
     }
 }
@@ -311,6 +319,9 @@ pub struct Trainer {
     /// one per random signal cut.
     variants: Vec<Vec<usize>>,
     log: Vec<EpisodeRecord>,
+    /// The observation source instead of the simulator's sensor, when there is one.
+    sight: Option<Box<dyn Sight>>,
+    timings: Timings,
 }
 
 impl std::fmt::Debug for Trainer {
@@ -439,7 +450,28 @@ impl Trainer {
             protos,
             variants,
             log: state.log,
+            sight: None,
+            timings: Timings::default(),
         })
+    }
+
+    /// The run with `sight` as its environments' observation source from the next
+    /// segment on (the simulator's sensor without one). A sight is not part of a
+    /// checkpoint: a run resumed from one has none until it is given one again.
+    #[must_use]
+    pub fn with_sight(mut self, sight: Box<dyn Sight>) -> Self {
+        self.sight = Some(sight);
+        self
+    }
+
+    /// Where this trainer's segments spent their time so far (this process only).
+    pub fn timings(&self) -> &Timings {
+        &self.timings
+    }
+
+    /// The sight's own split of its time (empty without one).
+    pub fn sight_seconds(&self) -> Vec<(&'static str, f64)> {
+        self.sight.as_ref().map_or_else(Vec::new, |s| s.seconds())
     }
 
     /// The config.
@@ -503,7 +535,7 @@ impl Trainer {
     }
 
     /// Starts episode `episode` in slot `k` (environment `k` of `venv`).
-    fn start(&self, slot: &mut Slot, k: usize, venv: &mut VecEnv, episode: u64) -> Result<()> {
+    fn start(&mut self, slot: &mut Slot, k: usize, venv: &mut VecEnv, episode: u64) -> Result<()> {
         let seed = self.cfg.seed;
         let s = (derive_seed(derive_seed(seed, stream::SCENARIO), episode)
             % self.variants.len() as u64) as usize;
@@ -513,11 +545,23 @@ impl Trainer {
         } else {
             ids[(derive_seed(derive_seed(seed, stream::CUT), episode) % ids.len() as u64) as usize]
         };
-        slot.obs = venv.reset_env(
-            k,
-            world,
-            derive_seed(derive_seed(seed, stream::EPISODE), episode),
-        )?;
+        let clock = Instant::now();
+        let env_seed = derive_seed(derive_seed(seed, stream::EPISODE), episode);
+        slot.obs = venv.reset_env(k, world, env_seed)?;
+        lap(&mut self.timings.step, clock);
+        if let Some(sight) = self.sight.as_mut() {
+            let clock = Instant::now();
+            slot.obs = sight
+                .reset(
+                    k,
+                    world,
+                    self.protos[world].config(),
+                    env_seed,
+                    venv.info(k),
+                )
+                .map_err(|e| PpoError::Other(format!("sight, episode {episode}: {e}")))?;
+            lap(&mut self.timings.sight, clock);
+        }
         slot.episode = episode;
         slot.scenario = s;
         slot.traj = Trajectory::default();
@@ -530,6 +574,11 @@ impl Trainer {
         slot.visible = 0;
         slot.steps = 0;
         slot.rng = Pcg64Mcg::seed_from_u64(derive_seed(derive_seed(seed, stream::ACTION), episode));
+        slot.expert = (episode < self.cfg.demo_episodes).then(|| {
+            let mut expert = PredictiveController::new(self.protos[world].config());
+            expert.reset(env_seed);
+            expert
+        });
         slot.active = true;
         slot.done = false;
         slot.stopped = false;
@@ -554,6 +603,7 @@ impl Trainer {
     /// Runs one segment: episodes up to the next multiple of `checkpoint_every` (or the
     /// end), all in-flight episodes finished, the pool cleared.
     pub fn segment(&mut self, on_episode: &mut dyn FnMut(&EpisodeRecord)) -> Result<()> {
+        let began = Instant::now();
         let cfg = self.cfg.clone();
         let seg_end = cfg.episodes.min(self.episodes_done + cfg.checkpoint_every);
         // the episodes not yet started
@@ -578,7 +628,10 @@ impl Trainer {
         let mut waiting: Vec<Trajectory> = Vec::new();
         let mut clock: u64 = 0;
         while slots.iter().any(|s| s.active) {
-            self.act(&rule, &mut slots, &mut batch);
+            let at = Instant::now();
+            self.act(&rule, &mut slots, &mut batch, &venv);
+            lap(&mut self.timings.act, at);
+            let at = Instant::now();
             venv.step(
                 &batch.actions,
                 &mut StepBuffers {
@@ -588,11 +641,16 @@ impl Trainer {
                     final_observations: None,
                 },
             )?;
+            lap(&mut self.timings.step, at);
+            self.timings.env_steps += batch.active.len() as u64;
+            self.look(&mut venv, &mut batch)?;
+            let at = Instant::now();
             let mut stopped_now = false;
             for r in 0..batch.active.len() {
                 let k = batch.active[r];
                 stopped_now |= self.collect(&rule, &mut slots[k], venv.info(k), &mut batch, r);
             }
+            lap(&mut self.timings.collect, at);
             let cfg = &rule.cfg;
             clock = if cfg.envs == 1 {
                 u64::from(slots[0].steps)
@@ -601,7 +659,9 @@ impl Trainer {
             };
             let skip = cfg.envs == 1 && stopped_now;
             if clock.is_multiple_of(u64::from(cfg.update_every)) && !skip {
+                let at = Instant::now();
                 self.update_if_full(&rule, &mut slots, &waiting, &mut batch)?;
+                lap(&mut self.timings.update, at);
                 waiting.clear();
             }
             self.finish_episodes(
@@ -613,13 +673,31 @@ impl Trainer {
                 on_episode,
             )?;
         }
+        lap(&mut self.timings.total, began);
+        Ok(())
+    }
+
+    /// The sight's observation of every active environment's new frame in place of the
+    /// simulator's (nothing without a sight).
+    fn look(&mut self, venv: &mut VecEnv, b: &mut Batch) -> Result<()> {
+        let Some(sight) = self.sight.as_mut() else {
+            return Ok(());
+        };
+        let clock = Instant::now();
+        for &k in &b.active {
+            b.obs_out[k] = sight
+                .see(k, venv.info(k))
+                .map_err(|e| PpoError::Other(format!("sight, environment {k}: {e}")))?
+                .0;
+        }
+        lap(&mut self.timings.sight, clock);
         Ok(())
     }
 
     /// Chooses the actions of one lock-step: every active slot's input row and hidden
     /// states into the batch, one batched frozen forward, and an action per active slot
     /// from its own stream (HOLD for a slot whose last episode is over).
-    fn act(&self, rule: &Stepping, slots: &mut [Slot], b: &mut Batch) {
+    fn act(&self, rule: &Stepping, slots: &mut [Slot], b: &mut Batch, venv: &VecEnv) {
         let (cfg, width) = (&rule.cfg, rule.width);
         let (h, l) = (cfg.hidden, cfg.seq_len);
         b.active.clear();
@@ -663,6 +741,11 @@ impl Trainer {
             }
             let u: [f64; HEADS] = std::array::from_fn(|_| slot.rng.random::<f64>());
             b.chosen[k] = choose(&b.outs[r].log_probs, Some(u));
+            if let Some(expert) = slot.expert.as_mut() {
+                // a warm start's episode: the demonstrator acts on the same observation
+                let shown = expert.act(&slot.obs, venv.info(k)).indices();
+                b.chosen[k] = shown.unwrap_or([Action::MAX as u8; HEADS]);
+            }
             b.actions[k] = Action::from_indices(b.chosen[k]);
         }
         for (k, slot) in slots.iter().enumerate() {
@@ -887,14 +970,16 @@ impl Trainer {
             &mut self.adam_critic,
             &self.cfg,
         );
-        let stats = update_point(ac, aa, acr, &pool, cfg, &mut rng).map_err(|e| match e {
-            PpoError::NonFinite { what, .. } => PpoError::NonFinite {
-                what,
-                update: self.updates,
-                episode: self.episodes_done,
-            },
-            other => other,
-        })?;
+        let clone = self.episodes_done < cfg.demo_episodes;
+        let stats =
+            update_point(ac, (aa, acr), &pool, (cfg, clone), &mut rng).map_err(|e| match e {
+                PpoError::NonFinite { what, .. } => PpoError::NonFinite {
+                    what,
+                    update: self.updates,
+                    episode: self.episodes_done,
+                },
+                other => other,
+            })?;
         self.update_points += 1;
         self.updates += stats.minibatches as u64;
         self.last = stats;

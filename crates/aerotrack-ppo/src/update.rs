@@ -207,13 +207,14 @@ struct ActorStep {
 }
 
 /// The actor's clipped-surrogate step on one minibatch (θ_old from `old`, or, for the
-/// first minibatch, from this very forward).
+/// first minibatch, from this very forward); with `clone`, behaviour cloning instead: the
+/// negated mean log-probability of the minibatch's actions (a demonstrator's).
 fn actor_step(
     ac: &ActorCritic,
     adam: &mut Adam,
     batch: &Batch,
     old: Option<&Tensor>,
-    cfg: &TrainConfig,
+    (cfg, clone): (&TrainConfig, bool),
 ) -> Result<ActorStep> {
     let (new, ent) = actor_eval(ac, batch)?;
     let (old, own) = match old {
@@ -226,7 +227,11 @@ fn actor_step(
     let s2 = (ratio.clamp(1.0 - cfg.clip, 1.0 + cfg.clip)? * &batch.adv)?;
     let surr = masked_mean(&s1.minimum(&s2)?, batch)?;
     let ent_mean = masked_mean(&ent, batch)?;
-    let loss_pi = (surr.neg()? - (ent_mean.clone() * cfg.entropy_coef)?)?;
+    let loss_pi = if clone {
+        masked_mean(&new, batch)?.neg()?
+    } else {
+        (surr.neg()? - (ent_mean.clone() * cfg.entropy_coef)?)?
+    };
     let grads = loss_pi.backward()?;
     let loss = finite(f64::from(loss_pi.to_scalar::<f32>()?), "policy loss")?;
     let gn = adam.step(ac.actor.vars(), &grads, cfg.max_grad_norm)?;
@@ -260,7 +265,7 @@ fn both_steps(
     (adam_actor, adam_critic): (&mut Adam, &mut Adam),
     batch: &Batch,
     old: Option<&Tensor>,
-    cfg: &TrainConfig,
+    (cfg, clone): (&TrainConfig, bool),
 ) -> (Result<ActorStep>, Result<f64>) {
     let mut apart = |pool: Option<&rayon::ThreadPool>| match pool {
         Some(pool) => {
@@ -268,7 +273,7 @@ fn both_steps(
             let mut actor = None;
             pool.in_place_scope(|s| {
                 s.spawn(|_| critic = Some(critic_step(ac, adam_critic, batch, cfg)));
-                actor = Some(actor_step(ac, adam_actor, batch, old, cfg));
+                actor = Some(actor_step(ac, adam_actor, batch, old, (cfg, clone)));
             });
             let lost = || PpoError::Other("an update step did not run".into());
             (
@@ -277,7 +282,7 @@ fn both_steps(
             )
         }
         None => (
-            actor_step(ac, adam_actor, batch, old, cfg),
+            actor_step(ac, adam_actor, batch, old, (cfg, clone)),
             critic_step(ac, adam_critic, batch, cfg),
         ),
     };
@@ -402,13 +407,14 @@ fn gather_old(
 /// minibatch's old log-probabilities are its own forward pass (no step has been taken
 /// yet), so its ratio is exactly 1; a later minibatch takes each chunk's from that forward
 /// where the first minibatch holds the chunk, and from one replay at θ_old, before the
-/// first gradient step, of the chunks it does not.
+/// first gradient step, of the chunks it does not. With `clone` the actor's step is
+/// behaviour cloning of the pool's actions instead of the surrogate (a warm start from
+/// demonstrations, `TrainConfig::demo_episodes`).
 pub fn update_point(
     ac: &ActorCritic,
-    adam_actor: &mut Adam,
-    adam_critic: &mut Adam,
+    (adam_actor, adam_critic): (&mut Adam, &mut Adam),
     pool: &[&Trajectory],
-    cfg: &TrainConfig,
+    (cfg, clone): (&TrainConfig, bool),
     rng: &mut impl Rng,
 ) -> Result<UpdateStats> {
     let hidden = ac.hidden();
@@ -455,7 +461,13 @@ pub fn update_point(
                 cfg.seq_len,
             )?),
         };
-        let (actor, critic) = both_steps(ac, (adam_actor, adam_critic), batch, old.as_ref(), cfg);
+        let (actor, critic) = both_steps(
+            ac,
+            (adam_actor, adam_critic),
+            batch,
+            old.as_ref(),
+            (cfg, clone),
+        );
         let ActorStep {
             loss: lp,
             ratio,

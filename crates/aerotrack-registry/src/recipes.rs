@@ -15,6 +15,12 @@ pub const PAPER: &str = "paper";
 pub const PAPER_LOCKSTEP: &str = "paper-lockstep";
 /// Ours.
 pub const OURS: &str = "ours";
+/// Ours with a warm start from `predictive`'s demonstrations (issue 30).
+pub const DEMO: &str = "ours-demo";
+
+/// The share of [`DEMO`]'s training episodes that are its warm start: an eighth (1,000 of
+/// the reproduction's 8,000), rounded down to whole segments.
+pub const DEMO_SHARE: u64 = 8;
 
 /// One way of training the agent.
 #[derive(Clone, Copy, Debug)]
@@ -26,6 +32,14 @@ pub struct Recipe {
     /// Whether the reward's p_t is the teacher's p̄ instead of the trained SRM's.
     pub teacher_p: bool,
     make: fn() -> TrainConfig,
+}
+
+fn ours_with_demonstrations() -> TrainConfig {
+    TrainConfig {
+        // a marker: `Recipe::config` sets the count from the run's length
+        demo_episodes: 1,
+        ..TrainConfig::ours()
+    }
 }
 
 fn ours_without_memory() -> TrainConfig {
@@ -81,7 +95,7 @@ fn ours_with_fixed_cut() -> TrainConfig {
 
 /// Every recipe: the two of the reproduction, the lock-step form of the paper's, then the
 /// ablations of ours.
-pub const RECIPES: [Recipe; 11] = [
+pub const RECIPES: [Recipe; 12] = [
     Recipe {
         name: OURS,
         what: "ours: the previous action as input, the centring term in degrees, entropy bonus 0.001, random cuts",
@@ -148,6 +162,12 @@ pub const RECIPES: [Recipe; 11] = [
         teacher_p: false,
         make: ours_with_fixed_cut,
     },
+    Recipe {
+        name: DEMO,
+        what: "ours with a warm start: the first 1,000 episodes acted by predictive, the actor cloning it (a departure)",
+        teacher_p: false,
+        make: ours_with_demonstrations,
+    },
 ];
 
 /// The recipe named `name`.
@@ -159,11 +179,19 @@ impl Recipe {
     /// The recipe's config at the sizes of `base` (its seed, episodes and segment length:
     /// the plan's), everything else the recipe's own.
     pub fn config(&self, base: &TrainConfig) -> TrainConfig {
+        let made = (self.make)();
+        let demo_episodes = if made.demo_episodes > 0 {
+            let share = base.episodes / DEMO_SHARE;
+            share - share % base.checkpoint_every.max(1)
+        } else {
+            0
+        };
         TrainConfig {
             seed: base.seed,
             episodes: base.episodes,
             checkpoint_every: base.checkpoint_every,
-            ..(self.make)()
+            demo_episodes,
+            ..made
         }
     }
 }

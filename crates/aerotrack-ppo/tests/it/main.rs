@@ -5,9 +5,11 @@
 static GLOBAL: mimalloc::MiMalloc = mimalloc::MiMalloc;
 
 mod checkpoint;
+mod demo;
 mod levels;
 mod maths;
 mod nets;
+mod sight;
 mod training;
 
 use aerotrack_ppo::TrainConfig;

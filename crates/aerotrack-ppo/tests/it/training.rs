@@ -96,7 +96,7 @@ fn recurrent_replay_reproduces_theta_old_so_the_first_ratio_is_exactly_one() {
     let mut aa = Adam::new(ac.actor.vars(), 1e-2, 0.9, 0.999, 1e-8);
     let mut acr = Adam::new(ac.critic.vars(), 1e-2, 0.9, 0.999, 1e-8);
     let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(1);
-    let st = update_point(&ac, &mut aa, &mut acr, &pool, &cfg, &mut rng).unwrap();
+    let st = update_point(&ac, (&mut aa, &mut acr), &pool, (&cfg, false), &mut rng).unwrap();
     assert_eq!(st.first_ratio_dev, 0.0);
     assert_eq!(st.minibatches, 3);
     // (that the replay is deterministic and matches the rollout's frozen forward is

@@ -15,6 +15,7 @@ pub mod agents;
 pub mod detector;
 pub mod findings;
 pub mod page;
+pub mod speed;
 pub mod versus;
 pub mod world;
 
@@ -105,6 +106,8 @@ pub struct RenderedSettings {
     pub world_runs: u32,
     /// Steps after the reset frame (the paper: 400).
     pub world_steps: u32,
+    /// Training episodes of each timed run of Algorithm 1 (item 6).
+    pub speed_episodes: u64,
 }
 
 impl RenderedSettings {
@@ -126,6 +129,7 @@ impl RenderedSettings {
             world_episodes: 10,
             world_runs: 20,
             world_steps: 400,
+            speed_episodes: 10,
         }
     }
 
@@ -155,6 +159,7 @@ impl RenderedSettings {
             world_runs: 2,
             // the robustness protocol needs the signal's return (frame 120) and a few after
             world_steps: 130,
+            speed_episodes: 1,
         }
     }
 
@@ -236,6 +241,17 @@ fn write(
         Some(r) => Some(world::worlds(settings, r, &judged.detector, cache)?),
         None => None,
     };
+    let speed = match &rewards {
+        Some(r) => Some(speed::measure(
+            settings,
+            &world,
+            &r.teacher.0.dir,
+            &judged.detector,
+            cache,
+            args.run.fresh,
+        )?),
+        None => None,
+    };
     let cost = start.elapsed().as_secs_f64();
     page::write(
         folder.path(),
@@ -247,6 +263,7 @@ fn write(
             srm: srm.as_ref(),
             rewards: rewards.as_ref(),
             worlds: worlds.as_ref(),
+            speed: speed.as_ref(),
             root,
             seconds: cost,
         },

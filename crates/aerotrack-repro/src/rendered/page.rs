@@ -13,6 +13,7 @@ use aerotrack_sim::World;
 use super::RenderedSettings;
 use super::agents::{DETECTOR, Rewards, TEACHER};
 use super::detector::{BandLine, Judged};
+use super::speed::{EXTRAPOLATED_EPISODES, Speed};
 use super::versus::{HEADER, SrmOnDetector, StateRow, States, csv_line};
 use super::world::{Figures, Worlds};
 use crate::pages::text::text_table;
@@ -41,6 +42,8 @@ pub struct Inputs<'a> {
     pub rewards: Option<&'a Rewards>,
     /// Every controller in the rendered world and engine-free.
     pub worlds: Option<&'a Worlds>,
+    /// Algorithm 1 timed in both worlds.
+    pub speed: Option<&'a Speed>,
     /// The workspace root (paths on the page are relative to it).
     pub root: &'a Path,
     /// The run's wall time, seconds.
@@ -132,6 +135,12 @@ pub fn write(dir: &Path, i: &Inputs<'_>) -> Result<()> {
             format!("{}\n{}", rec.csv_line(), world_csv(w)).as_bytes(),
         )?;
     }
+    if let Some(sp) = i.speed {
+        write_atomic(
+            &sub.join("speed.csv"),
+            format!("{}\n{}", rec.csv_line(), speed_csv(sp)).as_bytes(),
+        )?;
+    }
     if let Some(r) = i.rewards {
         write_atomic(
             &sub.join("agents.csv"),
@@ -218,11 +227,9 @@ fn markdown(i: &Inputs<'_>, rec: &Record) -> String {
     srm_section(&mut p, i);
     agents_section(&mut p, i);
     world_section(&mut p, i);
-    let _ = writeln!(p, "## Not yet on this page\n");
-    let _ = writeln!(
-        p,
-        "The engine-free simulator's speed against the rendered world's (issue 29, item 6) is not run by this command yet.\n"
-    );
+    if let Some(sp) = i.speed {
+        speed_section(&mut p, sp);
+    }
     let _ = writeln!(p, "## Cost\n");
     let _ = write!(
         p,
@@ -749,4 +756,100 @@ fn verdicts_table(p: &mut String, w: &Worlds) {
             }
         }
     }
+}
+
+/// The speed CSV: one row per timed run.
+fn speed_csv(sp: &Speed) -> String {
+    let mut out = String::from(
+        "world,rsum_stop,episodes,rsum_stopped,env_steps,total_s,step_s,act_s,collect_s,update_s,render_s,detect_s,sight_s\n",
+    );
+    for r in &sp.runs {
+        let t = &r.timings;
+        let _ = writeln!(
+            out,
+            "{},{},{},{},{},{:.3},{:.3},{:.3},{:.3},{:.3},{:.3},{:.3},{:.3}",
+            r.world,
+            r.rsum_stop,
+            r.episodes,
+            r.stopped,
+            t.env_steps,
+            t.total,
+            t.step,
+            t.act,
+            t.collect,
+            t.update,
+            r.sight_part("render"),
+            r.sight_part("detect"),
+            t.sight
+        );
+    }
+    out
+}
+
+/// Item 6: Algorithm 1 timed in both worlds, its breakdown and the ratios.
+fn speed_section(p: &mut String, sp: &Speed) {
+    let _ = writeln!(
+        p,
+        "## Training speed: the engine-free simulator against the rendered world\n\nAn analogue of the paper's \"training in the engine takes more than 9× as long\", measured against our own renderer and detector, not against Unreal Engine. Algorithm 1 (the `paper` recipe, seed 0, its SRM as the reward's recogniser) trained for the same {} episodes twice: once seeing through the simulator's own sensor, once through the rendered camera and the detector (every frame rendered and read, {} rendering threads); each with the r_sum early stop on (Algorithm 1) and off, since the paper's figure mixes the simulator with its training strategy. The simulator moves the vehicle in both; the observation, and every part of the training reward that reads it (the paper's −m·p counts only when the vehicle is reported found) with the r_sum stop, are the detector's in the rendered world, so the two runs' policies and episode lengths differ after the first update: the time per environment step is the fair ratio, the time per episode the one a user pays. Times are this machine's ({} logical cores); the extrapolation multiplies the time per episode of these first episodes by {} (with the stop on, episodes lengthen as training goes on, so that figure is a floor; with it off every episode is 400 steps). \"collect\" is the training reward, the r_sum rule and an episode's end (its critic values: Algorithm 1's one environment values its steps when its episode ends); \"scene\" the rest of the sight's time (building each episode's scene).\n",
+        sp.episodes, sp.render_threads, sp.cores, EXTRAPOLATED_EPISODES
+    );
+    let mut rows = Vec::new();
+    for r in &sp.runs {
+        let t = &r.timings;
+        let pct = |x: f64| format!("{:.0} %", 100.0 * x / t.total.max(1e-12));
+        rows.push(vec![
+            r.world.clone(),
+            if r.rsum_stop { "on" } else { "off" }.into(),
+            format!("{} ({} stopped)", r.episodes, r.stopped),
+            t.env_steps.to_string(),
+            format!("{:.0}", r.steps_per_second()),
+            format!("{:.3}", r.per_episode()),
+            format!(
+                "{:.2}",
+                r.per_episode() * EXTRAPOLATED_EPISODES as f64 / 3600.0
+            ),
+            pct(t.step),
+            pct(t.act),
+            pct(t.collect),
+            pct(t.update),
+            pct(r.sight_part("render")),
+            pct(r.sight_part("detect")),
+            pct((t.sight - r.sight_part("render") - r.sight_part("detect")).max(0.0)),
+        ]);
+    }
+    let _ = writeln!(
+        p,
+        "{}",
+        text_table(
+            &[
+                "world",
+                "r_sum stop",
+                "episodes",
+                "env-steps",
+                "env-steps / s",
+                "s / episode",
+                "8,000 episodes (h)",
+                "step",
+                "act",
+                "collect",
+                "update",
+                "render",
+                "detect",
+                "scene",
+            ],
+            &rows
+        )
+    );
+    for stop in [true, false] {
+        if let (Some(e), Some(r)) = (sp.run("engine-free", stop), sp.run("rendered", stop)) {
+            let _ = writeln!(
+                p,
+                "With the r_sum stop {}: a training episode takes {:.0}× as long in the rendered world as engine-free, and an environment step {:.0}× as long.",
+                if stop { "on" } else { "off" },
+                r.per_episode() / e.per_episode().max(1e-12),
+                e.steps_per_second() / r.steps_per_second().max(1e-12)
+            );
+        }
+    }
+    p.push('\n');
 }

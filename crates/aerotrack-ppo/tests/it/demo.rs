@@ -1,0 +1,54 @@
+//! The warm start from demonstrations: its episodes are acted by `predictive`, its update
+//! points clone it, and its length must fall on segment boundaries.
+
+use aerotrack_ppo::{RewardModel, TrainConfig, Trainer};
+
+use crate::{tiny, weight_bits};
+
+fn run(cfg: TrainConfig) -> Trainer {
+    let mut t = Trainer::new(cfg, RewardModel::teacher(), &aerotrack_sim::World::paper()).unwrap();
+    t.train(&mut |_| {}, &mut |_| Ok(())).unwrap();
+    t
+}
+
+#[test]
+fn the_first_episodes_are_the_demonstrators_and_change_what_is_learned() {
+    let cfg = TrainConfig {
+        max_steps: 120,
+        ..tiny()
+    };
+    let plain = run(cfg.clone());
+    let warm = run(TrainConfig {
+        demo_episodes: 2,
+        ..cfg.clone()
+    });
+    // predictive zooms in on the vehicle within about 40 steps: its episodes' mean p̄ is
+    // far above a fresh policy's at the 50× start (≈ 0.12)
+    for r in &warm.log()[..2] {
+        assert!(r.mean_p > 0.4 && r.visible > 0.99, "{r:?}");
+    }
+    for r in &plain.log()[..2] {
+        assert!(r.mean_p < 0.4, "{r:?}");
+    }
+    assert_ne!(weight_bits(&plain), weight_bits(&warm));
+    // the same seed, the same warm start: the same bits
+    let again = run(TrainConfig {
+        demo_episodes: 2,
+        ..cfg
+    });
+    assert_eq!(weight_bits(&warm), weight_bits(&again));
+}
+
+#[test]
+fn a_warm_start_off_the_segments_is_refused_by_name() {
+    for demo in [1, 6] {
+        let err = TrainConfig {
+            demo_episodes: demo,
+            ..tiny()
+        }
+        .validate()
+        .unwrap_err()
+        .to_string();
+        assert!(err.contains("demo_episodes"), "{err}");
+    }
+}
