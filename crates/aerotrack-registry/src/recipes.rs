@@ -18,10 +18,6 @@ pub const OURS: &str = "ours";
 /// Ours with a warm start from `predictive`'s demonstrations (issue 30).
 pub const DEMO: &str = "ours-demo";
 
-/// The share of [`DEMO`]'s training episodes that are its warm start: an eighth (1,000 of
-/// the reproduction's 8,000), rounded down to whole segments.
-pub const DEMO_SHARE: u64 = 8;
-
 /// One way of training the agent.
 #[derive(Clone, Copy, Debug)]
 pub struct Recipe {
@@ -31,15 +27,10 @@ pub struct Recipe {
     pub what: &'static str,
     /// Whether the reward's p_t is the teacher's p̄ instead of the trained SRM's.
     pub teacher_p: bool,
+    /// The warm start's share of the training episodes, as its denominator (8: an eighth,
+    /// rounded down to whole segments; 0: no warm start).
+    pub demo_share: u64,
     make: fn() -> TrainConfig,
-}
-
-fn ours_with_demonstrations() -> TrainConfig {
-    TrainConfig {
-        // a marker: `Recipe::config` sets the count from the run's length
-        demo_episodes: 1,
-        ..TrainConfig::ours()
-    }
 }
 
 fn ours_without_memory() -> TrainConfig {
@@ -95,78 +86,97 @@ fn ours_with_fixed_cut() -> TrainConfig {
 
 /// Every recipe: the two of the reproduction, the lock-step form of the paper's, then the
 /// ablations of ours.
-pub const RECIPES: [Recipe; 12] = [
+pub const RECIPES: [Recipe; 13] = [
     Recipe {
         name: OURS,
         what: "ours: the previous action as input, the centring term in degrees, entropy bonus 0.001, random cuts",
         teacher_p: false,
+        demo_share: 0,
         make: TrainConfig::ours,
     },
     Recipe {
         name: PAPER,
         what: "Algorithm 1 as printed: one environment, lr 1e-4 / 2e-4, two updates every 50 steps, the paper's inputs and reward",
         teacher_p: false,
+        demo_share: 0,
         make: TrainConfig::paper,
     },
     Recipe {
         name: PAPER_LOCKSTEP,
         what: "the paper's inputs and reward, 16 environments in lock-step (5x the rates, 4 updates a point, annealing, entropy bonus 0.003, scaled inputs)",
         teacher_p: false,
+        demo_share: 0,
         make: TrainConfig::default,
     },
     Recipe {
         name: "no-memory",
         what: "ours, the GRU's state zeroed at every step (a gated dense block of the same width)",
         teacher_p: false,
+        demo_share: 0,
         make: ours_without_memory,
     },
     Recipe {
         name: "teacher-p",
         what: "ours, the reward's p from the teacher p̄ instead of the SRM",
         teacher_p: true,
+        demo_share: 0,
         make: TrainConfig::ours,
     },
     Recipe {
         name: "no-p",
         what: "ours, no recognition term m·p in the reward",
         teacher_p: false,
+        demo_share: 0,
         make: ours_without_p,
     },
     Recipe {
         name: "no-rsum-stop",
         what: "ours, without Algorithm 1's r_sum early stop",
         teacher_p: false,
+        demo_share: 0,
         make: ours_without_rsum_stop,
     },
     Recipe {
         name: "paper-reward",
         what: "ours with the paper's reward (centring in pixels)",
         teacher_p: false,
+        demo_share: 0,
         make: ours_with_paper_reward,
     },
     Recipe {
         name: "no-prev-action",
         what: "ours without the previous action among the inputs",
         teacher_p: false,
+        demo_share: 0,
         make: ours_without_previous_action,
     },
     Recipe {
         name: "entropy-0.003",
         what: "ours with the default entropy bonus 0.003",
         teacher_p: false,
+        demo_share: 0,
         make: ours_with_default_entropy,
     },
     Recipe {
         name: "fixed-cut",
         what: "ours with the robustness scenario's own cut [100, 120) in training",
         teacher_p: false,
+        demo_share: 0,
         make: ours_with_fixed_cut,
     },
     Recipe {
         name: DEMO,
-        what: "ours with a warm start: the first 1,000 episodes acted by predictive, the actor cloning it (a departure)",
+        what: "ours with a warm start: the first eighth of the episodes acted by predictive, the actor cloning it (a departure)",
         teacher_p: false,
-        make: ours_with_demonstrations,
+        demo_share: 8,
+        make: TrainConfig::ours,
+    },
+    Recipe {
+        name: "ours-demo-half",
+        what: "ours-demo with the first half of the episodes acted by predictive",
+        teacher_p: false,
+        demo_share: 2,
+        make: TrainConfig::ours,
     },
 ];
 
@@ -180,11 +190,12 @@ impl Recipe {
     /// the plan's), everything else the recipe's own.
     pub fn config(&self, base: &TrainConfig) -> TrainConfig {
         let made = (self.make)();
-        let demo_episodes = if made.demo_episodes > 0 {
-            let share = base.episodes / DEMO_SHARE;
-            share - share % base.checkpoint_every.max(1)
-        } else {
-            0
+        let demo_episodes = match self.demo_share {
+            0 => 0,
+            d => {
+                let share = base.episodes / d;
+                share - share % base.checkpoint_every.max(1)
+            }
         };
         TrainConfig {
             seed: base.seed,

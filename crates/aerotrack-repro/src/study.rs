@@ -356,16 +356,18 @@ fn train_only(base: &Plan, only: &[String]) -> Result<()> {
     let mut jobs = Vec::new();
     for item in only.iter().filter(|i| i.as_str() != "srm") {
         let bad = || {
+            let names: Vec<&str> = aerotrack_registry::recipes::RECIPES
+                .iter()
+                .map(|r| r.name)
+                .collect();
             ToolError::Usage(format!(
-                "--only: expected `srm` or RECIPE:SEED with RECIPE {OURS} or {PAPER}, got `{item}`"
+                "--only: expected `srm` or RECIPE:SEED with RECIPE one of {}, got `{item}`",
+                names.join(", ")
             ))
         };
         let (r, seed) = item.split_once(':').ok_or_else(bad)?;
         let seed: u64 = seed.parse().map_err(|_| bad())?;
-        if ![OURS, PAPER].contains(&r) {
-            return Err(bad());
-        }
-        jobs.push((recipe(r).ok_or_else(|| missing(r))?, seed));
+        jobs.push((recipe(r).ok_or_else(bad)?, seed));
     }
     aerotrack_cli::cli::writable_dir(&base.checkpoints, "--checkpoints")?;
     let (srm, _) = stages::stage_srm(base)?;

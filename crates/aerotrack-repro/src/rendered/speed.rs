@@ -24,6 +24,9 @@ use serde::{Deserialize, Serialize};
 
 use super::RenderedSettings;
 
+/// A sight's result: its error is one line.
+type Sighted<T> = std::result::Result<T, String>;
+
 /// Training episodes extrapolated to (the paper's and the reproduction's length).
 pub const EXTRAPOLATED_EPISODES: u64 = 8000;
 
@@ -46,7 +49,7 @@ impl DetectorSight {
         }
     }
 
-    fn sensor(&mut self, slot: usize) -> Result<&mut DetectorSensor, String> {
+    fn sensor(&mut self, slot: usize) -> Sighted<&mut DetectorSensor> {
         let world = *self
             .current
             .get(slot)
@@ -65,7 +68,7 @@ impl Sight for DetectorSight {
         config: &SimConfig,
         seed: u64,
         info: &StepInfo,
-    ) -> Result<Observation, String> {
+    ) -> Sighted<Observation> {
         if self.sensors.len() <= slot {
             self.sensors.resize_with(slot + 1, Vec::new);
             self.current.resize(slot + 1, 0);
@@ -84,7 +87,7 @@ impl Sight for DetectorSight {
         Ok(sensor.observe(info).map_err(|e| e.to_string())?.observation)
     }
 
-    fn see(&mut self, slot: usize, info: &StepInfo) -> Result<Observation, String> {
+    fn see(&mut self, slot: usize, info: &StepInfo) -> Sighted<Observation> {
         let sensor = self.sensor(slot)?;
         Ok(sensor.observe(info).map_err(|e| e.to_string())?.observation)
     }
