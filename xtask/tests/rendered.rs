@@ -78,6 +78,8 @@ fn a_quick_run_writes_its_page_and_a_rerun_reuses_the_caches() {
         "| `quantized-truth` |",
         "56 of its 56 (controller, scenario) units rendered in it",
         "Each agent's verdicts on the paper's claims in both worlds",
+        "## Training speed: the engine-free simulator against the rendered world",
+        "| rendered | off |",
         "## Cost",
     ] {
         assert!(page.contains(section), "missing {section}:\n{page}");
@@ -93,6 +95,7 @@ fn a_quick_run_writes_its_page_and_a_rerun_reuses_the_caches() {
         "agents.csv",
         "world.csv",
         "disagreement.csv",
+        "speed.csv",
     ] {
         let t = std::fs::read_to_string(out.join("rendered").join(csv)).unwrap();
         assert!(t.starts_with("# provenance: tool=rendered"), "{csv}");
@@ -126,7 +129,7 @@ fn a_quick_run_writes_its_page_and_a_rerun_reuses_the_caches() {
     let ok = check(&ck, &out);
     assert!(ok.status.success(), "{}", text(&ok.stderr));
     assert!(
-        text(&ok.stdout).contains("7 files regenerated from the caches and compared"),
+        text(&ok.stdout).contains("8 files regenerated from the caches and compared"),
         "{}",
         text(&ok.stdout)
     );
