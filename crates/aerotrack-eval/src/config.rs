@@ -90,9 +90,15 @@ impl EvalConfig {
         Ok(self.world.scenario(name)?.apply(&self.base())?)
     }
 
-    /// The frame at which the robustness protocol's signal comes back (the paper: 120).
+    /// The frame at which the robustness protocol's signal comes back: the end of the
+    /// world's robustness scenario's cut (the paper's world: 120), or the paper's when that
+    /// scenario has none, so that a world with the cut moved is judged at its own return.
     pub fn return_frame(&self) -> u32 {
-        SignalCut::PAPER.end_step
+        self.world
+            .scenario(aerotrack_sim::ROBUSTNESS_SCENARIO)
+            .ok()
+            .and_then(|s| s.signal_cut)
+            .map_or(SignalCut::PAPER.end_step, |c| c.end_step)
     }
 }
 

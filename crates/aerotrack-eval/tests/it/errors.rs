@@ -190,3 +190,25 @@ fn protocol_names_parse_and_unknown_ones_list_the_choices() {
         )
     );
 }
+
+#[test]
+fn the_signal_returns_where_the_worlds_robustness_cut_ends() {
+    assert_eq!(EvalConfig::paper().return_frame(), 120);
+    let text = std::fs::read_to_string(
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../configs/world.toml"),
+    )
+    .unwrap()
+    .replace(
+        "start_step = 100\nend_step = 120",
+        "start_step = 150\nend_step = 190",
+    );
+    let moved = EvalConfig {
+        world: aerotrack_sim::World::from_toml_str(&text, "moved cut").unwrap(),
+        steps: 190,
+        ..tiny()
+    };
+    assert_eq!(moved.return_frame(), 190);
+    // the protocol needs a frame after it
+    let err = run_robustness(&moved, &hold, &|| {}).unwrap_err();
+    assert!(err.to_string().contains("greater than 190"), "{err}");
+}
