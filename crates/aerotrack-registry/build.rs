@@ -27,9 +27,10 @@ fn files(dir: &Path, out: &mut Vec<PathBuf>) {
 }
 
 /// The crates whose code decides what training produces: the world, the kernels, the two
-/// learners, the evaluation and statistics behind the validation score, and the file layer
-/// whose hash derives the seeds.
-const TRAINING_CRATES: [&str; 9] = [
+/// learners, the evaluation and statistics behind the validation score, the file layer
+/// whose hash derives the seeds, and the demonstrator of a warm start (`predictive`, with
+/// the PID it builds on).
+const TRAINING_CRATES: [&str; 11] = [
     "aerotrack-files",
     "aerotrack-geometry",
     "aerotrack-dynamics",
@@ -39,17 +40,15 @@ const TRAINING_CRATES: [&str; 9] = [
     "aerotrack-ppo",
     "aerotrack-eval",
     "aerotrack-stats",
+    "aerotrack-pid",
+    "aerotrack-predictive",
 ];
 
 /// Beside the training crates, the crates that decide a number on a results page without
-/// deciding a trained weight: the baselines and the names and recipes that pick them. The
+/// deciding a trained weight: the names and recipes that pick the baselines and agents. The
 /// results fingerprint ([`RESULTS_HASH`] in the crate) covers both lists; a page records it,
 /// and `--check` calls a page from another results fingerprint older code's.
-const RESULT_CRATES: [&str; 3] = [
-    "aerotrack-pid",
-    "aerotrack-predictive",
-    "aerotrack-registry",
-];
+const RESULT_CRATES: [&str; 1] = ["aerotrack-registry"];
 
 /// FNV-1a 64 over `crates`' manifests and sources (each file's path relative to `root`, then
 /// its bytes) and the lock entries they reach, and how many files it read.

@@ -105,6 +105,11 @@ pub struct TrainConfig {
     /// `checkpoint_every`, so that a segment is all demonstrations or none.
     #[serde(skip_serializing_if = "is_zero")]
     pub demo_episodes: u64,
+    /// With `random_cuts`, the cut's length is drawn from the longer set 5, 10, …, 40, 50,
+    /// 65, 80, 100 steps (`train::LONG_CUT_LENGTHS`; a departure, issue 30) instead of
+    /// 5, …, 40.
+    #[serde(skip_serializing_if = "is_false")]
+    pub long_cuts: bool,
 }
 
 /// Whether `n` is 0 (a field left at its default is not written, so configs from before
@@ -112,6 +117,12 @@ pub struct TrainConfig {
 #[allow(clippy::trivially_copy_pass_by_ref)]
 fn is_zero(n: &u64) -> bool {
     *n == 0
+}
+
+/// Whether `b` is false (as [`is_zero`]).
+#[allow(clippy::trivially_copy_pass_by_ref)]
+fn is_false(b: &bool) -> bool {
+    !*b
 }
 
 /// What the networks read each step.
@@ -196,6 +207,7 @@ impl Default for TrainConfig {
             memory: true,
             random_cuts: false,
             demo_episodes: 0,
+            long_cuts: false,
         }
     }
 }
@@ -353,6 +365,13 @@ impl TrainConfig {
                     self.episodes, self.checkpoint_every
                 ),
                 self.demo_episodes,
+            ));
+        }
+        if self.long_cuts && !self.random_cuts {
+            return Err(invalid(
+                "long_cuts",
+                "false unless random_cuts is true (it lengthens the random cuts)",
+                self.long_cuts,
             ));
         }
         check_f("centring_weight", self.centring_weight, 0.0, 1e3, false)?;

@@ -50,6 +50,8 @@ pub const CUT_STARTS: [u32; 14] = [
 ];
 /// The lengths in steps of a training episode's random signal cut: 5, 10, …, 40.
 pub const CUT_LENGTHS: [u32; 8] = [5, 10, 15, 20, 25, 30, 35, 40];
+/// The lengths with `long_cuts`: those of [`CUT_LENGTHS`], then 50, 65, 80 and 100 steps.
+pub const LONG_CUT_LENGTHS: [u32; 12] = [5, 10, 15, 20, 25, 30, 35, 40, 50, 65, 80, 100];
 
 /// Where the reward's p_t comes from: the teacher, or a trained recogniser with a hash of
 /// its checkpoint (stored in every checkpoint and checked on resume).
@@ -416,8 +418,13 @@ impl Trainer {
             })?;
             if cfg.random_cuts && valid.get().signal_cut.is_some() {
                 let mut ids = Vec::new();
+                let lengths: &[u32] = if cfg.long_cuts {
+                    &LONG_CUT_LENGTHS
+                } else {
+                    &CUT_LENGTHS
+                };
                 for start in CUT_STARTS {
-                    for len in CUT_LENGTHS {
+                    for &len in lengths {
                         let mut c = valid.get().clone();
                         c.signal_cut = Some(aerotrack_sim::SignalCut {
                             start_step: start,

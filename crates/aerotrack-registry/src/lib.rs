@@ -89,6 +89,8 @@ mod tests {
         let names: Vec<&str> = CODE_CRATES.split(',').collect();
         assert!(names.contains(&"aerotrack-sim") && names.contains(&"aerotrack-kernels"));
         assert!(names.contains(&"aerotrack-files"));
+        // the warm start's demonstrator decides trained weights
+        assert!(names.contains(&"aerotrack-predictive") && names.contains(&"aerotrack-pid"));
         let here: usize = names
             .iter()
             .map(|n| 1 + count(&crates.join(n).join("src")))

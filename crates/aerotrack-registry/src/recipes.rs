@@ -17,6 +17,9 @@ pub const PAPER_LOCKSTEP: &str = "paper-lockstep";
 pub const OURS: &str = "ours";
 /// Ours with a warm start from `predictive`'s demonstrations (issue 30).
 pub const DEMO: &str = "ours-demo";
+/// The recipe chosen for recovery (issue 30): the warm start on half of the episodes and
+/// training cuts of up to 100 steps; the study's third recipe.
+pub const RECOVERY: &str = "ours-demo-long";
 
 /// One way of training the agent.
 #[derive(Clone, Copy, Debug)]
@@ -84,9 +87,16 @@ fn ours_with_fixed_cut() -> TrainConfig {
     }
 }
 
+fn ours_with_long_cuts() -> TrainConfig {
+    TrainConfig {
+        long_cuts: true,
+        ..TrainConfig::ours()
+    }
+}
+
 /// Every recipe: the two of the reproduction, the lock-step form of the paper's, then the
 /// ablations of ours.
-pub const RECIPES: [Recipe; 13] = [
+pub const RECIPES: [Recipe; 14] = [
     Recipe {
         name: OURS,
         what: "ours: the previous action as input, the centring term in degrees, entropy bonus 0.001, random cuts",
@@ -177,6 +187,13 @@ pub const RECIPES: [Recipe; 13] = [
         teacher_p: false,
         demo_share: 2,
         make: TrainConfig::ours,
+    },
+    Recipe {
+        name: RECOVERY,
+        what: "ours-demo-half with training cuts of up to 100 steps instead of 40 (a departure)",
+        teacher_p: false,
+        demo_share: 2,
+        make: ours_with_long_cuts,
     },
 ];
 

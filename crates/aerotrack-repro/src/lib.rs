@@ -33,6 +33,7 @@ pub mod pages;
 pub mod plan;
 pub mod provenance;
 pub mod quickstart;
+pub mod recovery;
 pub mod rendered;
 pub mod reproduce;
 pub mod stages;

@@ -31,6 +31,9 @@ pub const STUDY_PAGE: &str = "STUDY.md";
 pub const STUDY_DIR: &str = "study";
 /// The study's CSV, one row per agent (under [`STUDY_DIR`]).
 pub const STUDY_CSV: &str = "study/study.csv";
+/// The study's CSV of what each agent does around the cut, the study's, the confirmation's
+/// fresh agents and every agent on the held-out cuts (under [`STUDY_DIR`]).
+pub const STUDY_CUTS_CSV: &str = "study/cuts.csv";
 
 /// The pages the reproduction quotes or sits beside but does not regenerate, each with the
 /// file beside it that holds its numbers and the `cargo xtask` command that writes both:

@@ -24,9 +24,10 @@ use aerotrack_stats::power::{
 };
 
 use crate::analysis::claims::Analysis;
-use crate::names::{STUDY_CSV, STUDY_DIR, STUDY_PAGE};
+use crate::names::{STUDY_CSV, STUDY_CUTS_CSV, STUDY_DIR, STUDY_PAGE};
 use crate::pages::text::text_table;
 use crate::plan::{self, BASELINES, Plan, ReproduceArgs};
+use crate::recovery::{self, CANDIDATE};
 use crate::stages::{self, PpoOutcome, Provenance};
 
 /// Seeds per recipe by default.
@@ -309,7 +310,7 @@ pub fn study(args: &StudyArgs, root: &Path) -> Result<()> {
     aerotrack_cli::cli::writable_dir(&base.checkpoints, "--checkpoints")?;
     let folder = crate::output::folder::begin(&out, "--out", crate::output::folder::Tool::Study)?;
     aerotrack_cli::cli::say(format_args!(
-        "cargo xtask study: {OURS} and {PAPER} × {n} seeds ({}) → {}",
+        "cargo xtask study: {OURS}, {PAPER} and {CANDIDATE} × {n} seeds ({}) → {}",
         base.kind.describe(),
         base.show(&out.join(STUDY_PAGE))
     ));
@@ -317,6 +318,7 @@ pub fn study(args: &StudyArgs, root: &Path) -> Result<()> {
     let recipes = [
         recipe(OURS).ok_or_else(|| missing(OURS))?,
         recipe(PAPER).ok_or_else(|| missing(PAPER))?,
+        recipe(CANDIDATE).ok_or_else(|| missing(CANDIDATE))?,
     ];
     let train_start = Instant::now();
     let families: Vec<Vec<PpoOutcome>> = stages::stage_families(&base, &srm, &recipes)?
@@ -333,10 +335,18 @@ pub fn study(args: &StudyArgs, root: &Path) -> Result<()> {
         .iter()
         .map(|f| f.iter().map(Analysis::new).collect::<Result<Vec<_>>>())
         .collect::<Result<Vec<_>>>()?;
+    let confirmation = recovery::confirm(
+        &base,
+        &srm,
+        &recipes[2],
+        &[(OURS, &families[0]), (CANDIDATE, &families[2])],
+    )?;
     let study = Study {
         plan: &base,
         families: &families,
         analyses: &analyses,
+        runs: &runs,
+        confirmation: &confirmation,
         spreads: &spreads,
         train_secs,
         total: start.elapsed().as_secs_f64(),
@@ -345,7 +355,7 @@ pub fn study(args: &StudyArgs, root: &Path) -> Result<()> {
     crate::output::folder::commit(folder, &out)?;
     aerotrack_cli::cli::say(format_args!(
         "study: {} agents → {}",
-        2 * n,
+        3 * n + recovery::CONFIRM_SEEDS.min(n),
         base.show(&out.join(STUDY_PAGE))
     ));
     Ok(())
@@ -398,6 +408,8 @@ struct Study<'a> {
     plan: &'a Plan,
     families: &'a [Vec<PpoOutcome>],
     analyses: &'a [Vec<Analysis>],
+    runs: &'a [Vec<stages::Runs>],
+    confirmation: &'a recovery::Confirmation,
     spreads: &'a std::result::Result<Spreads, String>,
     train_secs: f64,
     total: f64,
@@ -488,16 +500,14 @@ fn counts(st: &Study) -> String {
         }
         rows.push(row);
     }
-    text_table(
-        &[
-            "baseline",
-            "`ours` seeds better, CLE",
-            "`ours` seeds better, Ro",
-            "`paper` seeds better, CLE",
-            "`paper` seeds better, Ro",
-        ],
-        &rows,
-    )
+    let mut head = vec!["baseline".to_string()];
+    for f in st.families {
+        let r = f.first().map_or("—", |a| a.recipe);
+        head.push(format!("`{r}` seeds better, CLE"));
+        head.push(format!("`{r}` seeds better, Ro"));
+    }
+    let head: Vec<&str> = head.iter().map(String::as_str).collect();
+    text_table(&head, &rows)
 }
 
 /// The cost section.
@@ -532,15 +542,60 @@ fn write_page(out: &Path, st: &Study) -> Result<()> {
     let dir = out.join(STUDY_DIR);
     std::fs::create_dir_all(&dir).map_err(|e| aerotrack_registry::error::io(&dir, e))?;
     let record = record(st);
+    let mut page = head(st, &record);
+    let (table, csv) = per_agent(st);
+    page += &table;
+    let _ = write!(
+        page,
+        "\n## Agent-level comparisons\n\nEach recipe's agents are a matrix of agents × \
+         scenarios; each interval a 95 % percentile interval of {} bootstrap replicates \
+         resampling the agents jointly over the scenarios; a baseline is one row.\n\n",
+        aerotrack_stats::agents::BOOTSTRAP_REPLICATES
+    );
+    if let [ours, paper, candidate] = st.analyses {
+        page += &crate::pages::agents::comparisons((OURS, ours), (PAPER, paper), &BASELINES);
+        page += "\n";
+        page += &crate::pages::agents::comparisons((CANDIDATE, candidate), (OURS, ours), &[]);
+    }
+    page += "\n## Per-seed counts\n\nThe seeds whose agent does better than each baseline \
+             (a lower mean CLE; a lower total Ro).\n\n";
+    page += &counts(st);
+    let (recovery_text, cuts_csv) = recovery_sections(st);
+    page += &recovery_text;
+    page += "\n## Cost\n\n";
+    page += &cost(st);
+    write_atomic(
+        &out.join(STUDY_CSV),
+        format!("{}\n{csv}", record.csv_line()).as_bytes(),
+    )?;
+    write_atomic(
+        &out.join(STUDY_CUTS_CSV),
+        format!(
+            "{}\n{}\n{cuts_csv}",
+            record.csv_line(),
+            recovery::BEHAVIOUR_HEADER
+        )
+        .as_bytes(),
+    )?;
+    write_atomic(&out.join(STUDY_PAGE), page.as_bytes())?;
+    Ok(())
+}
+
+/// The page's title, record, design and the per-agent table's heading.
+fn head(st: &Study, record: &crate::provenance::Record) -> String {
     let plan = st.plan;
     let n = plan.sizes.seeds;
-    let mut page = format!(
-        "# The many-seed study: `{OURS}` and `{PAPER}` over {n} training seeds\n\n{}\n\
+    format!(
+        "# The many-seed study: `{OURS}`, `{PAPER}` and `{CANDIDATE}` over {n} training seeds\n\n{}\n\
          Written by `cargo xtask study` ({}, root seed {}): {n} agents of each recipe \
          (training seeds {}–{}) of {} episodes, each checkpoint chosen on held-out \
          validation episodes as in the reproduction (whose five seeds are the first five \
          here), every agent run through the paper's protocols beside the baselines on the \
-         same episodes ({} per stability scenario, {} robustness runs).\n\n\
+         same episodes ({} per stability scenario, {} robustness runs). `{CANDIDATE}` is the \
+         recipe chosen for recovery (`docs/MODEL.md` §6, \"The recovering agent\": a warm \
+         start from `predictive`'s demonstrations and longer cuts in training, both \
+         departures from the paper); it is confirmed below on seeds and cuts it was not \
+         chosen on.\n\n\
          ## Power calculation\n\n{}\n## Per agent\n\n\
          CLE: the mean CLE in degrees over the stability scenarios; Ro: the robustness \
          protocol's total; p̄: the mean p̄ of the stability episodes over their last frames \
@@ -554,30 +609,46 @@ fn write_page(out: &Path, st: &Study) -> Result<()> {
         plan.sizes.eval.stability_episodes,
         plan.sizes.eval.robustness_runs,
         power_section(st.spreads),
+    )
+}
+
+/// The recovering agent's sections: its targets per recipe, the precision beside the
+/// baselines with the agent's actuator, the behaviour around the cut per seed and the
+/// confirmation; and the rows of [`STUDY_CUTS_CSV`].
+fn recovery_sections(st: &Study) -> (String, String) {
+    let names: Vec<&str> = st
+        .families
+        .iter()
+        .map(|f| f.first().map_or("—", |a| a.recipe))
+        .collect();
+    let mut s = format!(
+        "\n## The recovering agent's targets\n\nPer recipe over its {} seeds, the targets \
+         `docs/MODEL.md` §6 states for an agent that finds the vehicle again: the IQM of the \
+         per-seed total Ro, the share of seeds that recover, the Ro of the runs out of view \
+         when the signal returns pooled over the seeds, each stability scenario's IQM CLE \
+         over `predictive`'s (the same sensor and action levels), p̄ on every seed, and the \
+         training time per agent.\n\n",
+        st.plan.sizes.seeds
     );
-    let (table, csv) = per_agent(st);
-    page += &table;
-    let _ = write!(
-        page,
-        "\n## Agent-level comparisons\n\nEach recipe's agents are a matrix of agents × \
-         scenarios; each interval a 95 % percentile interval of {} bootstrap replicates \
-         resampling the agents jointly over the scenarios; a baseline is one row.\n\n",
-        aerotrack_stats::agents::BOOTSTRAP_REPLICATES
+    s += &recovery::targets_section(&names, st.families, st.analyses);
+    s += "\nThe CLE beside the baselines with the agent's actuator (first seed's episodes for \
+          the baselines), in degrees and in pixels:\n\n";
+    s += &recovery::precision_section(&names, st.analyses);
+    s += &format!(
+        "\n## During and after the cut, per seed\n\nEach agent over its robustness runs: its \
+         mean zoom during the cut and at the return, how far it turns in the cut (pan and \
+         tilt), its CLE at the return, how many of the runs out of view at the return it \
+         finds again, and the frames from the return to the first frame with the vehicle \
+         detected within a quarter of the image of its centre ([{STUDY_CUTS_CSV}]({STUDY_CUTS_CSV})).\n\n"
     );
-    if let [ours, paper] = st.analyses {
-        page += &crate::pages::agents::comparisons((OURS, ours), (PAPER, paper), &BASELINES);
-    }
-    page += "\n## Per-seed counts\n\nThe seeds whose agent does better than each baseline \
-             (a lower mean CLE; a lower total Ro).\n\n";
-    page += &counts(st);
-    page += "\n## Cost\n\n";
-    page += &cost(st);
-    write_atomic(
-        &out.join(STUDY_CSV),
-        format!("{}\n{csv}", record.csv_line()).as_bytes(),
-    )?;
-    write_atomic(&out.join(STUDY_PAGE), page.as_bytes())?;
-    Ok(())
+    let (table, mut csv) =
+        recovery::behaviour_section(st.plan, st.families, st.runs, &[OURS, CANDIDATE]);
+    s += &table;
+    s += "\n## Confirmation\n\n";
+    let (conf, conf_csv) = recovery::confirmation_section(st.confirmation, st.plan.sizes.seeds);
+    s += &conf;
+    csv += &conf_csv;
+    (s, csv)
 }
 
 #[cfg(test)]

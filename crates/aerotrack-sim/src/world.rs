@@ -163,6 +163,20 @@ impl World {
         Self::build(base, self.scenarios.clone())
     }
 
+    /// The same world with scenario `name`'s signal cut replaced by `cut` (a cut held out of
+    /// training, for a confirmation), validated; its hash is its own.
+    ///
+    /// # Errors
+    /// As [`World::scenario`] for an unknown name; a cut that does not validate.
+    pub fn with_signal_cut(&self, name: &str, cut: Option<crate::SignalCut>) -> Result<World> {
+        self.scenario(name)?;
+        let mut scenarios = self.scenarios.clone();
+        for s in scenarios.iter_mut().filter(|s| s.name == name) {
+            s.signal_cut = cut;
+        }
+        Self::build(self.base.clone(), scenarios)
+    }
+
     /// The resolved world as TOML: every field of the base and every scenario, in a fixed
     /// order. [`World::from_toml_str`] reads it back to an equal world.
     pub fn to_toml(&self) -> String {

@@ -52,3 +52,45 @@ fn a_warm_start_off_the_segments_is_refused_by_name() {
         assert!(err.contains("demo_episodes"), "{err}");
     }
 }
+
+#[test]
+fn long_cuts_lengthen_the_random_cuts_only() {
+    // without random cuts there is nothing to lengthen: refused by name
+    let err = TrainConfig {
+        long_cuts: true,
+        random_cuts: false,
+        ..tiny()
+    }
+    .validate()
+    .unwrap_err()
+    .to_string();
+    assert!(err.contains("long_cuts"), "{err}");
+    // a config without it keeps its text (checkpoints from before it keep their identity)
+    let plain = TrainConfig {
+        random_cuts: true,
+        max_steps: 200,
+        episodes: 8,
+        ..tiny()
+    };
+    assert!(!serde_json::to_string(&plain).unwrap().contains("long_cuts"));
+    let long = TrainConfig {
+        long_cuts: true,
+        ..plain.clone()
+    };
+    assert!(
+        serde_json::to_string(&long)
+            .unwrap()
+            .contains("\"long_cuts\":true")
+    );
+    assert_eq!(
+        aerotrack_ppo::train::LONG_CUT_LENGTHS[..8],
+        aerotrack_ppo::train::CUT_LENGTHS
+    );
+    assert!(
+        aerotrack_ppo::train::LONG_CUT_LENGTHS
+            .iter()
+            .all(|l| 300 + l <= 400)
+    );
+    // the cut drawn differs, so what is learned does
+    assert_ne!(weight_bits(&run(plain)), weight_bits(&run(long)));
+}

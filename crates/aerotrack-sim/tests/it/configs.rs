@@ -49,7 +49,7 @@ fn world_toml_lists_the_builtin_scenarios() {
 fn world_toml_is_the_paper_world_and_its_hash_does_not_depend_on_formatting() {
     use aerotrack_sim::World;
     let file = World::from_toml_str(&repo_file("world.toml"), "configs/world.toml").unwrap();
-    let paper = World::paper();
+    let paper = aerotrack_sim::World::paper();
     assert_eq!(file, paper);
     assert!(file.is_paper());
     // the canonical text reads back to the same world and hash
@@ -107,4 +107,38 @@ fn a_world_file_overrides_and_adds_scenarios_and_names_bad_fields() {
     let json = serde_json::to_string(&w).unwrap();
     let back: World = serde_json::from_str(&json).unwrap();
     assert_eq!(back, w);
+}
+
+#[test]
+fn a_held_out_cut_changes_only_its_scenario_and_the_hash() {
+    let paper = aerotrack_sim::World::paper();
+    let cut = aerotrack_sim::SignalCut {
+        start_step: 250,
+        end_step: 310,
+    };
+    let w = paper
+        .with_signal_cut(aerotrack_sim::ROBUSTNESS_SCENARIO, Some(cut))
+        .unwrap();
+    assert_ne!(w.hash(), paper.hash());
+    for s in paper.scenarios() {
+        let other = w.scenario(&s.name).unwrap();
+        if s.name == aerotrack_sim::ROBUSTNESS_SCENARIO {
+            assert_eq!(other.signal_cut, Some(cut));
+            assert_eq!(other.motion, s.motion);
+        } else {
+            assert_eq!(other, s);
+        }
+    }
+    // the same cut back gives the same world, bit for bit
+    let back = w
+        .with_signal_cut(aerotrack_sim::ROBUSTNESS_SCENARIO, s_cut(&paper))
+        .unwrap();
+    assert_eq!(back.hash(), paper.hash());
+    assert!(paper.with_signal_cut("nowhere", None).is_err());
+}
+
+fn s_cut(w: &aerotrack_sim::World) -> Option<aerotrack_sim::SignalCut> {
+    w.scenario(aerotrack_sim::ROBUSTNESS_SCENARIO)
+        .unwrap()
+        .signal_cut
 }

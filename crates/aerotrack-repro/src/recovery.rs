@@ -1,0 +1,681 @@
+//! The recovering agent's part of the study (`cargo xtask study`, `docs/MODEL.md` §6, "The
+//! recovering agent"): the targets of an agent that finds the vehicle again, judged per
+//! recipe over the study's seeds; what each agent does during and after the signal cut;
+//! and the confirmation of the chosen recipe ([`CANDIDATE`]) on training seeds it was never
+//! chosen on, on other evaluation episodes, and on cuts held out of its training.
+
+use std::fmt::Write as _;
+use std::sync::Arc;
+
+use aerotrack_eval::{EpisodeRecord, EvalConfig, FovClass, Robustness, robustness, run_robustness};
+use aerotrack_registry::error::{Result, ToolError};
+use aerotrack_registry::recipes::{OURS, Recipe};
+use aerotrack_sim::{ROBUSTNESS_SCENARIO, SignalCut, World};
+use aerotrack_stats::Interval;
+
+use crate::analysis::claims::Analysis;
+use crate::pages::text::{interval, interval_text, opt, text_table};
+use crate::plan::Plan;
+use crate::stages::{self, PpoOutcome, Provenance, Runs, SrmOutcome};
+
+/// The study's third recipe: the one chosen for recovery.
+pub const CANDIDATE: &str = aerotrack_registry::recipes::RECOVERY;
+
+/// The cuts held out of training, `[first, end)` frames: their first frames are off the
+/// training grid (multiples of 20) and their lengths (47, 60) are not among the training
+/// lengths. The third, 120 frames, is longer than any training cut: an extrapolation,
+/// reported beside the targets, not judged by them.
+pub const HELD_OUT_CUTS: [(u32, u32); 3] = [(110, 157), (250, 310), (250, 370)];
+
+/// The held-out cuts the targets judge (the first two of [`HELD_OUT_CUTS`]).
+pub const JUDGED_CUTS: usize = 2;
+
+/// Fresh training seeds of the confirmation, after the study's.
+pub const CONFIRM_SEEDS: u32 = 10;
+
+/// The targets, as `docs/MODEL.md` states them.
+pub mod target {
+    /// Ro total, IQM over the seeds, at most (%).
+    pub const RO: f64 = 5.0;
+    /// A seed recovers when its Ro is at most this (%).
+    pub const RO_SEED: f64 = 10.0;
+    /// The share of seeds that recover, at least.
+    pub const SEED_SHARE: f64 = 0.8;
+    /// Ro of the runs out of view at the return, pooled over the seeds, at most (%).
+    pub const RO_OUT: f64 = 10.0;
+    /// Each scenario's IQM CLE over `predictive`'s, at most.
+    pub const CLE_RATIO: f64 = 1.25;
+    /// p̄ over the last 100 frames, every seed, at least.
+    pub const P_TAIL: f64 = 0.98;
+    /// p̄ this high …
+    pub const P_REACH: f64 = 0.9;
+    /// … within this many steps, every seed.
+    pub const P_STEPS: u32 = 40;
+}
+
+/// How `ro` (one agent's robustness runs per seed) does against the recovery targets.
+#[derive(Clone, Debug)]
+pub struct RecoveryFigures {
+    /// IQM of the per-seed total Ro with its interval.
+    pub ro: Option<Interval>,
+    /// Seeds at Ro ≤ [`target::RO_SEED`], and seeds.
+    pub seeds_low: (usize, usize),
+    /// The runs out of view at the return, pooled over the seeds, and their mean Ro.
+    pub pooled_out: (usize, Option<f64>),
+}
+
+impl RecoveryFigures {
+    /// The figures of the per-seed robustness results `ro`.
+    pub fn of(ro: &[&Robustness]) -> Self {
+        let totals: Vec<f64> = ro.iter().filter_map(|r| r.total.ro_pct).collect();
+        let out: Vec<f64> = ro
+            .iter()
+            .flat_map(|r| r.runs.iter())
+            .filter(|run| run.class == FovClass::OutFov)
+            .map(|run| run.ro_pct)
+            .collect();
+        Self {
+            ro: interval(std::slice::from_ref(&totals)),
+            seeds_low: (
+                totals.iter().filter(|v| **v <= target::RO_SEED).count(),
+                totals.len(),
+            ),
+            pooled_out: (
+                out.len(),
+                (!out.is_empty()).then(|| out.iter().sum::<f64>() / out.len() as f64),
+            ),
+        }
+    }
+
+    /// Whether all three robustness targets hold.
+    pub fn met(&self) -> bool {
+        let (low, n) = self.seeds_low;
+        self.ro.is_some_and(|i| i.estimate <= target::RO)
+            && n > 0
+            && low as f64 >= target::SEED_SHARE * n as f64
+            && self.pooled_out.1.is_none_or(|v| v <= target::RO_OUT)
+    }
+
+    fn cells(&self) -> [String; 3] {
+        let (low, n) = self.seeds_low;
+        [
+            interval_text(self.ro, 2),
+            format!("{low} of {n}"),
+            match self.pooled_out {
+                (0, _) => "no such runs".into(),
+                (k, v) => format!("{} ({k} runs)", opt(v, 2)),
+            },
+        ]
+    }
+}
+
+/// The IQM over seeds of one number per seed.
+fn iqm(v: &[f64]) -> Option<f64> {
+    aerotrack_stats::aggregate::iqm(v).ok()
+}
+
+/// Per stability scenario, the IQM over the seeds of the agent's mean CLE over `predictive`'s
+/// (the same episodes); the worst scenario and its ratio.
+fn worst_ratio(analyses: &[Analysis]) -> Option<(String, f64)> {
+    let first = analyses.first()?;
+    let pred = first.cle_deg_means("predictive");
+    let i = first.names.iter().position(|n| n == "ppo")?;
+    let mut worst: Option<(String, f64)> = None;
+    for (s, p) in pred.iter().enumerate() {
+        let p = (*p)?;
+        let per: Vec<f64> = analyses
+            .iter()
+            .filter_map(|a| a.cle_deg_means("ppo").get(s).copied().flatten())
+            .collect();
+        let r = iqm(&per)? / p;
+        if worst.as_ref().is_none_or(|(_, w)| r > *w) {
+            worst = Some((first.summaries[i][s].scenario.clone(), r));
+        }
+    }
+    worst
+}
+
+/// The mean over the stability scenarios of controller `name`'s mean CLE in degrees and in
+/// pixels, in one analysis.
+fn cle_of(a: &Analysis, name: &str) -> (Option<f64>, Option<f64>) {
+    let Some(i) = a.names.iter().position(|n| n == name) else {
+        return (None, None);
+    };
+    let mean = |v: Vec<f64>| (!v.is_empty()).then(|| v.iter().sum::<f64>() / v.len() as f64);
+    let s = &a.summaries[i];
+    (
+        mean(s.iter().filter_map(|x| x.cle_deg.map(|c| c.mean)).collect()),
+        mean(s.iter().filter_map(|x| x.cle_px.map(|c| c.mean)).collect()),
+    )
+}
+
+/// The mean training seconds of the agents trained (or resumed) in this run; `None` when
+/// all were reused.
+fn train_seconds(agents: &[PpoOutcome]) -> Option<f64> {
+    let t: Vec<f64> = agents
+        .iter()
+        .filter(|a| a.provenance != Provenance::Reused)
+        .map(|a| a.seconds)
+        .collect();
+    (!t.is_empty()).then(|| t.iter().sum::<f64>() / t.len() as f64)
+}
+
+fn yes(ok: bool) -> &'static str {
+    if ok { "met" } else { "not met" }
+}
+
+/// The targets table: one column per recipe.
+pub(crate) fn targets_section(
+    names: &[&str],
+    families: &[Vec<PpoOutcome>],
+    analyses: &[Vec<Analysis>],
+) -> String {
+    let mut rows: Vec<Vec<String>> = [
+        "Ro total %, IQM [95 % CI] (≤ 5)",
+        "seeds at Ro ≤ 10 % (≥ 80 %)",
+        "Ro of the runs out of view at the return, pooled (≤ 10 %)",
+        "recovery targets",
+        "mean CLE °, IQM [95 % CI]",
+        "worst scenario's CLE over `predictive`'s (≤ 1.25)",
+        "lowest p̄ over the last 100 frames (≥ 0.98, every seed)",
+        "latest step to p̄ ≥ 0.9 (≤ 40, every seed)",
+        "image-quality targets",
+        "training seconds per agent trained in this run",
+    ]
+    .iter()
+    .map(|t| vec![(*t).to_string()])
+    .collect();
+    let ours_secs = names
+        .iter()
+        .position(|n| *n == OURS)
+        .and_then(|i| train_seconds(&families[i]));
+    for (agents, an) in families.iter().zip(analyses) {
+        let ro: Vec<&Robustness> = an.iter().map(|a| &a.ro[0]).collect();
+        let f = RecoveryFigures::of(&ro);
+        let [a, b, c] = f.cells();
+        let cle: Vec<f64> = an.iter().filter_map(|a| cle_of(a, "ppo").0).collect();
+        let worst = worst_ratio(an);
+        let p_tail = an
+            .iter()
+            .map(|a| a.iq[0].tail_mean)
+            .fold(f64::NAN, f64::min);
+        let reach: Vec<Option<u32>> = an.iter().map(|a| reach_step(&a.iq[0].curve)).collect();
+        let latest = reach
+            .iter()
+            .copied()
+            .try_fold(0, |m, r| r.map(|r| m.max(r)));
+        let iq_met = p_tail >= target::P_TAIL && latest.is_some_and(|s| s <= target::P_STEPS);
+        let secs = train_seconds(agents);
+        let cells = [
+            a,
+            b,
+            c,
+            yes(f.met()).to_string(),
+            interval_text(interval(std::slice::from_ref(&cle)), 4),
+            worst.map_or("—".into(), |(s, r)| format!("{r:.2} ({s})")),
+            format!("{p_tail:.3}"),
+            latest.map_or("never, on some seed".into(), |s| s.to_string()),
+            yes(iq_met).to_string(),
+            match (secs, ours_secs) {
+                (Some(s), Some(o)) => format!("{s:.0} ({:.2}× `{OURS}`)", s / o),
+                (Some(s), None) => format!("{s:.0}"),
+                _ => "— (reused)".into(),
+            },
+        ];
+        for (row, cell) in rows.iter_mut().zip(cells) {
+            row.push(cell);
+        }
+    }
+    let mut head = vec!["target".to_string()];
+    head.extend(names.iter().map(|n| format!("`{n}`")));
+    let head: Vec<&str> = head.iter().map(String::as_str).collect();
+    text_table(&head, &rows)
+}
+
+/// The first frame at which a mean p̄ curve reaches [`target::P_REACH`].
+fn reach_step(curve: &[f64]) -> Option<u32> {
+    curve
+        .iter()
+        .position(|p| *p >= target::P_REACH)
+        .and_then(|i| u32::try_from(i).ok())
+}
+
+/// The CLE of each recipe (IQM over the seeds) beside the baselines with the agent's
+/// actuator, in degrees and in pixels.
+pub(crate) fn precision_section(names: &[&str], analyses: &[Vec<Analysis>]) -> String {
+    let mut rows = Vec::new();
+    for (name, an) in names.iter().zip(analyses) {
+        let deg: Vec<f64> = an.iter().filter_map(|a| cle_of(a, "ppo").0).collect();
+        let px: Vec<f64> = an.iter().filter_map(|a| cle_of(a, "ppo").1).collect();
+        rows.push(vec![
+            format!("`{name}` (IQM of {} seeds)", an.len()),
+            opt(iqm(&deg), 4),
+            opt(iqm(&px), 1),
+        ]);
+    }
+    if let Some(first) = analyses.first().and_then(|a| a.first()) {
+        for b in [
+            "predictive",
+            "quantized-truth",
+            "pid-discrete",
+            "pid-zoom",
+            "pid",
+        ] {
+            let (d, p) = cle_of(first, b);
+            rows.push(vec![format!("`{b}`"), opt(d, 4), opt(p, 1)]);
+        }
+    }
+    text_table(&["controller", "mean CLE °", "mean CLE px"], &rows)
+}
+
+/// What one agent does during and after the cut, over its robustness runs.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct CutBehaviour {
+    /// Mean zoom over the cut's frames.
+    pub zoom_cut: f64,
+    /// Mean zoom at the return frame.
+    pub zoom_return: f64,
+    /// Mean turn from the cut's first frame to the return, degrees (√(Δpan² + Δtilt²)).
+    pub turn_deg: f64,
+    /// Mean CLE at the return frame, degrees (runs with the vehicle in front of the camera).
+    pub off_deg: f64,
+    /// Runs out of view at the return, and of those, the runs that find it again.
+    pub out: (usize, usize),
+    /// Median frames from the return to the first frame with the vehicle detected within a
+    /// quarter of the image of its centre, over the runs that get there; runs that never do.
+    pub reacquire: (Option<f64>, usize),
+}
+
+/// The behaviour of the runs `records` (one agent's robustness protocol) around the cut
+/// `cut`, the image `w` × `h` pixels.
+pub fn cut_behaviour(records: &[EpisodeRecord], cut: SignalCut, w: f64, h: f64) -> CutBehaviour {
+    let (mut zc, mut zr, mut turn, mut off, mut n_off) = (0.0, 0.0, 0.0, 0.0, 0usize);
+    let (mut out, mut found, mut frames, mut never) = (0, 0, Vec::new(), 0);
+    let back = cut.end_step;
+    for e in records {
+        let at = |t: u32| e.steps.iter().find(|s| s.step == t);
+        let (Some(first), Some(ret)) = (at(cut.start_step), at(back)) else {
+            continue;
+        };
+        let during: Vec<f64> = e
+            .steps
+            .iter()
+            .filter(|s| (cut.start_step..back).contains(&s.step))
+            .map(|s| s.zoom)
+            .collect();
+        zc += during.iter().sum::<f64>() / during.len().max(1) as f64;
+        zr += ret.zoom;
+        turn += libm::hypot(ret.pan_deg - first.pan_deg, ret.tilt_deg - first.tilt_deg);
+        if let Some(c) = ret.cle_deg {
+            off += c;
+            n_off += 1;
+        }
+        let near = e.steps.iter().filter(|s| s.step >= back).find(|s| {
+            s.detected
+                && s.x_px.is_some_and(|x| x.abs() <= w / 4.0)
+                && s.y_px.is_some_and(|y| y.abs() <= h / 4.0)
+        });
+        if !ret.visible {
+            out += 1;
+            found += usize::from(near.is_some());
+        }
+        match near {
+            Some(s) => frames.push(f64::from(s.step - back)),
+            None => never += 1,
+        }
+    }
+    let n = records.len().max(1) as f64;
+    CutBehaviour {
+        zoom_cut: zc / n,
+        zoom_return: zr / n,
+        turn_deg: turn / n,
+        off_deg: off / n_off.max(1) as f64,
+        out: (out, found),
+        reacquire: (aerotrack_stats::quantile(&frames, 0.5).ok(), never),
+    }
+}
+
+/// The robustness scenario's cut in `world`.
+fn cut_of(world: &World) -> Option<SignalCut> {
+    world.scenario(ROBUSTNESS_SCENARIO).ok()?.signal_cut
+}
+
+/// The per-seed table of what each agent of `families` does around the cut, and its CSV
+/// rows (`recipe,training_seed,cut,…`).
+pub(crate) fn behaviour_section(
+    plan: &Plan,
+    families: &[Vec<PpoOutcome>],
+    runs: &[Vec<Runs>],
+    keep: &[&str],
+) -> (String, String) {
+    let cam = &plan.world.base().camera;
+    let (w, h) = (f64::from(cam.width()), f64::from(cam.height()));
+    let Some(cut) = cut_of(&plan.world) else {
+        return (
+            "The world's robustness scenario has no cut.\n".into(),
+            String::new(),
+        );
+    };
+    let mut rows = Vec::new();
+    let mut csv = String::new();
+    for (agents, rs) in families.iter().zip(runs) {
+        for (a, r) in agents.iter().zip(rs) {
+            if !keep.contains(&a.recipe) {
+                continue;
+            }
+            let b = cut_behaviour(&r.robustness[0], cut, w, h);
+            rows.push(behaviour_row(a, &b));
+            let ro = robustness(&r.robustness[0], cut.end_step)
+                .ok()
+                .and_then(|x| x.total.ro_pct);
+            let _ = writeln!(
+                csv,
+                "{}",
+                behaviour_csv("study", (a.recipe, a.seed), cut, &b, ro)
+            );
+        }
+    }
+    let table = text_table(
+        &[
+            "recipe",
+            "seed",
+            "zoom in the cut ×",
+            "zoom at the return ×",
+            "turn in the cut °",
+            "CLE at the return °",
+            "out of view at the return: found again",
+            "frames to re-acquire, median",
+            "runs never re-acquired",
+        ],
+        &rows,
+    );
+    (table, csv)
+}
+
+fn behaviour_row(a: &PpoOutcome, b: &CutBehaviour) -> Vec<String> {
+    vec![
+        format!("`{}`", a.recipe),
+        a.seed.to_string(),
+        format!("{:.0}", b.zoom_cut),
+        format!("{:.0}", b.zoom_return),
+        format!("{:.2}", b.turn_deg),
+        format!("{:.3}", b.off_deg),
+        format!("{} of {}", b.out.1, b.out.0),
+        opt(b.reacquire.0, 0),
+        b.reacquire.1.to_string(),
+    ]
+}
+
+/// One CSV row: the set (`study`, `fresh`, `held-out`), the agent, the cut, the
+/// behaviour and the agent's total Ro on those runs.
+fn behaviour_csv(
+    set: &str,
+    (recipe, seed): (&str, u64),
+    cut: SignalCut,
+    b: &CutBehaviour,
+    ro: Option<f64>,
+) -> String {
+    format!(
+        "{set},{recipe},{seed},{}-{},{:.6},{:.6},{:.6},{:.6},{},{},{},{},{}",
+        cut.start_step,
+        cut.end_step,
+        b.zoom_cut,
+        b.zoom_return,
+        b.turn_deg,
+        b.off_deg,
+        b.out.0,
+        b.out.1,
+        b.reacquire.0.map_or(String::new(), |v| format!("{v}")),
+        b.reacquire.1,
+        ro.map_or(String::new(), |v| format!("{v:.6}")),
+    )
+}
+
+/// The CSV header of [`behaviour_section`]'s and [`Confirmation`]'s rows.
+pub const BEHAVIOUR_HEADER: &str = "set,recipe,training_seed,cut,zoom_cut,zoom_return,\
+    turn_deg,cle_return_deg,outfov_runs,outfov_found,reacquire_median_frames,\
+    never_reacquired,ro_pct";
+
+/// One recipe's agents on one held-out cut.
+#[derive(Clone, Debug)]
+pub struct CutResult {
+    /// The cut.
+    pub cut: SignalCut,
+    /// Whether the targets judge it (the first [`JUDGED_CUTS`] of [`HELD_OUT_CUTS`]).
+    pub judged: bool,
+    /// The recipe.
+    pub recipe: &'static str,
+    /// Per agent: its training seed, its robustness results, its behaviour.
+    pub agents: Vec<(u64, Robustness, CutBehaviour)>,
+    /// `predictive` on the same runs.
+    pub predictive: Robustness,
+}
+
+/// The confirmation: fresh agents of the candidate and every agent on the held-out cuts.
+pub struct Confirmation {
+    /// The candidate's agents on fresh training seeds.
+    pub fresh: Vec<PpoOutcome>,
+    /// Their analyses, on the evaluation episodes of the next root seed.
+    pub fresh_analyses: Vec<Analysis>,
+    /// Their behaviour around the paper's cut on those episodes, the cut, their total Ro.
+    pub fresh_behaviour: Vec<(CutBehaviour, SignalCut, Option<f64>)>,
+    /// The evaluation root seed of those.
+    pub root_seed: u64,
+    /// Per held-out cut and recipe.
+    pub cuts: Vec<CutResult>,
+}
+
+/// Trains (or reuses) [`CONFIRM_SEEDS`] agents of `candidate` on the training seeds after
+/// the study's, evaluates them on the episodes of the next root seed, and runs `ours` and
+/// every candidate agent (the study's and the fresh ones) through the robustness protocol
+/// on each of [`HELD_OUT_CUTS`], `predictive` beside them.
+///
+/// # Errors
+/// As the study's stages.
+pub(crate) fn confirm(
+    base: &Plan,
+    srm: &SrmOutcome,
+    candidate: &Recipe,
+    studied: &[(&'static str, &[PpoOutcome])],
+) -> Result<Confirmation> {
+    let mut plan = base.clone();
+    plan.seed = base.seed + u64::from(base.sizes.seeds);
+    plan.sizes.seeds = CONFIRM_SEEDS.min(base.sizes.seeds);
+    plan.sizes.eval.root_seed = base.sizes.eval.root_seed + 1;
+    let fresh = stages::stage_families(&plan, srm, std::slice::from_ref(candidate))?
+        .into_iter()
+        .next()
+        .map(|(agents, detail)| {
+            aerotrack_cli::cli::say(format_args!("confirmation: {detail}"));
+            agents
+        })
+        .unwrap_or_default();
+    let (runs, _) = stages::stage_eval(&plan, &[&fresh])?;
+    let fresh_runs = runs.into_iter().next().unwrap_or_default();
+    let fresh_analyses = fresh_runs
+        .iter()
+        .map(Analysis::new)
+        .collect::<Result<Vec<_>>>()?;
+    let cam = &base.world.base().camera;
+    let (w, h) = (f64::from(cam.width()), f64::from(cam.height()));
+    let fresh_behaviour = match cut_of(&base.world) {
+        Some(cut) => fresh_runs
+            .iter()
+            .zip(&fresh_analyses)
+            .map(|(r, a)| {
+                (
+                    cut_behaviour(&r.robustness[0], cut, w, h),
+                    cut,
+                    a.ro[0].total.ro_pct,
+                )
+            })
+            .collect(),
+        None => Vec::new(),
+    };
+    let mut cuts = Vec::new();
+    for (k, (start, end)) in HELD_OUT_CUTS.into_iter().enumerate() {
+        let cut = SignalCut {
+            start_step: start,
+            end_step: end,
+        };
+        let world = base
+            .world
+            .with_signal_cut(ROBUSTNESS_SCENARIO, Some(cut))
+            .map_err(|e| ToolError::Inconsistent(format!("the held-out cut {start}–{end}: {e}")))?;
+        let config = EvalConfig {
+            world,
+            ..base.sizes.eval.clone()
+        };
+        for (recipe, agents) in studied {
+            let mut all: Vec<&PpoOutcome> = agents.iter().collect();
+            if *recipe == candidate.name {
+                all.extend(fresh.iter());
+            }
+            let mut r = held_out(&config, cut, recipe, &all)?;
+            r.judged = k < JUDGED_CUTS;
+            cuts.push(r);
+        }
+    }
+    Ok(Confirmation {
+        fresh,
+        fresh_analyses,
+        fresh_behaviour,
+        root_seed: plan.sizes.eval.root_seed,
+        cuts,
+    })
+}
+
+/// `agents` and `predictive` through the robustness protocol of `config` (a held-out cut).
+fn held_out(
+    config: &EvalConfig,
+    cut: SignalCut,
+    recipe: &'static str,
+    agents: &[&PpoOutcome],
+) -> Result<CutResult> {
+    let world = &config.world;
+    let cam = &world.base().camera;
+    let (w, h) = (f64::from(cam.width()), f64::from(cam.height()));
+    let back = config.return_frame();
+    let quiet = || {};
+    let pred = aerotrack_registry::controller_factory("predictive", world, true)?;
+    let predictive = robustness(&run_robustness(config, pred.as_ref(), &quiet)?, back)?;
+    let mut out = Vec::new();
+    for a in agents {
+        let f = aerotrack_registry::agent_factory(&a.selected, world, true, "ppo")?;
+        let records = Arc::new(run_robustness(config, f.as_ref(), &quiet)?);
+        let b = cut_behaviour(&records, cut, w, h);
+        out.push((a.seed, robustness(&records, back)?, b));
+    }
+    Ok(CutResult {
+        cut,
+        judged: false,
+        recipe,
+        agents: out,
+        predictive,
+    })
+}
+
+/// The confirmation's section and its CSV rows.
+pub(crate) fn confirmation_section(c: &Confirmation, study_seeds: u32) -> (String, String) {
+    let mut s = String::new();
+    let ro: Vec<&Robustness> = c.fresh_analyses.iter().map(|a| &a.ro[0]).collect();
+    let f = RecoveryFigures::of(&ro);
+    let [a, b, d] = f.cells();
+    let cle: Vec<f64> = c
+        .fresh_analyses
+        .iter()
+        .filter_map(|a| cle_of(a, "ppo").0)
+        .collect();
+    let worst = worst_ratio(&c.fresh_analyses);
+    let p_tail = c
+        .fresh_analyses
+        .iter()
+        .map(|a| a.iq[0].tail_mean)
+        .fold(f64::NAN, f64::min);
+    let seeds: Vec<u64> = c.fresh.iter().map(|a| a.seed).collect();
+    let _ = write!(
+        s,
+        "### Fresh training seeds\n\n{} agents of `{CANDIDATE}` on training seeds {}–{} (after \
+         the study's {study_seeds}), evaluated on the episodes of root seed {} (the study's \
+         are root seed {}'s), the paper's cut:\n\n",
+        c.fresh.len(),
+        seeds.first().copied().unwrap_or_default(),
+        seeds.last().copied().unwrap_or_default(),
+        c.root_seed,
+        c.root_seed.saturating_sub(1),
+    );
+    s += &text_table(
+        &[
+            "Ro total %, IQM [95 % CI]",
+            "seeds at Ro ≤ 10 %",
+            "Ro out of view at the return, pooled",
+            "recovery targets",
+            "mean CLE °, IQM [95 % CI]",
+            "worst scenario over `predictive`",
+            "lowest p̄, last 100 frames",
+        ],
+        &[vec![
+            a,
+            b,
+            d,
+            yes(f.met()).to_string(),
+            interval_text(interval(std::slice::from_ref(&cle)), 4),
+            worst.map_or("—".into(), |(s, r)| format!("{r:.2} ({s})")),
+            format!("{p_tail:.3}"),
+        ]],
+    );
+    s += "\n### Held-out cuts\n\nEvery agent of each recipe (for the candidate, the study's \
+          and the fresh ones) through the robustness protocol with the cut moved, judged at \
+          the cut's own return frame, `predictive` on the same runs. The last cut is longer \
+          than any cut in training: reported, not judged.\n\n";
+    let mut rows = Vec::new();
+    let mut csv = String::new();
+    for (a, b) in c.fresh.iter().zip(&c.fresh_behaviour) {
+        let _ = writeln!(
+            csv,
+            "{}",
+            behaviour_csv("fresh", (a.recipe, a.seed), b.1, &b.0, b.2)
+        );
+    }
+    for r in &c.cuts {
+        let ro: Vec<&Robustness> = r.agents.iter().map(|(_, ro, _)| ro).collect();
+        let f = RecoveryFigures::of(&ro);
+        let [a, b, d] = f.cells();
+        let judged = r.judged;
+        rows.push(vec![
+            format!("[{}, {})", r.cut.start_step, r.cut.end_step),
+            format!("`{}`", r.recipe),
+            r.agents.len().to_string(),
+            a,
+            b,
+            d,
+            if judged {
+                yes(f.met()).to_string()
+            } else {
+                format!("({}, not judged)", yes(f.met()))
+            },
+            opt(r.predictive.total.ro_pct, 2),
+        ]);
+        for (seed, ro, beh) in &r.agents {
+            let _ = writeln!(
+                csv,
+                "{}",
+                behaviour_csv("held-out", (r.recipe, *seed), r.cut, beh, ro.total.ro_pct)
+            );
+        }
+    }
+    s += &text_table(
+        &[
+            "cut",
+            "recipe",
+            "agents",
+            "Ro total %, IQM [95 % CI]",
+            "seeds at Ro ≤ 10 %",
+            "Ro out of view at the return, pooled",
+            "recovery targets",
+            "`predictive` Ro total %",
+        ],
+        &rows,
+    );
+    (s, csv)
+}
