@@ -1,6 +1,7 @@
 """The many-seed study on a Ray cluster: ``python -m aerotrack.study``.
 
-The agents of ``cargo xtask study`` (N training seeds of ``ours`` and of ``paper``) are
+The agents of ``cargo xtask study`` (N training seeds of ``ours``, ``paper`` and
+the recovering agent's ``ours-demo-long``, and that recipe's confirmation seeds after them) are
 trained as Ray tasks, one per (recipe, seed), on the cluster at ``--address`` (by default a
 local Ray); then the page step, ``cargo xtask study`` with the same sizes and checkpoints,
 runs on the driver, reuses every agent the tasks trained, evaluates them and writes
@@ -29,7 +30,10 @@ import subprocess
 import sys
 from typing import Any, Optional
 
-RECIPES = ("ours", "paper")
+RECIPES = ("ours", "paper", "ours-demo-long")
+# the recovering agent's recipe, confirmed on up to this many training seeds after the study's
+CANDIDATE = "ours-demo-long"
+CONFIRM_SEEDS = 10
 
 
 def _command(xtask: Optional[str]) -> list[str]:
@@ -120,7 +124,9 @@ def study(
     try:
         remote = ray.remote(num_cpus=1)(_task)
         ray.get(remote.remote([*base, "--only", "srm"]))
-        jobs = [remote.remote([*base, "--only", f"{r}:{k}"]) for r in RECIPES for k in range(seeds)]
+        pairs = [(r, k) for r in RECIPES for k in range(seeds)]
+        pairs += [(CANDIDATE, seeds + k) for k in range(min(CONFIRM_SEEDS, seeds))]
+        jobs = [remote.remote([*base, "--only", f"{r}:{k}"]) for r, k in pairs]
         results = ray.get(jobs)
     finally:
         if not address:

@@ -51,14 +51,24 @@ def test_a_tiny_study_trains_on_the_cluster_and_the_rust_side_reuses_it(tmp_path
             extra=["--ro-ours", "7.7,20.7,31.6", "--ro-paper", "0.55,39.0,92.6"],
         )
         got = sorted((a["recipe"], a["seed"]) for a in res["agents"])
-        assert got == [("ours", 0), ("ours", 1), ("paper", 0), ("paper", 1)]
+        # two seeds of each recipe, two fresh seeds of the recovering agent's (its confirmation)
+        assert got == [
+            ("ours", 0),
+            ("ours", 1),
+            ("ours-demo-long", 0),
+            ("ours-demo-long", 1),
+            ("ours-demo-long", 2),
+            ("ours-demo-long", 3),
+            ("paper", 0),
+            ("paper", 1),
+        ]
         assert all(a["how"] == "trained" for a in res["agents"])
         # every task ran on the cluster the study joined: its one node
         alive = [n["NodeID"] for n in ray.nodes() if n["Alive"]]
         assert res["nodes"] == alive and len(alive) == 1
         # the page step trained nothing: every agent's checkpoint matched the tasks'
         out = res["stdout"]
-        assert out.count(": reused ") == 4 and ": trained " not in out, out
+        assert out.count(": reused ") == 8 and ": trained " not in out, out
         for a in res["agents"]:
             assert Path(a["dir"]).parent == tmp_path / "ck"
             assert f"{a['recipe']} seed {a['seed']}: reused" in out
@@ -66,7 +76,7 @@ def test_a_tiny_study_trains_on_the_cluster_and_the_rust_side_reuses_it(tmp_path
         assert page == tmp_path / "out" / "STUDY.md"
         assert "## Power calculation" in page.read_text()
         rows = (tmp_path / "out" / "study" / "study.csv").read_text().splitlines()
-        assert rows[0].startswith("# provenance:") and len(rows) == 6
+        assert rows[0].startswith("# provenance:") and len(rows) == 8
     finally:
         ray.shutdown()
         subprocess.run([ray_cli, "stop", "--force"], capture_output=True, timeout=180)

@@ -1,6 +1,7 @@
-//! `cargo xtask study --quick` at tiny sizes: the page with its power calculation and its
-//! provenance record, the CSV with one row per agent, a rerun that reuses every checkpoint,
-//! and the command line's errors. Everything is written under the target directory.
+//! `cargo xtask study --quick` at tiny sizes: the page with its power calculation, its
+//! provenance record, the recovering agent's targets, the behaviour around the cut and the
+//! confirmation; the CSV with one row per agent and the cuts' CSV; a rerun that reuses
+//! every checkpoint; and the command line's errors. Everything is written under the target directory.
 
 use std::path::Path;
 use std::process::Output;
@@ -36,16 +37,33 @@ fn study(ck: &Path, out: &Path) -> Output {
 fn a_tiny_study_writes_its_page_and_a_rerun_reuses_every_agent() {
     let (ck, out) = fresh("xtask-study-quick");
     let stdout = succeeded(&study(&ck, &out));
-    assert_eq!(stdout.matches(": trained ").count(), 4, "{stdout}");
+    // two seeds of each of the three recipes, two fresh seeds of the candidate
+    assert_eq!(stdout.matches(": trained ").count(), 8, "{stdout}");
 
     let page = std::fs::read_to_string(out.join("STUDY.md")).unwrap();
     let record = page.lines().find(|l| l.contains("provenance:")).unwrap();
     assert!(record.contains("tool=study settings=quick"), "{record}");
-    assert!(record.contains("agents=ours:0-1,paper:0-1"), "{record}");
+    assert!(
+        record.contains("agents=ours:0-1,paper:0-1,ours-demo-long:0-3"),
+        "{record}"
+    );
     let at = |h: &str| page.find(h).unwrap_or_else(|| panic!("{h} in {page}"));
     assert!(at("## Power calculation") < at("## Per agent"));
     assert!(at("## Per agent") < at("## Agent-level comparisons"));
-    assert!(at("## Agent-level comparisons") < at("## Cost"));
+    assert!(at("## Agent-level comparisons") < at("## The recovering agent's targets"));
+    assert!(at("## The recovering agent's targets") < at("## During and after the cut"));
+    assert!(at("## During and after the cut") < at("## Confirmation"));
+    assert!(at("### Fresh training seeds") < at("### Held-out cuts"));
+    assert!(at("### Held-out cuts") < at("## Cost"));
+    for cut in ["[110, 157)", "[250, 310)", "[250, 370)"] {
+        assert!(
+            page.contains(&format!("| {cut} | `ours-demo-long` | 4 |")),
+            "{page}"
+        );
+        assert!(page.contains(&format!("| {cut} | `ours` | 2 |")), "{page}");
+    }
+    assert!(page.contains("training seeds 2–3"), "{page}");
+    assert!(page.contains("(not met, not judged)") || page.contains("(met, not judged)"));
     assert!(page.contains("| 25 points |") && page.contains("| 17 points |"));
     assert!(
         page.contains(RO_OURS.split(',').next().unwrap()),
@@ -60,17 +78,40 @@ fn a_tiny_study_writes_its_page_and_a_rerun_reuses_every_agent() {
     let ids: Vec<(&str, &str)> = rows.iter().map(|r| (r[0], r[1])).collect();
     assert_eq!(
         ids,
-        [("ours", "0"), ("ours", "1"), ("paper", "0"), ("paper", "1")]
+        [
+            ("ours", "0"),
+            ("ours", "1"),
+            ("paper", "0"),
+            ("paper", "1"),
+            ("ours-demo-long", "0"),
+            ("ours-demo-long", "1")
+        ]
     );
     assert!(rows.iter().all(|r| r.len() == 6));
+    let cuts = std::fs::read_to_string(out.join("study/cuts.csv")).unwrap();
+    let mut lines = cuts.lines().skip(1);
+    let head: Vec<&str> = lines.next().unwrap().split(',').collect();
+    assert_eq!(&head[..4], ["set", "recipe", "training_seed", "cut"]);
+    let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
+    assert!(rows.iter().all(|r| r.len() == head.len()), "{cuts}");
+    let count = |set: &str| rows.iter().filter(|r| r[0] == set).count();
+    // ours and the candidate in the study; the fresh two; 3 cuts × (2 + 4) agents
+    assert_eq!(
+        (count("study"), count("fresh"), count("held-out")),
+        (4, 2, 18)
+    );
 
     // a rerun trains nothing and writes the same CSV
     let stdout = succeeded(&study(&ck, &out));
-    assert_eq!(stdout.matches(": reused ").count(), 4, "{stdout}");
+    assert_eq!(stdout.matches(": reused ").count(), 8, "{stdout}");
     assert_eq!(stdout.matches(": trained ").count(), 0, "{stdout}");
     assert_eq!(
         std::fs::read_to_string(out.join("study/study.csv")).unwrap(),
         csv
+    );
+    assert_eq!(
+        std::fs::read_to_string(out.join("study/cuts.csv")).unwrap(),
+        cuts
     );
 }
 

@@ -286,6 +286,11 @@ fn older_warning(p: &Record) -> String {
 /// # Errors
 /// A page that cannot be read or written, or one that is of the current code.
 pub fn label_older(path: &Path, tool: &str, world: &str) -> Result<bool> {
+    label_older_against(path, tool, world, aerotrack_registry::RESULTS_HASH)
+}
+
+/// [`label_older`] against the fingerprint `current` (the rendered page's own).
+fn label_older_against(path: &Path, tool: &str, world: &str, current: &str) -> Result<bool> {
     let text = std::fs::read_to_string(path).map_err(|e| io(path, e))?;
     let mut p = Record::parse(&text).unwrap_or_else(|| Record {
         tool: tool.into(),
@@ -299,7 +304,7 @@ pub fn label_older(path: &Path, tool: &str, world: &str) -> Result<bool> {
     if p.status == OLDER {
         return Ok(false);
     }
-    if p.is_current(world) {
+    if p.is_current_for(current, world) {
         return Err(ToolError::Usage(format!(
             "{}: was made by the code that stands ({}); nothing to label",
             path.display(),
@@ -328,20 +333,27 @@ pub fn label_older(path: &Path, tool: &str, world: &str) -> Result<bool> {
 }
 
 /// `cargo xtask label-older PAGE`: labels one of the quoted pages of the paper's world
-/// ([`crate::names::QUOTED`]) as made by older code.
+/// ([`crate::names::QUOTED`]) or the rendered page as made by older code.
 ///
 /// # Errors
 /// A usage error for a page that is not one of them (or is of the code that stands); the
 /// page's own read and write errors.
 pub fn label_older_page(page: &Path) -> Result<()> {
     let name = page.file_name().and_then(|n| n.to_str()).unwrap_or("");
-    let Some((_, _, tool)) = crate::names::QUOTED.iter().find(|(p, _, _)| *p == name) else {
-        let known: Vec<&str> = crate::names::QUOTED.iter().map(|(p, _, _)| *p).collect();
-        return Err(ToolError::Usage(format!(
-            "PAGE must be one of {}, got {}",
-            known.join(", "),
-            page.display()
-        )));
+    let rendered = name == crate::names::RENDERED_PAGE;
+    let quoted = crate::names::QUOTED.iter().find(|(p, _, _)| *p == name);
+    let tool = match (quoted, rendered) {
+        (Some((_, _, tool)), _) => *tool,
+        (None, true) => "rendered",
+        (None, false) => {
+            let mut known: Vec<&str> = crate::names::QUOTED.iter().map(|(p, _, _)| *p).collect();
+            known.push(crate::names::RENDERED_PAGE);
+            return Err(ToolError::Usage(format!(
+                "PAGE must be one of {}, got {}",
+                known.join(", "),
+                page.display()
+            )));
+        }
     };
     if !page.is_file() {
         return Err(ToolError::Usage(format!(
@@ -350,7 +362,13 @@ pub fn label_older_page(page: &Path) -> Result<()> {
         )));
     }
     let world = aerotrack_sim::World::paper();
-    let done = label_older(page, tool, world.hash())?;
+    // the rendered page records a fingerprint of its own
+    let current = if rendered {
+        crate::rendered::code_hash()
+    } else {
+        aerotrack_registry::RESULTS_HASH.to_string()
+    };
+    let done = label_older_against(page, tool, world.hash(), &current)?;
     aerotrack_cli::cli::say(format_args!(
         "{}: {}",
         page.display(),
@@ -432,6 +450,36 @@ mod tests {
         let cur = Record::now("sweep", "default", "w", "none".into());
         std::fs::write(&page, format!("# The map\n{}\nBody\n", cur.header())).unwrap();
         assert!(label_older(&page, "sweep", "w").is_err());
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    #[test]
+    fn the_rendered_page_is_labelled_against_its_own_fingerprint() {
+        let dir = std::env::temp_dir().join(format!("aerotrack-label-r-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let page = dir.join(crate::names::RENDERED_PAGE);
+        let world = aerotrack_sim::World::paper();
+        // a page of the rendered code that stands is refused, though its fingerprint is not
+        // the results fingerprint
+        let mut cur = Record::now("rendered", "default", world.hash(), "none".into());
+        cur.code = crate::rendered::code_hash();
+        std::fs::write(&page, format!("# R\n{}\nBody\n", cur.header())).unwrap();
+        assert!(label_older_page(&page).is_err());
+        // one of other code is labelled, once
+        cur.code = "0123456789abcdef".into();
+        std::fs::write(&page, format!("# R\n{}\nBody\n", cur.header())).unwrap();
+        label_older_page(&page).unwrap();
+        let text = std::fs::read_to_string(&page).unwrap();
+        assert!(
+            text.contains("cargo xtask rendered") && text.contains("Body"),
+            "{text}"
+        );
+        assert_eq!(Record::parse(&text).unwrap().status, OLDER);
+        // any other name is a usage error naming the pages it takes
+        let e = label_older_page(&dir.join("OTHER.md"))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("RENDERED.md") && e.contains("STUDY.md"), "{e}");
         let _ = std::fs::remove_dir_all(&dir);
     }
 }

@@ -679,3 +679,162 @@ pub(crate) fn confirmation_section(c: &Confirmation, study_seeds: u32) -> (Strin
     );
     (s, csv)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use aerotrack_eval::StepRecord;
+
+    /// A 30-frame run with the cut over frames 10..20: the camera zooms from 400× to 200×
+    /// during the cut and pans 3° east, the vehicle out of view at the return when `lost`,
+    /// detected near the centre from frame `found` on.
+    fn run(lost: bool, found: Option<u32>) -> EpisodeRecord {
+        let steps = (0..30)
+            .map(|t| {
+                let cut = (10..20).contains(&t);
+                let near = found.is_some_and(|f| t >= f);
+                StepRecord {
+                    step: t,
+                    visible: !(lost && (15..25).contains(&t)),
+                    detected: !cut && near,
+                    signal_cut: cut,
+                    cle_deg: Some(if t == 20 { 0.5 } else { 0.1 }),
+                    x_px: Some(if near { 100.0 } else { 400.0 }),
+                    y_px: Some(10.0),
+                    zoom: if cut { 200.0 } else { 400.0 },
+                    pan_deg: if t >= 10 {
+                        0.3 * f64::from(t.min(20) - 10)
+                    } else {
+                        0.0
+                    },
+                    ..StepRecord::default()
+                }
+            })
+            .collect();
+        EpisodeRecord {
+            controller: "ppo".into(),
+            steps,
+            ..EpisodeRecord::default()
+        }
+    }
+
+    #[test]
+    fn the_behaviour_around_the_cut_is_measured_from_the_frames() {
+        let cut = SignalCut {
+            start_step: 10,
+            end_step: 20,
+        };
+        let b = cut_behaviour(
+            &[run(false, Some(20)), run(true, Some(26)), run(true, None)],
+            cut,
+            1024.0,
+            768.0,
+        );
+        // 200× through the cut, 400× at the return (the cut's last frame is 19)
+        assert_eq!((b.zoom_cut, b.zoom_return), (200.0, 400.0));
+        assert!((b.turn_deg - 3.0).abs() < 1e-12, "{b:?}");
+        assert!((b.off_deg - 0.5).abs() < 1e-12);
+        // two runs lost at the return, one found again; 0 and 6 frames to re-acquire
+        assert_eq!(b.out, (2, 1));
+        assert_eq!(b.reacquire, (Some(3.0), 1));
+        // found at x = 100 px: within a quarter of a 1024-px image, not of a 300-px one
+        let far = cut_behaviour(&[run(false, Some(20))], cut, 1024.0, 768.0);
+        assert_eq!(far.reacquire.1, 0);
+        let narrow = cut_behaviour(&[run(false, Some(20))], cut, 300.0, 768.0);
+        assert_eq!(narrow.reacquire, (None, 1));
+    }
+
+    fn ro(totals_and_out: &[(f64, &[f64])]) -> Vec<Robustness> {
+        totals_and_out
+            .iter()
+            .map(|(total, out)| {
+                let mut runs: Vec<aerotrack_eval::RobustnessRun> = out
+                    .iter()
+                    .map(|v| aerotrack_eval::RobustnessRun {
+                        episode: 0,
+                        seed: 0,
+                        class: FovClass::OutFov,
+                        frames_after: 280,
+                        ro_pct: *v,
+                        miss_pct: 0.0,
+                        no_signal_pct: 0.0,
+                    })
+                    .collect();
+                runs.push(aerotrack_eval::RobustnessRun {
+                    class: FovClass::InFov,
+                    ro_pct: 0.0,
+                    ..runs
+                        .first()
+                        .cloned()
+                        .unwrap_or(aerotrack_eval::RobustnessRun {
+                            episode: 0,
+                            seed: 0,
+                            class: FovClass::InFov,
+                            frames_after: 280,
+                            ro_pct: 0.0,
+                            miss_pct: 0.0,
+                            no_signal_pct: 0.0,
+                        })
+                });
+                let summary = |ro| aerotrack_eval::ClassSummary {
+                    runs: 1,
+                    ro_pct: Some(ro),
+                    miss_pct: None,
+                    no_signal_pct: None,
+                };
+                Robustness {
+                    controller: "ppo".into(),
+                    return_frame: 120,
+                    runs,
+                    in_fov: summary(0.0),
+                    out_fov: summary(0.0),
+                    total: summary(*total),
+                }
+            })
+            .collect()
+    }
+
+    #[test]
+    fn the_recovery_targets_need_all_three() {
+        let judge = |v: &[(f64, &[f64])]| {
+            let r = ro(v);
+            let refs: Vec<&Robustness> = r.iter().collect();
+            RecoveryFigures::of(&refs)
+        };
+        // every seed at 0 %, no run out of view at the return: met
+        let f = judge(&[(0.0, &[]), (0.0, &[]), (0.0, &[]), (0.0, &[]), (0.0, &[])]);
+        assert_eq!((f.seeds_low, f.pooled_out), ((5, 5), (0, None)));
+        assert!(f.met());
+        // a low IQM, but one seed in five above 10 % is still 80 %: met
+        let f = judge(&[(0.0, &[]), (0.0, &[]), (0.0, &[]), (1.0, &[]), (40.0, &[])]);
+        assert!(f.met(), "{f:?}");
+        // two in five above 10 %: the share fails
+        let f = judge(&[(0.0, &[]), (0.0, &[]), (1.0, &[]), (40.0, &[]), (40.0, &[])]);
+        assert_eq!(f.seeds_low, (3, 5));
+        assert!(!f.met());
+        // the runs out of view at the return, pooled: 2 runs at 100 and 0 % → 50 %
+        let f = judge(&[
+            (0.0, &[100.0]),
+            (0.0, &[0.0]),
+            (0.0, &[]),
+            (0.0, &[]),
+            (0.0, &[]),
+        ]);
+        assert_eq!(f.pooled_out, (2, Some(50.0)));
+        assert!(!f.met());
+    }
+
+    #[test]
+    fn the_held_out_cuts_are_off_the_training_grid() {
+        use aerotrack_ppo::train::{CUT_STARTS, LONG_CUT_LENGTHS};
+        for (start, end) in HELD_OUT_CUTS {
+            assert!(!CUT_STARTS.contains(&start), "{start}");
+            assert!(!LONG_CUT_LENGTHS.contains(&(end - start)), "{start}–{end}");
+        }
+        let longest = LONG_CUT_LENGTHS.iter().max().copied().unwrap_or_default();
+        for (k, (start, end)) in HELD_OUT_CUTS.into_iter().enumerate() {
+            // the judged cuts are within the training lengths; the rest beyond them
+            assert_eq!(k < JUDGED_CUTS, end - start < longest, "{start}–{end}");
+        }
+    }
+}

@@ -417,10 +417,15 @@ struct Study<'a> {
 
 /// The provenance record of the page and its CSV.
 fn record(st: &Study) -> crate::provenance::Record {
+    // the confirmation's fresh agents are the candidate's, on the seeds after the study's
     let agents: Vec<(&str, Vec<u64>)> = st
         .families
         .iter()
-        .filter_map(|f| Some((f.first()?.recipe, f.iter().map(|a| a.seed).collect())))
+        .filter_map(|f| {
+            let r = f.first()?.recipe;
+            let fresh = st.confirmation.fresh.iter().filter(|a| a.recipe == r);
+            Some((r, f.iter().chain(fresh).map(|a| a.seed).collect()))
+        })
         .collect();
     crate::provenance::Record::now(
         "study",
@@ -512,7 +517,12 @@ fn counts(st: &Study) -> String {
 
 /// The cost section.
 fn cost(st: &Study) -> String {
-    let agents: Vec<&PpoOutcome> = st.families.iter().flatten().collect();
+    let agents: Vec<&PpoOutcome> = st
+        .families
+        .iter()
+        .flatten()
+        .chain(&st.confirmation.fresh)
+        .collect();
     let trained: Vec<&&PpoOutcome> = agents
         .iter()
         .filter(|a| a.provenance != Provenance::Reused)
@@ -525,7 +535,7 @@ fn cost(st: &Study) -> String {
     };
     format!(
         "On the machine that wrote this page (the only part of it that depends on the \
-         machine): of the {} agents, {} were trained or resumed in the run that wrote it \
+         machine): of the {} agents (the confirmation's among them), {} were trained or resumed in the run that wrote it \
          ({secs:.0} s of training in all, {per} per agent, side by side on {} threads) and {} \
          reused from matching checkpoints (their training time is not recorded in the \
          checkpoint). The training stage took {:.0} s, the whole run {:.0} s.\n",
@@ -555,7 +565,11 @@ fn write_page(out: &Path, st: &Study) -> Result<()> {
     if let [ours, paper, candidate] = st.analyses {
         page += &crate::pages::agents::comparisons((OURS, ours), (PAPER, paper), &BASELINES);
         page += "\n";
-        page += &crate::pages::agents::comparisons((CANDIDATE, candidate), (OURS, ours), &[]);
+        page += &crate::pages::agents::comparisons(
+            (CANDIDATE, candidate),
+            (OURS, ours),
+            &["predictive"],
+        );
     }
     page += "\n## Per-seed counts\n\nThe seeds whose agent does better than each baseline \
              (a lower mean CLE; a lower total Ro).\n\n";
