@@ -744,44 +744,33 @@ mod tests {
         assert_eq!(narrow.reacquire, (None, 1));
     }
 
+    /// One run of class `class` with Ro `ro_pct`.
+    fn one_run(class: FovClass, ro_pct: f64) -> aerotrack_eval::RobustnessRun {
+        aerotrack_eval::RobustnessRun {
+            episode: 0,
+            seed: 0,
+            class,
+            frames_after: 280,
+            ro_pct,
+            miss_pct: 0.0,
+            no_signal_pct: 0.0,
+        }
+    }
+
+    /// Per seed, its total Ro and the Ro of its runs out of view at the return (one run in
+    /// view beside them).
     fn ro(totals_and_out: &[(f64, &[f64])]) -> Vec<Robustness> {
+        let summary = |ro| aerotrack_eval::ClassSummary {
+            runs: 1,
+            ro_pct: Some(ro),
+            miss_pct: None,
+            no_signal_pct: None,
+        };
         totals_and_out
             .iter()
             .map(|(total, out)| {
-                let mut runs: Vec<aerotrack_eval::RobustnessRun> = out
-                    .iter()
-                    .map(|v| aerotrack_eval::RobustnessRun {
-                        episode: 0,
-                        seed: 0,
-                        class: FovClass::OutFov,
-                        frames_after: 280,
-                        ro_pct: *v,
-                        miss_pct: 0.0,
-                        no_signal_pct: 0.0,
-                    })
-                    .collect();
-                runs.push(aerotrack_eval::RobustnessRun {
-                    class: FovClass::InFov,
-                    ro_pct: 0.0,
-                    ..runs
-                        .first()
-                        .cloned()
-                        .unwrap_or(aerotrack_eval::RobustnessRun {
-                            episode: 0,
-                            seed: 0,
-                            class: FovClass::InFov,
-                            frames_after: 280,
-                            ro_pct: 0.0,
-                            miss_pct: 0.0,
-                            no_signal_pct: 0.0,
-                        })
-                });
-                let summary = |ro| aerotrack_eval::ClassSummary {
-                    runs: 1,
-                    ro_pct: Some(ro),
-                    miss_pct: None,
-                    no_signal_pct: None,
-                };
+                let mut runs: Vec<_> = out.iter().map(|v| one_run(FovClass::OutFov, *v)).collect();
+                runs.push(one_run(FovClass::InFov, 0.0));
                 Robustness {
                     controller: "ppo".into(),
                     return_frame: 120,
