@@ -24,6 +24,34 @@ pub const CURRENT: &str = "current";
 /// The fingerprint recorded for a page made before pages recorded one.
 pub const UNRECORDED: &str = "unrecorded";
 
+/// The fingerprint `build.rs` computes of the render and detector code and of the stages of
+/// `cargo xtask rendered` that decide a cached detector or a cached reading.
+pub const RENDER_HASH: &str = env!("AEROTRACK_RENDER_HASH");
+
+/// [`RENDER_HASH`] with the rest of the rendered command's module (the page's text).
+pub const RENDERED_PAGE_HASH: &str = env!("AEROTRACK_RENDERED_PAGE_HASH");
+
+/// The results fingerprint of the engine-free code combined with `part`.
+fn combined(part: &str) -> String {
+    let mut h = aerotrack_files::Fnv64::new();
+    h.write(aerotrack_registry::RESULTS_HASH.as_bytes());
+    h.write(part.as_bytes());
+    h.hex()
+}
+
+/// The fingerprint the rendered world's caches are filed under: the engine-free results
+/// fingerprint with [`RENDER_HASH`].
+pub fn rendered_cache_hash() -> String {
+    combined(RENDER_HASH)
+}
+
+/// The fingerprint the rendered page records: the engine-free results fingerprint with
+/// [`RENDERED_PAGE_HASH`]. It lives here, not beside the command, so that labelling the page
+/// as older looks only down.
+pub fn rendered_code_hash() -> String {
+    combined(RENDERED_PAGE_HASH)
+}
+
 /// The record of one results file.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct Record {
@@ -244,7 +272,7 @@ pub fn judge(name: &str, text: &str, world: &str) -> Option<String> {
 }
 
 /// [`judge`] against the fingerprint `current` (the rendered page's own,
-/// `crate::rendered::code_hash`).
+/// [`rendered_code_hash`]).
 pub fn judge_against(name: &str, text: &str, world: &str, current: &str) -> Option<String> {
     match Record::parse(text) {
         None => Some(format!(
@@ -263,17 +291,22 @@ pub fn judge_against(name: &str, text: &str, world: &str, current: &str) -> Opti
 }
 
 /// The warning under the title of a page labelled as made by older code.
-fn older_warning(p: &Record) -> String {
+fn older_warning(p: &Record, current: &str) -> String {
+    // the rendered page records a fingerprint of its own (`rendered_code_hash`)
+    let kind = if p.tool == "rendered" {
+        "rendered code fingerprint"
+    } else {
+        "results fingerprint"
+    };
     let made = if p.code == UNRECORDED {
         "was made before the pages recorded the code they came from".to_string()
     } else {
-        format!("comes from code `{}` (results fingerprint)", p.code)
+        format!("comes from code `{}` ({kind})", p.code)
     };
     format!(
-        "> **Made by older code.** This page {made}; it was labelled so under code `{}`. Its \
-         numbers are kept for the record and are not the current code's: regenerate it with \
-         `cargo xtask {}`.\n",
-        aerotrack_registry::RESULTS_HASH,
+        "> **Made by older code.** This page {made}; it was labelled so under code `{current}`. \
+         Its numbers are kept for the record and are not the current code's: regenerate it \
+         with `cargo xtask {}`.\n",
         p.tool
     )
 }
@@ -325,7 +358,7 @@ fn label_older_against(path: &Path, tool: &str, world: &str, current: &str) -> R
     let out = format!(
         "{title}{}\n{}\n{}\n",
         p.comment(),
-        older_warning(&p),
+        older_warning(&p, current),
         body.trim_start_matches('\n').trim_end()
     );
     write_atomic(path, out.as_bytes())?;
@@ -364,7 +397,7 @@ pub fn label_older_page(page: &Path) -> Result<()> {
     let world = aerotrack_sim::World::paper();
     // the rendered page records a fingerprint of its own
     let current = if rendered {
-        crate::rendered::code_hash()
+        rendered_code_hash()
     } else {
         aerotrack_registry::RESULTS_HASH.to_string()
     };
@@ -462,7 +495,7 @@ mod tests {
         // a page of the rendered code that stands is refused, though its fingerprint is not
         // the results fingerprint
         let mut cur = Record::now("rendered", "default", world.hash(), "none".into());
-        cur.code = crate::rendered::code_hash();
+        cur.code = rendered_code_hash();
         std::fs::write(&page, format!("# R\n{}\nBody\n", cur.header())).unwrap();
         assert!(label_older_page(&page).is_err());
         // one of other code is labelled, once
@@ -474,6 +507,13 @@ mod tests {
             text.contains("cargo xtask rendered") && text.contains("Body"),
             "{text}"
         );
+        // the warning names the rendered fingerprint, both the page's and the current one
+        let warning = format!(
+            "code `0123456789abcdef` (rendered code fingerprint); it was labelled so under \
+             code `{}`",
+            rendered_code_hash()
+        );
+        assert!(text.contains(&warning), "{text}");
         assert_eq!(Record::parse(&text).unwrap().status, OLDER);
         // any other name is a usage error naming the pages it takes
         let e = label_older_page(&dir.join("OTHER.md"))

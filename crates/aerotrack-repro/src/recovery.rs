@@ -577,6 +577,14 @@ fn held_out(
 
 /// The confirmation's section and its CSV rows.
 pub(crate) fn confirmation_section(c: &Confirmation, study_seeds: u32) -> (String, String) {
+    let mut s = fresh_section(c, study_seeds);
+    let (held_out, csv) = held_out_section(c);
+    s += &held_out;
+    (s, csv)
+}
+
+/// The confirmation's table of the fresh training seeds.
+fn fresh_section(c: &Confirmation, study_seeds: u32) -> String {
     let mut s = String::new();
     let ro: Vec<&Robustness> = c.fresh_analyses.iter().map(|a| &a.ro[0]).collect();
     let f = RecoveryFigures::of(&ro);
@@ -624,6 +632,12 @@ pub(crate) fn confirmation_section(c: &Confirmation, study_seeds: u32) -> (Strin
             format!("{p_tail:.3}"),
         ]],
     );
+    s
+}
+
+/// The confirmation's table of the held-out cuts and the CSV rows of both its parts.
+fn held_out_section(c: &Confirmation) -> (String, String) {
+    let mut s = String::new();
     s += "\n### Held-out cuts\n\nEvery agent of each recipe (for the candidate, the study's \
           and the fresh ones) through the robustness protocol with the cut moved, judged at \
           the cut's own return frame, `predictive` on the same runs. The last cut is longer \

@@ -7,7 +7,7 @@
 //! what came out ([`page`]).
 //!
 //! The detector and the rendered states are cached under the checkpoints' folder by the
-//! rendered code fingerprint ([`code_hash`]) and the settings, so a rerun renders only what
+//! rendered code fingerprint ([`crate::provenance::rendered_code_hash`]) and the settings, so a rerun renders only what
 //! is missing (the states' CSV resumes where a killed run stopped). The page is written
 //! through [`crate::output::folder`] as the other tools' pages are.
 
@@ -24,33 +24,6 @@ use std::time::Instant;
 
 use aerotrack_registry::error::{Result, ToolError};
 use serde::{Deserialize, Serialize};
-
-/// The fingerprint `build.rs` computes of the render and detector code and of this
-/// command's stages: what decides a cached detector or a cached reading.
-pub const RENDER_HASH: &str = env!("AEROTRACK_RENDER_HASH");
-
-/// [`RENDER_HASH`] with the rest of this module (the page's text).
-pub const PAGE_HASH: &str = env!("AEROTRACK_RENDERED_PAGE_HASH");
-
-/// The results fingerprint of the engine-free code combined with `part`.
-fn combined(part: &str) -> String {
-    let mut h = aerotrack_files::Fnv64::new();
-    h.write(aerotrack_registry::RESULTS_HASH.as_bytes());
-    h.write(part.as_bytes());
-    h.hex()
-}
-
-/// The fingerprint the caches are filed under: the engine-free results fingerprint with
-/// [`RENDER_HASH`].
-pub fn cache_hash() -> String {
-    combined(RENDER_HASH)
-}
-
-/// The fingerprint the page records: the engine-free results fingerprint with
-/// [`PAGE_HASH`].
-pub fn code_hash() -> String {
-    combined(PAGE_HASH)
-}
 
 /// The options of `cargo xtask rendered`.
 #[derive(clap::Args, Clone, Debug, Default)]
@@ -166,7 +139,7 @@ impl RenderedSettings {
     /// The key the caches are filed under: the caches' fingerprint and these settings.
     pub fn key(&self) -> String {
         let mut h = aerotrack_files::Fnv64::new();
-        h.write(cache_hash().as_bytes());
+        h.write(crate::provenance::rendered_cache_hash().as_bytes());
         h.write(format!("{self:?}").as_bytes());
         h.hex()
     }
@@ -279,7 +252,7 @@ fn write(
 }
 
 /// The provenance problems of the rendered page and its CSVs in the results folder `out`:
-/// each that claims to be of the code that stands ([`code_hash`], in `world`) and is not,
+/// each that claims to be of the code that stands ([`crate::provenance::rendered_code_hash`], in `world`) and is not,
 /// named with both fingerprints; nothing when the page is not there (the CSVs of a page
 /// labelled as older are not judged).
 ///
@@ -295,7 +268,7 @@ pub fn judge_committed(out: &Path, world: &str) -> Result<Vec<String>> {
         return Ok(Vec::new());
     }
     let text = read(&page)?;
-    let current = code_hash();
+    let current = crate::provenance::rendered_code_hash();
     let mut problems: Vec<String> = judge_against(RENDERED_PAGE, &text, world, &current)
         .into_iter()
         .collect();
@@ -449,7 +422,7 @@ mod tests {
 
     #[test]
     fn the_rendered_page_and_its_csvs_are_judged_against_the_rendered_fingerprint() {
-        let current = code_hash();
+        let current = crate::provenance::rendered_code_hash();
         let ok = folder("ok", &current, &current, "current");
         assert!(judge_committed(&ok, "w").unwrap().is_empty());
         // the engine-free fingerprint alone is not the rendered page's

@@ -70,7 +70,7 @@ fn record(i: &Inputs<'_>) -> Record {
         ])
     });
     let mut r = Record::now("rendered", &i.settings.kind, i.world.hash(), agents);
-    r.code = super::code_hash();
+    r.code = crate::provenance::rendered_code_hash();
     r
 }
 
@@ -199,7 +199,7 @@ fn markdown(i: &Inputs<'_>, rec: &Record) -> String {
         &format!(
             "(the rendered code fingerprint: the results fingerprint `{}` with the render, detector and page code `{}`)",
             aerotrack_registry::RESULTS_HASH,
-            super::PAGE_HASH
+            crate::provenance::RENDERED_PAGE_HASH
         ),
     );
     let _ = writeln!(p, "{header}");

@@ -408,7 +408,10 @@ pub fn srm_on_detector(
         &config,
         trainer.log(),
         world.hash(),
-        &format!("rendered {} (labels: detector_p)", super::cache_hash()),
+        &format!(
+            "rendered {} (labels: detector_p)",
+            crate::provenance::rendered_cache_hash()
+        ),
     )?;
     let dir = cache.join(SRM_DIR);
     aerotrack_recognition::save(&dir, trainer.srm(), &meta)?;
