@@ -135,20 +135,37 @@ pub enum Inputs {
     /// Ours: s_t and the four action values of the previous step, each divided by 2 (0 at
     /// an episode's start).
     ObservationAction,
+    /// Ours with the line of sight filtered (a departure, issue 30): after s_t and the
+    /// previous action, the four values of `crate::inputs::estimate_values` from a
+    /// constant-velocity filter fed the same observations and the agent's own commands
+    /// (`aerotrack_predictive::PredictiveController::estimate`).
+    ObservationActionEstimate,
 }
 
 impl Inputs {
     /// The widest input of any choice.
-    pub const MAX: usize = 9;
+    pub const MAX: usize = 13;
+    /// The values the filtered line of sight adds.
+    pub const ESTIMATE: usize = 4;
 
     /// The input width.
     pub fn width(self) -> usize {
+        let action = aerotrack_sim::Observation::DIM + aerotrack_sim::Action::AXES;
         match self {
             Inputs::Observation => aerotrack_sim::Observation::DIM,
-            Inputs::ObservationAction => {
-                aerotrack_sim::Observation::DIM + aerotrack_sim::Action::AXES
-            }
+            Inputs::ObservationAction => action,
+            Inputs::ObservationActionEstimate => action + Self::ESTIMATE,
         }
+    }
+
+    /// Whether the inputs hold the previous action.
+    pub fn has_action(self) -> bool {
+        self != Inputs::Observation
+    }
+
+    /// Whether the inputs hold the filtered line of sight.
+    pub fn has_estimate(self) -> bool {
+        self == Inputs::ObservationActionEstimate
     }
 }
 

@@ -3,13 +3,14 @@
 
 use std::path::Path;
 
-use aerotrack_sim::{Action, Controller, Observation, StepInfo};
+use aerotrack_predictive::PredictiveController;
+use aerotrack_sim::{Action, Controller, Observation, SimConfig, StepInfo};
 use rand::{Rng, SeedableRng};
 use rand_pcg::Pcg64Mcg;
 
 use crate::config::Inputs;
 use crate::error::Result;
-use crate::inputs::{NO_ACTION, input_row};
+use crate::inputs::{NO_ACTION, estimator, input_row, observe};
 use crate::net::HEADS;
 use crate::policy::{FrozenPolicy, PolicyScratch, choose};
 
@@ -25,6 +26,8 @@ pub struct PpoController {
     inputs: Inputs,
     memory: bool,
     last: [u8; HEADS],
+    /// The filter of the inputs with the line of sight filtered (`Inputs::has_estimate`).
+    filter: Option<PredictiveController>,
 }
 
 impl PpoController {
@@ -41,6 +44,7 @@ impl PpoController {
             inputs: Inputs::Observation,
             memory: true,
             last: NO_ACTION,
+            filter: None,
         }
     }
 
@@ -60,7 +64,17 @@ impl PpoController {
     pub fn configured(mut self, cfg: &crate::TrainConfig) -> Self {
         self.inputs = cfg.inputs;
         self.memory = cfg.memory;
+        self.filter = estimator(cfg.inputs, &SimConfig::default());
         self.with_obs_scale(cfg.obs_scale)
+    }
+
+    /// Reads the episodes of `world` (the filter of `Inputs::ObservationActionEstimate`
+    /// takes the camera's and the gimbal's constants from it; `SimConfig::default()`'s
+    /// until this is called); nothing changes for the other inputs. Every controller
+    /// factory calls it with its episode's config.
+    pub fn in_world(mut self, world: &SimConfig) -> Self {
+        self.filter = estimator(self.inputs, world);
+        self
     }
 
     /// Scales the observation as in training (`TrainConfig::obs_scale`).
@@ -89,7 +103,8 @@ impl PpoController {
         if !self.memory {
             self.ha.fill(0.0);
         }
-        let row = input_row(self.inputs, obs, &self.obs_scale, self.last);
+        let estimate = observe(self.filter.as_mut(), obs);
+        let row = input_row(self.inputs, obs, &self.obs_scale, self.last, estimate);
         // the actor alone: a controller needs no value
         let log_probs =
             self.policy
@@ -99,6 +114,9 @@ impl PpoController {
             .as_mut()
             .map(|(_, rng)| std::array::from_fn(|_| rng.random::<f64>()));
         let a = choose(&log_probs, u);
+        if let Some(f) = self.filter.as_mut() {
+            f.commit(&Action::from_indices(a));
+        }
         self.last = a;
         a
     }
@@ -112,6 +130,9 @@ impl Controller for PpoController {
     fn reset(&mut self, seed: u64) {
         self.ha.fill(0.0);
         self.last = NO_ACTION;
+        if let Some(f) = self.filter.as_mut() {
+            f.reset(seed);
+        }
         if let Some((root, rng)) = self.sampling.as_mut() {
             *rng = Pcg64Mcg::seed_from_u64(aerotrack_sim::seed::derive_seed(*root, seed));
         }

@@ -1,8 +1,9 @@
 //! What the networks read and what they are rewarded with in training, beyond the
 //! simulator's own observation and reward: the input row of [`crate::config::Inputs`] (the
-//! paper's s_t, or s_t with the previous action) and the training reward of
+//! paper's s_t, s_t with the previous action, or those with a filter's line of sight) and the training reward of
 //! [`crate::config::TrainReward`] (`docs/MODEL.md` §6, "Ours").
 
+use aerotrack_predictive::PredictiveController;
 use aerotrack_sim::geometry::Intrinsics;
 use aerotrack_sim::{Action, Observation, SimConfig};
 
@@ -18,21 +19,66 @@ pub const NO_ACTION: [u8; HEADS] = [Action::MAX as u8; HEADS];
 
 /// The input row for observation `obs` (scaled by `scale`, as `TrainConfig::obs_scale`)
 /// when the previous action's indices were `last`: for [`Inputs::ObservationAction`] the
-/// four action values (−2..=2) divided by 2 follow the observation.
+/// four action values (−2..=2) divided by 2 follow the observation, and for
+/// [`Inputs::ObservationActionEstimate`] the filter's values `estimate` follow those (zeros
+/// when it is `None`).
 pub fn input_row(
     inputs: Inputs,
     obs: &Observation,
     scale: &[f32; 5],
     last: [u8; HEADS],
+    estimate: Option<[f32; Inputs::ESTIMATE]>,
 ) -> InputRow {
     let mut row = [0.0f32; Inputs::MAX];
     row[..Observation::DIM].copy_from_slice(&obs.scaled(scale));
-    if inputs == Inputs::ObservationAction {
+    if inputs.has_action() {
         for (k, &a) in last.iter().enumerate() {
             row[Observation::DIM + k] = (f32::from(a) - f32::from(Action::MAX as u8)) / 2.0;
         }
     }
+    if let (true, Some(e)) = (inputs.has_estimate(), estimate) {
+        let at = Observation::DIM + Action::AXES;
+        row[at..at + Inputs::ESTIMATE].copy_from_slice(&e);
+    }
     row
+}
+
+/// The filter's values an agent with [`Inputs::ObservationActionEstimate`] reads, each of
+/// order one: the aim (pitch, yaw) in maximal steps and the zoom room (log2), each clamped
+/// to ±4 and halved, and the frames since the last detection, capped at 20, over 10.
+pub fn estimate_values(e: &aerotrack_predictive::Estimate) -> [f32; Inputs::ESTIMATE] {
+    let half = |v: f64| {
+        if v.is_nan() {
+            0.0
+        } else {
+            (v.clamp(-4.0, 4.0) / 2.0) as f32
+        }
+    };
+    [
+        half(e.aim_steps[0]),
+        half(e.aim_steps[1]),
+        half(e.zoom_room_log2),
+        e.misses.min(20) as f32 / 10.0,
+    ]
+}
+
+/// The filter an agent with the filtered line of sight keeps (`None` for the other inputs):
+/// fed each observation before the agent acts and each of its commands after.
+pub fn estimator(inputs: Inputs, world: &SimConfig) -> Option<PredictiveController> {
+    inputs
+        .has_estimate()
+        .then(|| PredictiveController::new(world))
+}
+
+/// Feeds `obs` to the filter (if any) and gives its values for the input row.
+pub fn observe(
+    filter: Option<&mut PredictiveController>,
+    obs: &Observation,
+) -> Option<[f32; Inputs::ESTIMATE]> {
+    filter.map(|f| {
+        f.observe(obs);
+        estimate_values(&f.estimate())
+    })
 }
 
 /// The observed centre's angle off the optical axis in degrees, from the observation alone
@@ -106,14 +152,54 @@ mod tests {
     fn the_row_is_the_scaled_observation_then_the_last_action_over_two() {
         let obs = Observation([0.01, -0.02, 0.5, 1e-3, 1.0]);
         let scale = [10.0, 10.0, 1.0, 100.0, 1.0];
-        let paper = input_row(Inputs::Observation, &obs, &scale, [0, 1, 2, 4]);
+        let paper = input_row(Inputs::Observation, &obs, &scale, [0, 1, 2, 4], None);
         assert_eq!(&paper[..5], &obs.scaled(&scale));
         assert!(paper[5..].iter().all(|v| *v == 0.0));
-        let ours = input_row(Inputs::ObservationAction, &obs, &scale, [0, 1, 2, 4]);
+        let ours = input_row(Inputs::ObservationAction, &obs, &scale, [0, 1, 2, 4], None);
         assert_eq!(&ours[..5], &paper[..5]);
-        assert_eq!(&ours[5..], &[-1.0, -0.5, 0.0, 1.0]);
-        let start = input_row(Inputs::ObservationAction, &obs, &scale, NO_ACTION);
+        assert_eq!(&ours[5..9], &[-1.0, -0.5, 0.0, 1.0]);
+        assert!(ours[9..].iter().all(|v| *v == 0.0));
+        let start = input_row(Inputs::ObservationAction, &obs, &scale, NO_ACTION, None);
         assert!(start[5..].iter().all(|v| *v == 0.0));
+        // the filter's values follow the action, for the inputs that hold them only
+        let e = Some([0.5, -1.0, 2.0, 0.1]);
+        let filtered = input_row(
+            Inputs::ObservationActionEstimate,
+            &obs,
+            &scale,
+            [0, 1, 2, 4],
+            e,
+        );
+        assert_eq!(&filtered[..9], &ours[..9]);
+        assert_eq!(&filtered[9..13], &[0.5, -1.0, 2.0, 0.1]);
+        assert_eq!(
+            input_row(Inputs::ObservationAction, &obs, &scale, [0, 1, 2, 4], e),
+            ours
+        );
+        assert_eq!(Inputs::ObservationActionEstimate.width(), 13);
+    }
+
+    #[test]
+    fn the_filter_values_are_clamped_halved_and_finite() {
+        let e = aerotrack_predictive::Estimate {
+            aim_steps: [0.5, -9.0],
+            zoom_room_log2: f64::NAN,
+            misses: 35,
+        };
+        assert_eq!(estimate_values(&e), [0.25, -2.0, 0.0, 2.0]);
+        let e = aerotrack_predictive::Estimate {
+            aim_steps: [0.0, 3.0],
+            zoom_room_log2: -1.0,
+            misses: 4,
+        };
+        assert_eq!(estimate_values(&e), [0.0, 1.5, -0.5, 0.4]);
+        // only the inputs with the filter keep one
+        let world = SimConfig::default();
+        assert!(estimator(Inputs::ObservationAction, &world).is_none());
+        let mut f = estimator(Inputs::ObservationActionEstimate, &world).unwrap();
+        let values = observe(Some(&mut f), &Observation::lost(0.125)).unwrap();
+        assert!(values.iter().all(|v| v.is_finite()), "{values:?}");
+        assert_eq!(observe(None, &Observation::lost(0.125)), None);
     }
 
     #[test]

@@ -19,7 +19,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::config::{Inputs, TrainConfig};
 use crate::error::{PpoError, Result, invalid};
-use crate::inputs::{NO_ACTION, TrainingReward, input_row};
+use crate::inputs::{NO_ACTION, TrainingReward, estimator, input_row, observe};
 use crate::net::{ActorCritic, HEADS};
 use crate::policy::{FrozenPolicy, PolicyOut, PolicyScratch, choose};
 use crate::ppo::{rsum_stops, rsum_update};
@@ -199,6 +199,8 @@ struct Slot {
     stopped: bool,
     /// The demonstrator acting in this episode (a warm start's episodes only).
     expert: Option<PredictiveController>,
+    /// The filter of the inputs with the line of sight filtered (`Inputs::has_estimate`).
+    filter: Option<PredictiveController>,
 }
 
 impl Slot {
@@ -225,6 +227,7 @@ impl Slot {
             done: false,
             stopped: false,
             expert: None,
+            filter: None,
         }
     }
 }
@@ -586,6 +589,10 @@ impl Trainer {
             expert.reset(env_seed);
             expert
         });
+        slot.filter = estimator(self.cfg.inputs, self.protos[world].config());
+        if let Some(f) = slot.filter.as_mut() {
+            f.reset(env_seed);
+        }
         slot.active = true;
         slot.done = false;
         slot.stopped = false;
@@ -721,7 +728,8 @@ impl Trainer {
                 slot.pre_ha.copy_from_slice(&slot.ha);
                 slot.pre_hc.copy_from_slice(&slot.hc);
             }
-            b.rows[r] = input_row(cfg.inputs, &slot.obs, &rule.scale, slot.last);
+            let estimate = observe(slot.filter.as_mut(), &slot.obs);
+            b.rows[r] = input_row(cfg.inputs, &slot.obs, &rule.scale, slot.last, estimate);
             b.obs[r * width..(r + 1) * width].copy_from_slice(&b.rows[r][..width]);
             b.ha[r * h..(r + 1) * h].copy_from_slice(&slot.ha);
             b.hc[r * h..(r + 1) * h].copy_from_slice(&slot.hc);
@@ -754,6 +762,9 @@ impl Trainer {
                 b.chosen[k] = shown.unwrap_or([Action::MAX as u8; HEADS]);
             }
             b.actions[k] = Action::from_indices(b.chosen[k]);
+            if let Some(f) = slot.filter.as_mut() {
+                f.commit(&b.actions[k]);
+            }
         }
         for (k, slot) in slots.iter().enumerate() {
             if !slot.active {
@@ -816,8 +827,10 @@ impl Trainer {
             }
             if b.truncated[k] || slot.steps >= cfg.max_steps {
                 self.critic_values(rule, slot, b);
+                // the next row's filter values: a copy of the filter fed the next observation
+                let estimate = observe(slot.filter.clone().as_mut(), &observation);
                 slot.traj.bootstrap =
-                    self.bootstrap(rule, &observation, a, &slot.hc, &mut b.scratch);
+                    self.bootstrap(rule, (&observation, estimate), a, &slot.hc, &mut b.scratch);
                 slot.traj.finished = true;
                 slot.done = true;
             }
@@ -827,18 +840,18 @@ impl Trainer {
         stopped
     }
 
-    /// The critic's value of the input row of `obs` after the action `last`, from the
-    /// critic state `hc` (a zero state without memory): an unfinished trajectory's
-    /// bootstrap.
+    /// The critic's value of the input row of `obs` (with the filter's values, if any)
+    /// after the action `last`, from the critic state `hc` (a zero state without memory):
+    /// an unfinished trajectory's bootstrap.
     fn bootstrap(
         &self,
         rule: &Stepping,
-        obs: &Observation,
+        (obs, estimate): (&Observation, Option<[f32; Inputs::ESTIMATE]>),
         last: [u8; HEADS],
         hc: &[f32],
         scratch: &mut PolicyScratch,
     ) -> f32 {
-        let next = input_row(rule.cfg.inputs, obs, &rule.scale, last);
+        let next = input_row(rule.cfg.inputs, obs, &rule.scale, last, estimate);
         let hc = if rule.cfg.memory {
             hc
         } else {
@@ -899,8 +912,15 @@ impl Trainer {
                 self.critic_values(rule, slot, b);
             }
             for slot in slots.iter_mut().filter(|s| s.active && !s.done) {
-                slot.traj.bootstrap =
-                    self.bootstrap(rule, &slot.obs, slot.last, &slot.hc, &mut b.scratch);
+                // the filter sees the observation at the next step; a copy sees it now
+                let estimate = observe(slot.filter.clone().as_mut(), &slot.obs);
+                slot.traj.bootstrap = self.bootstrap(
+                    rule,
+                    (&slot.obs, estimate),
+                    slot.last,
+                    &slot.hc,
+                    &mut b.scratch,
+                );
             }
             self.run_update(slots, waiting)?;
         }

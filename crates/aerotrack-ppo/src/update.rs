@@ -518,8 +518,9 @@ mod tests {
                         t.chunk_hidden.push((s.clone(), s));
                     }
                     let x = libm::sinf(i as f32 * 0.3 + e as f32);
-                    t.obs
-                        .push([x * 0.4, -x * 0.2, 0.125, 1e-2, 1.0, 0.0, 0.0, 0.0, 0.0]);
+                    let mut row = [0.0f32; crate::config::Inputs::MAX];
+                    row[..5].copy_from_slice(&[x * 0.4, -x * 0.2, 0.125, 1e-2, 1.0]);
+                    t.obs.push(row);
                     t.actions
                         .push([(i % 5) as u8, ((i + e) % 5) as u8, (i * e % 5) as u8, 4]);
                     t.rewards.push(0.05 * x);

@@ -38,6 +38,12 @@
 //! its pixel from the pose the camera had when that frame was taken (one frame before the
 //! observation arrives). The command aims the next frame's pose at the filter's prediction
 //! for that frame. docs/MODEL.md §4a has every constant and rule.
+//!
+//! [`Controller::act`] is [`PredictiveController::observe`], then
+//! [`PredictiveController::plan`], then [`PredictiveController::commit`] of the planned
+//! levels; called one by one, they let an agent that commands the camera itself keep the
+//! same filter on its own commands and read it ([`PredictiveController::estimate`], the
+//! inputs `observation-action-estimate` of a PPO agent).
 
 mod filter;
 
@@ -180,6 +186,38 @@ pub struct PredictiveController {
     pan: AxisFilter,
     tilt: AxisFilter,
     misses: u32,
+    /// The prediction's horizon (seconds) and process noise of the latest observation.
+    horizon: f64,
+    q: f64,
+}
+
+/// What [`PredictiveController::plan`] decides from the filters: the discrete levels of
+/// pitch, yaw and zoom, and the aim and zoom room behind them.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Plan {
+    /// The pitch, yaw and zoom levels (−2..=2).
+    pub levels: [i8; 3],
+    /// The predicted line of sight at the next frame less the present pose (pitch, yaw;
+    /// degrees).
+    pub aim_deg: [f64; 2],
+    /// The zoom the fit and slew rules allow (the search's rule applied, before the step's
+    /// limit).
+    pub zoom_goal: f64,
+    /// The zoom the camera is at (as the controller integrates it).
+    pub zoom: f64,
+}
+
+/// What the filters say before a command, in the units an agent reads (the inputs
+/// `observation-action-estimate` of a PPO agent; `docs/MODEL.md` §6).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Estimate {
+    /// The aim (pitch, yaw) in maximal steps at the present zoom (α·2/z degrees).
+    pub aim_steps: [f64; 2],
+    /// log2 of the zoom the rules allow over the present zoom: > 0 the view may narrow,
+    /// < 0 it must widen.
+    pub zoom_room_log2: f64,
+    /// Frames since the last detection.
+    pub misses: u32,
 }
 
 impl PredictiveController {
@@ -217,6 +255,8 @@ impl PredictiveController {
             pan: AxisFilter::new(0.0, 0.0, 0.0),
             tilt: AxisFilter::new(0.0, 0.0, 0.0),
             misses: 0,
+            horizon: 0.0,
+            q: 0.0,
         };
         c.reset(0);
         c
@@ -225,6 +265,147 @@ impl PredictiveController {
     /// The constants in use.
     pub fn tuning(&self) -> &PredictiveTuning {
         &self.tuning
+    }
+
+    /// Folds `observation` into the filters (one call per frame, before [`Self::plan`]):
+    /// the first half of [`Controller::act`], for a caller that commands the camera itself
+    /// and tells the controller what it did with [`Self::commit`].
+    pub fn observe(&mut self, observation: &Observation) {
+        let t = self.tuning;
+        let k = self.calls;
+        self.calls += 1;
+        // The observation at frame k ≥ 1 describes frame k − 1 (one frame of latency); the
+        // first two both describe the reset frame, so the second brings nothing new.
+        let described = k.saturating_sub(1);
+        let fresh = k != 1;
+        let q = if self.misses > 0 {
+            t.accel_noise_lost
+        } else {
+            t.accel_noise
+        };
+        while self.filter_frame < described {
+            self.pan.predict(self.dt, q);
+            self.tilt.predict(self.dt, q);
+            self.filter_frame += 1;
+        }
+        if fresh {
+            if observation.found() {
+                let pose = if k == 0 { self.pose } else { self.pose_prev };
+                self.measure(observation, &pose);
+                self.misses = 0;
+            } else {
+                self.misses += 1;
+            }
+        }
+        self.horizon = f64::from(k + 1 - described) * self.dt;
+        self.q = q;
+    }
+
+    /// The command the controller would give after the latest [`Self::observe`]: aim the
+    /// next frame's pose at the prediction for it, zoom as far in as the rules allow.
+    pub fn plan(&self) -> Plan {
+        // Aim the next frame's pose at the prediction for it.
+        let (t, horizon, q) = (self.tuning, self.horizon, self.q);
+        let pose = self.pose;
+        let target_pan = self.pan.angle_at(horizon);
+        let target_tilt = self.tilt.angle_at(horizon);
+        let wanted = Command {
+            pitch_deg: target_tilt - pose.tilt,
+            yaw_deg: target_pan - pose.pan,
+            roll_deg: 0.0,
+            zoom: 0.0,
+        };
+        let Action::Discrete([a_pitch, a_yaw, _, _]) =
+            Action::quantize(&wanted, pose.zoom, self.alpha, self.beta)
+        else {
+            unreachable!("quantize gives a discrete action")
+        };
+        let level = self.alpha / pose.zoom;
+        let next_pan = pose.pan + f64::from(a_yaw) * level;
+        let next_tilt = pose.tilt + f64::from(a_pitch) * level;
+
+        // The zoom: as far in as the predicted offset and spread fit the view and one step
+        // can still follow the line of sight; out to search after a coast.
+        let q_h = q * horizon.powi(3) / 3.0;
+        let sig_pan = (self.pan.sigma_at(horizon).powi(2) + q_h).sqrt();
+        let sig_tilt = (self.tilt.sigma_at(horizon).powi(2) + q_h).sqrt();
+        let cos_tilt = libm::cos(target_tilt.to_radians()).max(0.05);
+        let e_pan = (target_pan - next_pan).abs();
+        let e_tilt = (target_tilt - next_tilt).abs();
+        let need_h = (e_pan + t.fit_sigmas * sig_pan) * cos_tilt / t.fov_fill;
+        let need_v = (e_tilt + t.fit_sigmas * sig_tilt) / t.fov_fill;
+        let half = self.camera.half_extent_px();
+        let fpz = self.camera.focal_px(1.0);
+        let fit = |need_deg: f64, half_px: f64| -> f64 {
+            let tan = libm::tan(need_deg.to_radians());
+            if tan > 0.0 {
+                half_px / (fpz * tan)
+            } else {
+                f64::INFINITY
+            }
+        };
+        let z_fit = fit(need_h, half.x).min(fit(need_v, half.y));
+        // The motion one step must follow: the predicted rate and one standard deviation of
+        // it. The rounding residual is left out: the aim is absolute, so it never builds up.
+        let step_pan = (self.pan.rate.abs() + self.pan.sigma_rate()) * self.dt;
+        let step_tilt = (self.tilt.rate.abs() + self.tilt.sigma_rate()) * self.dt;
+        let needed = step_pan.max(step_tilt);
+        let z_slew = if needed > 0.0 {
+            self.alpha * f64::from(Action::MAX) / (t.slew_margin * needed)
+        } else {
+            f64::INFINITY
+        };
+        let mut goal = t.max_zoom.min(z_fit).min(z_slew);
+        if self.misses > t.coast_frames {
+            goal = goal.min(pose.zoom - 2.0 * self.beta);
+        }
+        let goal = goal.max(t.search_zoom.min(pose.zoom));
+        let max_dz = 2.0 * self.beta;
+        let dz = (goal - pose.zoom).clamp(-max_dz, max_dz);
+        // Rounded down: zooming in stops short of the limit rather than passing it, zooming
+        // out goes at least as wide as it needs.
+        let a_zoom = ((dz / self.beta).floor() as i8).clamp(-Action::MAX, Action::MAX);
+        Plan {
+            levels: [a_pitch, a_yaw, a_zoom],
+            aim_deg: [wanted.pitch_deg, wanted.yaw_deg],
+            zoom_goal: goal,
+            zoom: pose.zoom,
+        }
+    }
+
+    /// The filters' state after the latest [`Self::observe`], as an agent's inputs.
+    pub fn estimate(&self) -> Estimate {
+        let plan = self.plan();
+        let max_step = self.alpha * f64::from(Action::MAX) / plan.zoom;
+        Estimate {
+            aim_steps: plan.aim_deg.map(|a| a / max_step),
+            zoom_room_log2: libm::log2(plan.zoom_goal / plan.zoom),
+            misses: self.misses,
+        }
+    }
+
+    /// Integrates the pose through the command the camera was given after the latest
+    /// [`Self::observe`]: the discrete action's pitch, yaw and zoom levels (its roll is not
+    /// modelled: the image is taken to be level). A continuous action holds the pose.
+    pub fn commit(&mut self, action: &Action) {
+        let [pitch, yaw, zoom] = match action {
+            Action::Discrete([p, y, _, z]) => [*p, *y, *z],
+            Action::Continuous(_) => [0, 0, 0],
+        };
+        self.commit_levels(pitch, yaw, zoom);
+    }
+
+    fn commit_levels(&mut self, a_pitch: i8, a_yaw: i8, a_zoom: i8) {
+        let pose = self.pose;
+        let level = self.alpha / pose.zoom;
+        self.pose_prev = pose;
+        self.pose = Pose {
+            pan: pose.pan + f64::from(a_yaw) * level,
+            tilt: pose.tilt + f64::from(a_pitch) * level,
+            zoom: self
+                .camera
+                .clamp_zoom(pose.zoom + f64::from(a_zoom) * self.beta),
+        };
     }
 
     /// The line-of-sight filters (pan, tilt) as of the frame the last observation described.
@@ -293,103 +474,9 @@ impl Controller for PredictiveController {
     }
 
     fn act(&mut self, observation: &Observation, _truth: &StepInfo) -> Action {
-        let t = self.tuning;
-        let k = self.calls;
-        self.calls += 1;
-        // The observation at frame k ≥ 1 describes frame k − 1 (one frame of latency); the
-        // first two both describe the reset frame, so the second brings nothing new.
-        let described = k.saturating_sub(1);
-        let fresh = k != 1;
-        let q = if self.misses > 0 {
-            t.accel_noise_lost
-        } else {
-            t.accel_noise
-        };
-        while self.filter_frame < described {
-            self.pan.predict(self.dt, q);
-            self.tilt.predict(self.dt, q);
-            self.filter_frame += 1;
-        }
-        if fresh {
-            if observation.found() {
-                let pose = if k == 0 { self.pose } else { self.pose_prev };
-                self.measure(observation, &pose);
-                self.misses = 0;
-            } else {
-                self.misses += 1;
-            }
-        }
-
-        // Aim the next frame's pose at the prediction for it.
-        let horizon = f64::from(k + 1 - described) * self.dt;
-        let pose = self.pose;
-        let target_pan = self.pan.angle_at(horizon);
-        let target_tilt = self.tilt.angle_at(horizon);
-        let wanted = Command {
-            pitch_deg: target_tilt - pose.tilt,
-            yaw_deg: target_pan - pose.pan,
-            roll_deg: 0.0,
-            zoom: 0.0,
-        };
-        let Action::Discrete([a_pitch, a_yaw, _, _]) =
-            Action::quantize(&wanted, pose.zoom, self.alpha, self.beta)
-        else {
-            unreachable!("quantize gives a discrete action")
-        };
-        let level = self.alpha / pose.zoom;
-        let next_pan = pose.pan + f64::from(a_yaw) * level;
-        let next_tilt = pose.tilt + f64::from(a_pitch) * level;
-
-        // The zoom: as far in as the predicted offset and spread fit the view and one step
-        // can still follow the line of sight; out to search after a coast.
-        let q_h = q * horizon.powi(3) / 3.0;
-        let sig_pan = (self.pan.sigma_at(horizon).powi(2) + q_h).sqrt();
-        let sig_tilt = (self.tilt.sigma_at(horizon).powi(2) + q_h).sqrt();
-        let cos_tilt = libm::cos(target_tilt.to_radians()).max(0.05);
-        let e_pan = (target_pan - next_pan).abs();
-        let e_tilt = (target_tilt - next_tilt).abs();
-        let need_h = (e_pan + t.fit_sigmas * sig_pan) * cos_tilt / t.fov_fill;
-        let need_v = (e_tilt + t.fit_sigmas * sig_tilt) / t.fov_fill;
-        let half = self.camera.half_extent_px();
-        let fpz = self.camera.focal_px(1.0);
-        let fit = |need_deg: f64, half_px: f64| -> f64 {
-            let tan = libm::tan(need_deg.to_radians());
-            if tan > 0.0 {
-                half_px / (fpz * tan)
-            } else {
-                f64::INFINITY
-            }
-        };
-        let z_fit = fit(need_h, half.x).min(fit(need_v, half.y));
-        // The motion one step must follow: the predicted rate and one standard deviation of
-        // it. The rounding residual is left out: the aim is absolute, so it never builds up.
-        let step_pan = (self.pan.rate.abs() + self.pan.sigma_rate()) * self.dt;
-        let step_tilt = (self.tilt.rate.abs() + self.tilt.sigma_rate()) * self.dt;
-        let needed = step_pan.max(step_tilt);
-        let z_slew = if needed > 0.0 {
-            self.alpha * f64::from(Action::MAX) / (t.slew_margin * needed)
-        } else {
-            f64::INFINITY
-        };
-        let mut goal = t.max_zoom.min(z_fit).min(z_slew);
-        if self.misses > t.coast_frames {
-            goal = goal.min(pose.zoom - 2.0 * self.beta);
-        }
-        let goal = goal.max(t.search_zoom.min(pose.zoom));
-        let max_dz = 2.0 * self.beta;
-        let dz = (goal - pose.zoom).clamp(-max_dz, max_dz);
-        // Rounded down: zooming in stops short of the limit rather than passing it, zooming
-        // out goes at least as wide as it needs.
-        let a_zoom = ((dz / self.beta).floor() as i8).clamp(-Action::MAX, Action::MAX);
-
-        self.pose_prev = pose;
-        self.pose = Pose {
-            pan: next_pan,
-            tilt: next_tilt,
-            zoom: self
-                .camera
-                .clamp_zoom(pose.zoom + f64::from(a_zoom) * self.beta),
-        };
+        self.observe(observation);
+        let [a_pitch, a_yaw, a_zoom] = self.plan().levels;
+        self.commit_levels(a_pitch, a_yaw, a_zoom);
         Action::Discrete([a_pitch, a_yaw, 0, a_zoom])
     }
 }

@@ -108,7 +108,9 @@ impl Ppo {
         sampling_seed: Option<u64>,
     ) -> PyResult<Self> {
         let w = crate::world(world, sensor)?;
-        let mut controller = registry::load_agent(&dir, &w, allow_other_world).map_err(to_py)?;
+        let mut controller = registry::load_agent(&dir, &w, allow_other_world)
+            .map_err(to_py)?
+            .in_world(w.base());
         if let Some(s) = sampling_seed {
             controller = controller.sampling(s);
         }
@@ -213,8 +215,8 @@ enum Spec {
 fn spec_of(obj: &Bound<'_, PyAny>, world: &aerotrack_sim::World, allow: bool) -> PyResult<Spec> {
     if let Ok(p) = obj.cast::<Ppo>() {
         let agent = p.borrow().controller.clone();
-        return Ok(Spec::Rust(Box::new(move |_: &SimConfig| {
-            Ok(Box::new(agent.clone()) as Box<dyn Controller>)
+        return Ok(Spec::Rust(Box::new(move |c: &SimConfig| {
+            Ok(Box::new(agent.clone().in_world(c)) as Box<dyn Controller>)
         })));
     }
     if let Ok(p) = obj.cast::<Pid>() {

@@ -89,8 +89,8 @@ pub fn agent_factory(
     name: &str,
 ) -> Result<Box<ControllerFactory<'static>>> {
     let agent = load_agent(dir, world, allow_other_world)?.with_name(name);
-    Ok(Box::new(move |_: &SimConfig| {
-        Ok(Box::new(agent.clone()) as Box<dyn Controller>)
+    Ok(Box::new(move |c: &SimConfig| {
+        Ok(Box::new(agent.clone().in_world(c)) as Box<dyn Controller>)
     }))
 }
 

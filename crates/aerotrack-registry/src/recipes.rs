@@ -4,7 +4,9 @@
 //! the 16-environment lock-step form with its faster rates, `TrainConfig::default`), and
 //! `ours` with one of its parts taken away or changed back (`docs/MODEL.md` §6,
 //! "Ablations"): the paper's parts (memory, the SRM, the p term, the r_sum stop) and each
-//! of ours (the reward, the previous action, the entropy bonus, the random cuts).
+//! of ours (the reward, the previous action, the entropy bonus, the random cuts); then the
+//! departures of issue 30 added to ours (the warm start, the long training cuts, the
+//! filter's line of sight), the recovering agent's `RECOVERY` among them.
 
 use aerotrack_ppo::TrainConfig;
 use aerotrack_ppo::config::TrainReward;
@@ -17,9 +19,13 @@ pub const PAPER_LOCKSTEP: &str = "paper-lockstep";
 pub const OURS: &str = "ours";
 /// Ours with a warm start from `predictive`'s demonstrations (issue 30).
 pub const DEMO: &str = "ours-demo";
-/// The recipe chosen for recovery (issue 30): the warm start on half of the episodes and
-/// training cuts of up to 100 steps; the study's third recipe.
-pub const RECOVERY: &str = "ours-demo-long";
+/// The recipe chosen for recovery (issue 30): the warm start on half of the episodes,
+/// training cuts of up to 100 steps and a filter's line of sight among the inputs; the
+/// study's third recipe.
+pub const RECOVERY: &str = "ours-demo-filter";
+/// [`RECOVERY`] without the filter: the warm start on half of the episodes and the long
+/// training cuts.
+pub const DEMO_LONG: &str = "ours-demo-long";
 
 /// One way of training the agent.
 #[derive(Clone, Copy, Debug)]
@@ -94,9 +100,16 @@ fn ours_with_long_cuts() -> TrainConfig {
     }
 }
 
+fn ours_with_long_cuts_and_filter() -> TrainConfig {
+    TrainConfig {
+        inputs: aerotrack_ppo::config::Inputs::ObservationActionEstimate,
+        ..ours_with_long_cuts()
+    }
+}
+
 /// Every recipe: the two of the reproduction, the lock-step form of the paper's, then the
 /// ablations of ours.
-pub const RECIPES: [Recipe; 14] = [
+pub const RECIPES: [Recipe; 16] = [
     Recipe {
         name: OURS,
         what: "ours: the previous action as input, the centring term in degrees, entropy bonus 0.001, random cuts",
@@ -189,11 +202,25 @@ pub const RECIPES: [Recipe; 14] = [
         make: TrainConfig::ours,
     },
     Recipe {
-        name: RECOVERY,
+        name: DEMO_LONG,
         what: "ours-demo-half with training cuts of up to 100 steps instead of 40 (a departure)",
         teacher_p: false,
         demo_share: 2,
         make: ours_with_long_cuts,
+    },
+    Recipe {
+        name: "long-cuts",
+        what: "ours with training cuts of up to 100 steps, without the warm start (a departure)",
+        teacher_p: false,
+        demo_share: 0,
+        make: ours_with_long_cuts,
+    },
+    Recipe {
+        name: RECOVERY,
+        what: "ours-demo-long with a filter's line of sight among the inputs (a departure)",
+        teacher_p: false,
+        demo_share: 2,
+        make: ours_with_long_cuts_and_filter,
     },
 ];
 
@@ -313,6 +340,22 @@ mod tests {
                 },
                 "fixed-cut" => TrainConfig {
                     random_cuts: ours.random_cuts,
+                    ..c.clone()
+                },
+                "long-cuts" => TrainConfig {
+                    long_cuts: ours.long_cuts,
+                    ..c.clone()
+                },
+                // the departures of issue 30 added to ours, each undone
+                DEMO_LONG => TrainConfig {
+                    long_cuts: ours.long_cuts,
+                    demo_episodes: 0,
+                    ..c.clone()
+                },
+                RECOVERY => TrainConfig {
+                    inputs: ours.inputs,
+                    long_cuts: ours.long_cuts,
+                    demo_episodes: 0,
                     ..c.clone()
                 },
                 "teacher-p" => {

@@ -185,8 +185,8 @@ pub fn train_agent(args: &TrainArgs) -> Result<TrainSummary> {
         let agent = PpoController::load(&a.out)?;
         let mut controllers = vec![(
             "ppo".to_string(),
-            Box::new(move |_: &aerotrack_sim::SimConfig| {
-                Ok(Box::new(agent.clone()) as Box<dyn aerotrack_sim::Controller>)
+            Box::new(move |c: &aerotrack_sim::SimConfig| {
+                Ok(Box::new(agent.clone().in_world(c)) as Box<dyn aerotrack_sim::Controller>)
             }) as Box<aerotrack_eval::ControllerFactory>,
         )];
         for name in ["pid", "ground-truth"] {

@@ -83,8 +83,9 @@ fn recurrent_replay_reproduces_theta_old_so_the_first_ratio_is_exactly_one() {
                 ));
             }
             let x = libm::sinf(i as f32 * 0.3 + e as f32);
-            t.obs
-                .push([x * 0.4, -x * 0.2, 0.125, 1e-4, 1.0, 0.0, 0.0, 0.0, 0.0]);
+            let mut row = [0.0f32; aerotrack_ppo::config::Inputs::MAX];
+            row[..5].copy_from_slice(&[x * 0.4, -x * 0.2, 0.125, 1e-4, 1.0]);
+            t.obs.push(row);
             t.actions.push([(i % 5) as u8, ((i + e) % 5) as u8, 2, 4]);
             t.rewards.push(0.05 * x);
             t.values.push(0.0);
@@ -193,6 +194,11 @@ fn our_options_train_deterministically_and_the_controller_reads_them_back() {
     let dir = std::env::temp_dir().join(format!("aerotrack-ppo-ours-{}", std::process::id()));
     for (inputs, reward, memory) in [
         (Inputs::ObservationAction, TrainReward::Degrees, true),
+        (
+            Inputs::ObservationActionEstimate,
+            TrainReward::Degrees,
+            true,
+        ),
         (Inputs::Observation, TrainReward::Paper, false),
     ] {
         let cfg = TrainConfig {

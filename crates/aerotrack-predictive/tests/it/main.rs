@@ -400,3 +400,63 @@ fn is_deterministic_and_reset_clears_its_state() {
     assert_eq!(first, again, "same seed after another episode");
     assert_eq!(first, fresh_run, "same seed on a fresh controller");
 }
+
+/// Driven from outside (observe, plan, commit: how a PPO agent's filter is driven) the
+/// controller gives the actions of its own `act`, through the cut and the reacquisition;
+/// its estimate points where its plan aims, and an agent whose commands differ moves the
+/// filter's pose with them.
+#[test]
+fn observe_plan_commit_is_act_in_steps() {
+    let cfg = config("robustness");
+    let mut env = Env::new(&cfg);
+    let mut whole = PredictiveController::new(cfg.get());
+    let mut parts = PredictiveController::new(cfg.get());
+    let s = seed("robustness", ROOT, 0);
+    let mut obs = env.reset(s);
+    whole.reset(s);
+    parts.reset(s);
+    let mut lost = 0;
+    for _ in 0..cfg.get().episode_steps {
+        let a = whole.act(&obs, env.info());
+        parts.observe(&obs);
+        let plan = parts.plan();
+        let e = parts.estimate();
+        let [p, y, z] = plan.levels;
+        assert_eq!(a, Action::Discrete([p, y, 0, z]));
+        assert_eq!(e.misses, whole.misses());
+        // the aim in maximal steps rounds to the levels where it is within reach
+        for (aim, level) in e.aim_steps.iter().zip([p, y]) {
+            if aim.abs() < 0.5 {
+                assert!(level.abs() <= 1, "{aim} {level}");
+            }
+            if aim.abs() > 1.5 {
+                assert_eq!(level.signum(), aim.signum() as i8, "{aim} {level}");
+            }
+        }
+        // zooming in only with room to, out only without it
+        if z > 0 {
+            assert!(e.zoom_room_log2 > 0.0, "{e:?}");
+        }
+        if z < 0 {
+            assert!(e.zoom_room_log2 < 0.0, "{e:?}");
+        }
+        lost += u32::from(!obs.found());
+        parts.commit(&a);
+        obs = env.step(&a).observation;
+    }
+    assert!(lost >= 20, "the cut is seen: {lost}");
+    // a command of another controller moves the pose the next aim is taken from
+    let mut other = parts.clone();
+    parts.observe(&obs);
+    other.observe(&obs);
+    other.commit(&Action::Discrete([0, 2, 0, 0]));
+    parts.commit(&Action::Discrete([0, 0, 0, 0]));
+    let next = env.step(&Action::HOLD).observation;
+    parts.observe(&next);
+    other.observe(&next);
+    let (a, b) = (parts.estimate().aim_steps[1], other.estimate().aim_steps[1]);
+    assert!(
+        (a - b - 1.0).abs() < 1e-9,
+        "two levels of yaw are one maximal step: {a} {b}"
+    );
+}
