@@ -368,9 +368,13 @@ fn label_older_against(path: &Path, tool: &str, world: &str, current: &str) -> R
 /// `cargo xtask label-older PAGE`: labels one of the quoted pages of the paper's world
 /// ([`crate::names::QUOTED`]) or the rendered page as made by older code.
 ///
+/// The page's folder is locked while it is labelled, as a tool's run locks it: a run
+/// switches in, at its end, the copy of the folder it took at its start, so a label made
+/// while it runs would be lost; it is refused instead.
+///
 /// # Errors
-/// A usage error for a page that is not one of them (or is of the code that stands); the
-/// page's own read and write errors.
+/// A usage error for a page that is not one of them (or is of the code that stands); an
+/// I/O error when a run holds the page's folder; the page's own read and write errors.
 pub fn label_older_page(page: &Path) -> Result<()> {
     let name = page.file_name().and_then(|n| n.to_str()).unwrap_or("");
     let rendered = name == crate::names::RENDERED_PAGE;
@@ -394,6 +398,11 @@ pub fn label_older_page(page: &Path) -> Result<()> {
             page.display()
         )));
     }
+    let folder = match page.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p,
+        _ => Path::new("."),
+    };
+    let _lock = aerotrack_files::lock_dir(folder).map_err(|e| io(folder, e))?;
     let world = aerotrack_sim::World::paper();
     // the rendered page records a fingerprint of its own
     let current = if rendered {
@@ -515,6 +524,20 @@ mod tests {
         );
         assert!(text.contains(&warning), "{text}");
         assert_eq!(Record::parse(&text).unwrap().status, OLDER);
+        // a run holding the folder refuses the label: its commit would revert it
+        cur.code = "fedcba9876543210".into();
+        std::fs::write(&page, format!("# R\n{}\nBody\n", cur.header())).unwrap();
+        let held = aerotrack_files::lock_dir(&dir).unwrap();
+        let e = label_older_page(&page).unwrap_err().to_string();
+        assert!(e.contains(&dir.display().to_string()), "{e}");
+        assert_eq!(
+            Record::parse(&std::fs::read_to_string(&page).unwrap())
+                .unwrap()
+                .status,
+            CURRENT
+        );
+        drop(held);
+        label_older_page(&page).unwrap();
         // any other name is a usage error naming the pages it takes
         let e = label_older_page(&dir.join("OTHER.md"))
             .unwrap_err()
