@@ -230,15 +230,31 @@ fn our_options_train_deterministically_and_the_controller_reads_them_back() {
             .unwrap()
             .apply(&SimConfig::default())
             .unwrap();
+        // the same sampling agent told of a world whose gimbal steps are four times as
+        // large: only the filter reads the world, so only the filtered inputs can act
+        // otherwise on the same observations and draws
+        let mut wide = SimConfig::default();
+        wide.gimbal.alpha *= 4.0;
+        let mut here = PpoController::from_trainer(&t).sampling(7);
+        let mut elsewhere = PpoController::from_trainer(&t).sampling(7).in_world(&wide);
         let mut env = Env::new(&env_cfg);
         let mut obs = env.reset(5);
         loaded.reset(5);
         live.reset(5);
+        here.reset(5);
+        elsewhere.reset(5);
+        let mut differ = 0;
         for _ in 0..40 {
             let a = live.act(&obs, env.info());
             assert_eq!(a, loaded.act(&obs, env.info()));
+            differ += usize::from(here.policy_step(&obs) != elsewhere.policy_step(&obs));
             obs = env.step(&a).observation;
         }
+        assert_eq!(
+            differ > 0,
+            inputs.has_estimate(),
+            "{inputs:?}: {differ} of 40 actions differ in the other world"
+        );
     }
     let _ = std::fs::remove_dir_all(&dir);
     // a memoryless run replays one step at a time
