@@ -26,7 +26,9 @@ from typing import (
 
 from . import _aerotrack
 
-Inputs = Literal["observation", "observation-action", "observation-action-estimate"]
+Inputs = Literal[
+    "observation", "observation-action", "observation-action-estimate", "observation-estimate"
+]
 Reward = Literal["paper", "degrees"]
 
 # field -> what its annotation admits at run time (filled from the annotations below the

@@ -140,6 +140,9 @@ pub enum Inputs {
     /// constant-velocity filter fed the same observations and the agent's own commands
     /// (`aerotrack_predictive::PredictiveController::estimate`).
     ObservationActionEstimate,
+    /// The recovering agent's (a departure, issue 30): s_t and the filter's four values,
+    /// without the previous action (9 inputs).
+    ObservationEstimate,
 }
 
 impl Inputs {
@@ -155,17 +158,24 @@ impl Inputs {
             Inputs::Observation => aerotrack_sim::Observation::DIM,
             Inputs::ObservationAction => action,
             Inputs::ObservationActionEstimate => action + Self::ESTIMATE,
+            Inputs::ObservationEstimate => aerotrack_sim::Observation::DIM + Self::ESTIMATE,
         }
     }
 
     /// Whether the inputs hold the previous action.
     pub fn has_action(self) -> bool {
-        self != Inputs::Observation
+        matches!(
+            self,
+            Inputs::ObservationAction | Inputs::ObservationActionEstimate
+        )
     }
 
     /// Whether the inputs hold the filtered line of sight.
     pub fn has_estimate(self) -> bool {
-        self == Inputs::ObservationActionEstimate
+        matches!(
+            self,
+            Inputs::ObservationActionEstimate | Inputs::ObservationEstimate
+        )
     }
 }
 

@@ -15,7 +15,11 @@ use crate::net::HEADS;
 use crate::policy::{FrozenPolicy, PolicyScratch, choose};
 
 /// A trained agent. It reads only the observation, never the ground truth.
-#[derive(Clone, Debug)]
+///
+/// It is not `Clone`: a copy for an episode's world comes from [`PpoController::for_world`],
+/// so that no controller factory can hand out an agent whose filter has another world's
+/// constants.
+#[derive(Debug)]
 pub struct PpoController {
     name: String,
     policy: FrozenPolicy,
@@ -68,13 +72,29 @@ impl PpoController {
         self.with_obs_scale(cfg.obs_scale)
     }
 
-    /// Reads the episodes of `world` (the filter of `Inputs::ObservationActionEstimate`
-    /// takes the camera's and the gimbal's constants from it; `SimConfig::default()`'s
-    /// until this is called); nothing changes for the other inputs. Every controller
-    /// factory calls it with its episode's config.
+    /// Reads the episodes of `world` (the filter of the inputs with the filtered line of
+    /// sight takes the camera's and the gimbal's constants from it; `SimConfig::default()`'s
+    /// until this is called); nothing changes for the other inputs.
     pub fn in_world(mut self, world: &SimConfig) -> Self {
         self.filter = estimator(self.inputs, world);
         self
+    }
+
+    /// A fresh copy of this agent that reads the episodes of `world` (as
+    /// [`Self::in_world`]): what every controller factory hands out for an episode's config.
+    pub fn for_world(&self, world: &SimConfig) -> Self {
+        Self {
+            name: self.name.clone(),
+            policy: self.policy.clone(),
+            ha: self.ha.clone(),
+            scratch: self.scratch.clone(),
+            sampling: self.sampling.clone(),
+            obs_scale: self.obs_scale,
+            inputs: self.inputs,
+            memory: self.memory,
+            last: self.last,
+            filter: estimator(self.inputs, world),
+        }
     }
 
     /// Scales the observation as in training (`TrainConfig::obs_scale`).

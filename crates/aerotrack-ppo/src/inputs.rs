@@ -1,6 +1,6 @@
 //! What the networks read and what they are rewarded with in training, beyond the
 //! simulator's own observation and reward: the input row of [`crate::config::Inputs`] (the
-//! paper's s_t, s_t with the previous action, or those with a filter's line of sight) and the training reward of
+//! paper's s_t, s_t with the previous action, or either with a filter's line of sight) and the training reward of
 //! [`crate::config::TrainReward`] (`docs/MODEL.md` §6, "Ours").
 
 use aerotrack_predictive::PredictiveController;
@@ -19,8 +19,9 @@ pub const NO_ACTION: [u8; HEADS] = [Action::MAX as u8; HEADS];
 
 /// The input row for observation `obs` (scaled by `scale`, as `TrainConfig::obs_scale`)
 /// when the previous action's indices were `last`: for [`Inputs::ObservationAction`] the
-/// four action values (−2..=2) divided by 2 follow the observation, and for
-/// [`Inputs::ObservationActionEstimate`] the filter's values `estimate` follow those (zeros
+/// four action values (−2..=2) divided by 2 follow the observation, and for the inputs
+/// with the filtered line of sight ([`Inputs::has_estimate`]) the filter's values
+/// `estimate` follow those, or the observation itself without the previous action (zeros
 /// when it is `None`).
 pub fn input_row(
     inputs: Inputs,
@@ -37,13 +38,13 @@ pub fn input_row(
         }
     }
     if let (true, Some(e)) = (inputs.has_estimate(), estimate) {
-        let at = Observation::DIM + Action::AXES;
+        let at = Observation::DIM + if inputs.has_action() { Action::AXES } else { 0 };
         row[at..at + Inputs::ESTIMATE].copy_from_slice(&e);
     }
     row
 }
 
-/// The filter's values an agent with [`Inputs::ObservationActionEstimate`] reads, each of
+/// The filter's values an agent with the filtered line of sight reads, each of
 /// order one: the aim (pitch, yaw) in maximal steps and the zoom room (log2), each clamped
 /// to ±4 and halved, and the frames since the last detection, capped at 20, over 10.
 pub fn estimate_values(e: &aerotrack_predictive::Estimate) -> [f32; Inputs::ESTIMATE] {
@@ -177,6 +178,14 @@ mod tests {
             ours
         );
         assert_eq!(Inputs::ObservationActionEstimate.width(), 13);
+        // without the previous action the filter's values follow the observation
+        let plain = input_row(Inputs::ObservationEstimate, &obs, &scale, [0, 1, 2, 4], e);
+        assert_eq!(&plain[..5], &paper[..5]);
+        assert_eq!(&plain[5..9], &[0.5, -1.0, 2.0, 0.1]);
+        assert!(plain[9..].iter().all(|v| *v == 0.0));
+        assert_eq!(Inputs::ObservationEstimate.width(), 9);
+        assert!(Inputs::ObservationEstimate.has_estimate());
+        assert!(!Inputs::ObservationEstimate.has_action());
     }
 
     #[test]
@@ -196,6 +205,7 @@ mod tests {
         // only the inputs with the filter keep one
         let world = SimConfig::default();
         assert!(estimator(Inputs::ObservationAction, &world).is_none());
+        assert!(estimator(Inputs::ObservationEstimate, &world).is_some());
         let mut f = estimator(Inputs::ObservationActionEstimate, &world).unwrap();
         let values = observe(Some(&mut f), &Observation::lost(0.125)).unwrap();
         assert!(values.iter().all(|v| v.is_finite()), "{values:?}");

@@ -110,9 +110,8 @@ pub const VALIDATION_SCENARIOS: [&str; 2] = ["robustness", "random"];
 /// As [`quick_eval`].
 pub fn validation_score(trainer: &crate::Trainer, episodes: u32) -> Result<f64> {
     let agent = crate::PpoController::from_trainer(trainer);
-    let factory = move |c: &aerotrack_sim::SimConfig| {
-        Ok(Box::new(agent.clone().in_world(c)) as Box<dyn Controller>)
-    };
+    let factory =
+        move |c: &aerotrack_sim::SimConfig| Ok(Box::new(agent.for_world(c)) as Box<dyn Controller>);
     let config = quick_config(
         trainer.world(),
         episodes,

@@ -17,7 +17,7 @@ use aerotrack_kernels::Adam;
 /// One episode's trajectory D (Algorithm 1), with the hidden states at each chunk start.
 #[derive(Clone, Debug, Default)]
 pub struct Trajectory {
-    /// The input rows (s_t, and the previous action for `Inputs::ObservationAction`).
+    /// The input rows (`crate::inputs::input_row`, as wide as the run's inputs).
     pub obs: Vec<InputRow>,
     /// Action indices 0..5 per head.
     pub actions: Vec<[u8; HEADS]>,

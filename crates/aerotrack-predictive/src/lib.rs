@@ -158,11 +158,14 @@ pub const COAST_FRAMES: u32 = 5;
 pub const SEARCH_ZOOM: f64 = 50.0;
 
 /// A commanded camera pose as the controller integrates it: pan from the reset's pan
-/// (degrees), absolute tilt from the prior (degrees), zoom.
+/// (degrees), absolute tilt from the prior (degrees) within the gimbal's tilt range, roll
+/// (degrees, within ±its roll range; 0 from the reset, and only an agent that commands
+/// roll moves it), zoom.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 struct Pose {
     pan: f64,
     tilt: f64,
+    roll: f64,
     zoom: f64,
 }
 
@@ -177,7 +180,10 @@ pub struct PredictiveController {
     jitter: f64,
     initial_zoom: f64,
     tilt_prior_deg: f64,
-    /// `act` calls since the reset: the frame the observation belongs to.
+    /// The gimbal's tilt range and roll limit (degrees), as the camera clamps its command.
+    tilt_range: (f64, f64),
+    roll_max: f64,
+    /// Observations since the reset: the frame the next one belongs to.
     calls: u32,
     /// The frame the filters describe.
     filter_frame: u32,
@@ -240,16 +246,20 @@ impl PredictiveController {
             jitter: config.sensor.jitter_fraction,
             initial_zoom: config.gimbal.initial_zoom,
             tilt_prior_deg,
+            tilt_range: (config.gimbal.tilt_min_deg, config.gimbal.tilt_max_deg),
+            roll_max: config.gimbal.roll_max_deg,
             calls: 0,
             filter_frame: 0,
             pose: Pose {
                 pan: 0.0,
                 tilt: tilt_prior_deg,
+                roll: 0.0,
                 zoom: config.gimbal.initial_zoom,
             },
             pose_prev: Pose {
                 pan: 0.0,
                 tilt: tilt_prior_deg,
+                roll: 0.0,
                 zoom: config.gimbal.initial_zoom,
             },
             pan: AxisFilter::new(0.0, 0.0, 0.0),
@@ -385,23 +395,28 @@ impl PredictiveController {
     }
 
     /// Integrates the pose through the command the camera was given after the latest
-    /// [`Self::observe`]: the discrete action's pitch, yaw and zoom levels (its roll is not
-    /// modelled: the image is taken to be level). A continuous action holds the pose.
+    /// [`Self::observe`]: the discrete action's four levels, clamped as the gimbal clamps
+    /// them (tilt to its range, roll to ± its limit, zoom to the lens's), so that an agent
+    /// that rolls or tilts to a limit keeps the filter's pose the camera's. A continuous
+    /// action holds the pose.
     pub fn commit(&mut self, action: &Action) {
-        let [pitch, yaw, zoom] = match action {
-            Action::Discrete([p, y, _, z]) => [*p, *y, *z],
-            Action::Continuous(_) => [0, 0, 0],
+        let levels = match action {
+            Action::Discrete(a) => a.map(|v| v.clamp(-Action::MAX, Action::MAX)),
+            Action::Continuous(_) => [0; 4],
         };
-        self.commit_levels(pitch, yaw, zoom);
+        self.commit_levels(levels);
     }
 
-    fn commit_levels(&mut self, a_pitch: i8, a_yaw: i8, a_zoom: i8) {
+    /// The pitch, yaw, roll and zoom levels as the camera applies them.
+    fn commit_levels(&mut self, [a_pitch, a_yaw, a_roll, a_zoom]: [i8; 4]) {
         let pose = self.pose;
         let level = self.alpha / pose.zoom;
+        let (tilt_min, tilt_max) = self.tilt_range;
         self.pose_prev = pose;
         self.pose = Pose {
             pan: pose.pan + f64::from(a_yaw) * level,
-            tilt: pose.tilt + f64::from(a_pitch) * level,
+            tilt: (pose.tilt + f64::from(a_pitch) * level).clamp(tilt_min, tilt_max),
+            roll: (pose.roll + f64::from(a_roll) * level).clamp(-self.roll_max, self.roll_max),
             zoom: self
                 .camera
                 .clamp_zoom(pose.zoom + f64::from(a_zoom) * self.beta),
@@ -421,6 +436,15 @@ impl PredictiveController {
     /// The line of sight (pan, tilt in degrees, the controller's frame) of the ray through
     /// pixel (`x`, `y`) (relative to the image centre, y down) of a camera at `pose`.
     fn ray_angles(&self, pose: &Pose, x: f64, y: f64) -> (f64, f64) {
+        // A rolled picture turns the pixel by the roll (`aerotrack_geometry`'s sign: the
+        // level picture's pixel is (cos·x − sin·y, sin·x + cos·y)); a level pose skips it,
+        // so a controller that never rolls reads the pixel exactly as given.
+        let (x, y) = if pose.roll == 0.0 {
+            (x, y)
+        } else {
+            let (s, c) = libm::sincos(pose.roll.to_radians());
+            (c * x - s * y, s * x + c * y)
+        };
         let f = self.camera.focal_px(pose.zoom);
         let (st, ct) = libm::sincos(pose.tilt.to_radians());
         // The ray f·forward + x·right + y·down in a frame turned to the camera's pan.
@@ -460,6 +484,7 @@ impl Controller for PredictiveController {
         let pose = Pose {
             pan: 0.0,
             tilt: self.tilt_prior_deg,
+            roll: 0.0,
             zoom: self.initial_zoom,
         };
         self.pose = pose;
@@ -467,6 +492,8 @@ impl Controller for PredictiveController {
         self.calls = 0;
         self.filter_frame = 0;
         self.misses = 0;
+        self.horizon = 0.0;
+        self.q = 0.0;
         // The camera starts aimed exactly at the vehicle: the line of sight is the pose.
         let rate = self.tuning.initial_rate_sigma_deg_s;
         self.pan = AxisFilter::new(pose.pan, 1e-3, rate);
@@ -476,7 +503,7 @@ impl Controller for PredictiveController {
     fn act(&mut self, observation: &Observation, _truth: &StepInfo) -> Action {
         self.observe(observation);
         let [a_pitch, a_yaw, a_zoom] = self.plan().levels;
-        self.commit_levels(a_pitch, a_yaw, a_zoom);
+        self.commit_levels([a_pitch, a_yaw, 0, a_zoom]);
         Action::Discrete([a_pitch, a_yaw, 0, a_zoom])
     }
 }

@@ -214,9 +214,9 @@ enum Spec {
 
 fn spec_of(obj: &Bound<'_, PyAny>, world: &aerotrack_sim::World, allow: bool) -> PyResult<Spec> {
     if let Ok(p) = obj.cast::<Ppo>() {
-        let agent = p.borrow().controller.clone();
+        let agent = p.borrow().controller.for_world(world.base());
         return Ok(Spec::Rust(Box::new(move |c: &SimConfig| {
-            Ok(Box::new(agent.clone().in_world(c)) as Box<dyn Controller>)
+            Ok(Box::new(agent.for_world(c)) as Box<dyn Controller>)
         })));
     }
     if let Ok(p) = obj.cast::<Pid>() {

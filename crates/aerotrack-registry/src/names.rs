@@ -90,7 +90,7 @@ pub fn agent_factory(
 ) -> Result<Box<ControllerFactory<'static>>> {
     let agent = load_agent(dir, world, allow_other_world)?.with_name(name);
     Ok(Box::new(move |c: &SimConfig| {
-        Ok(Box::new(agent.clone().in_world(c)) as Box<dyn Controller>)
+        Ok(Box::new(agent.for_world(c)) as Box<dyn Controller>)
     }))
 }
 

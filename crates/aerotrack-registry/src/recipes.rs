@@ -6,10 +6,11 @@
 //! "Ablations"): the paper's parts (memory, the SRM, the p term, the r_sum stop) and each
 //! of ours (the reward, the previous action, the entropy bonus, the random cuts); then the
 //! departures of issue 30 added to ours (the warm start, the long training cuts, the
-//! filter's line of sight), the recovering agent's `RECOVERY` among them.
+//! filter's line of sight), the recovering agent's [`RECOVERY`] among them; then
+//! [`RECOVERY`] with each of its other parts undone or changed back.
 
 use aerotrack_ppo::TrainConfig;
-use aerotrack_ppo::config::TrainReward;
+use aerotrack_ppo::config::{Inputs, TrainReward};
 
 /// The paper's training: Algorithm 1 as printed.
 pub const PAPER: &str = "paper";
@@ -102,14 +103,36 @@ fn ours_with_long_cuts() -> TrainConfig {
 
 fn ours_with_long_cuts_and_filter() -> TrainConfig {
     TrainConfig {
-        inputs: aerotrack_ppo::config::Inputs::ObservationActionEstimate,
+        inputs: Inputs::ObservationActionEstimate,
         ..ours_with_long_cuts()
     }
 }
 
-/// Every recipe: the two of the reproduction, the lock-step form of the paper's, then the
-/// ablations of ours.
-pub const RECIPES: [Recipe; 16] = [
+fn recovery_without_previous_action() -> TrainConfig {
+    TrainConfig {
+        inputs: Inputs::ObservationEstimate,
+        ..ours_with_long_cuts_and_filter()
+    }
+}
+
+fn recovery_with_default_entropy() -> TrainConfig {
+    TrainConfig {
+        entropy_coef: TrainConfig::default().entropy_coef,
+        ..ours_with_long_cuts_and_filter()
+    }
+}
+
+fn recovery_with_short_cuts() -> TrainConfig {
+    TrainConfig {
+        long_cuts: false,
+        ..ours_with_long_cuts_and_filter()
+    }
+}
+
+/// Every recipe: the two of the reproduction, the lock-step form of the paper's, the
+/// ablations of ours, the departures of issue 30 as they were added, then the ablations of
+/// the recovering agent's recipe.
+pub const RECIPES: [Recipe; 19] = [
     Recipe {
         name: OURS,
         what: "ours: the previous action as input, the centring term in degrees, entropy bonus 0.001, random cuts",
@@ -209,18 +232,39 @@ pub const RECIPES: [Recipe; 16] = [
         make: ours_with_long_cuts,
     },
     Recipe {
-        name: "long-cuts",
-        what: "ours with training cuts of up to 100 steps, without the warm start (a departure)",
-        teacher_p: false,
-        demo_share: 0,
-        make: ours_with_long_cuts,
-    },
-    Recipe {
         name: RECOVERY,
         what: "ours-demo-long with a filter's line of sight among the inputs (a departure)",
         teacher_p: false,
         demo_share: 2,
         make: ours_with_long_cuts_and_filter,
+    },
+    Recipe {
+        name: "filter-no-demo",
+        what: "ours-demo-filter without the warm start",
+        teacher_p: false,
+        demo_share: 0,
+        make: ours_with_long_cuts_and_filter,
+    },
+    Recipe {
+        name: "filter-short-cuts",
+        what: "ours-demo-filter with ours' training cuts of up to 40 steps",
+        teacher_p: false,
+        demo_share: 2,
+        make: recovery_with_short_cuts,
+    },
+    Recipe {
+        name: "filter-no-prev-action",
+        what: "ours-demo-filter without the previous action among the inputs (the observation, then the filter's values)",
+        teacher_p: false,
+        demo_share: 2,
+        make: recovery_without_previous_action,
+    },
+    Recipe {
+        name: "filter-entropy-0.003",
+        what: "ours-demo-filter with the default entropy bonus 0.003",
+        teacher_p: false,
+        demo_share: 2,
+        make: recovery_with_default_entropy,
     },
 ];
 
@@ -276,10 +320,7 @@ mod tests {
         );
         assert_eq!(
             (c.inputs, c.reward),
-            (
-                aerotrack_ppo::config::Inputs::Observation,
-                TrainReward::Paper
-            )
+            (Inputs::Observation, TrainReward::Paper)
         );
         assert_ne!(c, recipe(PAPER_LOCKSTEP).unwrap().config(&c));
     }
@@ -342,10 +383,6 @@ mod tests {
                     random_cuts: ours.random_cuts,
                     ..c.clone()
                 },
-                "long-cuts" => TrainConfig {
-                    long_cuts: ours.long_cuts,
-                    ..c.clone()
-                },
                 // the departures of issue 30 added to ours, each undone
                 DEMO_LONG => TrainConfig {
                     long_cuts: ours.long_cuts,
@@ -370,5 +407,64 @@ mod tests {
             assert_eq!(changed, ours, "{}", r.name);
         }
         assert_eq!(RECIPES.iter().filter(|r| r.teacher_p).count(), 1);
+    }
+
+    #[test]
+    fn each_ablation_of_the_recovering_recipe_differs_from_it_in_its_one_part() {
+        let base = TrainConfig {
+            seed: 4,
+            episodes: 400,
+            checkpoint_every: 100,
+            ..TrainConfig::default()
+        };
+        let rec = recipe(RECOVERY).unwrap().config(&base);
+        assert_eq!(
+            (rec.inputs, rec.long_cuts, rec.demo_episodes),
+            (Inputs::ObservationActionEstimate, true, 200)
+        );
+        let mut seen = 0;
+        for r in RECIPES.iter().filter(|r| r.name.starts_with("filter-")) {
+            let c = r.config(&base);
+            c.validate().unwrap();
+            let changed = match r.name {
+                "filter-no-demo" => TrainConfig {
+                    demo_episodes: rec.demo_episodes,
+                    ..c.clone()
+                },
+                "filter-short-cuts" => TrainConfig {
+                    long_cuts: rec.long_cuts,
+                    ..c.clone()
+                },
+                "filter-no-prev-action" => {
+                    assert!(!c.inputs.has_action() && c.inputs.has_estimate());
+                    TrainConfig {
+                        inputs: rec.inputs,
+                        ..c.clone()
+                    }
+                }
+                "filter-entropy-0.003" => {
+                    assert_eq!(c.entropy_coef, TrainConfig::default().entropy_coef);
+                    TrainConfig {
+                        entropy_coef: rec.entropy_coef,
+                        ..c.clone()
+                    }
+                }
+                other => panic!("an ablation of the recovering recipe without a check: {other}"),
+            };
+            assert_ne!(c, rec, "{}", r.name);
+            assert_eq!(changed, rec, "{}", r.name);
+            seen += 1;
+        }
+        // and without the filter it is ours-demo-long
+        let long = recipe(DEMO_LONG).unwrap().config(&base);
+        assert_eq!(
+            TrainConfig {
+                inputs: rec.inputs,
+                ..long.clone()
+            },
+            rec
+        );
+        assert_ne!(long, rec);
+        assert_eq!(seen, 4);
     }
 }

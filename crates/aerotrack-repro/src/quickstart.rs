@@ -69,7 +69,7 @@ pub fn table(world: &World, scenario: &str, seed: u64, agent: PpoController) -> 
         ..EvalConfig::paper()
     };
     let ppo: Box<aerotrack_eval::ControllerFactory> =
-        Box::new(move |c| Ok(Box::new(agent.clone().in_world(c)) as Box<dyn Controller>));
+        Box::new(move |c| Ok(Box::new(agent.for_world(c)) as Box<dyn Controller>));
     let mut rows = Vec::new();
     for name in ["ppo", "pid", "ground-truth"] {
         let factory = match name {

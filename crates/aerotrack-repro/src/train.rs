@@ -186,7 +186,7 @@ pub fn train_agent(args: &TrainArgs) -> Result<TrainSummary> {
         let mut controllers = vec![(
             "ppo".to_string(),
             Box::new(move |c: &aerotrack_sim::SimConfig| {
-                Ok(Box::new(agent.clone().in_world(c)) as Box<dyn aerotrack_sim::Controller>)
+                Ok(Box::new(agent.for_world(c)) as Box<dyn aerotrack_sim::Controller>)
             }) as Box<aerotrack_eval::ControllerFactory>,
         )];
         for name in ["pid", "ground-truth"] {

@@ -199,6 +199,7 @@ fn our_options_train_deterministically_and_the_controller_reads_them_back() {
             TrainReward::Degrees,
             true,
         ),
+        (Inputs::ObservationEstimate, TrainReward::Degrees, true),
         (Inputs::Observation, TrainReward::Paper, false),
     ] {
         let cfg = TrainConfig {
@@ -236,24 +237,31 @@ fn our_options_train_deterministically_and_the_controller_reads_them_back() {
         let mut wide = SimConfig::default();
         wide.gimbal.alpha *= 4.0;
         let mut here = PpoController::from_trainer(&t).sampling(7);
-        let mut elsewhere = PpoController::from_trainer(&t).sampling(7).in_world(&wide);
+        let mut elsewhere = PpoController::from_trainer(&t).sampling(7).for_world(&wide);
         let mut env = Env::new(&env_cfg);
-        let mut obs = env.reset(5);
-        loaded.reset(5);
-        live.reset(5);
-        here.reset(5);
-        elsewhere.reset(5);
+        // episodes until one action differs (a tiny agent reads the filter's values
+        // weakly, so a flip of a draw is rare), at most 10 of 100 steps
         let mut differ = 0;
-        for _ in 0..40 {
-            let a = live.act(&obs, env.info());
-            assert_eq!(a, loaded.act(&obs, env.info()));
-            differ += usize::from(here.policy_step(&obs) != elsewhere.policy_step(&obs));
-            obs = env.step(&a).observation;
+        for seed in 5..15 {
+            let mut obs = env.reset(seed);
+            loaded.reset(seed);
+            live.reset(seed);
+            here.reset(seed);
+            elsewhere.reset(seed);
+            for _ in 0..100 {
+                let a = live.act(&obs, env.info());
+                assert_eq!(a, loaded.act(&obs, env.info()));
+                differ += usize::from(here.policy_step(&obs) != elsewhere.policy_step(&obs));
+                obs = env.step(&a).observation;
+            }
+            if differ > 0 {
+                break;
+            }
         }
         assert_eq!(
             differ > 0,
             inputs.has_estimate(),
-            "{inputs:?}: {differ} of 40 actions differ in the other world"
+            "{inputs:?}: {differ} actions differ in the other world"
         );
     }
     let _ = std::fs::remove_dir_all(&dir);
