@@ -211,6 +211,22 @@ fn quick_run_is_reproducible_and_checked() {
     // the provenance record, the header, a row per recipe
     assert!(csv.starts_with("# provenance: tool=ablations"), "{csv}");
     assert_eq!(csv.lines().count(), 2 + recipes, "{csv}");
+    // every agent on the held-out cuts too: a column each, a number in every row
+    let header = csv.lines().nth(1).unwrap();
+    assert!(
+        header.ends_with(",ro_pct,ro_pct_cut_110_157,ro_pct_cut_250_310,ro_pct_cut_250_370"),
+        "{header}"
+    );
+    for row in csv.lines().skip(2) {
+        let cells: Vec<&str> = row.split(',').collect();
+        assert_eq!(cells.len(), 9, "{row}");
+        for c in &cells[5..] {
+            let ro: f64 = c.parse().unwrap();
+            assert!((0.0..=100.0).contains(&ro), "{row}");
+        }
+    }
+    assert!(page.contains("## Held-out cuts"), "{page}");
+    assert!(page.contains("| [250, 370) Ro total % |"), "{page}");
 
     // the study's first seeds are the reproduction's agents: reused, none trained; written
     // beside the reproduction's pages, as in docs/results

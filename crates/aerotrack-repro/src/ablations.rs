@@ -6,7 +6,9 @@
 //! stages (so ours and the paper's agents are the reproduction's checkpoints, reused), run
 //! through the paper's protocols on the same episodes, and summarised per recipe by the
 //! interquartile mean over the seeds with its 95 % bootstrap interval (the seeds resampled): the
-//! accumulated reward, the CLE in degrees, the frames to p̄ ≥ 0.9 and Ro. Writes
+//! accumulated reward, the CLE in degrees, the frames to p̄ ≥ 0.9 and Ro; and every agent
+//! through the robustness protocol on the study's cuts held out of training
+//! ([`crate::recovery::HELD_OUT_CUTS`]), where the recovering agent's parts differ. Writes
 //! `docs/results/ABLATIONS.md`, its figure and CSV, and the learning curves of ours and the
 //! paper's training.
 
@@ -18,6 +20,7 @@ use crate::analysis::claims::Analysis;
 use crate::names::{ABLATIONS_DIR as DIR, ABLATIONS_PAGE as PAGE};
 use crate::pages::text::{interval, interval_text, text_table};
 use crate::plan::{self, Plan, ReproduceArgs};
+use crate::recovery;
 use crate::stages::{self, PpoOutcome};
 use aerotrack_registry::error::{Result, write_atomic};
 use aerotrack_registry::recipes::{OURS, PAPER, RECIPES, Recipe};
@@ -172,8 +175,9 @@ pub fn ablations(args: &AblationArgs, root: &Path) -> Result<()> {
             figures: figures_of(&runs)?,
         });
     }
+    let held = held_out(&base, &rows)?;
     let total = start.elapsed().as_secs_f64();
-    write_page(folder.path(), &base, &rows, train_secs, total)?;
+    write_page(folder.path(), &base, &rows, &held, train_secs, total)?;
     crate::output::folder::commit(folder, &out)?;
     aerotrack_cli::cli::say(format_args!(
         "ablations: {} → {} (total {total:.1} s)",
@@ -181,6 +185,68 @@ pub fn ablations(args: &AblationArgs, root: &Path) -> Result<()> {
         base.show(&out.join(PAGE))
     ));
     Ok(())
+}
+
+/// Per held-out cut: the cut, and per row each agent's robustness results on it.
+pub(crate) type HeldOut = Vec<(
+    aerotrack_sim::SignalCut,
+    Vec<Vec<aerotrack_eval::Robustness>>,
+)>;
+
+/// Every row's agents through the robustness protocol with the cut moved to each of
+/// [`recovery::HELD_OUT_CUTS`], judged at the cut's own return frame.
+fn held_out(base: &Plan, rows: &[Row]) -> Result<HeldOut> {
+    let mut held = Vec::new();
+    for range in recovery::HELD_OUT_CUTS {
+        let (cut, config) = recovery::held_out_config(base, range)?;
+        let per_row = rows
+            .iter()
+            .map(|r| {
+                let agents: Vec<&PpoOutcome> = r.agents.iter().collect();
+                recovery::held_out_agents(&config, &agents)
+            })
+            .collect::<Result<Vec<_>>>()?;
+        held.push((cut, per_row));
+    }
+    Ok(held)
+}
+
+/// The held-out cuts' section: per recipe and cut, the IQM total Ro with its interval and
+/// the pooled Ro of the runs out of view at the return.
+fn held_out_section(rows: &[Row], held: &HeldOut) -> String {
+    let mut s = format!(
+        "\n## Held-out cuts\n\nEvery agent through the robustness protocol with the cut \
+         moved to the study's cuts held out of training, each judged at its own return frame \
+         (`docs/MODEL.md` §6, \"The recovering agent\"): the first {} are the ones the \
+         recovery targets judge, the last is longer than any training cut. Per cut, the total \
+         Ro's IQM over the seeds [95 % interval] and the Ro of the runs out of view when the \
+         signal returns, pooled over the seeds (every figure: \
+         [ablations/ablations.csv](ablations/ablations.csv)).\n\n",
+        recovery::JUDGED_CUTS
+    );
+    let mut headers = vec!["recipe".to_string()];
+    for (cut, _) in held {
+        let c = format!("[{}, {})", cut.start_step, cut.end_step);
+        headers.push(format!("{c} Ro total %"));
+        headers.push(format!("{c} out of view at the return"));
+    }
+    let table: Vec<Vec<String>> = rows
+        .iter()
+        .enumerate()
+        .map(|(i, r)| {
+            let mut v = vec![format!("`{}`", r.recipe.name)];
+            for (_, per_row) in held {
+                let ro: Vec<&aerotrack_eval::Robustness> = per_row[i].iter().collect();
+                let [total, _, out] = recovery::RecoveryFigures::of(&ro).cells();
+                v.push(total);
+                v.push(out);
+            }
+            v
+        })
+        .collect();
+    let refs: Vec<&str> = headers.iter().map(String::as_str).collect();
+    s += &text_table(&refs, &table);
+    s
 }
 
 /// The IQM and 95 % interval of figure `k` over a row's seeds (`salt` seeds the bootstrap).
@@ -357,7 +423,14 @@ fn record(base: &Plan, rows: &[Row]) -> crate::provenance::Record {
     )
 }
 
-fn write_page(out: &Path, base: &Plan, rows: &[Row], train_secs: f64, total: f64) -> Result<()> {
+fn write_page(
+    out: &Path,
+    base: &Plan,
+    rows: &[Row],
+    held: &HeldOut,
+    train_secs: f64,
+    total: f64,
+) -> Result<()> {
     let dir = out.join(DIR);
     std::fs::create_dir_all(&dir).map_err(|e| aerotrack_registry::error::io(&dir, e))?;
     let n = base.sizes.seeds;
@@ -371,7 +444,9 @@ fn write_page(out: &Path, base: &Plan, rows: &[Row], train_secs: f64, total: f64
          interquartile mean over the seeds with its 95 % bootstrap interval (the seeds resampled) \
          ({} resamples). `ours` and `paper` are the reproduction's agents \
          ([REPRODUCTION.md](REPRODUCTION.md)); every other recipe is ours with one part \
-         taken away or changed back (`docs/MODEL.md` §6, \"Ablations\").\n\n\
+         taken away or changed back, ours with departures added as they were tried, or the \
+         recovering agent's recipe (`{}`) with one of its parts undone or changed back \
+         (`docs/MODEL.md` §6, \"Ablations\").\n\n\
          AR is the paper's accumulated reward per episode (whatever the recipe trained on), \
          averaged over the seven stability scenarios; CLE the mean CLE in degrees over the \
          same scenarios; \"frames to p̄ ≥ 0.9\" the first frame at which the mean p̄ of the \
@@ -385,6 +460,7 @@ fn write_page(out: &Path, base: &Plan, rows: &[Row], train_secs: f64, total: f64
         base.sizes.eval.stability_episodes,
         base.sizes.eval.robustness_runs,
         aerotrack_stats::agents::BOOTSTRAP_REPLICATES,
+        aerotrack_registry::recipes::RECOVERY,
     );
     let mut headers = vec!["recipe", "what"];
     headers.extend(COLUMNS.iter().map(|c| c.0));
@@ -406,22 +482,32 @@ fn write_page(out: &Path, base: &Plan, rows: &[Row], train_secs: f64, total: f64
         }
     }
     let mut table = Vec::new();
-    let mut csv = String::from("recipe,seed,ar,cle_deg,frames_to_target,ro_pct\n");
-    for r in rows {
+    let mut csv = String::from("recipe,seed,ar,cle_deg,frames_to_target,ro_pct");
+    for (cut, _) in held {
+        let _ = write!(csv, ",ro_pct_cut_{}_{}", cut.start_step, cut.end_step);
+    }
+    csv.push('\n');
+    for (i, r) in rows.iter().enumerate() {
         let mut v = vec![format!("`{}`", r.recipe.name)];
         v.extend(r.figures.iter().map(|f| format!("{:.4}", f.cle_deg)));
         v.extend(r.figures.iter().map(|f| format!("{:.2}", f.ro)));
         table.push(v);
-        for (a, f) in r.agents.iter().zip(&r.figures) {
-            let _ = writeln!(
+        for (j, (a, f)) in r.agents.iter().zip(&r.figures).enumerate() {
+            let _ = write!(
                 csv,
                 "{},{},{:.6},{:.6},{},{:.6}",
                 r.recipe.name, a.seed, f.ar, f.cle_deg, f.frames_to_target, f.ro
             );
+            for (_, per_row) in held {
+                let ro = per_row[i][j].total.ro_pct.unwrap_or(f64::NAN);
+                let _ = write!(csv, ",{ro:.6}");
+            }
+            csv.push('\n');
         }
     }
     let refs: Vec<&str> = headers.iter().map(String::as_str).collect();
     page += &text_table(&refs, &table);
+    page += &held_out_section(rows, held);
     page += "\n## Learning curves\n\nEach curve is the return of the reward its recipe trains on (ours: the centring term in degrees; the paper's: in pixels), so their levels are not comparable, only their shapes; the paper's reward of every agent is the AR column above.\n\n![Learning curves of ours and the paper's training](ablations/learning_curves.svg)\n\n";
     let agents: Vec<&PpoOutcome> = rows.iter().flat_map(|r| &r.agents).collect();
     let trained = agents
@@ -435,10 +521,11 @@ fn write_page(out: &Path, base: &Plan, rows: &[Row], train_secs: f64, total: f64
          wrote it and {} reused from matching checkpoints; training or loading them took \
          {train_secs:.0} s, the whole run {total:.0} s. A recipe's {n} agents cost about what \
          the reproduction's training of one recipe costs ([RUN.md](RUN.md)), so a run that \
-         trains every recipe but the reproduction's two costs about four times the \
+         trains every recipe but the reproduction's two costs about {:.1} times the \
          reproduction's training.\n",
         agents.len(),
         agents.len() - trained,
+        rows.len().saturating_sub(2) as f64 / 2.0,
     );
     write_atomic(
         &dir.join("cle.svg"),

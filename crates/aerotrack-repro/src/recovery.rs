@@ -96,7 +96,7 @@ impl RecoveryFigures {
             && self.pooled_out.1.is_none_or(|v| v <= target::RO_OUT)
     }
 
-    fn cells(&self) -> [String; 3] {
+    pub(crate) fn cells(&self) -> [String; 3] {
         let (low, n) = self.seeds_low;
         [
             interval_text(self.ro, 2),
@@ -513,19 +513,8 @@ pub(crate) fn confirm(
         None => Vec::new(),
     };
     let mut cuts = Vec::new();
-    for (k, (start, end)) in HELD_OUT_CUTS.into_iter().enumerate() {
-        let cut = SignalCut {
-            start_step: start,
-            end_step: end,
-        };
-        let world = base
-            .world
-            .with_signal_cut(ROBUSTNESS_SCENARIO, Some(cut))
-            .map_err(|e| ToolError::Inconsistent(format!("the held-out cut {start}–{end}: {e}")))?;
-        let config = EvalConfig {
-            world,
-            ..base.sizes.eval.clone()
-        };
+    for (k, range) in HELD_OUT_CUTS.into_iter().enumerate() {
+        let (cut, config) = held_out_config(base, range)?;
         for (recipe, agents) in studied {
             let mut all: Vec<&PpoOutcome> = agents.iter().collect();
             if *recipe == candidate.name {
@@ -543,6 +532,54 @@ pub(crate) fn confirm(
         root_seed: plan.sizes.eval.root_seed,
         cuts,
     })
+}
+
+/// The robustness protocol of the plan's world with the robustness scenario's cut moved to
+/// `[start, end)`, the plan's sizes otherwise.
+///
+/// # Errors
+/// A cut the world refuses (named).
+pub(crate) fn held_out_config(
+    base: &Plan,
+    (start, end): (u32, u32),
+) -> Result<(SignalCut, EvalConfig)> {
+    let cut = SignalCut {
+        start_step: start,
+        end_step: end,
+    };
+    let world = base
+        .world
+        .with_signal_cut(ROBUSTNESS_SCENARIO, Some(cut))
+        .map_err(|e| ToolError::Inconsistent(format!("the held-out cut {start}–{end}: {e}")))?;
+    Ok((
+        cut,
+        EvalConfig {
+            world,
+            ..base.sizes.eval.clone()
+        },
+    ))
+}
+
+/// Each of `agents` through the robustness protocol of `config` (a held-out cut), judged
+/// at the cut's own return frame: its total Ro and the Ro of its runs by class.
+///
+/// # Errors
+/// As the evaluation's.
+pub(crate) fn held_out_agents(
+    config: &EvalConfig,
+    agents: &[&PpoOutcome],
+) -> Result<Vec<Robustness>> {
+    let back = config.return_frame();
+    agents
+        .iter()
+        .map(|a| {
+            let f = aerotrack_registry::agent_factory(&a.selected, &config.world, true, "ppo")?;
+            Ok(robustness(
+                &run_robustness(config, f.as_ref(), &|| {})?,
+                back,
+            )?)
+        })
+        .collect()
 }
 
 /// `agents` and `predictive` through the robustness protocol of `config` (a held-out cut).
