@@ -140,8 +140,9 @@ pub enum Inputs {
     /// constant-velocity filter fed the same observations and the agent's own commands
     /// (`aerotrack_predictive::PredictiveController::estimate`).
     ObservationActionEstimate,
-    /// The recovering agent's (a departure, issue 30): s_t and the filter's four values,
-    /// without the previous action (9 inputs).
+    /// The filtered line of sight without the previous action (the ablation
+    /// `filter-no-prev-action` of the recovering agent's recipe): s_t and the filter's four
+    /// values (9 inputs).
     ObservationEstimate,
 }
 

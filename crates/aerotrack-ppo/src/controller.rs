@@ -16,9 +16,9 @@ use crate::policy::{FrozenPolicy, PolicyScratch, choose};
 
 /// A trained agent. It reads only the observation, never the ground truth.
 ///
-/// It is not `Clone`: a copy for an episode's world comes from [`PpoController::for_world`],
-/// so that no controller factory can hand out an agent whose filter has another world's
-/// constants.
+/// It is not `Clone`: the one way to copy it, [`PpoController::for_world`], takes the world
+/// whose episodes the copy will read, so a controller factory (which hands out a copy per
+/// episode) cannot give an agent another world's filter constants by forgetting them.
 #[derive(Debug)]
 pub struct PpoController {
     name: String,
@@ -80,8 +80,9 @@ impl PpoController {
         self
     }
 
-    /// A fresh copy of this agent that reads the episodes of `world` (as
-    /// [`Self::in_world`]): what every controller factory hands out for an episode's config.
+    /// A copy of this agent (its weights, settings, sampling stream and state, until the
+    /// next `reset`) that reads the episodes of `world` (as [`Self::in_world`]): what every
+    /// controller factory hands out for an episode's config.
     pub fn for_world(&self, world: &SimConfig) -> Self {
         Self {
             name: self.name.clone(),

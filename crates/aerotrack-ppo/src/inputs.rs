@@ -19,10 +19,10 @@ pub const NO_ACTION: [u8; HEADS] = [Action::MAX as u8; HEADS];
 
 /// The input row for observation `obs` (scaled by `scale`, as `TrainConfig::obs_scale`)
 /// when the previous action's indices were `last`: for [`Inputs::ObservationAction`] the
-/// four action values (−2..=2) divided by 2 follow the observation, and for the inputs
-/// with the filtered line of sight ([`Inputs::has_estimate`]) the filter's values
-/// `estimate` follow those, or the observation itself without the previous action (zeros
-/// when it is `None`).
+/// four action values (−2..=2) divided by 2 follow the observation; for the inputs with the
+/// filtered line of sight ([`Inputs::has_estimate`]) the filter's values `estimate` (zeros
+/// when it is `None`) come next: after the action values when the inputs hold them, right
+/// after the observation otherwise.
 pub fn input_row(
     inputs: Inputs,
     obs: &Observation,

@@ -43,7 +43,7 @@
 //! [`PredictiveController::plan`], then [`PredictiveController::commit`] of the planned
 //! levels; called one by one, they let an agent that commands the camera itself keep the
 //! same filter on its own commands and read it ([`PredictiveController::estimate`], the
-//! inputs `observation-action-estimate` of a PPO agent).
+//! inputs `observation-action-estimate` and `observation-estimate` of a PPO agent).
 
 mod filter;
 
@@ -158,9 +158,11 @@ pub const COAST_FRAMES: u32 = 5;
 pub const SEARCH_ZOOM: f64 = 50.0;
 
 /// A commanded camera pose as the controller integrates it: pan from the reset's pan
-/// (degrees), absolute tilt from the prior (degrees) within the gimbal's tilt range, roll
-/// (degrees, within ±its roll range; 0 from the reset, and only an agent that commands
-/// roll moves it), zoom.
+/// (degrees); tilt from the prior (degrees), kept within the gimbal's tilt range as the
+/// camera's command is (in the prior's frame: the true tilt at the reset is unknown, so
+/// near a limit the clamp is off by the prior's error, where without it a pose pitched past
+/// the limit would drift without bound); roll (degrees, 0 at the reset as the camera's,
+/// within ± its limit; only an agent that commands roll moves it); zoom.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 struct Pose {
     pan: f64,
@@ -214,7 +216,8 @@ pub struct Plan {
 }
 
 /// What the filters say before a command, in the units an agent reads (the inputs
-/// `observation-action-estimate` of a PPO agent; `docs/MODEL.md` §6).
+/// `observation-action-estimate` and `observation-estimate` of a PPO agent;
+/// `docs/MODEL.md` §6).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Estimate {
     /// The aim (pitch, yaw) in maximal steps at the present zoom (α·2/z degrees).
@@ -236,7 +239,9 @@ impl PredictiveController {
     pub fn with_tuning(config: &SimConfig, tuning: PredictiveTuning) -> Self {
         let uav = &config.uav;
         let standoff = 0.5 * (uav.standoff_min_m + uav.standoff_max_m);
-        let tilt_prior_deg = -libm::atan(uav.altitude_m / standoff).to_degrees();
+        // within the gimbal's range, as the camera's tilt at the reset is
+        let tilt_prior_deg = (-libm::atan(uav.altitude_m / standoff).to_degrees())
+            .clamp(config.gimbal.tilt_min_deg, config.gimbal.tilt_max_deg);
         let mut c = Self {
             tuning,
             camera: config.camera,
@@ -332,7 +337,8 @@ impl PredictiveController {
         };
         let level = self.alpha / pose.zoom;
         let next_pan = pose.pan + f64::from(a_yaw) * level;
-        let next_tilt = pose.tilt + f64::from(a_pitch) * level;
+        let next_tilt =
+            (pose.tilt + f64::from(a_pitch) * level).clamp(self.tilt_range.0, self.tilt_range.1);
 
         // The zoom: as far in as the predicted offset and spread fit the view and one step
         // can still follow the line of sight; out to search after a coast.
@@ -396,9 +402,9 @@ impl PredictiveController {
 
     /// Integrates the pose through the command the camera was given after the latest
     /// [`Self::observe`]: the discrete action's four levels, clamped as the gimbal clamps
-    /// them (tilt to its range, roll to ± its limit, zoom to the lens's), so that an agent
-    /// that rolls or tilts to a limit keeps the filter's pose the camera's. A continuous
-    /// action holds the pose.
+    /// them (tilt to its range, in the prior's frame; roll to ± its limit; zoom to the
+    /// lens's), so that an agent that rolls keeps the filter's pose the camera's and one that
+    /// pitches past a limit does not drift beyond it. A continuous action holds the pose.
     pub fn commit(&mut self, action: &Action) {
         let levels = match action {
             Action::Discrete(a) => a.map(|v| v.clamp(-Action::MAX, Action::MAX)),

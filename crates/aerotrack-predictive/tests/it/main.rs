@@ -462,23 +462,29 @@ fn observe_plan_commit_is_act_in_steps() {
 }
 
 /// The filter's pose follows the gimbal's: an agent's roll turns the pixels it reads back
-/// (checked against the camera model's own projection of the same point), and tilt and
-/// roll stop at the gimbal's limits as the camera's command does.
+/// (checked against the camera model's own projection of the same point), each level is
+/// α/z degrees at the zoom reached, and tilt and roll stop at the gimbal's limits as the
+/// camera's command does.
 #[test]
 fn the_filter_mirrors_roll_and_the_gimbal_limits() {
     use aerotrack_sim::geometry::{CameraView, PtzPose};
     use glam::DVec3;
     let world = config("robustness");
     let cfg = world.get();
-    let zoom_fraction = cfg.gimbal.initial_zoom / cfg.camera.zoom_max();
-    let lost = Observation::lost(zoom_fraction);
-    // each filter: a lost first frame, then `commits` each followed by a lost frame, then
-    // a hold and the detection of frame `commits + 1`, taken at the pose those commands left
+    let g = &cfg.gimbal;
+    let lost = Observation::lost(g.initial_zoom / cfg.camera.zoom_max());
+    // three steps of zoom in first, so that a level is not one degree
+    let zoom_in = [Action::Discrete([0, 0, 0, 2]); 3];
+    let zoom = g.initial_zoom + 3.0 * 2.0 * g.beta;
+    let level = g.alpha / zoom;
+    assert_eq!((zoom, level, g.roll_max_deg), (80.0, 0.625, 30.0));
+    // each filter: a lost first frame, the zoom, then `commits`, each command followed by a
+    // lost frame; then a hold and a detection taken at the pose those commands left
     let drive = |commits: &[Action], seen: Observation| {
         let mut f = PredictiveController::new(cfg);
         f.reset(0);
         f.observe(&lost);
-        for a in commits {
+        for a in zoom_in.iter().chain(commits) {
             f.commit(a);
             f.observe(&lost);
         }
@@ -486,63 +492,59 @@ fn the_filter_mirrors_roll_and_the_gimbal_limits() {
         f.observe(&seen);
         f.estimate()
     };
-    let roll = |n| vec![Action::Discrete([0, 0, 2, 0]); n];
+    let steps = |a: [i8; 4], n: usize| vec![Action::Discrete(a); n];
     let hold = |n| vec![Action::HOLD; n];
-    // one roll level is α/z degrees: 2 levels a step, 15 steps to the 30° limit at 50×
-    assert_eq!(cfg.gimbal.alpha / cfg.gimbal.initial_zoom, 1.0);
-    assert_eq!(cfg.gimbal.roll_max_deg, 30.0);
     let standoff = 0.5 * (cfg.uav.standoff_min_m + cfg.uav.standoff_max_m);
     let tilt = -libm::atan(cfg.uav.altitude_m / standoff).to_degrees();
-    let point = DVec3::new(standoff, 40.0, -cfg.uav.altitude_m + 15.0);
+    let point = DVec3::new(standoff, 25.0, -cfg.uav.altitude_m + 10.0);
     let pixel = |roll_deg: f64| {
         let pose = PtzPose {
             pan_deg: 0.0,
             tilt_deg: tilt,
             roll_deg,
-            zoom: cfg.gimbal.initial_zoom,
+            zoom,
         };
-        let px = CameraView::new(&cfg.camera, DVec3::ZERO, &pose)
-            .project(point)
-            .expect("in front of the camera");
+        let view = CameraView::new(&cfg.camera, DVec3::ZERO, &pose);
+        let px = view.project(point).expect("in front of the camera");
+        assert!(view.in_image(px), "{px}");
         let half = cfg.camera.half_extent_px();
         Observation([
             px.x / (2.0 * half.x),
             px.y / (2.0 * half.y),
-            zoom_fraction,
+            zoom / cfg.camera.zoom_max(),
             1e-4,
             1.0,
         ])
     };
-    let (level, rolled) = (pixel(0.0), pixel(30.0));
-    assert!(
-        (level.y() - rolled.y()).abs() > 0.1,
-        "the roll moves the pixel: {level:?} {rolled:?}"
-    );
-    let flat = drive(&hold(20), level);
-    for n in [15, 20] {
-        let at_limit = drive(&[roll(n), hold(20 - n)].concat(), rolled);
-        for (a, b) in at_limit.aim_steps.iter().zip(flat.aim_steps) {
-            assert!(
-                (a - b).abs() < 1e-9,
-                "{n} roll steps: {at_limit:?} {flat:?}"
-            );
-        }
-        assert_eq!(at_limit.misses, flat.misses);
+    let flat = drive(&hold(40), pixel(0.0));
+    let close = |a: &aerotrack_predictive::Estimate, b: &aerotrack_predictive::Estimate| {
+        a.misses == b.misses
+            && a.aim_steps
+                .iter()
+                .zip(b.aim_steps)
+                .all(|(x, y)| (x - y).abs() < 1e-9)
+    };
+    // 12 steps of two levels: 15°; 40 steps stop at the 30° limit
+    for (n, roll_deg) in [(12, 15.0), (40, 30.0)] {
+        let seen = pixel(roll_deg);
+        let rolled = drive(&[steps([0, 0, 2, 0], n), hold(40 - n)].concat(), seen);
+        assert!(close(&rolled, &flat), "{n} roll steps: {rolled:?} {flat:?}");
+        // read as level, the rolled pixel points elsewhere
+        let unrolled = drive(&hold(40), seen);
+        assert!(!close(&unrolled, &flat), "{n}: {unrolled:?}");
     }
-    // read as level, the rolled pixel points elsewhere
-    let unrolled = drive(&hold(20), rolled);
-    assert!(
-        (unrolled.aim_steps[0] - flat.aim_steps[0]).abs() > 0.1,
-        "{unrolled:?} {flat:?}"
-    );
-    // tilting up past the gimbal's 0° stops there: 40 steps of 2° from the prior or only
-    // as many as reach it leave the same pose
-    assert_eq!(cfg.gimbal.tilt_max_deg, 0.0);
-    let up = |n| vec![Action::Discrete([2, 0, 0, 0]); n];
-    let reach = (-tilt / 2.0).ceil() as usize;
-    let far = drive(&up(40), level);
-    let near = drive(&[up(reach), hold(40 - reach)].concat(), level);
-    assert_eq!(far, near);
-    let short = drive(&[up(reach - 1), hold(41 - reach)].concat(), level);
-    assert_ne!(far, short);
+    // pitching past a limit stops there: as many steps as reach it, or twice that, leave
+    // the same pose; one step fewer does not
+    assert_eq!((g.tilt_min_deg, g.tilt_max_deg), (-90.0, 0.0));
+    for (sign, to_limit) in [(2, -tilt), (-2, 90.0 + tilt)] {
+        let reach = (to_limit / (2.0 * level)).ceil() as usize;
+        let at = |n: usize| {
+            drive(
+                &[steps([sign, 0, 0, 0], n), hold(2 * reach - n)].concat(),
+                pixel(0.0),
+            )
+        };
+        assert_eq!(at(2 * reach), at(reach), "pitch {sign}");
+        assert_ne!(at(reach - 1), at(reach), "pitch {sign}");
+    }
 }
