@@ -423,6 +423,47 @@ fn record(base: &Plan, rows: &[Row]) -> crate::provenance::Record {
     )
 }
 
+/// The per-seed table (CLE and Ro of each agent) and the CSV of every figure of every agent,
+/// the held-out cuts' Ro included.
+fn per_seed_section(rows: &[Row], held: &HeldOut) -> (String, String) {
+    let mut page = String::from(
+        "## Per seed\n\nCLE in degrees and total Ro (%) of each agent (every figure of every agent: [ablations/ablations.csv](ablations/ablations.csv)).\n\n",
+    );
+    let mut headers: Vec<String> = vec!["recipe".into()];
+    if let Some(r) = rows.first() {
+        for name in ["CLE °", "Ro %"] {
+            headers.extend(r.agents.iter().map(|a| format!("{name}, seed {}", a.seed)));
+        }
+    }
+    let mut table = Vec::new();
+    let mut csv = String::from("recipe,seed,ar,cle_deg,frames_to_target,ro_pct");
+    for (cut, _) in held {
+        let _ = write!(csv, ",ro_pct_cut_{}_{}", cut.start_step, cut.end_step);
+    }
+    csv.push('\n');
+    for (i, r) in rows.iter().enumerate() {
+        let mut v = vec![format!("`{}`", r.recipe.name)];
+        v.extend(r.figures.iter().map(|f| format!("{:.4}", f.cle_deg)));
+        v.extend(r.figures.iter().map(|f| format!("{:.2}", f.ro)));
+        table.push(v);
+        for (j, (a, f)) in r.agents.iter().zip(&r.figures).enumerate() {
+            let _ = write!(
+                csv,
+                "{},{},{:.6},{:.6},{},{:.6}",
+                r.recipe.name, a.seed, f.ar, f.cle_deg, f.frames_to_target, f.ro
+            );
+            for (_, per_row) in held {
+                let ro = per_row[i][j].total.ro_pct.unwrap_or(f64::NAN);
+                let _ = write!(csv, ",{ro:.6}");
+            }
+            csv.push('\n');
+        }
+    }
+    let refs: Vec<&str> = headers.iter().map(String::as_str).collect();
+    page += &text_table(&refs, &table);
+    (page, csv)
+}
+
 fn write_page(
     out: &Path,
     base: &Plan,
@@ -474,39 +515,8 @@ fn write_page(
         .collect();
     page += &text_table(&headers, &table);
     page += "\n![CLE per recipe](ablations/cle.svg)\n\n![Ro per recipe](ablations/ro.svg)\n\n";
-    page += "## Per seed\n\nCLE in degrees and total Ro (%) of each agent (every figure of every agent: [ablations/ablations.csv](ablations/ablations.csv)).\n\n";
-    let mut headers: Vec<String> = vec!["recipe".into()];
-    if let Some(r) = rows.first() {
-        for name in ["CLE °", "Ro %"] {
-            headers.extend(r.agents.iter().map(|a| format!("{name}, seed {}", a.seed)));
-        }
-    }
-    let mut table = Vec::new();
-    let mut csv = String::from("recipe,seed,ar,cle_deg,frames_to_target,ro_pct");
-    for (cut, _) in held {
-        let _ = write!(csv, ",ro_pct_cut_{}_{}", cut.start_step, cut.end_step);
-    }
-    csv.push('\n');
-    for (i, r) in rows.iter().enumerate() {
-        let mut v = vec![format!("`{}`", r.recipe.name)];
-        v.extend(r.figures.iter().map(|f| format!("{:.4}", f.cle_deg)));
-        v.extend(r.figures.iter().map(|f| format!("{:.2}", f.ro)));
-        table.push(v);
-        for (j, (a, f)) in r.agents.iter().zip(&r.figures).enumerate() {
-            let _ = write!(
-                csv,
-                "{},{},{:.6},{:.6},{},{:.6}",
-                r.recipe.name, a.seed, f.ar, f.cle_deg, f.frames_to_target, f.ro
-            );
-            for (_, per_row) in held {
-                let ro = per_row[i][j].total.ro_pct.unwrap_or(f64::NAN);
-                let _ = write!(csv, ",{ro:.6}");
-            }
-            csv.push('\n');
-        }
-    }
-    let refs: Vec<&str> = headers.iter().map(String::as_str).collect();
-    page += &text_table(&refs, &table);
+    let (per_seed, csv) = per_seed_section(rows, held);
+    page += &per_seed;
     page += &held_out_section(rows, held);
     page += "\n## Learning curves\n\nEach curve is the return of the reward its recipe trains on (ours: the centring term in degrees; the paper's: in pixels), so their levels are not comparable, only their shapes; the paper's reward of every agent is the AR column above.\n\n![Learning curves of ours and the paper's training](ablations/learning_curves.svg)\n\n";
     let agents: Vec<&PpoOutcome> = rows.iter().flat_map(|r| &r.agents).collect();
