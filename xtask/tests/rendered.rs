@@ -75,8 +75,9 @@ fn a_quick_run_writes_its_page_and_a_rerun_reuses_the_caches() {
         "Probability of improvement",
         "## The agents in the rendered world",
         "| `ours, detector SRM (seed 0)` |",
+        "| `ours-demo-filter (seed 0)` |",
         "| `quantized-truth` |",
-        "56 of its 56 (controller, scenario) units rendered in it",
+        "64 of its 64 (controller, scenario) units rendered in it",
         "Each agent's verdicts on the paper's claims in both worlds",
         "## Training speed: the engine-free simulator against the rendered world",
         "| rendered | off |",
@@ -85,7 +86,7 @@ fn a_quick_run_writes_its_page_and_a_rerun_reuses_the_caches() {
         assert!(page.contains(section), "missing {section}:\n{page}");
     }
     assert!(
-        page.contains("agents=ours:0-1,ours@srm-detector:0-1"),
+        page.contains("agents=ours:0-1,ours@srm-detector:0-1,paper:0,ours-demo-filter:0"),
         "{page}"
     );
     for csv in [
@@ -117,7 +118,7 @@ fn a_quick_run_writes_its_page_and_a_rerun_reuses_the_caches() {
     );
     let again = std::fs::read_to_string(out.join("RENDERED.md")).unwrap();
     assert!(
-        again.contains("0 of its 56 (controller, scenario) units rendered in it"),
+        again.contains("0 of its 64 (controller, scenario) units rendered in it"),
         "{again}"
     );
     assert_eq!(without_cost(&again), without_cost(&page));

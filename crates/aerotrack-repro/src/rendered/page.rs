@@ -64,10 +64,20 @@ impl Inputs<'_> {
 fn record(i: &Inputs<'_>) -> Record {
     let agents = i.rewards.map_or("none".into(), |r| {
         let seeds = |a: &[crate::stages::PpoOutcome]| a.iter().map(|x| x.seed).collect();
-        crate::provenance::agents_field(&[
+        let mut agents = vec![
             (OURS, seeds(&r.teacher.1)),
             (DETECTOR_AGENTS, seeds(&r.detector.1)),
-        ])
+        ];
+        // the rendered world's other agents: the first seed of each
+        if i.worlds.is_some() {
+            for name in [
+                aerotrack_registry::recipes::PAPER,
+                aerotrack_registry::recipes::RECOVERY,
+            ] {
+                agents.push((name, vec![r.plan.seed]));
+            }
+        }
+        crate::provenance::agents_field(&agents)
     });
     let mut r = Record::now("rendered", &i.settings.kind, i.world.hash(), agents);
     r.code = crate::provenance::rendered_code_hash();

@@ -147,11 +147,13 @@ pub fn config(s: &RenderedSettings, base: &EvalConfig) -> EvalConfig {
 }
 
 /// The controllers of item 5 (name on the page, identity for the cache, factory): one agent
-/// of each recipe and of the detector's reward (the first training seed), PID, the
-/// ground-truth tracker (the verdicts' third controller), `predictive` and `quantized-truth`.
+/// of each of the reproduction's recipes, of the detector's reward and of the recovering
+/// agent's recipe (the first training seed), PID, the ground-truth tracker (the verdicts'
+/// third controller), `predictive` and `quantized-truth`.
 fn controllers(
     rewards: &Rewards,
     paper: &PpoOutcome,
+    recovery: &PpoOutcome,
 ) -> Result<Vec<(String, String, Box<ControllerFactory<'static>>)>> {
     let world = &rewards.plan.world;
     let mut out = Vec::new();
@@ -159,6 +161,7 @@ fn controllers(
         ("ours", rewards.teacher.1.first()),
         ("paper", Some(paper)),
         ("ours, detector SRM", rewards.detector.1.first()),
+        (aerotrack_registry::recipes::RECOVERY, Some(recovery)),
     ];
     for (label, agent) in agents {
         let a = agent.ok_or_else(|| ToolError::Inconsistent(format!("no agent of {label}")))?;
@@ -362,9 +365,15 @@ pub fn worlds(
     let t0 = Instant::now();
     let plan = &rewards.plan;
     let config = config(s, &plan.sizes.eval);
-    let recipe = aerotrack_registry::recipes::recipe(aerotrack_registry::recipes::PAPER)
-        .ok_or_else(|| ToolError::Inconsistent("the recipe paper is not in the registry".into()))?;
-    let (paper, _) = crate::stages::stage_ppo(plan, &rewards.teacher.0, &recipe, plan.seed)?;
+    // the first seed of the recipes not in `rewards` (trained or reused as the study's)
+    let agent = |name: &str| -> Result<PpoOutcome> {
+        let recipe = aerotrack_registry::recipes::recipe(name).ok_or_else(|| {
+            ToolError::Inconsistent(format!("the recipe {name} is not in the registry"))
+        })?;
+        Ok(crate::stages::stage_ppo(plan, &rewards.teacher.0, &recipe, plan.seed)?.0)
+    };
+    let paper = agent(aerotrack_registry::recipes::PAPER)?;
+    let recovery = agent(aerotrack_registry::recipes::RECOVERY)?;
     let sensor = SensorSettings {
         width: s.width,
         ..SensorSettings::default()
@@ -373,7 +382,7 @@ pub fn worlds(
     std::fs::create_dir_all(&dir).map_err(|e| io(&dir, e))?;
     let weights =
         aerotrack_detect::checkpoint::weights_hash(&detector.net).map_err(super::detect_error)?;
-    let controllers = controllers(rewards, &paper)?;
+    let controllers = controllers(rewards, &paper, &recovery)?;
     let mut out = Vec::new();
     let (mut fresh, mut total, mut render_seconds) = (0, 0, 0.0);
     for (name, identity, factory) in &controllers {
@@ -437,7 +446,7 @@ pub fn worlds(
 
 /// Each agent's claims in each world: the agent as `ppo` beside `pid` and `ground-truth`
 /// ([`Analysis::new`]); `records[c][w]` is controller `c`'s (stability, robustness) in world
-/// `w` (0 engine-free, 1 rendered), the controllers in [`controllers`]' order (the three
+/// `w` (0 engine-free, 1 rendered), the controllers in [`controllers`]' order (the four
 /// agents, then `pid` and `ground-truth`).
 fn verdicts(
     config: &EvalConfig,
@@ -473,4 +482,4 @@ fn verdicts(
 }
 
 /// The agents lead the controller list.
-const AGENTS: usize = 3;
+const AGENTS: usize = 4;
