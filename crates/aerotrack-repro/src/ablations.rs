@@ -194,7 +194,9 @@ pub(crate) type HeldOut = Vec<(
 )>;
 
 /// Every row's agents through the robustness protocol with the cut moved to each of
-/// [`recovery::HELD_OUT_CUTS`], judged at the cut's own return frame.
+/// [`recovery::HELD_OUT_CUTS`], judged at the cut's own return frame (the study's
+/// [`recovery::held_out`]; its behaviour around the cut and `predictive`'s runs are not
+/// on this page).
 fn held_out(base: &Plan, rows: &[Row]) -> Result<HeldOut> {
     let mut held = Vec::new();
     for range in recovery::HELD_OUT_CUTS {
@@ -203,7 +205,8 @@ fn held_out(base: &Plan, rows: &[Row]) -> Result<HeldOut> {
             .iter()
             .map(|r| {
                 let agents: Vec<&PpoOutcome> = r.agents.iter().collect();
-                recovery::held_out_agents(&config, &agents)
+                let result = recovery::held_out(&config, cut, r.recipe.name, &agents)?;
+                Ok(result.agents.into_iter().map(|(_, ro, _)| ro).collect())
             })
             .collect::<Result<Vec<_>>>()?;
         held.push((cut, per_row));

@@ -560,30 +560,12 @@ pub(crate) fn held_out_config(
     ))
 }
 
-/// Each of `agents` through the robustness protocol of `config` (a held-out cut), judged
-/// at the cut's own return frame: its total Ro and the Ro of its runs by class.
+/// `agents` and `predictive` through the robustness protocol of `config` (a held-out cut),
+/// judged at the cut's own return frame.
 ///
 /// # Errors
 /// As the evaluation's.
-pub(crate) fn held_out_agents(
-    config: &EvalConfig,
-    agents: &[&PpoOutcome],
-) -> Result<Vec<Robustness>> {
-    let back = config.return_frame();
-    agents
-        .iter()
-        .map(|a| {
-            let f = aerotrack_registry::agent_factory(&a.selected, &config.world, true, "ppo")?;
-            Ok(robustness(
-                &run_robustness(config, f.as_ref(), &|| {})?,
-                back,
-            )?)
-        })
-        .collect()
-}
-
-/// `agents` and `predictive` through the robustness protocol of `config` (a held-out cut).
-fn held_out(
+pub(crate) fn held_out(
     config: &EvalConfig,
     cut: SignalCut,
     recipe: &'static str,
