@@ -3,7 +3,7 @@
 //! the teacher, of the SRM trained on `detector_p`, of the agents trained with it and of the
 //! controllers in the rendered world beside the engine-free one, the CSVs; a rerun that
 //! reuses the cached detector, every cached state, every agent and every rendered episode
-//! and writes the same page but its cost line; and a results folder it may not use refused as a
+//! and writes the same page but its cost line (the records' date pinned); and a results folder it may not use refused as a
 //! usage error. Everything is written under the target directory.
 
 use std::path::{Path, PathBuf};
@@ -11,10 +11,10 @@ use std::process::Output;
 
 mod common;
 
-use common::{text, xtask};
+use common::{PINNED_DATE, text, xtask_dated};
 
 fn rendered(ck: &Path, out: &Path) -> Output {
-    xtask(&[
+    xtask_dated(&[
         "rendered",
         "--quick",
         "--checkpoints",
@@ -25,7 +25,7 @@ fn rendered(ck: &Path, out: &Path) -> Output {
 }
 
 fn check(ck: &Path, out: &Path) -> Output {
-    xtask(&[
+    xtask_dated(&[
         "rendered",
         "--quick",
         "--check",
@@ -58,6 +58,8 @@ fn a_quick_run_writes_its_page_and_a_rerun_reuses_the_caches() {
         "{page}"
     );
     assert!(page.contains("the rendered code fingerprint"), "{page}");
+    // the date is pinned, so a rerun after midnight writes the same bytes
+    assert!(page.contains(&format!(" date={PINNED_DATE} ")), "{page}");
     for section in [
         "## The detector on held-out frames",
         "| 64 px and more |",

@@ -13,6 +13,20 @@ pub fn xtask(args: &[&str]) -> Output {
         .expect("runs xtask")
 }
 
+/// The date a [`xtask_dated`] run writes in its records.
+pub const PINNED_DATE: &str = "2027-01-01";
+
+/// [`xtask`] with the records' date pinned to [`PINNED_DATE`] (`SOURCE_DATE_EPOCH`), for a
+/// test that compares two runs' bytes: runs on either side of midnight otherwise differ in
+/// their date alone.
+pub fn xtask_dated(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_xtask"))
+        .args(args)
+        .env("SOURCE_DATE_EPOCH", "1798761600")
+        .output()
+        .expect("runs xtask")
+}
+
 /// Bytes of an output stream as text.
 pub fn text(bytes: &[u8]) -> String {
     String::from_utf8_lossy(bytes).to_string()
