@@ -3,18 +3,19 @@
 //! the teacher, of the SRM trained on `detector_p`, of the agents trained with it and of the
 //! controllers in the rendered world beside the engine-free one, the CSVs; a rerun that
 //! reuses the cached detector, every cached state, every agent and every rendered episode
-//! and writes the same page but its cost line (the records' date pinned); and a results folder it may not use refused as a
-//! usage error. Everything is written under the target directory.
+//! and writes the same page but its cost line (the records' date pinned by
+//! `common::xtask`); and a results folder it may not use refused as a usage error.
+//! Everything is written under the target directory.
 
 use std::path::{Path, PathBuf};
 use std::process::Output;
 
 mod common;
 
-use common::{PINNED_DATE, text, xtask_dated};
+use common::{PINNED_DATE, text, xtask};
 
 fn rendered(ck: &Path, out: &Path) -> Output {
-    xtask_dated(&[
+    xtask(&[
         "rendered",
         "--quick",
         "--checkpoints",
@@ -25,7 +26,7 @@ fn rendered(ck: &Path, out: &Path) -> Output {
 }
 
 fn check(ck: &Path, out: &Path) -> Output {
-    xtask_dated(&[
+    xtask(&[
         "rendered",
         "--quick",
         "--check",
@@ -58,7 +59,7 @@ fn a_quick_run_writes_its_page_and_a_rerun_reuses_the_caches() {
         "{page}"
     );
     assert!(page.contains("the rendered code fingerprint"), "{page}");
-    // the date is pinned, so a rerun after midnight writes the same bytes
+    // the date is pinned (`common::xtask`), so a rerun after midnight writes the same bytes
     assert!(page.contains(&format!(" date={PINNED_DATE} ")), "{page}");
     for section in [
         "## The detector on held-out frames",

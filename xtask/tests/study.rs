@@ -8,15 +8,14 @@ use std::process::Output;
 
 mod common;
 
-use common::{committed_results, fresh, succeeded, usage_errors, xtask_dated};
+use common::{committed_results, fresh, succeeded, usage_errors, xtask};
 
 /// Per-seed Ro given to the power calculation (inputs, not expected results).
 const RO_OURS: &str = "7.7,20.7,31.6,40.0,54.0";
 const RO_PAPER: &str = "0.55,15.0,39.0,70.0,92.6";
 
 fn study(ck: &Path, out: &Path) -> Output {
-    // the date pinned: the rerun's CSVs are compared byte for byte, provenance included
-    xtask_dated(&[
+    xtask(&[
         "study",
         "--quick",
         "--episodes",

@@ -5,24 +5,18 @@
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
-/// `cargo xtask ARGS…` (the binary this package builds), its output captured.
+/// The date every run of [`xtask`] writes in its records, and the `SOURCE_DATE_EPOCH` that
+/// gives it (2027-01-01 00:00 UTC).
+pub const PINNED_DATE: &str = "2027-01-01";
+const PINNED_EPOCH: &str = "1798761600";
+
+/// `cargo xtask ARGS…` (the binary this package builds), its output captured, the records'
+/// date pinned to [`PINNED_DATE`]: the tests that compare two runs' bytes would otherwise
+/// see them differ in the date alone when the runs fall on either side of midnight.
 pub fn xtask(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_xtask"))
         .args(args)
-        .output()
-        .expect("runs xtask")
-}
-
-/// The date a [`xtask_dated`] run writes in its records.
-pub const PINNED_DATE: &str = "2027-01-01";
-
-/// [`xtask`] with the records' date pinned to [`PINNED_DATE`] (`SOURCE_DATE_EPOCH`), for a
-/// test that compares two runs' bytes: runs on either side of midnight otherwise differ in
-/// their date alone.
-pub fn xtask_dated(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_xtask"))
-        .args(args)
-        .env("SOURCE_DATE_EPOCH", "1798761600")
+        .env("SOURCE_DATE_EPOCH", PINNED_EPOCH)
         .output()
         .expect("runs xtask")
 }
