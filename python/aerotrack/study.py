@@ -1,7 +1,7 @@
 """The many-seed study on a Ray cluster: ``python -m aerotrack.study``.
 
 The agents of ``cargo xtask study`` (N training seeds of ``ours``, ``paper`` and
-the recovering agent's ``ours-demo-filter``, and that recipe's confirmation seeds after them) are
+the recovering agent's ``recovery``, and that recipe's confirmation seeds after them) are
 trained as Ray tasks, one per (recipe, seed), on the cluster at ``--address`` (by default a
 local Ray); then the page step, ``cargo xtask study`` with the same sizes and checkpoints,
 runs on the driver, reuses every agent the tasks trained, evaluates them and writes
@@ -30,9 +30,9 @@ import subprocess
 import sys
 from typing import Any, Optional
 
-RECIPES = ("ours", "paper", "ours-demo-filter")
+RECIPES = ("ours", "paper", "recovery")
 # the recovering agent's recipe, confirmed on up to this many training seeds after the study's
-CANDIDATE = "ours-demo-filter"
+CANDIDATE = "recovery"
 CONFIRM_SEEDS = 10
 
 

@@ -55,10 +55,10 @@ def test_a_tiny_study_trains_on_the_cluster_and_the_rust_side_reuses_it(tmp_path
         assert got == [
             ("ours", 0),
             ("ours", 1),
-            ("ours-demo-filter", 0),
-            ("ours-demo-filter", 1),
-            ("ours-demo-filter", 2),
-            ("ours-demo-filter", 3),
+            ("recovery", 0),
+            ("recovery", 1),
+            ("recovery", 2),
+            ("recovery", 3),
             ("paper", 0),
             ("paper", 1),
         ]

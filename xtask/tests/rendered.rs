@@ -78,7 +78,7 @@ fn a_quick_run_writes_its_page_and_a_rerun_reuses_the_caches() {
         "Probability of improvement",
         "## The agents in the rendered world",
         "| `ours, detector SRM (seed 0)` |",
-        "| `ours-demo-filter (seed 0)` |",
+        "| `recovery (seed 0)` |",
         "| `quantized-truth` |",
         "64 of its 64 (controller, scenario) units rendered in it",
         "Each agent's verdicts on the paper's claims in both worlds",
@@ -89,7 +89,7 @@ fn a_quick_run_writes_its_page_and_a_rerun_reuses_the_caches() {
         assert!(page.contains(section), "missing {section}:\n{page}");
     }
     assert!(
-        page.contains("agents=ours:0-1,ours@srm-detector:0-1,paper:0,ours-demo-filter:0"),
+        page.contains("agents=ours:0-1,ours@srm-detector:0-1,paper:0,recovery:0"),
         "{page}"
     );
     for csv in [

@@ -186,7 +186,13 @@ fn quick_run_is_reproducible_and_checked() {
 
     // the ablations reuse the reproduction's agents and train the other recipes
     let abl = tmp.join("ablations");
-    let o = quick_tool("ablations", &ck, &abl, &["--seeds", "1"]);
+    // the recovering recipe's group over its own seeds (the study's)
+    let o = quick_tool(
+        "ablations",
+        &ck,
+        &abl,
+        &["--seeds", "1", "--recovery-seeds", "2"],
+    );
     let stdout = text(&o.stdout);
     assert!(o.status.success(), "{stdout}\n{}", text(&o.stderr));
     assert!(
@@ -208,9 +214,26 @@ fn quick_run_is_reproducible_and_checked() {
     }
     let csv = std::fs::read_to_string(abl.join("ablations/ablations.csv")).unwrap();
     let recipes = aerotrack_registry::recipes::RECIPES.len();
-    // the provenance record, the header, a row per recipe
+    // the provenance record, the header, a row per agent: one per recipe, two per recipe
+    // of the recovering recipe's group
     assert!(csv.starts_with("# provenance: tool=ablations"), "{csv}");
-    assert_eq!(csv.lines().count(), 2 + recipes, "{csv}");
+    let group = aerotrack_registry::recipes::RECOVERY_GROUP;
+    assert_eq!(csv.lines().count(), 2 + recipes + group.len(), "{csv}");
+    for name in group {
+        for seed in [0, 1] {
+            assert!(
+                csv.contains(&format!("\n{name},{seed},")),
+                "{name} seed {seed}: {csv}"
+            );
+        }
+    }
+    assert!(
+        stdout.contains(&format!(
+            "{}: 2 agents of {EPISODES} episodes",
+            aerotrack_registry::recipes::RECOVERY
+        )),
+        "{stdout}"
+    );
     // every agent on the held-out cuts too: a column each, a number in every row
     let header = csv.lines().nth(1).unwrap();
     assert!(
@@ -267,6 +290,7 @@ fn bad_options_exit_2_with_one_line() {
         vec!["ablations", "--quick", "--out", committed],
         vec!["ablations", "--threads", "0"],
         vec!["ablations", "--episodes", "0"],
+        vec!["ablations", "--recovery-seeds", "0"],
         vec!["replicate"],
         vec![],
     ] {

@@ -44,7 +44,7 @@ fn a_tiny_study_writes_its_page_and_a_rerun_reuses_every_agent() {
     let record = page.lines().find(|l| l.contains("provenance:")).unwrap();
     assert!(record.contains("tool=study settings=quick"), "{record}");
     assert!(
-        record.contains("agents=ours:0-1,paper:0-1,ours-demo-filter:0-3"),
+        record.contains("agents=ours:0-1,paper:0-1,recovery:0-3"),
         "{record}"
     );
     let at = |h: &str| page.find(h).unwrap_or_else(|| panic!("{h} in {page}"));
@@ -57,7 +57,7 @@ fn a_tiny_study_writes_its_page_and_a_rerun_reuses_every_agent() {
     assert!(at("### Held-out cuts") < at("## Cost"));
     for cut in ["[110, 157)", "[250, 310)", "[250, 370)"] {
         assert!(
-            page.contains(&format!("| {cut} | `ours-demo-filter` | 4 |")),
+            page.contains(&format!("| {cut} | `recovery` | 4 |")),
             "{page}"
         );
         assert!(page.contains(&format!("| {cut} | `ours` | 2 |")), "{page}");
@@ -83,8 +83,8 @@ fn a_tiny_study_writes_its_page_and_a_rerun_reuses_every_agent() {
             ("ours", "1"),
             ("paper", "0"),
             ("paper", "1"),
-            ("ours-demo-filter", "0"),
-            ("ours-demo-filter", "1")
+            ("recovery", "0"),
+            ("recovery", "1")
         ]
     );
     assert!(rows.iter().all(|r| r.len() == 6));

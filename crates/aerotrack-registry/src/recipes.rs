@@ -6,8 +6,10 @@
 //! "Ablations"): the paper's parts (memory, the SRM, the p term, the r_sum stop) and each
 //! of ours (the reward, the previous action, the entropy bonus, the random cuts); then the
 //! departures of issue 30 added to ours (the warm start, the long training cuts, the
-//! filter's line of sight), the recovering agent's [`RECOVERY`] among them; then
-//! [`RECOVERY`] with each of its other parts undone or changed back.
+//! filter's line of sight), [`DEMO_FILTER`] among them; then [`DEMO_FILTER`] with each of
+//! its other parts undone or changed back; then the recipe its ablations leave,
+//! [`RECOVERY`], and [`RECOVERY`] with each of its parts undone ([`RECOVERY_GROUP`]: the
+//! ablations train these over the study's seeds).
 
 use aerotrack_ppo::TrainConfig;
 use aerotrack_ppo::config::{Inputs, TrainReward};
@@ -20,13 +22,28 @@ pub const PAPER_LOCKSTEP: &str = "paper-lockstep";
 pub const OURS: &str = "ours";
 /// Ours with a warm start from `predictive`'s demonstrations (issue 30).
 pub const DEMO: &str = "ours-demo";
-/// The recipe chosen for recovery (issue 30): the warm start on half of the episodes,
-/// training cuts of up to 100 steps and a filter's line of sight among the inputs; the
-/// study's third recipe.
-pub const RECOVERY: &str = "ours-demo-filter";
-/// [`RECOVERY`] without the filter: the warm start on half of the episodes and the long
+/// The first recipe that recovered (issue 30): the warm start on half of the episodes,
+/// training cuts of up to 100 steps and a filter's line of sight among the inputs, with
+/// ours' entropy bonus.
+pub const DEMO_FILTER: &str = "ours-demo-filter";
+/// [`DEMO_FILTER`] without the filter: the warm start on half of the episodes and the long
 /// training cuts.
 pub const DEMO_LONG: &str = "ours-demo-long";
+/// The recipe chosen for recovery (issue 30), the study's third: [`DEMO_FILTER`] without the
+/// two parts its ablations showed to do nothing measurable — ours' cuts of up to 40 steps
+/// instead of the long ones, the default entropy bonus instead of ours' smaller one — so the
+/// warm start on half of the episodes and the filter's line of sight beside ours' inputs.
+pub const RECOVERY: &str = "recovery";
+/// The recipes the ablations train over the study's seeds: [`RECOVERY`], each of its
+/// ablations, and [`DEMO_FILTER`] (it with the long cuts and ours' bonus back; its agents
+/// are the study's before [`RECOVERY`]).
+pub const RECOVERY_GROUP: [&str; 5] = [
+    DEMO_FILTER,
+    RECOVERY,
+    "recovery-no-demo",
+    "recovery-no-prev-action",
+    "recovery-no-filter",
+];
 
 /// One way of training the agent.
 #[derive(Clone, Copy, Debug)]
@@ -108,31 +125,55 @@ fn ours_with_long_cuts_and_filter() -> TrainConfig {
     }
 }
 
-fn recovery_without_previous_action() -> TrainConfig {
+fn demo_filter_without_previous_action() -> TrainConfig {
     TrainConfig {
         inputs: Inputs::ObservationEstimate,
         ..ours_with_long_cuts_and_filter()
     }
 }
 
-fn recovery_with_default_entropy() -> TrainConfig {
+fn demo_filter_with_default_entropy() -> TrainConfig {
     TrainConfig {
         entropy_coef: TrainConfig::default().entropy_coef,
         ..ours_with_long_cuts_and_filter()
     }
 }
 
-fn recovery_with_short_cuts() -> TrainConfig {
+fn demo_filter_with_short_cuts() -> TrainConfig {
     TrainConfig {
         long_cuts: false,
         ..ours_with_long_cuts_and_filter()
     }
 }
 
+/// [`RECOVERY`]'s config (its warm start is the recipe's `demo_share`): ours' inputs and the
+/// filter's four values, ours' reward and cuts, the default entropy bonus.
+fn recovery() -> TrainConfig {
+    TrainConfig {
+        inputs: Inputs::ObservationActionEstimate,
+        entropy_coef: TrainConfig::default().entropy_coef,
+        ..TrainConfig::ours()
+    }
+}
+
+fn recovery_without_previous_action() -> TrainConfig {
+    TrainConfig {
+        inputs: Inputs::ObservationEstimate,
+        ..recovery()
+    }
+}
+
+fn recovery_without_filter() -> TrainConfig {
+    TrainConfig {
+        inputs: TrainConfig::ours().inputs,
+        ..recovery()
+    }
+}
+
 /// Every recipe: the two of the reproduction, the lock-step form of the paper's, the
-/// ablations of ours, the departures of issue 30 as they were added, then the ablations of
-/// the recovering agent's recipe.
-pub const RECIPES: [Recipe; 19] = [
+/// ablations of ours, the departures of issue 30 as they were added, the ablations of
+/// [`DEMO_FILTER`], then the recipe they leave and its ablations.
+pub const RECIPES: [Recipe; 23] = [
     Recipe {
         name: OURS,
         what: "ours: the previous action as input, the centring term in degrees, entropy bonus 0.001, random cuts",
@@ -232,7 +273,7 @@ pub const RECIPES: [Recipe; 19] = [
         make: ours_with_long_cuts,
     },
     Recipe {
-        name: RECOVERY,
+        name: DEMO_FILTER,
         what: "ours-demo-long with a filter's line of sight among the inputs (a departure)",
         teacher_p: false,
         demo_share: 2,
@@ -250,21 +291,49 @@ pub const RECIPES: [Recipe; 19] = [
         what: "ours-demo-filter with ours' training cuts of up to 40 steps",
         teacher_p: false,
         demo_share: 2,
-        make: recovery_with_short_cuts,
+        make: demo_filter_with_short_cuts,
     },
     Recipe {
         name: "filter-no-prev-action",
         what: "ours-demo-filter without the previous action among the inputs (the observation, then the filter's values)",
         teacher_p: false,
         demo_share: 2,
-        make: recovery_without_previous_action,
+        make: demo_filter_without_previous_action,
     },
     Recipe {
         name: "filter-entropy-0.003",
         what: "ours-demo-filter with the default entropy bonus 0.003",
         teacher_p: false,
         demo_share: 2,
-        make: recovery_with_default_entropy,
+        make: demo_filter_with_default_entropy,
+    },
+    Recipe {
+        name: RECOVERY,
+        what: "the recovering agent: ours-demo-filter with ours' cuts of up to 40 steps and the default entropy bonus 0.003 (the parts its ablations left); the warm start and the filter are its departures",
+        teacher_p: false,
+        demo_share: 2,
+        make: recovery,
+    },
+    Recipe {
+        name: "recovery-no-demo",
+        what: "recovery without the warm start",
+        teacher_p: false,
+        demo_share: 0,
+        make: recovery,
+    },
+    Recipe {
+        name: "recovery-no-prev-action",
+        what: "recovery without the previous action among the inputs (the observation, then the filter's values)",
+        teacher_p: false,
+        demo_share: 2,
+        make: recovery_without_previous_action,
+    },
+    Recipe {
+        name: "recovery-no-filter",
+        what: "recovery without the filter's values among the inputs (ours' inputs: ours-demo-half with the default bonus)",
+        teacher_p: false,
+        demo_share: 2,
+        make: recovery_without_filter,
     },
 ];
 
@@ -389,9 +458,15 @@ mod tests {
                     demo_episodes: 0,
                     ..c.clone()
                 },
-                RECOVERY => TrainConfig {
+                DEMO_FILTER => TrainConfig {
                     inputs: ours.inputs,
                     long_cuts: ours.long_cuts,
+                    demo_episodes: 0,
+                    ..c.clone()
+                },
+                RECOVERY => TrainConfig {
+                    inputs: ours.inputs,
+                    entropy_coef: ours.entropy_coef,
                     demo_episodes: 0,
                     ..c.clone()
                 },
@@ -410,14 +485,14 @@ mod tests {
     }
 
     #[test]
-    fn each_ablation_of_the_recovering_recipe_differs_from_it_in_its_one_part() {
+    fn each_ablation_of_the_first_recovering_recipe_differs_from_it_in_its_one_part() {
         let base = TrainConfig {
             seed: 4,
             episodes: 400,
             checkpoint_every: 100,
             ..TrainConfig::default()
         };
-        let rec = recipe(RECOVERY).unwrap().config(&base);
+        let rec = recipe(DEMO_FILTER).unwrap().config(&base);
         assert_eq!(
             (rec.inputs, rec.long_cuts, rec.demo_episodes),
             (Inputs::ObservationActionEstimate, true, 200)
@@ -466,5 +541,81 @@ mod tests {
         );
         assert_ne!(long, rec);
         assert_eq!(seen, 4);
+    }
+    #[test]
+    fn the_recovering_recipe_is_ours_demo_filter_without_the_two_parts_and_its_ablations_one_part_each()
+     {
+        let base = TrainConfig {
+            seed: 5,
+            episodes: 400,
+            checkpoint_every: 100,
+            ..TrainConfig::default()
+        };
+        let rec = recipe(RECOVERY).unwrap().config(&base);
+        let filter = recipe(DEMO_FILTER).unwrap().config(&base);
+        assert_eq!(
+            (
+                rec.inputs,
+                rec.long_cuts,
+                rec.demo_episodes,
+                rec.entropy_coef
+            ),
+            (
+                Inputs::ObservationActionEstimate,
+                false,
+                200,
+                TrainConfig::default().entropy_coef
+            )
+        );
+        // ours-demo-filter is it with the long cuts and ours' bonus back, nothing else
+        assert_eq!(
+            TrainConfig {
+                long_cuts: true,
+                entropy_coef: TrainConfig::ours().entropy_coef,
+                ..rec.clone()
+            },
+            filter
+        );
+        let mut seen = 0;
+        for r in RECIPES.iter().filter(|r| r.name.starts_with("recovery-")) {
+            let c = r.config(&base);
+            c.validate().unwrap();
+            let changed = match r.name {
+                "recovery-no-demo" => TrainConfig {
+                    demo_episodes: rec.demo_episodes,
+                    ..c.clone()
+                },
+                "recovery-no-prev-action" => {
+                    assert!(!c.inputs.has_action() && c.inputs.has_estimate());
+                    TrainConfig {
+                        inputs: rec.inputs,
+                        ..c.clone()
+                    }
+                }
+                "recovery-no-filter" => {
+                    assert!(c.inputs.has_action() && !c.inputs.has_estimate());
+                    TrainConfig {
+                        inputs: rec.inputs,
+                        ..c.clone()
+                    }
+                }
+                other => panic!("an ablation of the recovering recipe without a check: {other}"),
+            };
+            assert_ne!(c, rec, "{}", r.name);
+            assert_eq!(changed, rec, "{}", r.name);
+            seen += 1;
+        }
+        assert_eq!(seen, 3);
+        // the group the ablations train over the study's seeds: every name a recipe, once
+        for name in RECOVERY_GROUP {
+            assert!(recipe(name).is_some(), "{name}");
+            assert_eq!(RECOVERY_GROUP.iter().filter(|n| **n == name).count(), 1);
+        }
+        assert!(
+            RECIPES
+                .iter()
+                .filter(|r| r.name.starts_with("recovery"))
+                .all(|r| RECOVERY_GROUP.contains(&r.name))
+        );
     }
 }

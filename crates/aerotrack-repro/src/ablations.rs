@@ -2,8 +2,10 @@
 //! open). Every recipe of [`aerotrack_registry::recipes::RECIPES`] — ours, the paper's training, and ours
 //! without memory, with the teacher's p, without a p term, without the r_sum stop, with the
 //! paper's reward, without the previous action, with the default entropy bonus and with the
-//! fixed cut — is trained over the reproduction's seeds through the pipeline's own
-//! stages (so ours and the paper's agents are the reproduction's checkpoints, reused), run
+//! fixed cut, then the departures of issue 30 and the recovering recipes' ablations — is
+//! trained over the reproduction's seeds (the recovering recipe's group,
+//! [`aerotrack_registry::recipes::RECOVERY_GROUP`], over the study's) through the pipeline's
+//! own stages (so the reproduction's and the study's agents are reused), run
 //! through the paper's protocols on the same episodes, and summarised per recipe by the
 //! interquartile mean over the seeds with its 95 % bootstrap interval (the seeds resampled): the
 //! accumulated reward, the CLE in degrees, the frames to p̄ ≥ 0.9 and Ro; and every agent
@@ -23,7 +25,7 @@ use crate::plan::{self, Plan, ReproduceArgs};
 use crate::recovery;
 use crate::stages::{self, PpoOutcome};
 use aerotrack_registry::error::{Result, write_atomic};
-use aerotrack_registry::recipes::{OURS, PAPER, RECIPES, Recipe};
+use aerotrack_registry::recipes::{OURS, PAPER, RECIPES, RECOVERY_GROUP, Recipe};
 
 /// The frame counted for "never reaches p̄ ≥ 0.9" (the episode's length).
 pub const NEVER: f64 = 400.0;
@@ -35,9 +37,13 @@ pub struct AblationArgs {
     /// never docs/results.
     #[arg(long)]
     pub quick: bool,
-    /// Agents per recipe (default 5, 2 with --quick).
+    /// Agents per recipe (default 5, 2 with --quick), but for the recovering recipe's group.
     #[arg(long, value_name = "N")]
     pub seeds: Option<u32>,
+    /// Agents of each recipe of the recovering recipe's group (`recovery`, its ablations and
+    /// `ours-demo-filter`): the study's seeds (default 20; with --quick, as --seeds).
+    #[arg(long, value_name = "N")]
+    pub recovery_seeds: Option<u32>,
     /// PPO training episodes instead of the reproduction's (8,000; --quick: 300), as
     /// `cargo xtask reproduce --episodes N`, whose agents of the same size are reused;
     /// writes under target/ unless --out is given.
@@ -134,6 +140,19 @@ pub fn ablations(args: &AblationArgs, root: &Path) -> Result<()> {
         },
         root,
     )?;
+    let group_seeds = match (args.recovery_seeds, base.kind) {
+        (Some(n), _) => n,
+        (None, plan::Kind::Quick) => base.sizes.seeds,
+        (None, _) => crate::study::DEFAULT_SEEDS,
+    };
+    if !(1..=crate::study::MAX_SEEDS).contains(&group_seeds) {
+        return Err(aerotrack_registry::ToolError::Usage(format!(
+            "--recovery-seeds must be in [1, {}], got {group_seeds}",
+            crate::study::MAX_SEEDS
+        )));
+    }
+    let mut group = base.clone();
+    group.sizes.seeds = group_seeds;
     let out = plan::tool_out_dir(
         &base.root,
         args.out.as_deref(),
@@ -147,20 +166,35 @@ pub fn ablations(args: &AblationArgs, root: &Path) -> Result<()> {
     let folder =
         crate::output::folder::begin(&out, "--out", crate::output::folder::Tool::Ablations)?;
     aerotrack_cli::cli::say(format_args!(
-        "cargo xtask ablations: {} recipes × {} seeds ({}) → {}",
-        RECIPES.len(),
+        "cargo xtask ablations: {} recipes × {} seeds, the recovering recipe's {} × {group_seeds} ({}) → {}",
+        RECIPES.len() - RECOVERY_GROUP.len(),
         base.sizes.seeds,
+        RECOVERY_GROUP.len(),
         base.kind.describe(),
         base.show(&out.join(PAGE))
     ));
     let (srm, _) = stages::stage_srm(&base)?;
     let train_start = Instant::now();
-    let mut families = Vec::new();
-    for (recipe, (agents, detail)) in RECIPES
+    // the recovering recipe's group over the study's seeds, every other recipe over the
+    // plan's; each family's agents in RECIPES order
+    let (wide, narrow): (Vec<Recipe>, Vec<Recipe>) = RECIPES
         .into_iter()
-        .zip(stages::stage_families(&base, &srm, &RECIPES)?)
-    {
-        aerotrack_cli::cli::say(format_args!("{detail}"));
+        .partition(|r| RECOVERY_GROUP.contains(&r.name));
+    let mut trained = std::collections::HashMap::new();
+    for (plan, recipes) in [(&base, &narrow), (&group, &wide)] {
+        for (recipe, (agents, detail)) in recipes
+            .iter()
+            .zip(stages::stage_families(plan, &srm, recipes)?)
+        {
+            aerotrack_cli::cli::say(format_args!("{detail}"));
+            trained.insert(recipe.name, agents);
+        }
+    }
+    let mut families = Vec::new();
+    for recipe in RECIPES {
+        let agents = trained.remove(recipe.name).ok_or_else(|| {
+            aerotrack_registry::ToolError::Inconsistent(format!("{} not trained", recipe.name))
+        })?;
         families.push((recipe, agents));
     }
     let train_secs = train_start.elapsed().as_secs_f64();
@@ -430,25 +464,42 @@ fn record(base: &Plan, rows: &[Row]) -> crate::provenance::Record {
 /// the held-out cuts' Ro included.
 fn per_seed_section(rows: &[Row], held: &HeldOut) -> (String, String) {
     let mut page = String::from(
-        "## Per seed\n\nCLE in degrees and total Ro (%) of each agent (every figure of every agent: [ablations/ablations.csv](ablations/ablations.csv)).\n\n",
+        "## Per seed\n\nCLE in degrees and total Ro (%) of each agent (every figure of every agent: [ablations/ablations.csv](ablations/ablations.csv)), a table per set of training seeds.\n",
     );
-    let mut headers: Vec<String> = vec!["recipe".into()];
-    if let Some(r) = rows.first() {
-        for name in ["CLE °", "Ro %"] {
-            headers.extend(r.agents.iter().map(|a| format!("{name}, seed {}", a.seed)));
+    // one table per seed list, in the order the lists first appear
+    let seeds_of = |r: &Row| r.agents.iter().map(|a| a.seed).collect::<Vec<u64>>();
+    let mut lists: Vec<Vec<u64>> = Vec::new();
+    for r in rows {
+        let l = seeds_of(r);
+        if !lists.contains(&l) {
+            lists.push(l);
         }
     }
-    let mut table = Vec::new();
+    for list in &lists {
+        let mut headers: Vec<String> = vec!["recipe".into()];
+        for name in ["CLE °", "Ro %"] {
+            headers.extend(list.iter().map(|seed| format!("{name}, seed {seed}")));
+        }
+        let table: Vec<Vec<String>> = rows
+            .iter()
+            .filter(|r| &seeds_of(r) == list)
+            .map(|r| {
+                let mut v = vec![format!("`{}`", r.recipe.name)];
+                v.extend(r.figures.iter().map(|f| format!("{:.4}", f.cle_deg)));
+                v.extend(r.figures.iter().map(|f| format!("{:.2}", f.ro)));
+                v
+            })
+            .collect();
+        let refs: Vec<&str> = headers.iter().map(String::as_str).collect();
+        page.push('\n');
+        page += &text_table(&refs, &table);
+    }
     let mut csv = String::from("recipe,seed,ar,cle_deg,frames_to_target,ro_pct");
     for (cut, _) in held {
         let _ = write!(csv, ",ro_pct_cut_{}_{}", cut.start_step, cut.end_step);
     }
     csv.push('\n');
     for (i, r) in rows.iter().enumerate() {
-        let mut v = vec![format!("`{}`", r.recipe.name)];
-        v.extend(r.figures.iter().map(|f| format!("{:.4}", f.cle_deg)));
-        v.extend(r.figures.iter().map(|f| format!("{:.2}", f.ro)));
-        table.push(v);
         for (j, (a, f)) in r.agents.iter().zip(&r.figures).enumerate() {
             let _ = write!(
                 csv,
@@ -462,8 +513,6 @@ fn per_seed_section(rows: &[Row], held: &HeldOut) -> (String, String) {
             csv.push('\n');
         }
     }
-    let refs: Vec<&str> = headers.iter().map(String::as_str).collect();
-    page += &text_table(&refs, &table);
     (page, csv)
 }
 
@@ -478,18 +527,25 @@ fn write_page(
     let dir = out.join(DIR);
     std::fs::create_dir_all(&dir).map_err(|e| aerotrack_registry::error::io(&dir, e))?;
     let n = base.sizes.seeds;
+    let group: Vec<&Row> = rows
+        .iter()
+        .filter(|r| RECOVERY_GROUP.contains(&r.recipe.name))
+        .collect();
+    let m = group.first().map_or(n as usize, |r| r.agents.len());
     let record = record(base, rows);
     let mut page = format!(
         "# Ablations: which parts of the method matter\n\n{}\n\
          Written by `cargo xtask ablations` ({}, root seed {}): {} recipes × {n} training \
-         seeds of {} episodes, each agent's checkpoint chosen on held-out validation episodes \
+         seeds and the recovering recipe's group ({}) × {m}, the study's seeds, each of {} \
+         episodes, each agent's checkpoint chosen on held-out validation episodes \
          as in the reproduction, every agent run through the paper's protocols on the same \
          episodes ({} per stability scenario, {} robustness runs). Each figure is the \
          interquartile mean over the seeds with its 95 % bootstrap interval (the seeds resampled) \
          ({} resamples). `ours` and `paper` are the reproduction's agents \
          ([REPRODUCTION.md](REPRODUCTION.md)); every other recipe is ours with one part \
-         taken away or changed back, ours with departures added as they were tried, or the \
-         recovering agent's recipe (`{}`) with one of its parts undone or changed back \
+         taken away or changed back, ours with departures added as they were tried, the first \
+         recovering recipe (`{}`) with one of its parts undone or changed back, or the \
+         recipe its ablations leave (`{}`, the study's) with one of its parts undone \
          (`docs/MODEL.md` §6, \"Ablations\").\n\n\
          AR is the paper's accumulated reward per episode (whatever the recipe trained on), \
          averaged over the seven stability scenarios; CLE the mean CLE in degrees over the \
@@ -499,11 +555,17 @@ fn write_page(
         record.header(),
         base.kind.describe(),
         base.seed,
-        rows.len(),
+        rows.len() - group.len(),
+        group
+            .iter()
+            .map(|r| format!("`{}`", r.recipe.name))
+            .collect::<Vec<_>>()
+            .join(", "),
         base.sizes.train.episodes,
         base.sizes.eval.stability_episodes,
         base.sizes.eval.robustness_runs,
         aerotrack_stats::agents::BOOTSTRAP_REPLICATES,
+        aerotrack_registry::recipes::DEMO_FILTER,
         aerotrack_registry::recipes::RECOVERY,
     );
     let mut headers = vec!["recipe", "what"];
@@ -532,13 +594,15 @@ fn write_page(
         "## Cost\n\nOn the machine that wrote this page (the only part of it that depends on \
          the machine): of the {} agents, {trained} were trained (or resumed) in the run that \
          wrote it and {} reused from matching checkpoints; training or loading them took \
-         {train_secs:.0} s, the whole run {total:.0} s. A recipe's {n} agents cost about what \
-         the reproduction's training of one recipe costs ([RUN.md](RUN.md)), so a run that \
-         trains every recipe but the reproduction's two costs about {:.1} times the \
-         reproduction's training.\n",
+         {train_secs:.0} s, the whole run {total:.0} s. An agent costs about what one of the \
+         reproduction's costs ([RUN.md](RUN.md)), so a run that trains every agent but the \
+         reproduction's ten and the study's (its `{}` and `{}` agents) trains about {:.1} \
+         times as many agents as the reproduction.\n",
         agents.len(),
         agents.len() - trained,
-        rows.len().saturating_sub(2) as f64 / 2.0,
+        aerotrack_registry::recipes::DEMO_FILTER,
+        aerotrack_registry::recipes::RECOVERY,
+        agents.len().saturating_sub(10 + 2 * m) as f64 / 10.0,
     );
     write_atomic(
         &dir.join("cle.svg"),

@@ -607,8 +607,9 @@ fn head(st: &Study, record: &crate::provenance::Record) -> String {
          here), every agent run through the paper's protocols beside the baselines on the \
          same episodes ({} per stability scenario, {} robustness runs). `{CANDIDATE}` is the \
          recipe chosen for recovery (`docs/MODEL.md` §6, \"The recovering agent\": a warm \
-         start from `predictive`'s demonstrations, longer cuts in training and a filter's \
-         line of sight among its inputs, three departures from the paper); it is \
+         start from `predictive`'s demonstrations and a filter's line of sight among its \
+         inputs, two departures from the paper beside ours' own, the parts of the first \
+         recovering recipe its ablations kept); it is \
          confirmed below on seeds and cuts it was not chosen on.\n\n\
          ## Power calculation\n\n{}\n## Per agent\n\n\
          CLE: the mean CLE in degrees over the stability scenarios; Ro: the robustness \
