@@ -542,9 +542,9 @@ mod tests {
         assert_ne!(long, rec);
         assert_eq!(seen, 4);
     }
+
     #[test]
-    fn the_recovering_recipe_is_ours_demo_filter_without_the_two_parts_and_its_ablations_one_part_each()
-     {
+    fn recovery_is_demo_filter_less_two_parts_and_each_ablation_changes_one() {
         let base = TrainConfig {
             seed: 5,
             episodes: 400,
