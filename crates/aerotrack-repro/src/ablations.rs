@@ -516,6 +516,31 @@ fn per_seed_section(rows: &[Row], held: &HeldOut) -> (String, String) {
     (page, csv)
 }
 
+/// The cost section: how many agents the run trained and reused, its seconds, and how many
+/// agents a run that trains them all would train against the reproduction's ten (`m`: the
+/// agents of each recipe of the recovering recipe's group).
+fn cost_section(rows: &[Row], m: usize, train_secs: f64, total: f64) -> String {
+    let agents: Vec<&PpoOutcome> = rows.iter().flat_map(|r| &r.agents).collect();
+    let trained = agents
+        .iter()
+        .filter(|a| a.provenance != stages::Provenance::Reused)
+        .count();
+    format!(
+        "## Cost\n\nOn the machine that wrote this page (the only part of it that depends on \
+         the machine): of the {} agents, {trained} were trained (or resumed) in the run that \
+         wrote it and {} reused from matching checkpoints; training or loading them took \
+         {train_secs:.0} s, the whole run {total:.0} s. An agent costs about what one of the \
+         reproduction's costs ([RUN.md](RUN.md)), so a run that trains every agent but the \
+         reproduction's ten and the study's (its `{}` and `{}` agents) trains about {:.1} \
+         times as many agents as the reproduction.\n",
+        agents.len(),
+        agents.len() - trained,
+        aerotrack_registry::recipes::DEMO_FILTER,
+        aerotrack_registry::recipes::RECOVERY,
+        agents.len().saturating_sub(10 + 2 * m) as f64 / 10.0,
+    )
+}
+
 fn write_page(
     out: &Path,
     base: &Plan,
@@ -584,26 +609,7 @@ fn write_page(
     page += &per_seed;
     page += &held_out_section(rows, held);
     page += "\n## Learning curves\n\nEach curve is the return of the reward its recipe trains on (ours: the centring term in degrees; the paper's: in pixels), so their levels are not comparable, only their shapes; the paper's reward of every agent is the AR column above.\n\n![Learning curves of ours and the paper's training](ablations/learning_curves.svg)\n\n";
-    let agents: Vec<&PpoOutcome> = rows.iter().flat_map(|r| &r.agents).collect();
-    let trained = agents
-        .iter()
-        .filter(|a| a.provenance != stages::Provenance::Reused)
-        .count();
-    let _ = write!(
-        page,
-        "## Cost\n\nOn the machine that wrote this page (the only part of it that depends on \
-         the machine): of the {} agents, {trained} were trained (or resumed) in the run that \
-         wrote it and {} reused from matching checkpoints; training or loading them took \
-         {train_secs:.0} s, the whole run {total:.0} s. An agent costs about what one of the \
-         reproduction's costs ([RUN.md](RUN.md)), so a run that trains every agent but the \
-         reproduction's ten and the study's (its `{}` and `{}` agents) trains about {:.1} \
-         times as many agents as the reproduction.\n",
-        agents.len(),
-        agents.len() - trained,
-        aerotrack_registry::recipes::DEMO_FILTER,
-        aerotrack_registry::recipes::RECOVERY,
-        agents.len().saturating_sub(10 + 2 * m) as f64 / 10.0,
-    );
+    page += &cost_section(rows, m, train_secs, total);
     write_atomic(
         &dir.join("cle.svg"),
         chart(rows, 1, "CLE in degrees").as_bytes(),
