@@ -113,6 +113,13 @@ fn a_tiny_study_writes_its_page_and_a_rerun_reuses_every_agent() {
         std::fs::read_to_string(out.join("study/cuts.csv")).unwrap(),
         cuts
     );
+    // its cost line says in words that nothing was trained (a sum over no agents is -0.0)
+    let page = std::fs::read_to_string(out.join("STUDY.md")).unwrap();
+    assert!(
+        page.contains("of the 8 agents (the confirmation's among them), none was trained"),
+        "{page}"
+    );
+    assert!(!page.contains("-0 s"), "{page}");
 }
 
 #[test]

@@ -255,7 +255,8 @@ fn held_out_section(rows: &[Row], held: &HeldOut) -> String {
         "\n## Held-out cuts\n\nEvery agent through the robustness protocol with the cut \
          moved to the study's cuts held out of training, each judged at its own return frame \
          (`docs/MODEL.md` §6, \"The recovering agent\"): the first {} are the ones the \
-         recovery targets judge, the last is longer than any training cut. Per cut, the total \
+         recovery targets judge, longer than ours' training cuts (up to 40 steps) and within \
+         the long cuts' (up to 100); the last is longer than any training cut. Per cut, the total \
          Ro's IQM over the seeds [95 % interval] and the Ro of the runs out of view when the \
          signal returns, pooled over the seeds (every figure: \
          [ablations/ablations.csv](ablations/ablations.csv)).\n\n",

@@ -23,8 +23,9 @@ pub const CANDIDATE: &str = aerotrack_registry::recipes::RECOVERY;
 
 /// The cuts held out of training, `[first, end)` frames: their first frames are off the
 /// training grid (multiples of 20) and their lengths (47, 60) are not among the training
-/// lengths. The third, 120 frames, is longer than any training cut: an extrapolation,
-/// reported beside the targets, not judged by them.
+/// lengths: longer than ours' cuts of up to 40 frames (which `ours` and `recovery` train
+/// on), within the long cuts' range (up to 100). The third, 120 frames, is longer than any
+/// training cut: an extrapolation, reported beside the targets, not judged by them.
 pub const HELD_OUT_CUTS: [(u32, u32); 3] = [(110, 157), (250, 310), (250, 370)];
 
 /// The held-out cuts the targets judge (the first two of [`HELD_OUT_CUTS`]).
@@ -103,6 +104,7 @@ impl RecoveryFigures {
             format!("{low} of {n}"),
             match self.pooled_out {
                 (0, _) => "no such runs".into(),
+                (1, v) => format!("{} (1 run)", opt(v, 2)),
                 (k, v) => format!("{} ({k} runs)", opt(v, 2)),
             },
         ]
@@ -659,8 +661,10 @@ fn held_out_section(c: &Confirmation) -> (String, String) {
     let mut s = String::new();
     s += "\n### Held-out cuts\n\nEvery agent of each recipe (for the candidate, the study's \
           and the fresh ones) through the robustness protocol with the cut moved, judged at \
-          the cut's own return frame, `predictive` on the same runs. The last cut is longer \
-          than any cut in training: reported, not judged.\n\n";
+          the cut's own return frame, `predictive` on the same runs. The first two are longer \
+          than ours' training cuts (up to 40 steps, those of `ours` and of the recovering \
+          recipe) and within the long cuts' (up to 100); the last is longer than any cut in \
+          training: reported, not judged.\n\n";
     let mut rows = Vec::new();
     let mut csv = String::new();
     for (a, b) in c.fresh.iter().zip(&c.fresh_behaviour) {
@@ -844,6 +848,18 @@ mod tests {
         ]);
         assert_eq!(f.pooled_out, (2, Some(50.0)));
         assert!(!f.met());
+    }
+
+    #[test]
+    fn a_single_run_out_of_view_is_one_run() {
+        let f = |k| RecoveryFigures {
+            ro: None,
+            seeds_low: (1, 1),
+            pooled_out: (k, Some(5.0)),
+        };
+        assert_eq!(f(1).cells()[2], "5.00 (1 run)");
+        assert_eq!(f(2).cells()[2], "5.00 (2 runs)");
+        assert_eq!(f(0).cells()[2], "no such runs");
     }
 
     #[test]

@@ -527,22 +527,26 @@ fn cost(st: &Study) -> String {
         .iter()
         .filter(|a| a.provenance != Provenance::Reused)
         .collect();
-    let secs: f64 = trained.iter().map(|a| a.seconds).sum();
-    let per = if trained.is_empty() {
-        "—".to_string()
+    let this_run = if trained.is_empty() {
+        // (a sum over no agents is -0.0 in Rust: say it in words instead)
+        "none was trained or resumed in the run that wrote it and all".to_string()
     } else {
-        format!("{:.0} s", secs / trained.len() as f64)
+        let secs: f64 = trained.iter().map(|a| a.seconds).sum();
+        format!(
+            "{} were trained or resumed in the run that wrote it ({secs:.0} s of training \
+             in all, {:.0} s per agent, side by side on {} threads) and {}",
+            trained.len(),
+            secs / trained.len() as f64,
+            st.plan.threads,
+            agents.len() - trained.len(),
+        )
     };
     format!(
         "On the machine that wrote this page (the only part of it that depends on the \
-         machine): of the {} agents (the confirmation's among them), {} were trained or resumed in the run that wrote it \
-         ({secs:.0} s of training in all, {per} per agent, side by side on {} threads) and {} \
+         machine): of the {} agents (the confirmation's among them), {this_run} \
          reused from matching checkpoints (their training time is not recorded in the \
          checkpoint). The training stage took {:.0} s, the whole run {:.0} s.\n",
         agents.len(),
-        trained.len(),
-        st.plan.threads,
-        agents.len() - trained.len(),
         st.train_secs,
         st.total
     )
