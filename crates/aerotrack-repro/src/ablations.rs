@@ -234,7 +234,8 @@ pub(crate) type HeldOut = Vec<(
 fn held_out(base: &Plan, rows: &[Row]) -> Result<HeldOut> {
     let mut held = Vec::new();
     for range in recovery::HELD_OUT_CUTS {
-        let (cut, config) = recovery::held_out_config(base, range)?;
+        // the protocol's runs: 190 agents at the study's many runs would take most of an hour
+        let (cut, config) = recovery::held_out_config(base, range, 1)?;
         let per_row = rows
             .iter()
             .map(|r| {

@@ -28,6 +28,21 @@ pub const CANDIDATE: &str = aerotrack_registry::recipes::RECOVERY;
 /// training cut: an extrapolation, reported beside the targets, not judged by them.
 pub const HELD_OUT_CUTS: [(u32, u32); 3] = [(110, 157), (250, 310), (250, 370)];
 
+/// The study's runs per agent on each held-out cut, as a multiple of the robustness
+/// protocol's (1,000 for the paper's 50): a run out of view when the signal returns is rare
+/// for a recovering agent (about 1 in 500 on [250, 310)), and the target on those runs' pooled
+/// Ro cannot be measured on a handful of them. `--quick` uses 2 (CI's time).
+pub const HELD_OUT_RUNS_FACTOR: u32 = 20;
+
+/// The study's held-out runs factor for `base`'s settings.
+fn held_out_runs_factor(base: &Plan) -> u32 {
+    if base.kind == crate::plan::Kind::Quick {
+        2
+    } else {
+        HELD_OUT_RUNS_FACTOR
+    }
+}
+
 /// The held-out cuts the targets judge (the first two of [`HELD_OUT_CUTS`]).
 pub const JUDGED_CUTS: usize = 2;
 
@@ -516,7 +531,7 @@ pub(crate) fn confirm(
     };
     let mut cuts = Vec::new();
     for (k, range) in HELD_OUT_CUTS.into_iter().enumerate() {
-        let (cut, config) = held_out_config(base, range)?;
+        let (cut, config) = held_out_config(base, range, held_out_runs_factor(base))?;
         for (recipe, agents) in studied {
             let mut all: Vec<&PpoOutcome> = agents.iter().collect();
             if *recipe == candidate.name {
@@ -537,13 +552,14 @@ pub(crate) fn confirm(
 }
 
 /// The robustness protocol of the plan's world with the robustness scenario's cut moved to
-/// `[start, end)`, the plan's sizes otherwise.
+/// `[start, end)`, its runs `runs_factor` times the plan's, the plan's sizes otherwise.
 ///
 /// # Errors
 /// A cut the world refuses (named).
 pub(crate) fn held_out_config(
     base: &Plan,
     (start, end): (u32, u32),
+    runs_factor: u32,
 ) -> Result<(SignalCut, EvalConfig)> {
     let cut = SignalCut {
         start_step: start,
@@ -557,6 +573,7 @@ pub(crate) fn held_out_config(
         cut,
         EvalConfig {
             world,
+            robustness_runs: base.sizes.eval.robustness_runs * runs_factor,
             ..base.sizes.eval.clone()
         },
     ))
@@ -658,13 +675,21 @@ fn fresh_section(c: &Confirmation, study_seeds: u32) -> String {
 
 /// The confirmation's table of the held-out cuts and the CSV rows of both its parts.
 fn held_out_section(c: &Confirmation) -> (String, String) {
-    let mut s = String::new();
-    s += "\n### Held-out cuts\n\nEvery agent of each recipe (for the candidate, the study's \
-          and the fresh ones) through the robustness protocol with the cut moved, judged at \
-          the cut's own return frame, `predictive` on the same runs. The first two are longer \
-          than ours' training cuts (up to 40 steps, those of `ours` and of the recovering \
-          recipe) and within the long cuts' (up to 100); the last is longer than any cut in \
-          training: reported, not judged.\n\n";
+    let runs = c
+        .cuts
+        .first()
+        .and_then(|r| r.agents.first())
+        .map_or(0, |(_, ro, _)| ro.runs.len());
+    let mut s = format!(
+        "\n### Held-out cuts\n\nEvery agent of each recipe (for the candidate, the study's \
+         and the fresh ones) through {runs} runs of the robustness protocol with the cut moved \
+         (more than the protocol's: a run out of view when the signal \
+         returns is rare for a recovering agent, and the target on those runs needs many of \
+         them), judged at the cut's own return frame, `predictive` on the same runs. The \
+         first two are longer than ours' training cuts (up to 40 steps, those of `ours` and \
+         of the recovering recipe) and within the long cuts' (up to 100); the last is longer \
+         than any cut in training: reported, not judged.\n\n"
+    );
     let mut rows = Vec::new();
     let mut csv = String::new();
     for (a, b) in c.fresh.iter().zip(&c.fresh_behaviour) {
