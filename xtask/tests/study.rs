@@ -120,6 +120,11 @@ fn a_tiny_study_writes_its_page_and_a_rerun_reuses_every_agent() {
         "{page}"
     );
     assert!(!page.contains("-0 s"), "{page}");
+    // the held-out cuts at twice the quick protocol's 10 robustness runs
+    assert!(
+        page.contains("through 20 runs of the robustness protocol with the cut moved"),
+        "{page}"
+    );
 }
 
 #[test]

@@ -519,8 +519,9 @@ fn per_seed_section(rows: &[Row], held: &HeldOut) -> (String, String) {
 }
 
 /// The cost section: how many agents the run trained and reused, its seconds, and how many
-/// agents a run that trains them all would train against the reproduction's ten (`m`: the
-/// agents of each recipe of the recovering recipe's group).
+/// agents a run after the reproduction and the study trains, against the reproduction's ten
+/// (`m`: the agents of each recipe of the recovering recipe's group; the study's are `m` of
+/// [`aerotrack_registry::recipes::RECOVERY`]).
 fn cost_section(rows: &[Row], m: usize, train_secs: f64, total: f64) -> String {
     let agents: Vec<&PpoOutcome> = rows.iter().flat_map(|r| &r.agents).collect();
     let trained = agents
@@ -533,13 +534,12 @@ fn cost_section(rows: &[Row], m: usize, train_secs: f64, total: f64) -> String {
          wrote it and {} reused from matching checkpoints; training or loading them took \
          {train_secs:.0} s, the whole run {total:.0} s. An agent costs about what one of the \
          reproduction's costs ([RUN.md](RUN.md)), so a run that trains every agent but the \
-         reproduction's ten and the study's (its `{}` and `{}` agents) trains about {:.1} \
-         times as many agents as the reproduction.\n",
+         reproduction's ten and the study's (its `{}` agents) trains about {:.1} times as \
+         many agents as the reproduction.\n",
         agents.len(),
         agents.len() - trained,
-        aerotrack_registry::recipes::DEMO_FILTER,
         aerotrack_registry::recipes::RECOVERY,
-        agents.len().saturating_sub(10 + 2 * m) as f64 / 10.0,
+        agents.len().saturating_sub(10 + m) as f64 / 10.0,
     )
 }
 
