@@ -52,16 +52,18 @@ def test_a_tiny_study_trains_on_the_cluster_and_the_rust_side_reuses_it(tmp_path
         )
         got = sorted((a["recipe"], a["seed"]) for a in res["agents"])
         # two seeds of each recipe, two fresh seeds of the recovering agent's (its confirmation)
-        assert got == [
-            ("ours", 0),
-            ("ours", 1),
-            ("recovery", 0),
-            ("recovery", 1),
-            ("recovery", 2),
-            ("recovery", 3),
-            ("paper", 0),
-            ("paper", 1),
-        ]
+        assert got == sorted(
+            [
+                ("ours", 0),
+                ("ours", 1),
+                ("paper", 0),
+                ("paper", 1),
+                ("recovery", 0),
+                ("recovery", 1),
+                ("recovery", 2),
+                ("recovery", 3),
+            ]
+        )
         assert all(a["how"] == "trained" for a in res["agents"])
         # every task ran on the cluster the study joined: its one node
         alive = [n["NodeID"] for n in ray.nodes() if n["Alive"]]
