@@ -227,18 +227,31 @@ pub(crate) type HeldOut = Vec<(
     Vec<Vec<aerotrack_eval::Robustness>>,
 )>;
 
+/// The held-out cuts' runs per agent of row `recipe`, as a multiple of the protocol's: the
+/// study's for the recovering recipe's group (whose rare runs out of view at the return
+/// the recovery targets judge), the protocol's for the other rows (90 agents at the study's
+/// runs would add most of an hour and judge nothing).
+fn held_out_factor(base: &Plan, recipe: &str) -> u32 {
+    if RECOVERY_GROUP.contains(&recipe) {
+        recovery::held_out_runs_factor(base)
+    } else {
+        1
+    }
+}
+
 /// Every row's agents through the robustness protocol with the cut moved to each of
 /// [`recovery::HELD_OUT_CUTS`], judged at the cut's own return frame (the study's
-/// [`recovery::held_out`]; its behaviour around the cut and `predictive`'s runs are not
-/// on this page).
+/// [`recovery::held_out`], [`held_out_factor`] times the protocol's runs; its behaviour
+/// around the cut and `predictive`'s runs are not on this page).
 fn held_out(base: &Plan, rows: &[Row]) -> Result<HeldOut> {
     let mut held = Vec::new();
     for range in recovery::HELD_OUT_CUTS {
-        // the protocol's runs: 190 agents at the study's many runs would take most of an hour
-        let (cut, config) = recovery::held_out_config(base, range, 1)?;
+        let (cut, _) = recovery::held_out_config(base, range, 1)?;
         let per_row = rows
             .iter()
             .map(|r| {
+                let factor = held_out_factor(base, r.recipe.name);
+                let (_, config) = recovery::held_out_config(base, range, factor)?;
                 let agents: Vec<&PpoOutcome> = r.agents.iter().collect();
                 let result = recovery::held_out(&config, cut, r.recipe.name, &agents)?;
                 Ok(result.agents.into_iter().map(|(_, ro, _)| ro).collect())
@@ -259,11 +272,15 @@ fn held_out_section(rows: &[Row], held: &HeldOut) -> String {
          recovery targets judge, longer than ours' training cuts (up to 40 steps) and within \
          the long cuts' (up to 100); the last is longer than any training cut. Per cut, the total \
          Ro's IQM over the seeds [95 % interval] and the Ro of the runs out of view when the \
-         signal returns, pooled over the seeds (every figure: \
-         [ablations/ablations.csv](ablations/ablations.csv)).\n\n",
+         signal returns, pooled over the seeds [95 % interval from a bootstrap over the \
+         agents, when two or more have such runs] (every figure: \
+         [ablations/ablations.csv](ablations/ablations.csv)). The recovering recipe's group \
+         runs each agent as often as the study does on these cuts (a run out of view at the \
+         return is rare for a recovering agent, and its target needs many of them); the other \
+         rows the protocol's runs.\n\n",
         recovery::JUDGED_CUTS
     );
-    let mut headers = vec!["recipe".to_string()];
+    let mut headers = vec!["recipe".to_string(), "runs per agent".to_string()];
     for (cut, _) in held {
         let c = format!("[{}, {})", cut.start_step, cut.end_step);
         headers.push(format!("{c} Ro total %"));
@@ -273,7 +290,11 @@ fn held_out_section(rows: &[Row], held: &HeldOut) -> String {
         .iter()
         .enumerate()
         .map(|(i, r)| {
-            let mut v = vec![format!("`{}`", r.recipe.name)];
+            let runs = held
+                .first()
+                .and_then(|(_, per_row)| per_row[i].first())
+                .map_or(0, |ro| ro.runs.len());
+            let mut v = vec![format!("`{}`", r.recipe.name), runs.to_string()];
             for (_, per_row) in held {
                 let ro: Vec<&aerotrack_eval::Robustness> = per_row[i].iter().collect();
                 let [total, _, out] = recovery::RecoveryFigures::of(&ro).cells();

@@ -35,7 +35,7 @@ pub const HELD_OUT_CUTS: [(u32, u32); 3] = [(110, 157), (250, 310), (250, 370)];
 pub const HELD_OUT_RUNS_FACTOR: u32 = 20;
 
 /// The study's held-out runs factor for `base`'s settings.
-fn held_out_runs_factor(base: &Plan) -> u32 {
+pub(crate) fn held_out_runs_factor(base: &Plan) -> u32 {
     if base.kind == crate::plan::Kind::Quick {
         2
     } else {
@@ -78,6 +78,54 @@ pub struct RecoveryFigures {
     pub seeds_low: (usize, usize),
     /// The runs out of view at the return, pooled over the seeds, and their mean Ro.
     pub pooled_out: (usize, Option<f64>),
+    /// The agents with at least one such run, and the pooled Ro's 95 % interval from a
+    /// bootstrap over the agents ([`pooled_interval`]; `None` below two such agents).
+    pub pooled_ci: (usize, Option<Interval>),
+}
+
+/// Each agent's runs out of view at the return: their count and the sum of their Ro (%).
+fn out_of_view(r: &Robustness) -> (usize, f64) {
+    r.runs
+        .iter()
+        .filter(|run| run.class == FovClass::OutFov)
+        .fold((0, 0.0), |(k, s), run| (k + 1, s + run.ro_pct))
+}
+
+/// The pooled Ro of the runs out of view at the return (their Ro summed over every agent,
+/// over their number) and its 95 % percentile interval from a bootstrap over the agents:
+/// each of [`aerotrack_stats::agents::BOOTSTRAP_REPLICATES`] replicates draws as many agents
+/// as there are, with replacement, and pools their runs (the runs of one agent stay
+/// together: they share its weights, and a recovering agent's such runs cluster on a few
+/// seeds); a replicate that draws no such run has no pooled Ro and is left out. `per_agent`
+/// holds each agent's count and Ro sum ([`out_of_view`]); `None` when fewer than two agents
+/// have such runs (the interval of one agent's runs would be its own figure).
+pub fn pooled_interval(per_agent: &[(usize, f64)]) -> Option<Interval> {
+    use rand::{Rng as _, SeedableRng as _};
+    let (k, sum) = per_agent
+        .iter()
+        .fold((0, 0.0), |(k, s), (n, v)| (k + n, s + v));
+    if per_agent.iter().filter(|(n, _)| *n > 0).count() < 2 {
+        return None;
+    }
+    let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(crate::pages::text::INTERVAL_SEED);
+    let mut reps = Vec::with_capacity(aerotrack_stats::agents::BOOTSTRAP_REPLICATES);
+    for _ in 0..aerotrack_stats::agents::BOOTSTRAP_REPLICATES {
+        let (mut n, mut s) = (0usize, 0.0);
+        for _ in 0..per_agent.len() {
+            let (a, b) = per_agent[rng.random_range(0..per_agent.len())];
+            n += a;
+            s += b;
+        }
+        if n > 0 {
+            reps.push(s / n as f64);
+        }
+    }
+    reps.sort_unstable_by(f64::total_cmp);
+    Some(Interval {
+        estimate: sum / k as f64,
+        lo: aerotrack_stats::quantile(&reps, 0.025).ok()?,
+        hi: aerotrack_stats::quantile(&reps, 0.975).ok()?,
+    })
 }
 
 impl RecoveryFigures {
@@ -90,7 +138,12 @@ impl RecoveryFigures {
             .filter(|run| run.class == FovClass::OutFov)
             .map(|run| run.ro_pct)
             .collect();
+        let per_agent: Vec<(usize, f64)> = ro.iter().map(|r| out_of_view(r)).collect();
         Self {
+            pooled_ci: (
+                per_agent.iter().filter(|(n, _)| *n > 0).count(),
+                pooled_interval(&per_agent),
+            ),
             ro: interval(std::slice::from_ref(&totals)),
             seeds_low: (
                 totals.iter().filter(|v| **v <= target::RO_SEED).count(),
@@ -117,10 +170,18 @@ impl RecoveryFigures {
         [
             interval_text(self.ro, 2),
             format!("{low} of {n}"),
-            match self.pooled_out {
-                (0, _) => "no such runs".into(),
-                (1, v) => format!("{} (1 run)", opt(v, 2)),
-                (k, v) => format!("{} ({k} runs)", opt(v, 2)),
+            match (self.pooled_out, self.pooled_ci) {
+                ((0, _), _) => "no such runs".into(),
+                ((1, v), _) => format!("{} (1 run)", opt(v, 2)),
+                ((k, v), (a, ci)) => {
+                    let figure = ci.map_or_else(|| opt(v, 2), |i| interval_text(Some(i), 2));
+                    let who = if a == 1 {
+                        "1 agent".into()
+                    } else {
+                        format!("{a} agents")
+                    };
+                    format!("{figure} ({k} runs, {who})")
+                }
             },
         ]
     }
@@ -190,7 +251,7 @@ pub(crate) fn targets_section(
     let mut rows: Vec<Vec<String>> = [
         "Ro total %, IQM [95 % CI] (≤ 5)",
         "seeds at Ro ≤ 10 % (≥ 80 %)",
-        "Ro of the runs out of view at the return, pooled (≤ 10 %)",
+        "Ro of the runs out of view at the return, pooled [95 % CI over agents] (≤ 10 %)",
         "recovery targets",
         "mean CLE °, IQM [95 % CI]",
         "worst scenario's CLE over `predictive`'s (≤ 1.25)",
@@ -654,7 +715,7 @@ fn fresh_section(c: &Confirmation, study_seeds: u32) -> String {
         &[
             "Ro total %, IQM [95 % CI]",
             "seeds at Ro ≤ 10 %",
-            "Ro out of view at the return, pooled",
+            "Ro out of view at the return, pooled [95 % CI over agents]",
             "recovery targets",
             "mean CLE °, IQM [95 % CI]",
             "worst scenario over `predictive`",
@@ -685,7 +746,11 @@ fn held_out_section(c: &Confirmation) -> (String, String) {
          and the fresh ones) through {runs} runs of the robustness protocol with the cut moved \
          (more than the protocol's: a run out of view when the signal \
          returns is rare for a recovering agent, and the target on those runs needs many of \
-         them), judged at the cut's own return frame, `predictive` on the same runs. The \
+         them), judged at the cut's own return frame, `predictive` on the same runs. The pooled \
+         Ro of the runs out of view at the return has its 95 % interval from a bootstrap over \
+         the agents (each replicate draws as many agents as there are and pools their such \
+         runs, which cluster on a few agents), given when two or more agents have such runs. \
+         The \
          first two are longer than ours' training cuts (up to 40 steps, those of `ours` and \
          of the recovering recipe) and within the long cuts' (up to 100); the last is longer \
          than any cut in training: reported, not judged.\n\n"
@@ -733,7 +798,7 @@ fn held_out_section(c: &Confirmation) -> (String, String) {
             "agents",
             "Ro total %, IQM [95 % CI]",
             "seeds at Ro ≤ 10 %",
-            "Ro out of view at the return, pooled",
+            "Ro out of view at the return, pooled [95 % CI over agents]",
             "recovery targets",
             "`predictive` Ro total %",
         ],
@@ -872,19 +937,56 @@ mod tests {
             (0.0, &[]),
         ]);
         assert_eq!(f.pooled_out, (2, Some(50.0)));
+        assert_eq!(f.pooled_ci.0, 2);
         assert!(!f.met());
     }
 
     #[test]
+    fn the_pooled_interval_resamples_whole_agents() {
+        // one agent's runs: no interval
+        assert!(pooled_interval(&[(3, 150.0), (0, 0.0)]).is_none());
+        assert!(pooled_interval(&[(0, 0.0), (0, 0.0)]).is_none());
+        // two agents at 0 % and 100 % over 1 and 3 runs, 18 without such runs: the estimate
+        // pools the runs (300 / 4 = 75 %); a replicate pools whole agents, so its figure is
+        // 0, 100 or a mix weighted 1 : 3 per draw (never, say, 50 %: that would need runs
+        // split from their agent)
+        let mut agents = vec![(1, 0.0), (3, 300.0)];
+        agents.extend(std::iter::repeat_n((0, 0.0), 18));
+        let i = pooled_interval(&agents).unwrap();
+        assert_eq!(i.estimate, 75.0);
+        assert_eq!((i.lo, i.hi), (0.0, 100.0), "{i:?}");
+        // the same draws again: the same bits
+        assert_eq!(pooled_interval(&agents).unwrap(), i);
+        // many agents alike: a narrow interval around the estimate
+        let alike: Vec<(usize, f64)> = (0..30).map(|k| (2, 20.0 + f64::from(k % 3))).collect();
+        let j = pooled_interval(&alike).unwrap();
+        assert!((j.estimate - 10.5).abs() < 1e-12, "{j:?}");
+        assert!(
+            j.lo > 10.0 && j.hi < 11.0 && j.lo < j.estimate && j.estimate < j.hi,
+            "{j:?}"
+        );
+    }
+
+    #[test]
     fn a_single_run_out_of_view_is_one_run() {
-        let f = |k| RecoveryFigures {
+        let f = |k, agents, ci| RecoveryFigures {
             ro: None,
             seeds_low: (1, 1),
             pooled_out: (k, Some(5.0)),
+            pooled_ci: (agents, ci),
         };
-        assert_eq!(f(1).cells()[2], "5.00 (1 run)");
-        assert_eq!(f(2).cells()[2], "5.00 (2 runs)");
-        assert_eq!(f(0).cells()[2], "no such runs");
+        assert_eq!(f(1, 1, None).cells()[2], "5.00 (1 run)");
+        assert_eq!(f(2, 1, None).cells()[2], "5.00 (2 runs, 1 agent)");
+        assert_eq!(f(0, 0, None).cells()[2], "no such runs");
+        let i = Interval {
+            estimate: 5.0,
+            lo: 1.0,
+            hi: 12.5,
+        };
+        assert_eq!(
+            f(3, 2, Some(i)).cells()[2],
+            "5.00 [1.00, 12.50] (3 runs, 2 agents)"
+        );
     }
 
     #[test]
