@@ -250,14 +250,11 @@ fn quick_run_is_reproducible_and_checked() {
     }
     assert!(page.contains("## Held-out cuts"), "{page}");
     assert!(page.contains("| [250, 370) Ro total % |"), "{page}");
-    // on those cuts the recovering recipe's group runs as often as the study (twice the
-    // quick protocol's 10 runs), the other rows the protocol's 10
-    let held = &page[page.find("## Held-out cuts").unwrap()..];
-    for r in aerotrack_registry::recipes::RECIPES {
-        let runs = if group.contains(&r.name) { 20 } else { 10 };
-        let row = format!("| `{}` | {runs} |", r.name);
-        assert!(held.contains(&row), "{row} in {held}");
-    }
+    // on those cuts every agent runs as often as in the study: twice the quick protocol's 10
+    assert!(
+        page.contains("Every agent through 20 runs of the robustness protocol with the cut"),
+        "{page}"
+    );
 
     // the study's first seeds are the reproduction's agents: reused, none trained; written
     // beside the reproduction's pages, as in docs/results

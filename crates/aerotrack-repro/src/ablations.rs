@@ -227,34 +227,23 @@ pub(crate) type HeldOut = Vec<(
     Vec<Vec<aerotrack_eval::Robustness>>,
 )>;
 
-/// The held-out cuts' runs per agent of row `recipe`, as a multiple of the protocol's: the
-/// study's for the recovering recipe's group (whose rare runs out of view at the return
-/// the recovery targets judge), the protocol's for the other rows (90 agents at the study's
-/// runs would add most of an hour and judge nothing).
-fn held_out_factor(base: &Plan, recipe: &str) -> u32 {
-    if RECOVERY_GROUP.contains(&recipe) {
-        recovery::held_out_runs_factor(base)
-    } else {
-        1
-    }
-}
-
 /// Every row's agents through the robustness protocol with the cut moved to each of
-/// [`recovery::HELD_OUT_CUTS`], judged at the cut's own return frame (the study's
-/// [`recovery::held_out`], [`held_out_factor`] times the protocol's runs; its behaviour
-/// around the cut and `predictive`'s runs are not on this page).
+/// [`recovery::HELD_OUT_CUTS`], as many runs per agent as the study's
+/// ([`recovery::held_out_runs_factor`] times the protocol's: a run out of view at the return
+/// is rare for a recovering agent, and the pooled figure needs many), judged at the cut's
+/// own return frame (the study's [`recovery::held_out`]; the behaviour around the cut and
+/// `predictive`'s runs are not on this page).
 fn held_out(base: &Plan, rows: &[Row]) -> Result<HeldOut> {
     let mut held = Vec::new();
     for range in recovery::HELD_OUT_CUTS {
-        let (cut, _) = recovery::held_out_config(base, range, 1)?;
+        let factor = recovery::held_out_runs_factor(base);
+        let (cut, config) = recovery::held_out_config(base, range, factor)?;
         let per_row = rows
             .iter()
             .map(|r| {
-                let factor = held_out_factor(base, r.recipe.name);
-                let (_, config) = recovery::held_out_config(base, range, factor)?;
                 let agents: Vec<&PpoOutcome> = r.agents.iter().collect();
-                let result = recovery::held_out(&config, cut, r.recipe.name, &agents)?;
-                Ok(result.agents.into_iter().map(|(_, ro, _)| ro).collect())
+                let result = recovery::held_out(&config, cut, &agents)?;
+                Ok(result.into_iter().map(|(_, ro, _)| ro).collect())
             })
             .collect::<Result<Vec<_>>>()?;
         held.push((cut, per_row));
@@ -265,22 +254,26 @@ fn held_out(base: &Plan, rows: &[Row]) -> Result<HeldOut> {
 /// The held-out cuts' section: per recipe and cut, the IQM total Ro with its interval and
 /// the pooled Ro of the runs out of view at the return.
 fn held_out_section(rows: &[Row], held: &HeldOut) -> String {
+    let runs = held
+        .first()
+        .and_then(|(_, per_row)| per_row.first())
+        .and_then(|agents| agents.first())
+        .map_or(0, |ro| ro.runs.len());
     let mut s = format!(
-        "\n## Held-out cuts\n\nEvery agent through the robustness protocol with the cut \
-         moved to the study's cuts held out of training, each judged at its own return frame \
+        "\n## Held-out cuts\n\nEvery agent through {runs} runs of the robustness protocol \
+         with the cut moved to the study's cuts held out of training, as many as the study \
+         runs (a run out of view when the signal returns is rare for a recovering agent, and \
+         the figure on those runs needs many of them), each judged at its own return frame \
          (`docs/MODEL.md` §6, \"The recovering agent\"): the first {} are the ones the \
          recovery targets judge, longer than ours' training cuts (up to 40 steps) and within \
-         the long cuts' (up to 100); the last is longer than any training cut. Per cut, the total \
-         Ro's IQM over the seeds [95 % interval] and the Ro of the runs out of view when the \
-         signal returns, pooled over the seeds [95 % interval from a bootstrap over the \
-         agents, when two or more have such runs] (every figure: \
-         [ablations/ablations.csv](ablations/ablations.csv)). The recovering recipe's group \
-         runs each agent as often as the study does on these cuts (a run out of view at the \
-         return is rare for a recovering agent, and its target needs many of them); the other \
-         rows the protocol's runs.\n\n",
+         the long cuts' (up to 100); the last is longer than any training cut. Per cut, the \
+         total Ro's IQM over the seeds [95 % interval] and the Ro of the runs out of view \
+         when the signal returns, pooled over the seeds [95 % interval from a bootstrap over \
+         the agents and their runs, when two or more agents have such runs] (every figure: \
+         [ablations/ablations.csv](ablations/ablations.csv)).\n\n",
         recovery::JUDGED_CUTS
     );
-    let mut headers = vec!["recipe".to_string(), "runs per agent".to_string()];
+    let mut headers = vec!["recipe".to_string()];
     for (cut, _) in held {
         let c = format!("[{}, {})", cut.start_step, cut.end_step);
         headers.push(format!("{c} Ro total %"));
@@ -290,11 +283,7 @@ fn held_out_section(rows: &[Row], held: &HeldOut) -> String {
         .iter()
         .enumerate()
         .map(|(i, r)| {
-            let runs = held
-                .first()
-                .and_then(|(_, per_row)| per_row[i].first())
-                .map_or(0, |ro| ro.runs.len());
-            let mut v = vec![format!("`{}`", r.recipe.name), runs.to_string()];
+            let mut v = vec![format!("`{}`", r.recipe.name)];
             for (_, per_row) in held {
                 let ro: Vec<&aerotrack_eval::Robustness> = per_row[i].iter().collect();
                 let [total, _, out] = recovery::RecoveryFigures::of(&ro).cells();

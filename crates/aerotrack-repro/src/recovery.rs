@@ -28,13 +28,14 @@ pub const CANDIDATE: &str = aerotrack_registry::recipes::RECOVERY;
 /// training cut: an extrapolation, reported beside the targets, not judged by them.
 pub const HELD_OUT_CUTS: [(u32, u32); 3] = [(110, 157), (250, 310), (250, 370)];
 
-/// The study's runs per agent on each held-out cut, as a multiple of the robustness
-/// protocol's (1,000 for the paper's 50): a run out of view when the signal returns is rare
-/// for a recovering agent (1 in 600 to 1 in 1,250 on [250, 310)), and the target on those runs' pooled
-/// Ro cannot be measured on a handful of them. `--quick` uses 2 (CI's time).
+/// The runs per agent on each held-out cut (the study's and the ablations'), as a multiple of
+/// the robustness protocol's (1,000 for the paper's 50): a run out of view when the signal
+/// returns is rare for a recovering agent (about 1 in 1,000 on [250, 310)), and the target on
+/// those runs' pooled Ro cannot be measured on a handful of them. `--quick` uses 2 (CI's
+/// time).
 pub const HELD_OUT_RUNS_FACTOR: u32 = 20;
 
-/// The study's held-out runs factor for `base`'s settings.
+/// The held-out runs factor for `base`'s settings.
 pub(crate) fn held_out_runs_factor(base: &Plan) -> u32 {
     if base.kind == crate::plan::Kind::Quick {
         2
@@ -79,50 +80,84 @@ pub struct RecoveryFigures {
     /// The runs out of view at the return, pooled over the seeds, and their mean Ro.
     pub pooled_out: (usize, Option<f64>),
     /// The agents with at least one such run, and the pooled Ro's 95 % interval from a
-    /// bootstrap over the agents ([`pooled_interval`]; `None` below two such agents).
+    /// bootstrap over the agents and their runs ([`pooled_interval`]; `None` below two such
+    /// agents).
     pub pooled_ci: (usize, Option<Interval>),
 }
 
-/// Each agent's runs out of view at the return: their count and the sum of their Ro (%).
-fn out_of_view(r: &Robustness) -> (usize, f64) {
-    r.runs
-        .iter()
-        .filter(|run| run.class == FovClass::OutFov)
-        .fold((0, 0.0), |(k, s), run| (k + 1, s + run.ro_pct))
+/// One agent's robustness runs as the pooled figure sees them: how many runs it has, and the
+/// Ro (%) of each of those out of view when the signal returns, in run order.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct OutOfView {
+    /// The agent's robustness runs.
+    pub runs: usize,
+    /// The Ro of its runs out of view at the return.
+    pub out: Vec<f64>,
 }
 
-/// The pooled Ro of the runs out of view at the return (their Ro summed over every agent,
-/// over their number) and its 95 % percentile interval from a bootstrap over the agents:
-/// each of [`aerotrack_stats::agents::BOOTSTRAP_REPLICATES`] replicates draws as many agents
-/// as there are, with replacement, and pools their runs (the runs of one agent stay
-/// together: they share its weights, and a recovering agent's such runs cluster on a few
-/// seeds); a replicate that draws no such run has no pooled Ro and is left out. `per_agent`
-/// holds each agent's count and Ro sum ([`out_of_view`]); `None` when fewer than two agents
-/// have such runs (the interval of one agent's runs would be its own figure).
-pub fn pooled_interval(per_agent: &[(usize, f64)]) -> Option<Interval> {
+impl OutOfView {
+    /// The runs of one agent's robustness results.
+    pub fn of(r: &Robustness) -> Self {
+        Self {
+            runs: r.runs.len(),
+            out: r
+                .runs
+                .iter()
+                .filter(|run| run.class == FovClass::OutFov)
+                .map(|run| run.ro_pct)
+                .collect(),
+        }
+    }
+}
+
+/// The pooled Ro of the runs out of view at the return over `agents` (their Ro summed over
+/// every agent, in agent and run order, over their number), `None` without such runs.
+pub fn pooled(agents: &[OutOfView]) -> Option<f64> {
+    let (k, sum) = agents.iter().fold((0usize, 0.0), |(k, s), a| {
+        (k + a.out.len(), a.out.iter().fold(s, |s, v| s + v))
+    });
+    (k > 0).then(|| sum / k as f64)
+}
+
+/// [`pooled`] with its 95 % percentile interval from a two-stage bootstrap: each of
+/// [`aerotrack_stats::agents::BOOTSTRAP_REPLICATES`] replicates draws as many agents as there
+/// are, with replacement (the runs of one agent share its weights, and a recovering agent's
+/// such runs cluster on a few seeds), then for each agent drawn as many of its runs as it has,
+/// with replacement (the chance in which of its runs it lost the vehicle), and pools the
+/// drawn runs out of view at the return; a replicate that draws none is left out. Resampling
+/// at both stages errs wide, the second stage adding its spread to the first's, which already
+/// holds some of it: with few agents carrying the runs, the first alone would only span
+/// their own figures. `None` when fewer than two agents have such runs.
+pub fn pooled_interval(agents: &[OutOfView]) -> Option<Interval> {
     use rand::{Rng as _, SeedableRng as _};
-    let (k, sum) = per_agent
-        .iter()
-        .fold((0, 0.0), |(k, s), (n, v)| (k + n, s + v));
-    if per_agent.iter().filter(|(n, _)| *n > 0).count() < 2 {
+    let estimate = pooled(agents)?;
+    if agents.iter().filter(|a| !a.out.is_empty()).count() < 2 {
         return None;
     }
     let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(crate::pages::text::INTERVAL_SEED);
     let mut reps = Vec::with_capacity(aerotrack_stats::agents::BOOTSTRAP_REPLICATES);
     for _ in 0..aerotrack_stats::agents::BOOTSTRAP_REPLICATES {
         let (mut n, mut s) = (0usize, 0.0);
-        for _ in 0..per_agent.len() {
-            let (a, b) = per_agent[rng.random_range(0..per_agent.len())];
-            n += a;
-            s += b;
+        for _ in 0..agents.len() {
+            let a = &agents[rng.random_range(0..agents.len())];
+            // an agent without such runs draws none: its runs need not be drawn
+            if a.out.is_empty() {
+                continue;
+            }
+            // its runs out of view first, then the others: a draw below `out.len()` is one
+            for _ in 0..a.runs {
+                if let Some(v) = a.out.get(rng.random_range(0..a.runs)) {
+                    n += 1;
+                    s += v;
+                }
+            }
         }
         if n > 0 {
             reps.push(s / n as f64);
         }
     }
-    reps.sort_unstable_by(f64::total_cmp);
     Some(Interval {
-        estimate: sum / k as f64,
+        estimate,
         lo: aerotrack_stats::quantile(&reps, 0.025).ok()?,
         hi: aerotrack_stats::quantile(&reps, 0.975).ok()?,
     })
@@ -132,26 +167,17 @@ impl RecoveryFigures {
     /// The figures of the per-seed robustness results `ro`.
     pub fn of(ro: &[&Robustness]) -> Self {
         let totals: Vec<f64> = ro.iter().filter_map(|r| r.total.ro_pct).collect();
-        let out: Vec<f64> = ro
-            .iter()
-            .flat_map(|r| r.runs.iter())
-            .filter(|run| run.class == FovClass::OutFov)
-            .map(|run| run.ro_pct)
-            .collect();
-        let per_agent: Vec<(usize, f64)> = ro.iter().map(|r| out_of_view(r)).collect();
+        let agents: Vec<OutOfView> = ro.iter().map(|r| OutOfView::of(r)).collect();
         Self {
-            pooled_ci: (
-                per_agent.iter().filter(|(n, _)| *n > 0).count(),
-                pooled_interval(&per_agent),
-            ),
             ro: interval(std::slice::from_ref(&totals)),
             seeds_low: (
                 totals.iter().filter(|v| **v <= target::RO_SEED).count(),
                 totals.len(),
             ),
-            pooled_out: (
-                out.len(),
-                (!out.is_empty()).then(|| out.iter().sum::<f64>() / out.len() as f64),
+            pooled_out: (agents.iter().map(|a| a.out.len()).sum(), pooled(&agents)),
+            pooled_ci: (
+                agents.iter().filter(|a| !a.out.is_empty()).count(),
+                pooled_interval(&agents),
             ),
         }
     }
@@ -593,14 +619,19 @@ pub(crate) fn confirm(
     let mut cuts = Vec::new();
     for (k, range) in HELD_OUT_CUTS.into_iter().enumerate() {
         let (cut, config) = held_out_config(base, range, held_out_runs_factor(base))?;
+        let predictive = predictive_on(&config)?;
         for (recipe, agents) in studied {
             let mut all: Vec<&PpoOutcome> = agents.iter().collect();
             if *recipe == candidate.name {
                 all.extend(fresh.iter());
             }
-            let mut r = held_out(&config, cut, recipe, &all)?;
-            r.judged = k < JUDGED_CUTS;
-            cuts.push(r);
+            cuts.push(CutResult {
+                cut,
+                judged: k < JUDGED_CUTS,
+                recipe,
+                agents: held_out(&config, cut, &all)?,
+                predictive: predictive.clone(),
+            });
         }
     }
     Ok(Confirmation {
@@ -640,24 +671,36 @@ pub(crate) fn held_out_config(
     ))
 }
 
-/// `agents` and `predictive` through the robustness protocol of `config` (a held-out cut),
-/// judged at the cut's own return frame.
+/// `predictive` through the robustness protocol of `config` (a held-out cut), judged at the
+/// cut's own return frame.
+///
+/// # Errors
+/// As the evaluation's.
+pub(crate) fn predictive_on(config: &EvalConfig) -> Result<Robustness> {
+    let pred = aerotrack_registry::controller_factory("predictive", &config.world, true)?;
+    let quiet = || {};
+    Ok(robustness(
+        &run_robustness(config, pred.as_ref(), &quiet)?,
+        config.return_frame(),
+    )?)
+}
+
+/// `agents` through the robustness protocol of `config` (a held-out cut), judged at the
+/// cut's own return frame: per agent its training seed, its robustness results and its
+/// behaviour around `cut`.
 ///
 /// # Errors
 /// As the evaluation's.
 pub(crate) fn held_out(
     config: &EvalConfig,
     cut: SignalCut,
-    recipe: &'static str,
     agents: &[&PpoOutcome],
-) -> Result<CutResult> {
+) -> Result<Vec<(u64, Robustness, CutBehaviour)>> {
     let world = &config.world;
     let cam = &world.base().camera;
     let (w, h) = (f64::from(cam.width()), f64::from(cam.height()));
     let back = config.return_frame();
     let quiet = || {};
-    let pred = aerotrack_registry::controller_factory("predictive", world, true)?;
-    let predictive = robustness(&run_robustness(config, pred.as_ref(), &quiet)?, back)?;
     let mut out = Vec::new();
     for a in agents {
         let f = aerotrack_registry::agent_factory(&a.selected, world, true, "ppo")?;
@@ -665,13 +708,7 @@ pub(crate) fn held_out(
         let b = cut_behaviour(&records, cut, w, h);
         out.push((a.seed, robustness(&records, back)?, b));
     }
-    Ok(CutResult {
-        cut,
-        judged: false,
-        recipe,
-        agents: out,
-        predictive,
-    })
+    Ok(out)
 }
 
 /// The confirmation's section and its CSV rows.
@@ -942,29 +979,43 @@ mod tests {
     }
 
     #[test]
-    fn the_pooled_interval_resamples_whole_agents() {
-        // one agent's runs: no interval
-        assert!(pooled_interval(&[(3, 150.0), (0, 0.0)]).is_none());
-        assert!(pooled_interval(&[(0, 0.0), (0, 0.0)]).is_none());
-        // two agents at 0 % and 100 % over 1 and 3 runs, 18 without such runs: the estimate
-        // pools the runs (300 / 4 = 75 %); a replicate pools whole agents, so its figure is
-        // 0, 100 or a mix weighted 1 : 3 per draw (never, say, 50 %: that would need runs
-        // split from their agent)
-        let mut agents = vec![(1, 0.0), (3, 300.0)];
-        agents.extend(std::iter::repeat_n((0, 0.0), 18));
+    fn the_pooled_interval_resamples_agents_then_their_runs() {
+        let agent = |runs, out: &[f64]| OutOfView {
+            runs,
+            out: out.to_vec(),
+        };
+        // one agent's runs, or none: no interval
+        let lone = [agent(20, &[50.0, 100.0]), agent(20, &[])];
+        assert_eq!(pooled(&lone), Some(75.0));
+        assert!(pooled_interval(&lone).is_none());
+        assert!(pooled_interval(&[agent(20, &[]), agent(20, &[])]).is_none());
+        assert!(pooled(&[]).is_none() && pooled_interval(&[]).is_none());
+        // two agents of 20 runs with 1 run at 0 % and 3 at 100 %, 18 without such runs: the
+        // estimate pools the runs (300 / 4 = 75 %). About a fifth of the replicates draw only
+        // one of the two agents, all of whose runs out of view are at 0 % (or at 100 %), so
+        // the interval's ends are 0 and 100; had the four runs been resampled apart from
+        // their agents, a replicate at 0 % would take all four draws on the one run at 0 %
+        // (0.4 %) and the interval would start at 25
+        let mut agents = vec![agent(20, &[0.0]), agent(20, &[100.0, 100.0, 100.0])];
+        agents.extend(std::iter::repeat_n(agent(20, &[]), 18));
         let i = pooled_interval(&agents).unwrap();
         assert_eq!(i.estimate, 75.0);
         assert_eq!((i.lo, i.hi), (0.0, 100.0), "{i:?}");
         // the same draws again: the same bits
         assert_eq!(pooled_interval(&agents).unwrap(), i);
-        // many agents alike: a narrow interval around the estimate
-        let alike: Vec<(usize, f64)> = (0..30).map(|k| (2, 20.0 + f64::from(k % 3))).collect();
+        // 30 agents alike, each with 2 runs of 100 out of view, at 10 and 11 %: an interval
+        // around 10.5 as wide as about 60 draws of 10 or 11 make it (± 0.13), well inside
+        let alike = vec![agent(100, &[10.0, 11.0]); 30];
         let j = pooled_interval(&alike).unwrap();
-        assert!((j.estimate - 10.5).abs() < 1e-12, "{j:?}");
-        assert!(
-            j.lo > 10.0 && j.hi < 11.0 && j.lo < j.estimate && j.estimate < j.hi,
-            "{j:?}"
-        );
+        assert_eq!(j.estimate, 10.5);
+        assert!(j.lo > 10.2 && j.hi < 10.8 && j.hi - j.lo < 0.4, "{j:?}");
+        assert!(j.lo < j.estimate && j.estimate < j.hi, "{j:?}");
+        // the second stage: one agent among many alike draws the spread of its own runs too
+        let mut mixed = vec![agent(100, &[0.0]); 29];
+        mixed.push(agent(100, &[0.0, 100.0]));
+        let m = pooled_interval(&mixed).unwrap();
+        assert!((m.estimate - 100.0 / 31.0).abs() < 1e-12, "{m:?}");
+        assert!(m.hi > m.estimate && m.lo < m.estimate, "{m:?}");
     }
 
     #[test]

@@ -31,11 +31,12 @@ pub(crate) fn interval_text(i: Option<aerotrack_stats::Interval>, digits: usize)
     })
 }
 
-/// The seed of every interval of the pages: one statistic of one set of scores prints one
-/// interval wherever it is printed.
+/// The seed of every bootstrap interval of the pages (the IQMs' through [`bootstrap`], the
+/// pooled out-of-view figure's in `recovery::pooled_interval`): one statistic of one set of
+/// scores prints one interval wherever it is printed.
 pub(crate) const INTERVAL_SEED: u64 = 27;
 
-/// The bootstrap options of every interval of the pages: 95 %, percentile,
+/// The bootstrap options of every IQM interval of the pages: 95 %, percentile,
 /// [`aerotrack_stats::agents::BOOTSTRAP_REPLICATES`] replicates, the agents (seeds)
 /// resampled jointly over the scenarios, [`INTERVAL_SEED`].
 pub(crate) fn bootstrap() -> aerotrack_stats::agents::BootstrapOptions {
