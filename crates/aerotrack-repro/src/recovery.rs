@@ -277,7 +277,7 @@ pub(crate) fn targets_section(
     let mut rows: Vec<Vec<String>> = [
         "Ro total %, IQM [95 % CI] (≤ 5)",
         "seeds at Ro ≤ 10 % (≥ 80 %)",
-        "Ro of the runs out of view at the return, pooled [95 % CI over agents] (≤ 10 %)",
+        "Ro of the runs out of view at the return, pooled [95 % CI, agents and runs resampled] (≤ 10 %)",
         "recovery targets",
         "mean CLE °, IQM [95 % CI]",
         "worst scenario's CLE over `predictive`'s (≤ 1.25)",
@@ -752,7 +752,7 @@ fn fresh_section(c: &Confirmation, study_seeds: u32) -> String {
         &[
             "Ro total %, IQM [95 % CI]",
             "seeds at Ro ≤ 10 %",
-            "Ro out of view at the return, pooled [95 % CI over agents]",
+            "Ro out of view at the return, pooled [95 % CI, agents and runs resampled]",
             "recovery targets",
             "mean CLE °, IQM [95 % CI]",
             "worst scenario over `predictive`",
@@ -784,9 +784,11 @@ fn held_out_section(c: &Confirmation) -> (String, String) {
          (more than the protocol's: a run out of view when the signal \
          returns is rare for a recovering agent, and the target on those runs needs many of \
          them), judged at the cut's own return frame, `predictive` on the same runs. The pooled \
-         Ro of the runs out of view at the return has its 95 % interval from a bootstrap over \
-         the agents (each replicate draws as many agents as there are and pools their such \
-         runs, which cluster on a few agents), given when two or more agents have such runs. \
+         Ro of the runs out of view at the return has its 95 % interval from a two-stage \
+         bootstrap (each replicate draws as many agents as there are, then as many of each \
+         drawn agent's runs as it has, both with replacement, and pools the drawn runs out \
+         of view: they cluster on a few agents, and within those on chance), given when two \
+         or more agents have such runs. \
          The \
          first two are longer than ours' training cuts (up to 40 steps, those of `ours` and \
          of the recovering recipe) and within the long cuts' (up to 100); the last is longer \
@@ -835,7 +837,7 @@ fn held_out_section(c: &Confirmation) -> (String, String) {
             "agents",
             "Ro total %, IQM [95 % CI]",
             "seeds at Ro ≤ 10 %",
-            "Ro out of view at the return, pooled [95 % CI over agents]",
+            "Ro out of view at the return, pooled [95 % CI, agents and runs resampled]",
             "recovery targets",
             "`predictive` Ro total %",
         ],
