@@ -298,7 +298,7 @@ fn held_out_section(rows: &[Row], held: &HeldOut) -> String {
     s
 }
 
-/// The IQM and 95 % interval of figure `k` over a row's seeds (`salt` seeds the bootstrap).
+/// The IQM and 95 % interval of figure `k` over a row's seeds.
 pub(crate) fn estimate(row: &Row, k: usize) -> Option<aerotrack_stats::Interval> {
     let v: Vec<f64> = row
         .figures

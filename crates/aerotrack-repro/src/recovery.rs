@@ -30,7 +30,7 @@ pub const HELD_OUT_CUTS: [(u32, u32); 3] = [(110, 157), (250, 310), (250, 370)];
 
 /// The runs per agent on each held-out cut (the study's and the ablations'), as a multiple of
 /// the robustness protocol's (1,000 for the paper's 50): a run out of view when the signal
-/// returns is rare for a recovering agent (about 1 in 1,000 on [250, 310)), and the target on
+/// returns is rare for a recovering agent (1 in 600 to 1 in 1,250 on [250, 310)), and the target on
 /// those runs' pooled Ro cannot be measured on a handful of them. `--quick` uses 2 (CI's
 /// time).
 pub const HELD_OUT_RUNS_FACTOR: u32 = 20;
