@@ -229,15 +229,14 @@ pub(crate) type HeldOut = Vec<(
 
 /// Every row's agents through the robustness protocol with the cut moved to each of
 /// [`recovery::HELD_OUT_CUTS`], as many runs per agent as the study's
-/// ([`recovery::held_out_runs_factor`] times the protocol's: a run out of view at the return
-/// is rare for a recovering agent, and the pooled figure needs many), judged at the cut's
+/// ([`crate::plan::Sizes::held_out_runs`]: a run out of view at the return is rare for a
+/// recovering agent, and the pooled figure needs many), judged at the cut's
 /// own return frame (the study's [`recovery::held_out`]; the behaviour around the cut and
 /// `predictive`'s runs are not on this page).
 fn held_out(base: &Plan, rows: &[Row]) -> Result<HeldOut> {
     let mut held = Vec::new();
     for range in recovery::HELD_OUT_CUTS {
-        let factor = recovery::held_out_runs_factor(base);
-        let (cut, config) = recovery::held_out_config(base, range, factor)?;
+        let (cut, config) = recovery::held_out_config(base, range)?;
         let per_row = rows
             .iter()
             .map(|r| {

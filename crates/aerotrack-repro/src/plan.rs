@@ -55,6 +55,13 @@ pub struct ReproduceArgs {
 pub const DEFAULT_SEEDS: u32 = 5;
 /// Agents trained with `--quick` (two, so that the aggregation runs).
 pub const QUICK_SEEDS: u32 = 2;
+
+/// Robustness runs per agent on each cut held out of training (the study's confirmation and
+/// the ablations, `recovery::HELD_OUT_CUTS`): 20 times the paper's 50, since a run out of
+/// view when the signal returns is rare for a recovering agent (1 in 600 to 1 in 1,250 on
+/// [250, 310)) and the target on those runs' pooled Ro cannot be measured on a handful of
+/// them. `--quick` runs twice its own protocol's 10.
+pub const HELD_OUT_RUNS: u32 = 1_000;
 /// The baselines evaluated beside the agents, in the pages' order after `ppo`.
 pub const BASELINES: [&str; 9] = [
     "pid",
@@ -115,6 +122,8 @@ pub struct Sizes {
     pub validation_episodes: u32,
     /// The protocols' sizes and seed (threads set from the plan).
     pub eval: EvalConfig,
+    /// Robustness runs per agent on each cut held out of training ([`HELD_OUT_RUNS`]).
+    pub held_out_runs: u32,
     /// Agents trained (training seeds root, root + 1, …).
     pub seeds: u32,
     /// Simulator steps per timing repetition.
@@ -151,6 +160,7 @@ impl Sizes {
                 train,
                 validation_episodes: run::VALIDATION_EPISODES,
                 eval,
+                held_out_runs: HELD_OUT_RUNS,
                 seeds: DEFAULT_SEEDS,
                 speed_steps: 200_000,
                 speed_reps: 7,
@@ -167,6 +177,7 @@ impl Sizes {
                     robustness_runs: 10,
                     ..eval
                 },
+                held_out_runs: 20,
                 speed_steps: 20_000,
                 speed_reps: 3,
             }

@@ -28,22 +28,6 @@ pub const CANDIDATE: &str = aerotrack_registry::recipes::RECOVERY;
 /// training cut: an extrapolation, reported beside the targets, not judged by them.
 pub const HELD_OUT_CUTS: [(u32, u32); 3] = [(110, 157), (250, 310), (250, 370)];
 
-/// The runs per agent on each held-out cut (the study's and the ablations'), as a multiple of
-/// the robustness protocol's (1,000 for the paper's 50): a run out of view when the signal
-/// returns is rare for a recovering agent (1 in 600 to 1 in 1,250 on [250, 310)), and the target on
-/// those runs' pooled Ro cannot be measured on a handful of them. `--quick` uses 2 (CI's
-/// time).
-pub const HELD_OUT_RUNS_FACTOR: u32 = 20;
-
-/// The held-out runs factor for `base`'s settings.
-pub(crate) fn held_out_runs_factor(base: &Plan) -> u32 {
-    if base.kind == crate::plan::Kind::Quick {
-        2
-    } else {
-        HELD_OUT_RUNS_FACTOR
-    }
-}
-
 /// The held-out cuts the targets judge (the first two of [`HELD_OUT_CUTS`]).
 pub const JUDGED_CUTS: usize = 2;
 
@@ -618,7 +602,7 @@ pub(crate) fn confirm(
     };
     let mut cuts = Vec::new();
     for (k, range) in HELD_OUT_CUTS.into_iter().enumerate() {
-        let (cut, config) = held_out_config(base, range, held_out_runs_factor(base))?;
+        let (cut, config) = held_out_config(base, range)?;
         let predictive = predictive_on(&config)?;
         for (recipe, agents) in studied {
             let mut all: Vec<&PpoOutcome> = agents.iter().collect();
@@ -644,14 +628,14 @@ pub(crate) fn confirm(
 }
 
 /// The robustness protocol of the plan's world with the robustness scenario's cut moved to
-/// `[start, end)`, its runs `runs_factor` times the plan's, the plan's sizes otherwise.
+/// `[start, end)`, with the plan's runs per agent on a held-out cut
+/// ([`crate::plan::Sizes::held_out_runs`]), the plan's sizes otherwise.
 ///
 /// # Errors
 /// A cut the world refuses (named).
 pub(crate) fn held_out_config(
     base: &Plan,
     (start, end): (u32, u32),
-    runs_factor: u32,
 ) -> Result<(SignalCut, EvalConfig)> {
     let cut = SignalCut {
         start_step: start,
@@ -665,7 +649,7 @@ pub(crate) fn held_out_config(
         cut,
         EvalConfig {
             world,
-            robustness_runs: base.sizes.eval.robustness_runs * runs_factor,
+            robustness_runs: base.sizes.held_out_runs,
             ..base.sizes.eval.clone()
         },
     ))
