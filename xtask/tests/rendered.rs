@@ -73,6 +73,7 @@ fn a_quick_run_writes_its_page_and_a_rerun_reuses_the_caches() {
         "### Where they disagree",
         "## The SRM trained on `detector_p`",
         "(only the states read: the plumbing, not a finding)",
+        "**The scene's part of the label noise**",
         "## Agents trained with the SRM of `detector_p`",
         "| `ours, detector SRM` | 1 |",
         "Probability of improvement",
@@ -100,6 +101,7 @@ fn a_quick_run_writes_its_page_and_a_rerun_reuses_the_caches() {
         "world.csv",
         "disagreement.csv",
         "speed.csv",
+        "scenes.csv",
     ] {
         let t = std::fs::read_to_string(out.join("rendered").join(csv)).unwrap();
         assert!(t.starts_with("# provenance: tool=rendered"), "{csv}");
@@ -113,6 +115,8 @@ fn a_quick_run_writes_its_page_and_a_rerun_reuses_the_caches() {
     let log = text(&second.stdout);
     assert!(log.contains("detector: reused"), "{log}");
     assert!(log.contains("(0 this run)"), "{log}");
+    // the states read in other scenes come from the cache too
+    assert!(!log.contains("other scenes in"), "{log}");
     assert!(
         log.contains(
             "detector SRM: ours: 2 agents of 60 episodes (seed 0: reused, seed 1: reused)"
@@ -133,7 +137,7 @@ fn a_quick_run_writes_its_page_and_a_rerun_reuses_the_caches() {
     let ok = check(&ck, &out);
     assert!(ok.status.success(), "{}", text(&ok.stderr));
     assert!(
-        text(&ok.stdout).contains("8 files regenerated from the caches and compared"),
+        text(&ok.stdout).contains("9 files regenerated from the caches and compared"),
         "{}",
         text(&ok.stdout)
     );

@@ -3,7 +3,8 @@
 //! judged on held-out frames by size and zoom band beside the classical floor, and
 //! calibrated with the zoom ([`detector`]); its `detector_p` is put beside the teacher's p̄ on
 //! the SRM's own states, and with every state rendered the SRM is trained on it as the paper
-//! trains it on YOLOv4's ([`versus`]); the page `docs/results/RENDERED.md` and its CSVs say
+//! trains it on YOLOv4's ([`versus`]), and the part of its label noise the scene makes is
+//! measured by reading the same states in other scenes ([`scenes`]); the page `docs/results/RENDERED.md` and its CSVs say
 //! what came out ([`page`]).
 //!
 //! The detector and the rendered states are cached under the checkpoints' folder by the
@@ -15,6 +16,7 @@ pub mod agents;
 pub mod detector;
 pub mod findings;
 pub mod page;
+pub mod scenes;
 pub mod speed;
 pub mod versus;
 pub mod world;
@@ -203,6 +205,17 @@ fn write(
     let judged = detector::ensure(settings, &world, cache, args.run.fresh)?;
     let states = versus::states(settings, &world, cache, &judged.detector)?;
     let srm = versus::srm_on_detector(settings, &world, &states, cache)?;
+    let scenes = match &srm {
+        Some(srm) => Some(scenes::floor(
+            settings,
+            &world,
+            cache,
+            &judged.detector,
+            &states,
+            srm,
+        )?),
+        None => None,
+    };
     let rewards = match &srm {
         Some(srm) => Some(agents::rewards(
             agents::plan(settings, root, &args.run)?,
@@ -234,6 +247,7 @@ fn write(
             judged: &judged,
             states: &states,
             srm: srm.as_ref(),
+            scenes: scenes.as_ref(),
             rewards: rewards.as_ref(),
             worlds: worlds.as_ref(),
             speed: speed.as_ref(),

@@ -38,6 +38,8 @@ pub struct Inputs<'a> {
     pub states: &'a States,
     /// The SRM trained on `detector_p` (only when every state was read, or `--quick`).
     pub srm: Option<&'a SrmOnDetector>,
+    /// The SRM's validation states read in other scenes (with the SRM).
+    pub scenes: Option<&'a super::scenes::SceneFloor>,
     /// The agents trained with it beside the reproduction's (with the SRM).
     pub rewards: Option<&'a Rewards>,
     /// Every controller in the rendered world and engine-free.
@@ -139,6 +141,12 @@ pub fn write(dir: &Path, i: &Inputs<'_>) -> Result<()> {
         )
         .as_bytes(),
     )?;
+    if let Some(sc) = i.scenes {
+        write_atomic(
+            &sub.join("scenes.csv"),
+            format!("{}\n{}", rec.csv_line(), super::scenes::csv_rows(sc)).as_bytes(),
+        )?;
+    }
     if let Some(w) = i.worlds {
         write_atomic(
             &sub.join("world.csv"),
@@ -565,6 +573,46 @@ fn srm_section(p: &mut String, i: &Inputs<'_>) {
         if srm.val_mae <= bar { "met" } else { "not met" }
     );
     knn_paragraph(p, i);
+    scene_paragraph(p, i, srm, bar);
+}
+
+/// The noise floor's states read in other scenes: what the scene adds to the label noise.
+fn scene_paragraph(p: &mut String, i: &Inputs<'_>, srm: &SrmOnDetector, bar: f64) {
+    let Some(sc) = i.scenes else {
+        return;
+    };
+    if sc.states == 0 {
+        return;
+    }
+    let floor = srm.noise_floor.0;
+    let verdict = if sc.spread > bar {
+        format!(
+            "That least error is above the bar's {bar:.4}: with the scene outside its inputs, no SRM can meet the bar against this detector's readings, and the bar's floor, which keeps the scene, leaves out the larger part of the label noise."
+        )
+    } else if srm.val_mae > bar {
+        format!(
+            "That least error is within the bar's {bar:.4}: the scene alone does not explain the SRM's miss."
+        )
+    } else {
+        format!("That least error is within the bar's {bar:.4}, as the SRM's is.")
+    };
+    let ratio = if floor > 0.0 {
+        format!("{:.1}× the floor", sc.pair / floor)
+    } else {
+        "the floor being 0".into()
+    };
+    let _ = writeln!(
+        p,
+        "**The scene's part of the label noise** ([rendered/scenes.csv](rendered/scenes.csv): each state's readings, its own scene's as scene 0, and the SRM's prediction). The noise floor's {n} validation states, each rendered again in {k} other scenes (another sun, ground, clutter and confusers, and vehicle colour; the same simulator state, camera, blur and noise seed) and read by the same detector: a state's reading in another scene differs from its reading in its own by {pair:.4} on average — the noise floor's measure with the scene redrawn instead of the noise, {ratio} — and the SRM is off the other scenes' readings by {vs:.4} (by {own:.4} on its own validation labels). Over each state's {all} readings, the mean distance to their median — the least MAE on them of any predictor that gives a state one value whatever its scene, measured in-sample and so if anything low — is {spread:.4}; the SRM's against the same readings is {vs_all:.4}. {verdict}\n",
+        n = sc.states,
+        k = sc.scenes,
+        pair = sc.pair,
+        vs = sc.srm_vs_scenes,
+        own = srm.val_mae,
+        all = sc.scenes + 1,
+        spread = sc.spread,
+        vs_all = sc.srm_vs_all,
+    );
 }
 
 /// What any function of the SRM's inputs could reach: the nearest-neighbour estimate on
@@ -595,7 +643,7 @@ fn knn_paragraph(p: &mut String, i: &Inputs<'_>) {
     };
     let _ = writeln!(
         p,
-        "The same network on the same states reaches {srm_t} on the teacher's labels; a {k}-nearest-neighbour regression on the same inputs (the four state features z-scored over the training states, and f; each validation state predicted by its neighbours among the training states) reaches {t:.4} on the teacher's labels and {d:.4} on `detector_p`. By either learner the detector's p̄ is several times harder to predict from the SRM's inputs than the teacher's, and the sensor noise alone ({floor:.4}, the floor above) is well under the SRM's error: the rest is what the detector's reading depends on and the SRM's inputs do not hold — above all the scene around the vehicle (its clutter and confusers) and how the vehicle looks in it — which differs from state to state but not between noise seeds, so the floor does not count it (the teacher's p̄ has no scene, which is why the same inputs predict it so well).\n",
+        "The same network on the same states reaches {srm_t} on the teacher's labels; a {k}-nearest-neighbour regression on the same inputs (the four state features z-scored over the training states, and f; each validation state predicted by its neighbours among the training states) reaches {t:.4} on the teacher's labels and {d:.4} on `detector_p`. By either learner the detector's p̄ is several times harder to predict from the SRM's inputs than the teacher's, and the sensor noise alone ({floor:.4}, the floor above) is well under the SRM's error. What the detector's reading depends on and the SRM's inputs do not hold is first of all the scene around the vehicle — its clutter and confusers, the light, the vehicle's colour — which the noise floor keeps as it was; the teacher's p̄ has no scene, which is why the same inputs predict it so well. The next paragraph measures the scene's part.\n",
         srm_t = teacher_srm,
         floor = i.srm.map_or(f64::NAN, |s| s.noise_floor.0)
     );
