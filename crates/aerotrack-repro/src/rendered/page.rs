@@ -585,16 +585,30 @@ fn scene_paragraph(p: &mut String, i: &Inputs<'_>, srm: &SrmOnDetector, bar: f64
         return;
     }
     let floor = srm.noise_floor.0;
-    let verdict = if sc.spread > bar {
+    let (lo, hi) = (sc.spread - 2.0 * sc.se.0, sc.loo - 2.0 * sc.se.1);
+    let verdict = if lo > bar {
         format!(
-            "That least error is above the bar's {bar:.4}: with the scene outside its inputs, no SRM can meet the bar against this detector's readings, and the bar's floor, which keeps the scene, leaves out the larger part of the label noise."
+            "Both ends lie above the bar's {bar:.4} by more than two standard errors: against this detector's readings, no SRM blind to the scene can be expected to meet it."
+        )
+    } else if hi > bar {
+        format!(
+            "The bar's {bar:.4} lies within two standard errors of the low end and below the high end: a predictor blind to the scene could meet it only at its best, and the SRM's {:.4} is {} the high end's {:.4}.",
+            srm.val_mae,
+            if (srm.val_mae - sc.loo).abs() <= 2.0 * sc.se.1 {
+                "within two standard errors of"
+            } else if srm.val_mae > sc.loo {
+                "above"
+            } else {
+                "below"
+            },
+            sc.loo
         )
     } else if srm.val_mae > bar {
         format!(
-            "That least error is within the bar's {bar:.4}: the scene alone does not explain the SRM's miss."
+            "The range lies within the bar's {bar:.4}: the scene alone does not explain the SRM's miss."
         )
     } else {
-        format!("That least error is within the bar's {bar:.4}, as the SRM's is.")
+        format!("The range lies within the bar's {bar:.4}, as the SRM's error does.")
     };
     let ratio = if floor > 0.0 {
         format!("{:.1}× the floor", sc.pair / floor)
@@ -603,7 +617,7 @@ fn scene_paragraph(p: &mut String, i: &Inputs<'_>, srm: &SrmOnDetector, bar: f64
     };
     let _ = writeln!(
         p,
-        "**The scene's part of the label noise** ([rendered/scenes.csv](rendered/scenes.csv): each state's readings, its own scene's as scene 0, and the SRM's prediction). The noise floor's {n} validation states, each rendered again in {k} other scenes (another sun, ground, clutter and confusers, and vehicle colour; the same simulator state, camera, blur and noise seed) and read by the same detector: a state's reading in another scene differs from its reading in its own by {pair:.4} on average — the noise floor's measure with the scene redrawn instead of the noise, {ratio} — and the SRM is off the other scenes' readings by {vs:.4} (by {own:.4} on its own validation labels). Over each state's {all} readings, the mean distance to their median — the least MAE on them of any predictor that gives a state one value whatever its scene, measured in-sample and so if anything low — is {spread:.4}; the SRM's against the same readings is {vs_all:.4}. {verdict}\n",
+        "**The scene's part of the label noise** ([rendered/scenes.csv](rendered/scenes.csv): each state's readings, its own scene's as scene 0, and the SRM's prediction). The noise floor's {n} validation states, each rendered again in {k} other scenes (another sun, ground, clutter and confusers, and vehicle colour; the same simulator state, camera, blur and noise seed) and read by the same detector: a state's reading in another scene differs from its reading in its own by {pair:.4} on average — the noise floor's measure with the scene redrawn instead of the noise, {ratio} — and the SRM is off the other scenes' readings by {vs:.4} (by {own:.4} on its own validation labels). The least MAE on these readings of a predictor that gives a state one value whatever its scene lies between two estimates: the mean distance of each state's {all} readings to their median, {spread:.4} ± {se_in:.4} (in-sample: if anything low), and the distance of each reading to the median of the state's other readings, {loo:.4} ± {se_loo:.4} (out of sample from fewer readings: if anything high; ± one standard error over the states); the SRM's against the same readings is {vs_all:.4}. {verdict}\n",
         n = sc.states,
         k = sc.scenes,
         pair = sc.pair,
@@ -611,6 +625,9 @@ fn scene_paragraph(p: &mut String, i: &Inputs<'_>, srm: &SrmOnDetector, bar: f64
         own = srm.val_mae,
         all = sc.scenes + 1,
         spread = sc.spread,
+        se_in = sc.se.0,
+        loo = sc.loo,
+        se_loo = sc.se.1,
         vs_all = sc.srm_vs_all,
     );
 }

@@ -41,6 +41,11 @@ pub struct SceneFloor {
     /// the least MAE on those readings of any predictor that gives a state one value whatever
     /// its scene (in-sample, so if anything low).
     pub spread: f64,
+    /// The same with each reading predicted by the median of the state's other readings
+    /// (out of sample, with a median of fewer readings: if anything high).
+    pub loo: f64,
+    /// Standard errors over the states of `spread` and `loo`.
+    pub se: (f64, f64),
     /// The SRM's MAE against the other scenes' readings.
     pub srm_vs_scenes: f64,
     /// The SRM's MAE against all 1 + `scenes` readings (beside `spread`).
@@ -135,7 +140,8 @@ pub fn floor(
     let (srm_net, _) = aerotrack_recognition::load(&srm.dir)?;
     let samples: Vec<_> = wanted.iter().map(|&i| states.data.samples[i]).collect();
     let pred = srm_net.predict(&inputs(&samples))?;
-    let (mut pair, mut spread, mut vs, mut vs_all) = (0.0, 0.0, 0.0, 0.0);
+    let (mut pair, mut vs, mut vs_all) = (0.0, 0.0, 0.0);
+    let (mut spread, mut loo) = (Vec::new(), Vec::new());
     let mut kept = Vec::with_capacity(wanted.len());
     for (&i, &q) in wanted.iter().zip(&pred) {
         let (Some(&p0), Some(others)) = (own.get(&i), readings.get(&i)) else {
@@ -149,7 +155,17 @@ pub fn floor(
         vs += others.iter().map(|p| (p - q).abs()).sum::<f64>() / k;
         let m = median(&all);
         let len = all.len() as f64;
-        spread += all.iter().map(|p| (p - m).abs()).sum::<f64>() / len;
+        spread.push(all.iter().map(|p| (p - m).abs()).sum::<f64>() / len);
+        loo.push(
+            (0..all.len())
+                .map(|j| {
+                    let mut rest = all.clone();
+                    let pj = rest.remove(j);
+                    (pj - median(&rest)).abs()
+                })
+                .sum::<f64>()
+                / len,
+        );
         vs_all += all.iter().map(|p| (p - q).abs()).sum::<f64>() / len;
         kept.push((i, q, all));
     }
@@ -158,11 +174,28 @@ pub fn floor(
         states: kept.len(),
         scenes: OTHER_SCENES,
         pair: pair / c,
-        spread: spread / c,
+        spread: mean(&spread),
+        loo: mean(&loo),
+        se: (standard_error(&spread), standard_error(&loo)),
         srm_vs_scenes: vs / c,
         srm_vs_all: vs_all / c,
         readings: kept,
     })
+}
+
+/// The mean (0 for none).
+fn mean(x: &[f64]) -> f64 {
+    x.iter().sum::<f64>() / x.len().max(1) as f64
+}
+
+/// The standard error of the mean (0 below two values).
+fn standard_error(x: &[f64]) -> f64 {
+    if x.len() < 2 {
+        return 0.0;
+    }
+    let m = mean(x);
+    let var = x.iter().map(|v| (v - m).powi(2)).sum::<f64>() / (x.len() - 1) as f64;
+    (var / x.len() as f64).sqrt()
 }
 
 /// The median of a non-empty list (the mean of the middle two for an even length).
@@ -284,6 +317,11 @@ mod tests {
     fn the_median_and_the_other_scenes_seeds() {
         assert_eq!(median(&[0.3, 0.1, 0.2]), 0.2);
         assert_eq!(median(&[0.4, 0.1, 0.2, 0.3]), 0.25);
+        assert_eq!(mean(&[1.0, 2.0, 3.0]), 2.0);
+        // the sample variance of 1..4 is 5/3
+        let se = standard_error(&[1.0, 2.0, 3.0, 4.0]);
+        assert!((se - (5.0f64 / 3.0 / 4.0).sqrt()).abs() < 1e-12, "{se}");
+        assert_eq!(standard_error(&[1.0]), 0.0);
         // every other scene is its own, and none is the episode's
         let seeds: BTreeSet<u64> = (1..=OTHER_SCENES).map(|k| other_seed(7, k)).collect();
         assert_eq!(seeds.len(), OTHER_SCENES);
