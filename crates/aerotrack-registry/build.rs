@@ -85,7 +85,14 @@ fn fingerprint(root: &Path, crates: &[&str]) -> (u64, usize) {
     for path in &all {
         let bytes = std::fs::read(path)
             .unwrap_or_else(|e| panic!("build.rs: cannot read {}: {e}", path.display()));
-        let rel = path.strip_prefix(root).unwrap_or(path);
+        // relative, so that the fingerprint is the same wherever the checkout lives
+        let rel = path.strip_prefix(root).unwrap_or_else(|_| {
+            panic!(
+                "build.rs: {} is not under {}",
+                path.display(),
+                root.display()
+            )
+        });
         eat(rel.to_string_lossy().as_bytes());
         eat(&[0]);
         eat(&bytes);

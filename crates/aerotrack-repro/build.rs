@@ -5,7 +5,9 @@
 //! `Cargo.lock`: a dependency's version can move a rendered pixel or a trained weight), the
 //! key of the caches; `AEROTRACK_RENDERED_PAGE_HASH` of those and the rest of the command's
 //! module (its page), recorded on the page. Editing the page's text re-renders nothing; the
-//! engine-free pages do not depend on these crates and keep their fingerprint.
+//! engine-free pages do not depend on these crates and keep their fingerprint. Every file
+//! is named by its path relative to the workspace root, so that a clone anywhere computes
+//! the same fingerprints (a test in `provenance` recomputes them from relative paths).
 
 use std::path::{Path, PathBuf};
 
@@ -34,7 +36,14 @@ fn fnv(root: &Path, mut all: Vec<PathBuf>) -> u64 {
         }
     };
     for path in &all {
-        let rel = path.strip_prefix(root).unwrap_or(path);
+        // relative, so that the fingerprint is the same wherever the checkout lives
+        let rel = path.strip_prefix(root).unwrap_or_else(|_| {
+            panic!(
+                "build.rs: {} is not under {}",
+                path.display(),
+                root.display()
+            )
+        });
         eat(rel.to_string_lossy().as_bytes());
         eat(&std::fs::read(path).unwrap_or_else(|e| panic!("build.rs: {}: {e}", path.display())));
     }
@@ -44,6 +53,7 @@ fn fnv(root: &Path, mut all: Vec<PathBuf>) -> u64 {
 fn main() {
     let manifest = PathBuf::from(std::env::var("CARGO_MANIFEST_DIR").expect("cargo sets it"));
     let root = manifest.join("../..");
+    let here = root.join("crates/aerotrack-repro");
     let mut cached = Vec::new();
     for name in ["aerotrack-render", "aerotrack-detect"] {
         let c = root.join("crates").join(name);
@@ -57,7 +67,7 @@ fn main() {
         );
         println!("cargo:rerun-if-changed={}", c.display());
     }
-    let module = manifest.join("src/rendered");
+    let module = here.join("src/rendered");
     // the stages whose code decides a cached detector, a cached state's reading or a
     // cached episode of the rendered world or a cached timing of Algorithm 1
     for stage in ["detector.rs", "speed.rs", "versus.rs", "world.rs"] {

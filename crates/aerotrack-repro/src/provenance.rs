@@ -427,6 +427,53 @@ pub fn label_older_page(page: &Path) -> Result<()> {
 mod tests {
     use super::*;
 
+    /// FNV-1a over each file's path relative to `root` (`/`-separated), then its bytes, in
+    /// path order (by components, as `build.rs` sorts): the rendered fingerprints'
+    /// definition, restated from the files.
+    fn relative_fingerprint(root: &Path, mut files: Vec<String>) -> String {
+        files.sort_by(|a, b| Path::new(a).cmp(Path::new(b)));
+        let mut h = aerotrack_files::Fnv64::new();
+        for rel in &files {
+            h.write(rel.as_bytes());
+            h.write(&std::fs::read(root.join(rel)).unwrap());
+        }
+        h.hex()
+    }
+
+    fn under(root: &Path, dir: &str, out: &mut Vec<String>) {
+        for entry in std::fs::read_dir(root.join(dir)).unwrap().flatten() {
+            let name = format!("{dir}/{}", entry.file_name().to_string_lossy());
+            if entry.path().is_dir() {
+                under(root, &name, out);
+            } else {
+                out.push(name);
+            }
+        }
+    }
+
+    #[test]
+    fn the_rendered_fingerprints_name_files_relative_to_the_checkout() {
+        // recomputed here from relative paths, so a fingerprint that took in where the
+        // checkout lives (an absolute path) differs from this and fails on every machine
+        let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+        let mut cached = Vec::new();
+        for name in ["aerotrack-render", "aerotrack-detect"] {
+            cached.push(format!("crates/{name}/Cargo.toml"));
+            under(&root, &format!("crates/{name}/src"), &mut cached);
+        }
+        for stage in ["detector", "speed", "versus", "world"] {
+            cached.push(format!("crates/aerotrack-repro/src/rendered/{stage}.rs"));
+        }
+        cached.push("Cargo.lock".into());
+        let mut page = cached.clone();
+        under(&root, "crates/aerotrack-repro/src/rendered", &mut page);
+        page.sort();
+        page.dedup();
+        assert!(page.len() > cached.len(), "the page's own module files");
+        assert_eq!(relative_fingerprint(&root, cached), RENDER_HASH);
+        assert_eq!(relative_fingerprint(&root, page), RENDERED_PAGE_HASH);
+    }
+
     #[test]
     fn civil_dates_are_the_calendars() {
         assert_eq!(civil_date(0), "1970-01-01");
