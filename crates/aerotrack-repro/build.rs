@@ -53,7 +53,6 @@ fn fnv(root: &Path, mut all: Vec<PathBuf>) -> u64 {
 fn main() {
     let manifest = PathBuf::from(std::env::var("CARGO_MANIFEST_DIR").expect("cargo sets it"));
     let root = manifest.join("../..");
-    let here = root.join("crates/aerotrack-repro");
     let mut cached = Vec::new();
     for name in ["aerotrack-render", "aerotrack-detect"] {
         let c = root.join("crates").join(name);
@@ -67,7 +66,8 @@ fn main() {
         );
         println!("cargo:rerun-if-changed={}", c.display());
     }
-    let module = here.join("src/rendered");
+    // from the root, not from `manifest`: every path must strip against `root`
+    let module = root.join("crates/aerotrack-repro/src/rendered");
     // the stages whose code decides a cached detector, a cached state's reading or a
     // cached episode of the rendered world or a cached timing of Algorithm 1
     for stage in ["detector.rs", "speed.rs", "versus.rs", "world.rs"] {
